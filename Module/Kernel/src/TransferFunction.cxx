@@ -1,0 +1,109 @@
+#include "vo/TransferFunction.h"
+
+#include <algorithm>
+
+namespace vo
+{
+
+namespace
+{
+double Finite(double v)
+{
+  return std::isfinite(v) ? v : 0.0;
+}
+}
+
+TransferFunctionTable::TransferFunctionTable(double lo, double hi,
+  const std::vector<double>& opacity, const std::vector<double>& rgb, double unitDistance)
+  : RangeLo(lo)
+  , RangeHi(hi)
+  , Unit(unitDistance)
+{
+  const int n = static_cast<int>(opacity.size());
+  this->Medium.resize(n);
+  for (int i = 0; i < n; ++i)
+  {
+    const double alpha = std::clamp(Finite(opacity[i]), 0.0, 1.0);
+    const double depthPerUnit =
+      alpha >= 1.0 ? OpaqueOpticalDepth : std::min(-std::log1p(-alpha), OpaqueOpticalDepth);
+    MediumSample& m = this->Medium[i];
+    m.Extinction = static_cast<float>(depthPerUnit / unitDistance);
+    m.Glow = static_cast<float>(alpha / unitDistance);
+    for (int c = 0; c < 3; ++c)
+    {
+      m.Color[c] = static_cast<float>(std::max(Finite(rgb[3 * i + c]), 0.0));
+      if (m.Extinction > 0.f)
+      {
+        this->MaxRadiance = std::max(this->MaxRadiance, m.Color[c]);
+      }
+    }
+  }
+  this->LoF = static_cast<float>(lo);
+  this->InvDelta = (n > 1 && hi > lo) ? static_cast<float>((n - 1) / (hi - lo)) : 0.f;
+  this->LastIndex = static_cast<float>(n > 0 ? n - 1 : 0);
+}
+
+MediumSample TransferFunctionTable::Lookup(float s) const
+{
+  const int n = this->Size();
+  int i;
+  float w;
+  if (!SplitTableCoordinate(this->Coordinate(s), n, i, w))
+  {
+    return {};
+  }
+  const MediumSample& a = this->Medium[i];
+  const MediumSample& b = this->Medium[n > 1 ? i + 1 : i];
+  MediumSample r;
+  r.Extinction = a.Extinction + w * (b.Extinction - a.Extinction);
+  r.Glow = a.Glow + w * (b.Glow - a.Glow);
+  for (int c = 0; c < 3; ++c)
+  {
+    r.Color[c] = a.Color[c] + w * (b.Color[c] - a.Color[c]);
+  }
+  return r;
+}
+
+SegmentOptics TransferFunctionTable::EmissionAbsorption(const MediumSample& m, double l)
+{
+  // Constant sigma and source radiance c over the segment: L = c (1 - e^{-sigma l}).
+  const double x = static_cast<double>(m.Extinction) * l;
+  SegmentOptics s;
+  s.Transmittance = std::exp(-x);
+  const double alpha = -std::expm1(-x);
+  for (int c = 0; c < 3; ++c)
+  {
+    s.Radiance[c] = static_cast<float>(m.Color[c] * alpha);
+  }
+  return s;
+}
+
+SegmentOptics TransferFunctionTable::EmissionOnly(const MediumSample& m, double l)
+{
+  // Glow g = c alpha / u integrated over the segment, no attenuation.
+  SegmentOptics s;
+  for (int c = 0; c < 3; ++c)
+  {
+    s.Radiance[c] = static_cast<float>(static_cast<double>(m.Color[c]) * m.Glow * l);
+  }
+  return s;
+}
+
+SegmentOptics TransferFunctionTable::AbsorptionOnly(const MediumSample& m, double l)
+{
+  SegmentOptics s;
+  s.Transmittance = std::exp(-static_cast<double>(m.Extinction) * l);
+  return s;
+}
+
+StepTable::StepTable(const TransferFunctionTable& tf, double step, OpticsFunction optics)
+  : Tf(&tf)
+{
+  this->Optics.resize(tf.Size());
+  for (int i = 0; i < tf.Size(); ++i)
+  {
+    this->Optics[i] = optics(tf.Entry(i), step);
+  }
+}
+
+} // namespace vo

@@ -1,0 +1,102 @@
+// VolumeOptics kernel: the ray-casting renderer (VTK-free).
+//
+// Data flow: a Scene (volume, transfer function in physical units, viewing rays,
+// optional depth of opaque geometry) and RenderSettings go to Render(), which picks an
+// integrator specialised at compile time on the optical model, the compositing order
+// and the interpolant, and fills a float Image. Pixels are independent, so the image is
+// bit-for-bit the same for any thread count and any ParallelFor.
+#pragma once
+
+#include "vo/Ray.h"
+#include "vo/TransferFunction.h"
+#include "vo/Volume.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vo
+{
+
+enum class OpticalModel
+{
+  EmissionOnly,      ///< dL/dt = g: glowing particles, no absorption (Max 1995, sec. 3)
+  AbsorptionOnly,    ///< dL/dt = -sigma L: dark fog, an X-ray of the background
+  EmissionAbsorption ///< dL/dt = sigma (c - L): VTK's composite blend, done exactly
+};
+
+enum class CompositingOrder
+{
+  FrontToBack,
+  BackToFront
+};
+
+struct RenderSettings
+{
+  OpticalModel Model = OpticalModel::EmissionAbsorption;
+  CompositingOrder Order = CompositingOrder::FrontToBack;
+  Interpolation Interp = Interpolation::Trilinear;
+  /// Distance between samples along a ray, world units; must be finite and > 0.
+  double SampleDistance = 1.0;
+  /// Largest error that early ray termination may add to any output channel (radiance,
+  /// alpha, transmittance, and the pixel composited over a background of radiance at most
+  /// BackgroundRadianceBound). 0 disables termination.
+  double EarlyTerminationError = 1.0e-3;
+  /// Brightest background the image will be composited over (1 for an LDR framebuffer).
+  double BackgroundRadianceBound = 1.0;
+};
+
+/// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
+/// of the ray can change radiance by at most T * (maxSource + background) and
+/// transmittance by at most T, so T_cut = error / max(maxSource + background, 1).
+/// Never below 1e-300, where double products turn subnormal.
+double TerminationTransmittance(double error, double maxSourceRadiance, double backgroundBound);
+
+struct Scene
+{
+  const ScalarVolume* Volume = nullptr;
+  const TransferFunctionTable* TransferFunction = nullptr;
+  PixelRays Rays;
+  /// Optional window depth ([0, 1], OpenGL convention) of opaque geometry per pixel,
+  /// Width x Height, row by row from the bottom; rays stop there.
+  const float* Depth = nullptr;
+};
+
+/// A float image: Radiance holds premultiplied linear RGBA (RGB = light the volume sends
+/// to the eye, excluding the background; A = 1 - Transmittance, grey). Over a background
+/// of radiance B the displayed pixel is RGB + Transmittance * B.
+struct Image
+{
+  int Width = 0;
+  int Height = 0;
+  std::vector<float> Radiance;      ///< 4 per pixel
+  std::vector<float> Transmittance; ///< 1 per pixel
+
+  void Resize(int w, int h);
+  void Clear();
+};
+
+struct RenderStats
+{
+  std::int64_t Rays = 0;     ///< rays that met the volume
+  std::int64_t Segments = 0; ///< ray segments integrated (samples taken)
+};
+
+/// Runs body(begin, end) over disjoint sub-ranges covering [0, n), possibly in parallel.
+using ParallelFor =
+  std::function<void(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body)>;
+
+/// Runs the body once over the whole range, on the calling thread.
+void SerialFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body);
+
+/// Checks a scene and settings; returns an empty string if they can be rendered,
+/// otherwise what is wrong.
+std::string Validate(const Scene& scene, const RenderSettings& settings);
+
+/// Renders the scene into `image` (resized to the ray grid). An invalid scene (see
+/// Validate) gives a fully transparent image. Returns work counters.
+RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& image,
+  const ParallelFor& parallelFor = SerialFor);
+
+} // namespace vo

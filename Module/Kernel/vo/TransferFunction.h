@@ -1,0 +1,131 @@
+// VolumeOptics kernel: transfer functions as tables of physical quantities.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+namespace vo
+{
+
+/// What one ray segment of length l does to the light passing through it:
+/// L_out = Radiance + Transmittance * L_in. Radiance is in the units of the colour
+/// transfer function (linear RGB), transmittance is dimensionless.
+struct SegmentOptics
+{
+  double Transmittance = 1.0;
+  float Radiance[3] = { 0.f, 0.f, 0.f };
+};
+
+/// Splits a continuous table coordinate x in [0, n-1] into the entry i below it and the
+/// weight w of entry i + 1; returns false for a NaN coordinate (empty space).
+inline bool SplitTableCoordinate(float x, int n, int& i, float& w)
+{
+  if (!(x == x))
+  {
+    return false;
+  }
+  i = static_cast<int>(x);
+  i = i > n - 2 ? (n > 1 ? n - 2 : 0) : i;
+  w = n > 1 ? x - static_cast<float>(i) : 0.f;
+  return true;
+}
+
+/// Medium properties at one scalar value, in physical units.
+struct MediumSample
+{
+  float Extinction = 0.f;            ///< sigma, per world unit
+  float Glow = 0.f;                  ///< alpha / u: emission-only density factor, per world unit
+  float Color[3] = { 0.f, 0.f, 0.f }; ///< colour TF value: source radiance of the medium
+};
+
+/// A colour and a scalar-opacity transfer function sampled at N equidistant scalar
+/// values over [lo, hi], converted to physical units.
+///
+/// VTK's opacity alpha is "the opacity accumulated over ScalarOpacityUnitDistance u",
+/// so the extinction is sigma = -ln(1 - alpha) / u (computed as -log1p(-alpha), exact for
+/// tiny alpha). alpha = 1 has no finite sigma; it is stored as an optical depth of
+/// OpaqueOpticalDepth per unit distance, which makes any step longer than u / 100 opaque
+/// to within e^-100, and keeps every product finite (no inf * 0 anywhere downstream).
+/// Lookups interpolate linearly between entries and clamp outside [lo, hi], as VTK's
+/// transfer functions clamp; a NaN scalar is empty space.
+class TransferFunctionTable
+{
+public:
+  static constexpr double OpaqueOpticalDepth = 1.0e4;
+
+  TransferFunctionTable() = default;
+  /// opacity[i] and rgb[3 i .. 3 i + 2] are the TF values at lo + i (hi - lo) / (N - 1).
+  /// Opacities are clamped to [0, 1] and colours to [0, inf); non-finite entries become 0.
+  TransferFunctionTable(double lo, double hi, const std::vector<double>& opacity,
+    const std::vector<double>& rgb, double unitDistance);
+
+  int Size() const { return static_cast<int>(this->Medium.size()); }
+  double Lo() const { return this->RangeLo; }
+  double Hi() const { return this->RangeHi; }
+  double UnitDistance() const { return this->Unit; }
+  const MediumSample& Entry(int i) const { return this->Medium[i]; }
+
+  /// Largest colour channel over entries with nonzero extinction: a bound on the
+  /// radiance any part of the medium can send along a ray.
+  float MaxSourceRadiance() const { return this->MaxRadiance; }
+
+  /// Continuous table coordinate of a scalar, clamped to [0, N-1]; NaN stays NaN.
+  float Coordinate(float s) const
+  {
+    float x = (s - this->LoF) * this->InvDelta;
+    x = x < 0.f ? 0.f : x;
+    return x > this->LastIndex ? this->LastIndex : x;
+  }
+
+  MediumSample Lookup(float s) const;
+
+  /// The optics of a segment of length l through a medium of constant properties m
+  /// under each of the three basic models: exact for piecewise-constant media.
+  static SegmentOptics EmissionAbsorption(const MediumSample& m, double l);
+  static SegmentOptics EmissionOnly(const MediumSample& m, double l);
+  static SegmentOptics AbsorptionOnly(const MediumSample& m, double l);
+
+private:
+  std::vector<MediumSample> Medium;
+  double RangeLo = 0, RangeHi = 1, Unit = 1;
+  float LoF = 0.f, InvDelta = 0.f, LastIndex = 0.f;
+  float MaxRadiance = 0.f;
+};
+
+/// The optics of a segment of given length through a constant medium (one optical model).
+using OpticsFunction = SegmentOptics (*)(const MediumSample&, double length);
+
+/// Segment optics for one fixed segment length, tabulated per TF entry so that a full
+/// step costs one interpolated lookup instead of an exp per sample.
+class StepTable
+{
+public:
+  StepTable(const TransferFunctionTable& tf, double step, OpticsFunction optics);
+
+  /// Linear interpolation between tabulated optics; a NaN scalar gives vacuum.
+  SegmentOptics Lookup(float s) const
+  {
+    const int n = static_cast<int>(this->Optics.size());
+    int i;
+    float w;
+    if (!SplitTableCoordinate(this->Tf->Coordinate(s), n, i, w))
+    {
+      return {};
+    }
+    const SegmentOptics& a = this->Optics[i];
+    const SegmentOptics& b = this->Optics[n > 1 ? i + 1 : i];
+    SegmentOptics r;
+    r.Transmittance = a.Transmittance + w * (b.Transmittance - a.Transmittance);
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Radiance[c] = a.Radiance[c] + w * (b.Radiance[c] - a.Radiance[c]);
+    }
+    return r;
+  }
+
+private:
+  const TransferFunctionTable* Tf;
+  std::vector<SegmentOptics> Optics;
+};
+
+} // namespace vo

@@ -1,0 +1,131 @@
+/**
+ * @class   vtkOpticalModelRayCaster
+ * @brief   window-free volume rendering: a vtkImageData volume in, a float image out.
+ *
+ * Renders the input volume as vtkOpticalModelVolumeMapper does, through the same
+ * kernel path, but with no render window: the camera, the volume property, the output
+ * size and the volume's placement matrix are parameters. The output is a 2-D
+ * vtkImageData of OutputSize pixels, pixel (0, 0) at the lower left, with two float
+ * point-data arrays:
+ * - "Radiance" (4 components, the active scalars): premultiplied linear RGBA, RGB the
+ *   light the volume sends to the eye, A = 1 - transmittance;
+ * - "Transmittance" (1 component): the fraction of the background seen through the
+ *   volume. Over a background of radiance B the displayed pixel is RGB + T * B.
+ *
+ * With ResetClippingRange on (default) the camera's clipping range is replaced, on a
+ * copy, by one that encloses the volume, as vtkRenderer::ResetCameraClippingRange does;
+ * the samples are anchored at the eye, so this does not move them.
+ *
+ * @sa vtkOpticalModelVolumeMapper
+ */
+#ifndef vtkOpticalModelRayCaster_h
+#define vtkOpticalModelRayCaster_h
+
+#include "VolumeOpticsModule.h" // for export macro
+#include "vtkImageAlgorithm.h"
+
+#include <memory> // for std::unique_ptr
+
+class vtkCamera;
+class vtkMatrix4x4;
+class vtkOpticalModelRenderCore;
+class vtkVolumeProperty;
+
+class VOLUMEOPTICS_EXPORT vtkOpticalModelRayCaster : public vtkImageAlgorithm
+{
+public:
+  static vtkOpticalModelRayCaster* New();
+  vtkTypeMacro(vtkOpticalModelRayCaster, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /** The transfer functions, unit distance and interpolation (required). */
+  virtual void SetVolumeProperty(vtkVolumeProperty*);
+  vtkGetObjectMacro(VolumeProperty, vtkVolumeProperty);
+  ///@}
+
+  ///@{
+  /** The camera (required). */
+  virtual void SetCamera(vtkCamera*);
+  vtkGetObjectMacro(Camera, vtkCamera);
+  ///@}
+
+  ///@{
+  /** Placement of the volume in the world, as vtkVolume's matrix (null: identity). */
+  virtual void SetVolumeMatrix(vtkMatrix4x4*);
+  vtkGetObjectMacro(VolumeMatrix, vtkMatrix4x4);
+  ///@}
+
+  ///@{
+  /** Output size in pixels. */
+  vtkSetVector2Macro(OutputSize, int);
+  vtkGetVector2Macro(OutputSize, int);
+  ///@}
+
+  ///@{
+  /** Replace the camera's clipping range by one enclosing the volume (default on). */
+  vtkSetMacro(ResetClippingRange, bool);
+  vtkGetMacro(ResetClippingRange, bool);
+  vtkBooleanMacro(ResetClippingRange, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Rendering settings, with the meaning and values of vtkOpticalModelVolumeMapper's
+   * (vtkOpticalModelVolumeMapper::EMISSION_ONLY, ..., FRONT_TO_BACK, ...).
+   */
+  vtkSetClampMacro(OpticalModel, int, 0, 2);
+  vtkGetMacro(OpticalModel, int);
+  vtkSetClampMacro(CompositingOrder, int, 0, 1);
+  vtkGetMacro(CompositingOrder, int);
+  vtkSetMacro(SampleDistance, double);
+  vtkGetMacro(SampleDistance, double);
+  vtkSetClampMacro(EarlyTerminationError, double, 0.0, 1.0);
+  vtkGetMacro(EarlyTerminationError, double);
+  vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  ///@{
+  /**
+   * Brightest background the output will be composited over; early termination keeps
+   * the composited pixel within EarlyTerminationError for backgrounds up to it (default 1).
+   */
+  vtkSetClampMacro(BackgroundRadianceBound, double, 0.0, 1.0e30);
+  vtkGetMacro(BackgroundRadianceBound, double);
+  ///@}
+
+  /** Ray segments integrated in the last execution. */
+  vtkGetMacro(LastNumberOfSamples, vtkIdType);
+
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkOpticalModelRayCaster();
+  ~vtkOpticalModelRayCaster() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  vtkVolumeProperty* VolumeProperty = nullptr;
+  vtkCamera* Camera = nullptr;
+  vtkMatrix4x4* VolumeMatrix = nullptr;
+  int OutputSize[2] = { 256, 256 };
+  bool ResetClippingRange = true;
+  int OpticalModel = 2;
+  int CompositingOrder = 0;
+  double SampleDistance = 1.0;
+  double EarlyTerminationError = 1.0e-3;
+  int NumberOfThreads = 0;
+  double BackgroundRadianceBound = 1.0;
+  vtkIdType LastNumberOfSamples = 0;
+
+private:
+  vtkOpticalModelRayCaster(const vtkOpticalModelRayCaster&) = delete;
+  void operator=(const vtkOpticalModelRayCaster&) = delete;
+
+  std::unique_ptr<vtkOpticalModelRenderCore> Core;
+};
+
+#endif

@@ -1,0 +1,359 @@
+#include "vtkOpticalModelRenderCore.h"
+
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataArray.h"
+#include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkObject.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkSMPTools.h"
+#include "vtkVersionMacros.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace
+{
+// Beyond this many steps per ray a render would take hours: the sample distance is
+// raised to keep the count bounded (absurd inputs must not hang).
+constexpr double MaxStepsPerRay = 1 << 20;
+
+vo::Mat4 ToMat4(const vtkMatrix4x4* m)
+{
+  vo::Mat4 r;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = 0; j < 4; ++j)
+    {
+      r(i, j) = m->GetElement(i, j);
+    }
+  }
+  return r;
+}
+
+template <class T>
+void ConvertToFloat(const T* in, std::size_t n, std::vector<float>& out)
+{
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    out[i] = static_cast<float>(in[i]);
+  }
+}
+
+std::string Describe(double v)
+{
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+}
+
+vtkOpticalModelRenderCore::vtkOpticalModelRenderCore(vtkObject* owner)
+  : Owner(owner)
+{
+}
+
+void vtkOpticalModelRenderCore::Report(Severity severity, const std::string& message) const
+{
+  if (severity == Severity::Error)
+  {
+    vtkErrorWithObjectMacro(this->Owner, << message);
+  }
+  else
+  {
+    vtkWarningWithObjectMacro(this->Owner, << message);
+  }
+}
+
+bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scalars,
+  bool cellScalars, vtkMatrix4x4* placement, vtkVolumeProperty* property,
+  const vtkOpticalModelParameters& params)
+{
+  if (!image || image->GetNumberOfPoints() <= 0)
+  {
+    this->Report(Severity::Error, "The input is empty: there is no volume to render.");
+    return false;
+  }
+  if (!scalars)
+  {
+    this->Report(Severity::Error, "The input has no point scalars to render.");
+    return false;
+  }
+  if (cellScalars)
+  {
+    this->Report(Severity::Error,
+      "Cell scalars are not supported: convert them to point scalars first "
+      "(vtkCellDataToPointData), which defines the field between cell centres.");
+    return false;
+  }
+  if (scalars->GetNumberOfComponents() != 1)
+  {
+    this->Report(Severity::Error,
+      "Scalars with " + std::to_string(scalars->GetNumberOfComponents()) +
+        " components have no supported meaning; give a single-component array.");
+    return false;
+  }
+  if (!property)
+  {
+    this->Report(Severity::Error, "No volume property is set.");
+    return false;
+  }
+  return this->PrepareVolume(image, scalars, placement) &&
+    this->PrepareTransferFunction(property, params.TransferFunctionTableSize) &&
+    this->PrepareSettings(property, params);
+}
+
+bool vtkOpticalModelRenderCore::PrepareVolume(
+  vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement)
+{
+  int dims[3];
+  image->GetDimensions(dims);
+  const vtkIdType numPoints = image->GetNumberOfPoints();
+  if (scalars->GetNumberOfTuples() != numPoints)
+  {
+    this->Report(Severity::Error,
+      "The scalar array has " + std::to_string(scalars->GetNumberOfTuples()) +
+        " tuples but the image has " + std::to_string(numPoints) + " points.");
+    return false;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] < 2)
+    {
+      this->Report(Severity::Warning,
+        "The volume is one point thick along axis " + std::to_string(a) +
+          ": point scalars enclose no cell, so nothing is rendered. Resample it to at least "
+          "two points along every axis to see it as a slab.");
+      return false;
+    }
+  }
+
+  // World <- index: the volume's placement, the image's direction, spacing and origin,
+  // and the offset of the extent's first point.
+  int extent[6];
+  image->GetExtent(extent);
+  vtkNew<vtkMatrix4x4> indexToWorld;
+  image->ComputeIndexToPhysicalMatrix(image->GetOrigin(), image->GetSpacing(),
+    image->GetDirectionMatrix()->GetData(), indexToWorld->GetData());
+  vtkNew<vtkMatrix4x4> extentOffset;
+  for (int a = 0; a < 3; ++a)
+  {
+    extentOffset->SetElement(a, 3, extent[2 * a]);
+  }
+  vtkMatrix4x4::Multiply4x4(indexToWorld, extentOffset, indexToWorld);
+  if (placement)
+  {
+    vtkMatrix4x4::Multiply4x4(placement, indexToWorld, indexToWorld);
+  }
+  const vo::Mat4 i2w = ToMat4(indexToWorld);
+  vo::Mat4 w2i;
+  if (!vo::IsAffine(i2w) || !vo::Invert(i2w, w2i))
+  {
+    this->Report(Severity::Error,
+      "The volume's placement (spacing, direction and volume matrix) is singular, "
+      "non-affine or not finite.");
+    return false;
+  }
+
+  // Bounds and the smallest step between points, in world units.
+  double lo[3] = { 1e300, 1e300, 1e300 }, hi[3] = { -1e300, -1e300, -1e300 };
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const vo::Vec3 p = vo::TransformPoint(i2w,
+      { (corner & 1) ? dims[0] - 1.0 : 0.0, (corner & 2) ? dims[1] - 1.0 : 0.0,
+        (corner & 4) ? dims[2] - 1.0 : 0.0 });
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+  double smallest = 1e300;
+  for (int a = 0; a < 3; ++a)
+  {
+    this->WorldBounds[2 * a] = lo[a];
+    this->WorldBounds[2 * a + 1] = hi[a];
+    smallest = std::min(smallest, vo::Length({ i2w(0, a), i2w(1, a), i2w(2, a) }));
+  }
+  this->SmallestWorldSpacing = smallest;
+  this->WorldDiagonal = vo::Length({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
+
+  const vtkMTimeType t = std::max({ image->GetMTime(), scalars->GetMTime(),
+    placement ? placement->GetMTime() : vtkMTimeType(0) });
+  if (this->VolumeSource == scalars && this->VolumeTime == t && !this->Volume.Empty())
+  {
+    return true;
+  }
+  std::vector<float> values;
+  const std::size_t n = static_cast<std::size_t>(numPoints);
+  switch (scalars->GetDataType())
+  {
+    vtkTemplateMacro(
+      ConvertToFloat(static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, values));
+    default:
+      this->Report(Severity::Error,
+        std::string("Scalars of type ") + scalars->GetDataTypeAsString() + " are not supported.");
+      return false;
+  }
+  this->Volume = vo::ScalarVolume(dims[0], dims[1], dims[2], std::move(values), w2i);
+  this->VolumeSource = scalars;
+  this->VolumeTime = t;
+  this->TableTime = 0; // the table spans the data range: rebuild it
+  if (this->Volume.NonFiniteCount() > 0)
+  {
+    this->Report(Severity::Warning,
+      std::to_string(this->Volume.NonFiniteCount()) +
+        " voxels are NaN or infinite; the cells that touch them are rendered as empty space.");
+  }
+  return true;
+}
+
+bool vtkOpticalModelRenderCore::PrepareTransferFunction(vtkVolumeProperty* property, int tableSize)
+{
+  const double lo = this->Volume.RangeMin(), hi = this->Volume.RangeMax();
+  if (this->TableTime == property->GetMTime() && this->TableSizeBuilt == tableSize &&
+    this->TableRange[0] == lo && this->TableRange[1] == hi)
+  {
+    return true;
+  }
+  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
+  const int n = std::max(tableSize, 2);
+  std::vector<double> alpha(n), rgb(3 * n);
+  opacity->GetTable(lo, hi, n, alpha.data());
+  if (property->GetColorChannels(0) == 3)
+  {
+    property->GetRGBTransferFunction(0)->GetTable(lo, hi, n, rgb.data());
+  }
+  else
+  {
+    std::vector<double> grey(n);
+    property->GetGrayTransferFunction(0)->GetTable(lo, hi, n, grey.data());
+    for (int i = 0; i < n; ++i)
+    {
+      rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = grey[i];
+    }
+  }
+  double unit = property->GetScalarOpacityUnitDistance(0);
+  if (!(unit > 0) || !std::isfinite(unit))
+  {
+    this->Report(Severity::Error,
+      "ScalarOpacityUnitDistance " + Describe(unit) + " is not finite and positive; using 1.");
+    unit = 1.0;
+  }
+  this->Table = vo::TransferFunctionTable(lo, hi, alpha, rgb, unit);
+  this->TableTime = property->GetMTime();
+  this->TableSizeBuilt = tableSize;
+  this->TableRange[0] = lo;
+  this->TableRange[1] = hi;
+  return true;
+}
+
+bool vtkOpticalModelRenderCore::PrepareSettings(
+  vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
+{
+  vo::RenderSettings& s = this->Settings;
+  s.Model = static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 2));
+  s.Order = params.CompositingOrder == 1 ? vo::CompositingOrder::BackToFront
+                                         : vo::CompositingOrder::FrontToBack;
+  s.Interp = property->GetInterpolationType() == VTK_NEAREST_INTERPOLATION
+    ? vo::Interpolation::Nearest
+    : vo::Interpolation::Trilinear;
+
+  double step = params.SampleDistance;
+  if (!(step > 0) || !std::isfinite(step))
+  {
+    step = 0.5 * this->SmallestWorldSpacing;
+    this->Report(Severity::Error,
+      "SampleDistance " + Describe(params.SampleDistance) +
+        " is not finite and positive; using half the smallest voxel spacing, " + Describe(step) +
+        ".");
+  }
+  if (this->WorldDiagonal / step > MaxStepsPerRay)
+  {
+    step = this->WorldDiagonal / MaxStepsPerRay;
+    this->Report(Severity::Warning,
+      "SampleDistance " + Describe(params.SampleDistance) +
+        " would take more than 2^20 steps across the volume; using " + Describe(step) + ".");
+  }
+  s.SampleDistance = step;
+
+  s.EarlyTerminationError = params.EarlyTerminationError;
+  if (!(s.EarlyTerminationError >= 0))
+  {
+    this->Report(Severity::Error, "EarlyTerminationError must be >= 0; using 1e-3.");
+    s.EarlyTerminationError = 1.0e-3;
+  }
+  s.BackgroundRadianceBound =
+    std::isfinite(params.BackgroundRadianceBound) && params.BackgroundRadianceBound >= 0
+    ? params.BackgroundRadianceBound
+    : 1.0;
+  this->NumberOfThreads = std::max(params.NumberOfThreads, 0);
+  return true;
+}
+
+const char* vtkOpticalModelRenderCore::OpticalModelName(int model)
+{
+  static const char* names[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
+  return names[std::clamp(model, 0, 2)];
+}
+
+const char* vtkOpticalModelRenderCore::CompositingOrderName(int order)
+{
+  return order == 1 ? "BackToFront" : "FrontToBack";
+}
+
+vo::PixelRays vtkOpticalModelRenderCore::RaysFromCamera(
+  vtkCamera* camera, double aspect, int width, int height)
+{
+  vtkMatrix4x4* worldToClip = camera->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  vo::Mat4 clipToWorld;
+  vo::Invert(ToMat4(worldToClip), clipToWorld);
+  const double* eye = camera->GetPosition();
+  return vo::PixelRays(clipToWorld, { eye[0], eye[1], eye[2] }, width, height);
+}
+
+void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
+{
+  std::copy(this->WorldBounds, this->WorldBounds + 6, bounds);
+}
+
+vo::RenderStats vtkOpticalModelRenderCore::Render(
+  const vo::PixelRays& rays, const float* depth, vo::Image& image)
+{
+  vo::Scene scene;
+  scene.Volume = &this->Volume;
+  scene.TransferFunction = &this->Table;
+  scene.Rays = rays;
+  scene.Depth = depth;
+
+  const vo::ParallelFor smpFor = [](std::int64_t n,
+                                   const std::function<void(std::int64_t, std::int64_t)>& body) {
+    // A few rows per task: enough tasks to balance rays of very different cost.
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 2,
+      [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
+  };
+
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  // ParaView's VTK defaults to the Sequential backend; use threads unless the user chose
+  // a backend. Pixels are independent, so the image does not depend on this choice.
+  vtkSMPTools::Config config;
+  if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
+    !std::getenv("VTK_SMP_BACKEND_IN_USE"))
+  {
+    config.Backend = "STDThread";
+  }
+  config.MaxNumberOfThreads = this->NumberOfThreads;
+  vo::RenderStats stats;
+  vtkSMPTools::LocalScope(config, [&]() { stats = vo::Render(scene, this->Settings, image, smpFor); });
+  return stats;
+#else
+  return vo::Render(scene, this->Settings, image, smpFor);
+#endif
+}

@@ -1,0 +1,96 @@
+/**
+ * @class   vtkOpticalModelRenderCore
+ * @brief   translates VTK objects into VolumeOptics kernel inputs (private).
+ *
+ * The one adapter between VTK and the VTK-free kernel, shared by
+ * vtkOpticalModelVolumeMapper and vtkOpticalModelRayCaster so that both run the same
+ * path and give the same pixels for the same scene. It converts the input scalars to
+ * the kernel's float volume (cached by modification time), samples the volume
+ * property's transfer functions into a table in physical units, builds the viewing rays
+ * from a vtkCamera, checks every parameter, and runs the kernel on vtkSMPTools.
+ * Problems are raised as vtkErrorMacro / vtkWarningMacro of the owning VTK object.
+ */
+#ifndef vtkOpticalModelRenderCore_h
+#define vtkOpticalModelRenderCore_h
+
+#include "vo/Render.h"
+#include "vtkType.h"
+
+#include <string>
+
+class vtkCamera;
+class vtkDataArray;
+class vtkImageData;
+class vtkMatrix4x4;
+class vtkObject;
+class vtkVolumeProperty;
+
+/// The user-facing rendering parameters, as the VTK classes store them.
+struct vtkOpticalModelParameters
+{
+  int OpticalModel = 2; ///< vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION
+  int CompositingOrder = 0;
+  double SampleDistance = 1.0;
+  double EarlyTerminationError = 1.0e-3;
+  double BackgroundRadianceBound = 1.0;
+  int NumberOfThreads = 0; ///< 0: all cores
+  int TransferFunctionTableSize = 4096;
+};
+
+class vtkOpticalModelRenderCore
+{
+public:
+  explicit vtkOpticalModelRenderCore(vtkObject* owner);
+
+  /**
+   * Prepares the kernel scene: volume (from `scalars` of `image`, placed in the world by
+   * `placement`, which may be null), transfer function table and settings. Returns
+   * false (after reporting an error) if there is nothing to render; the caller then
+   * outputs a transparent image.
+   */
+  bool Prepare(vtkImageData* image, vtkDataArray* scalars, bool cellScalars,
+    vtkMatrix4x4* placement, vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
+
+  /// Names for PrintSelf.
+  static const char* OpticalModelName(int model);
+  static const char* CompositingOrderName(int order);
+
+  /// Rays of `camera` over a width x height grid with the given aspect ratio.
+  static vo::PixelRays RaysFromCamera(vtkCamera* camera, double aspect, int width, int height);
+
+  /// World-space bounds of the prepared volume (after Prepare succeeded).
+  void GetWorldBounds(double bounds[6]) const;
+
+  /// Renders the prepared scene; `depth` (optional) is the window depth per pixel.
+  vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image);
+
+private:
+  bool PrepareVolume(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);
+  bool PrepareTransferFunction(vtkVolumeProperty* property, int tableSize);
+  bool PrepareSettings(vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
+
+  enum class Severity
+  {
+    Warning,
+    Error
+  };
+  void Report(Severity severity, const std::string& message) const;
+
+  vtkObject* Owner;
+  vo::ScalarVolume Volume;
+  vo::TransferFunctionTable Table;
+  vo::RenderSettings Settings;
+  int NumberOfThreads = 0;
+  double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
+  double SmallestWorldSpacing = 1.0;
+  double WorldDiagonal = 0.0;
+
+  // What the cached volume and table were built from.
+  vtkMTimeType VolumeTime = 0;
+  const void* VolumeSource = nullptr;
+  vtkMTimeType TableTime = 0;
+  int TableSizeBuilt = 0;
+  double TableRange[2] = { 0, 0 };
+};
+
+#endif

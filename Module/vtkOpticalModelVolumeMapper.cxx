@@ -1,0 +1,172 @@
+#include "vtkOpticalModelVolumeMapper.h"
+
+#include "vtkOpticalModelRenderCore.h"
+
+#include "vtkCamera.h"
+#include "vtkDataArray.h"
+#include "vtkImageData.h"
+#include "vtkObjectFactory.h"
+#include "vtkOpenGLQuadHelper.h"
+#include "vtkOpenGLRenderUtilities.h"
+#include "vtkOpenGLRenderWindow.h"
+#include "vtkOpenGLShaderCache.h"
+#include "vtkOpenGLState.h"
+#include "vtkRenderer.h"
+#include "vtkShaderProgram.h"
+#include "vtkTextureObject.h"
+#include "vtkTimerLog.h"
+#include "vtkVolume.h"
+#include "vtk_glew.h"
+
+#include <vector>
+
+/**
+ * Draws the kernel's premultiplied float image over the renderer's viewport: one texel
+ * per pixel with nearest filtering (no resampling, no half-pixel shift), blended as
+ * dst = src.rgb + (1 - src.a) dst, which is L + T * background for every optical model
+ * (emission only has a = 0, absorption only rgb = 0). Depth is neither tested nor
+ * written: the rays already stopped at the geometry's depth.
+ */
+class vtkOpticalModelImageDisplay
+{
+public:
+  void Draw(vtkRenderer* ren, const vo::Image& image)
+  {
+    auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+    if (!renWin)
+    {
+      return;
+    }
+    if (!this->Texture)
+    {
+      this->Texture = vtkSmartPointer<vtkTextureObject>::New();
+    }
+    this->Texture->SetContext(renWin);
+    this->Texture->SetMinificationFilter(vtkTextureObject::Nearest);
+    this->Texture->SetMagnificationFilter(vtkTextureObject::Nearest);
+    this->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
+    this->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
+    this->Texture->Create2DFromRaw(image.Width, image.Height, 4, VTK_FLOAT,
+      const_cast<float*>(image.Radiance.data()));
+
+    if (!this->Quad)
+    {
+      std::string fs = vtkOpenGLRenderUtilities::GetFullScreenQuadFragmentShaderTemplate();
+      vtkShaderProgram::Substitute(fs, "//VTK::FSQ::Decl", "uniform sampler2D radiance;");
+      vtkShaderProgram::Substitute(
+        fs, "//VTK::FSQ::Impl", "gl_FragData[0] = texture2D(radiance, texCoord);");
+      this->Quad.reset(new vtkOpenGLQuadHelper(renWin,
+        vtkOpenGLRenderUtilities::GetFullScreenQuadVertexShader().c_str(), fs.c_str(), ""));
+    }
+    else
+    {
+      renWin->GetShaderCache()->ReadyShaderProgram(this->Quad->Program);
+    }
+    if (!this->Quad->Program || !this->Quad->Program->GetCompiled())
+    {
+      return;
+    }
+
+    vtkOpenGLState* state = renWin->GetState();
+    vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
+    vtkOpenGLState::ScopedglEnableDisable depthTest(state, GL_DEPTH_TEST);
+    vtkOpenGLState::ScopedglBlendFuncSeparate blendFunc(state);
+    vtkOpenGLState::ScopedglDepthMask depthMask(state);
+    state->vtkglEnable(GL_BLEND);
+    state->vtkglDisable(GL_DEPTH_TEST);
+    state->vtkglDepthMask(GL_FALSE);
+    state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+
+    this->Texture->Activate();
+    this->Quad->Program->SetUniformi("radiance", this->Texture->GetTextureUnit());
+    this->Quad->Render();
+    this->Texture->Deactivate();
+  }
+
+  void Release(vtkWindow* window)
+  {
+    this->Quad.reset();
+    if (this->Texture)
+    {
+      this->Texture->ReleaseGraphicsResources(window);
+    }
+  }
+
+private:
+  vtkSmartPointer<vtkTextureObject> Texture;
+  std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+};
+
+vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
+
+vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
+  : Core(new vtkOpticalModelRenderCore(this))
+  , Display(new vtkOpticalModelImageDisplay)
+{
+}
+
+vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
+
+void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
+{
+  vtkNew<vtkTimerLog> timer;
+  timer->StartTimer();
+  this->LastNumberOfSamples = 0;
+
+  vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
+  int cellFlag = 0;
+  vtkDataArray* scalars = input ? this->GetScalars(input, this->ScalarMode, this->ArrayAccessMode,
+                                    this->ArrayId, this->ArrayName, cellFlag)
+                                : nullptr;
+  vtkOpticalModelParameters params;
+  params.OpticalModel = this->OpticalModel;
+  params.CompositingOrder = this->CompositingOrder;
+  params.SampleDistance = this->SampleDistance;
+  params.EarlyTerminationError = this->EarlyTerminationError;
+  params.BackgroundRadianceBound = 1.0; // an 8-bit framebuffer holds radiance <= 1
+  params.NumberOfThreads = this->NumberOfThreads;
+  if (!this->Core->Prepare(
+        input, scalars, cellFlag == 1, vol->GetMatrix(), vol->GetProperty(), params))
+  {
+    return;
+  }
+
+  int width, height, x0, y0;
+  ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
+  if (width <= 0 || height <= 0)
+  {
+    return;
+  }
+  const vo::PixelRays rays = vtkOpticalModelRenderCore::RaysFromCamera(
+    ren->GetActiveCamera(), ren->GetTiledAspectRatio(), width, height);
+
+  // Opaque geometry has been drawn already; its depth ends the rays.
+  std::vector<float> depth(static_cast<std::size_t>(width) * height, 1.0f);
+  ren->GetRenderWindow()->GetZbufferData(x0, y0, x0 + width - 1, y0 + height - 1, depth.data());
+
+  vo::Image image;
+  const vo::RenderStats stats = this->Core->Render(rays, depth.data(), image);
+  this->LastNumberOfSamples = stats.Segments;
+  this->Display->Draw(ren, image);
+
+  timer->StopTimer();
+  this->TimeToDraw = timer->GetElapsedTime();
+}
+
+void vtkOpticalModelVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
+{
+  this->Display->Release(window);
+}
+
+void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "OpticalModel: "
+     << vtkOpticalModelRenderCore::OpticalModelName(this->OpticalModel) << "\n";
+  os << indent << "CompositingOrder: "
+     << vtkOpticalModelRenderCore::CompositingOrderName(this->CompositingOrder) << "\n";
+  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
+  os << indent << "EarlyTerminationError: " << this->EarlyTerminationError << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+}
