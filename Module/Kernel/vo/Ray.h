@@ -59,9 +59,10 @@ private:
 
 /// The part [t0, t1] of a ray's parameter range that lies in the closed box
 /// [lo, hi] of an affine space; the ray is given in that space (point o, direction d,
-/// not necessarily unit). Robust to zero direction components, origins on a face,
-/// and grazing rays: a ray touching the box only on its boundary gives an empty range.
-/// Returns false if the clipped range is empty (t0 >= t1).
+/// not necessarily unit). Robust to zero direction components (no 0 * inf), origins
+/// inside or on a face, and grazing rays: a ray that only touches an edge or a corner
+/// gives an empty range, a ray lying in a face plane runs along the face (the box is
+/// closed). Returns false if the clipped range is empty (t0 >= t1).
 bool ClipToBox(Vec3 o, Vec3 d, Vec3 lo, Vec3 hi, double& t0, double& t1);
 
 } // namespace vo

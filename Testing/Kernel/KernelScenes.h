@@ -1,0 +1,168 @@
+// Scenes with known answers for the kernel tests (VTK-free).
+#pragma once
+
+#include "vo/Render.h"
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <thread>
+#include <vector>
+
+namespace vo_test
+{
+
+/// Unit roundoff of float and double: the building blocks of every derived tolerance.
+constexpr double FloatEps = 5.9604644775390625e-08;  // 2^-24
+constexpr double DoubleEps = 1.1102230246251565e-16; // 2^-53
+
+/// A volume of nx x ny x nz points filling the world box [0, size]^3 (scaled per axis).
+inline vo::ScalarVolume MakeVolume(int nx, int ny, int nz, const vo::Vec3& size,
+  const std::function<float(double, double, double)>& field)
+{
+  std::vector<float> v(static_cast<std::size_t>(nx) * ny * nz);
+  const double sx = size.x / (nx - 1), sy = size.y / (ny - 1), sz = size.z / (nz - 1);
+  for (int k = 0; k < nz; ++k)
+  {
+    for (int j = 0; j < ny; ++j)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        v[i + static_cast<std::size_t>(nx) * (j + static_cast<std::size_t>(ny) * k)] =
+          field(i * sx, j * sy, k * sz);
+      }
+    }
+  }
+  vo::Mat4 w2i;
+  w2i(0, 0) = 1.0 / sx;
+  w2i(1, 1) = 1.0 / sy;
+  w2i(2, 2) = 1.0 / sz;
+  return vo::ScalarVolume(nx, ny, nz, std::move(v), w2i);
+}
+
+/// A TF table over [lo, hi] with constant opacity and colour.
+inline vo::TransferFunctionTable ConstantTable(
+  double alpha, const std::vector<double>& rgb, double unit, double lo = 0, double hi = 1)
+{
+  const int n = 2;
+  std::vector<double> a(n, alpha), c;
+  for (int i = 0; i < n; ++i)
+  {
+    c.insert(c.end(), rgb.begin(), rgb.end());
+  }
+  return vo::TransferFunctionTable(lo, hi, a, c, unit);
+}
+
+/// A parallel camera looking down -z at the box [0, size.x] x [0, size.y], its near
+/// plane above the box top at z = size.z.
+inline vo::PixelRays TopDownCamera(const vo::Vec3& size, int w, int h)
+{
+  const vo::Vec3 centre{ 0.5 * size.x, 0.5 * size.y, 0.0 };
+  const vo::Vec3 eye{ centre.x, centre.y, size.z + 10.0 };
+  return vo::PixelRays::LookAt(eye, centre, { 0, 1, 0 }, 30.0, true, 0.25 * size.y, 1.0,
+    size.z + 20.0, w, h);
+}
+
+/// A scene holding its own volume and table.
+struct OwnedScene
+{
+  vo::ScalarVolume Volume;
+  vo::TransferFunctionTable Table;
+  vo::Scene View;
+
+  OwnedScene(vo::ScalarVolume v, vo::TransferFunctionTable t, vo::PixelRays rays)
+    : Volume(std::move(v))
+    , Table(std::move(t))
+  {
+    this->View.Volume = &this->Volume;
+    this->View.TransferFunction = &this->Table;
+    this->View.Rays = rays;
+  }
+  OwnedScene(const OwnedScene&) = delete;
+};
+
+/// A homogeneous slab of thickness `depth` seen straight through, one pixel.
+inline std::unique_ptr<OwnedScene> HomogeneousSlab(
+  double depth, double alpha, const std::vector<double>& rgb, double unit)
+{
+  const vo::Vec3 size{ 1.0, 1.0, depth };
+  return std::make_unique<OwnedScene>(
+    MakeVolume(2, 2, 2, size, [](double, double, double) { return 0.5f; }),
+    ConstantTable(alpha, rgb, unit), TopDownCamera(size, 1, 1));
+}
+
+/// A reproducible random scene: a smooth random field on 9^3 points and a random
+/// piecewise-linear TF with some nearly opaque entries, seen in perspective.
+inline std::unique_ptr<OwnedScene> RandomScene(unsigned seed, int w, int h, double unit = 0.05)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<double> cx(4), cy(4), cz(4);
+  for (int i = 0; i < 4; ++i)
+  {
+    cx[i] = u(rng);
+    cy[i] = u(rng);
+    cz[i] = u(rng);
+  }
+  auto field = [=](double x, double y, double z) {
+    double s = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      const double r2 = (x - cx[i]) * (x - cx[i]) + (y - cy[i]) * (y - cy[i]) + (z - cz[i]) * (z - cz[i]);
+      s += std::exp(-8.0 * r2);
+    }
+    return static_cast<float>(s);
+  };
+  const int n = 64;
+  std::vector<double> alpha(n), rgb(3 * n);
+  for (int i = 0; i < n; ++i)
+  {
+    alpha[i] = u(rng) < 0.1 ? 0.999 : 0.3 * u(rng);
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[3 * i + c] = u(rng);
+    }
+  }
+  const vo::Vec3 size{ 1, 1, 1 };
+  auto rays = vo::PixelRays::LookAt(
+    { 0.5, 0.4, 3.0 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30.0, false, 1.0, 1.0, 5.0, w, h);
+  return std::make_unique<OwnedScene>(
+    MakeVolume(9, 9, 9, size, field), vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, unit), rays);
+}
+
+/// A ParallelFor on `threads` std::threads, rows dealt out in blocks of `block`.
+inline vo::ParallelFor ThreadedFor(int threads, std::int64_t block = 3)
+{
+  return [=](std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body) {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+    {
+      pool.emplace_back([&, t]() {
+        for (std::int64_t b = t * block; b < n; b += threads * block)
+        {
+          body(b, std::min(n, b + block));
+        }
+      });
+    }
+    for (auto& th : pool)
+    {
+      th.join();
+    }
+  };
+}
+
+inline vo::Image RenderImage(const vo::Scene& scene, const vo::RenderSettings& s,
+  const vo::ParallelFor& pf = vo::SerialFor, vo::RenderStats* stats = nullptr)
+{
+  vo::Image img;
+  const vo::RenderStats st = vo::Render(scene, s, img, pf);
+  if (stats)
+  {
+    *stats = st;
+  }
+  return img;
+}
+
+} // namespace vo_test

@@ -1,0 +1,205 @@
+// Compositing order, early ray termination and threading on a random scene.
+#include "KernelScenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace vo_test;
+
+namespace
+{
+constexpr int W = 48, H = 40;
+
+vo::RenderSettings Settings(vo::OpticalModel m, vo::CompositingOrder o, double error)
+{
+  vo::RenderSettings s;
+  s.Model = m;
+  s.Order = o;
+  s.SampleDistance = 0.01;
+  s.EarlyTerminationError = error;
+  return s;
+}
+
+/// Upper bound on the number of segments along any ray of the random scene: the box
+/// diagonal over the step, plus the two partial ends.
+double MaxSegments(double step) { return std::sqrt(3.0) / step + 2; }
+}
+
+// "Over" front-to-back and back-to-front are algebraically equal. Both sum the same
+// float segment optics in double: each of the N partial sums and products has relative
+// rounding <= 2^-53, so the two results differ by <= 2 N 2^-53 (|L| + maxSource), plus
+// one float rounding of each output (2^-24 relative).
+TEST(Compositing, FrontToBackEqualsBackToFront)
+{
+  for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::AbsorptionOnly,
+         vo::OpticalModel::EmissionAbsorption })
+  {
+    auto scene = RandomScene(7, W, H);
+    const auto ftb = RenderImage(scene->View, Settings(model, vo::CompositingOrder::FrontToBack, 0));
+    const auto btf = RenderImage(scene->View, Settings(model, vo::CompositingOrder::BackToFront, 0));
+    const double n = MaxSegments(0.01);
+    const double maxSource = scene->Table.MaxSourceRadiance();
+    for (std::size_t i = 0; i < ftb.Radiance.size(); ++i)
+    {
+      const double a = ftb.Radiance[i], b = btf.Radiance[i];
+      // Emission only adds up to N glow terms (each <= maxSource * glow * step).
+      const double scale = std::fabs(a) + (i % 4 == 3 ? 1.0 : maxSource) +
+        (model == vo::OpticalModel::EmissionOnly ? std::fabs(a) : 0.0);
+      const double tol = 2 * n * DoubleEps * scale + 2 * FloatEps * std::fabs(a);
+      EXPECT_NEAR(a, b, tol) << "channel " << i;
+    }
+    for (std::size_t i = 0; i < ftb.Transmittance.size(); ++i)
+    {
+      EXPECT_NEAR(ftb.Transmittance[i], btf.Transmittance[i],
+        2 * n * DoubleEps + FloatEps * ftb.Transmittance[i]);
+    }
+  }
+}
+
+// Early termination adds at most the requested error to every channel, also to the
+// pixel composited over the brightest allowed background; and it does terminate.
+TEST(Compositing, EarlyTerminationWithinItsBound)
+{
+  auto scene = RandomScene(11, W, H);
+  const double background = 1.0;
+  const auto full =
+    RenderImage(scene->View, Settings(vo::OpticalModel::EmissionAbsorption, vo::CompositingOrder::FrontToBack, 0));
+  vo::RenderStats fullStats;
+  RenderImage(scene->View, Settings(vo::OpticalModel::EmissionAbsorption, vo::CompositingOrder::FrontToBack, 0),
+    vo::SerialFor, &fullStats);
+  for (double error : { 1e-2, 1e-3, 1e-5 })
+  {
+    vo::RenderStats stats;
+    auto s = Settings(vo::OpticalModel::EmissionAbsorption, vo::CompositingOrder::FrontToBack, error);
+    s.BackgroundRadianceBound = background;
+    const auto cut = RenderImage(scene->View, s, vo::SerialFor, &stats);
+    EXPECT_LT(stats.Segments, fullStats.Segments) << "termination must actually skip work";
+    // Beyond the termination error itself, only float output rounding (2^-24 relative).
+    double worst = 0;
+    for (std::size_t p = 0; p < full.Transmittance.size(); ++p)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        const double d = std::fabs(full.Radiance[4 * p + c] - cut.Radiance[4 * p + c]);
+        EXPECT_LE(d, error + 4 * FloatEps);
+        worst = std::max(worst, d);
+      }
+      const double dT = std::fabs(full.Transmittance[p] - cut.Transmittance[p]);
+      EXPECT_LE(dT, error + FloatEps);
+      for (int c = 0; c < 3; ++c)
+      {
+        const double over = full.Radiance[4 * p + c] + full.Transmittance[p] * background;
+        const double overCut = cut.Radiance[4 * p + c] + cut.Transmittance[p] * background;
+        EXPECT_LE(std::fabs(over - overCut), error + 4 * FloatEps);
+      }
+    }
+    EXPECT_GT(worst, 0.0) << "the scene must exercise termination";
+  }
+}
+
+TEST(Compositing, TerminationTransmittanceFollowsTheBound)
+{
+  EXPECT_DOUBLE_EQ(vo::TerminationTransmittance(1e-3, 4.0, 1.0), 1e-3 / 5.0);
+  // Dim scenes never let T_cut exceed the error: transmittance itself is an output.
+  EXPECT_DOUBLE_EQ(vo::TerminationTransmittance(1e-3, 0.1, 0.0), 1e-3);
+  EXPECT_DOUBLE_EQ(vo::TerminationTransmittance(0.0, 1.0, 1.0), 1e-300);
+  EXPECT_DOUBLE_EQ(vo::TerminationTransmittance(std::nan(""), 1.0, 1.0), 1e-300);
+}
+
+// Pixels are independent, so any partition over any number of threads gives the same bits.
+TEST(Compositing, ImagesIdenticalForAnyThreadCount)
+{
+  auto scene = RandomScene(3, 61, 37);
+  for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+  {
+    const auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
+    const auto serial = RenderImage(scene->View, s);
+    for (int threads : { 2, 3, 8 })
+    {
+      const auto parallel = RenderImage(scene->View, s, ThreadedFor(threads, threads));
+      ASSERT_EQ(serial.Radiance.size(), parallel.Radiance.size());
+      EXPECT_EQ(0, std::memcmp(serial.Radiance.data(), parallel.Radiance.data(),
+                     serial.Radiance.size() * sizeof(float)));
+      EXPECT_EQ(0, std::memcmp(serial.Transmittance.data(), parallel.Transmittance.data(),
+                     serial.Transmittance.size() * sizeof(float)));
+    }
+  }
+}
+
+// Invalid scenes are reported and give a transparent, finite image.
+TEST(Compositing, InvalidInputsGiveTransparentImages)
+{
+  auto scene = RandomScene(5, 8, 8);
+  vo::RenderSettings s;
+  for (double step : { 0.0, -1.0, std::nan(""), HUGE_VAL })
+  {
+    s.SampleDistance = step;
+    EXPECT_FALSE(vo::Validate(scene->View, s).empty());
+    const auto img = RenderImage(scene->View, s);
+    for (float v : img.Transmittance)
+    {
+      EXPECT_EQ(v, 1.f);
+    }
+    for (float v : img.Radiance)
+    {
+      EXPECT_EQ(v, 0.f);
+    }
+  }
+  s.SampleDistance = 0.1;
+  vo::Scene empty = scene->View;
+  vo::ScalarVolume none;
+  empty.Volume = &none;
+  EXPECT_NE(vo::Validate(empty, s).find("empty"), std::string::npos);
+  vo::ScalarVolume thin = MakeVolume(4, 4, 2, { 1, 1, 1 }, [](double, double, double) { return 1.f; });
+  thin = vo::ScalarVolume(4, 4, 1, std::vector<float>(16, 1.f), thin.WorldToIndex());
+  vo::Scene flat = scene->View;
+  flat.Volume = &thin;
+  EXPECT_NE(vo::Validate(flat, s).find("one point thick"), std::string::npos);
+}
+
+// NaN voxels: cells touching them are empty, other pixels are untouched, nothing is NaN.
+TEST(Compositing, NonFiniteVoxelsStayLocal)
+{
+  auto clean = RandomScene(9, W, H);
+  std::vector<float> values(clean->Volume.Data(), clean->Volume.Data() + 9 * 9 * 9);
+  values[4 + 9 * (4 + 9 * 4)] = std::nanf("");
+  values[0] = INFINITY;
+  OwnedScene dirty(vo::ScalarVolume(9, 9, 9, values, clean->Volume.WorldToIndex()),
+    clean->Table, clean->View.Rays);
+  EXPECT_EQ(dirty.Volume.NonFiniteCount(), 2);
+  const auto s = Settings(vo::OpticalModel::EmissionAbsorption, vo::CompositingOrder::FrontToBack, 0);
+  const auto a = RenderImage(clean->View, s);
+  const auto b = RenderImage(dirty.View, s);
+  // A pixel may change only if its ray meets a cell that has a bad voxel as a corner:
+  // index boxes [3, 5]^3 around voxel (4, 4, 4) and [0, 1]^3 at voxel (0, 0, 0).
+  const vo::Mat4& w2i = clean->Volume.WorldToIndex();
+  int changed = 0, mayChange = 0;
+  for (int py = 0; py < H; ++py)
+  {
+    for (int px = 0; px < W; ++px)
+    {
+      const vo::Ray r = clean->View.Rays.Generate(px, py);
+      const vo::Vec3 o = vo::TransformPoint(w2i, r.Origin), d = vo::TransformVector(w2i, r.Direction);
+      double t0 = r.TMin, t1 = r.TMax, u0 = r.TMin, u1 = r.TMax;
+      const bool near = vo::ClipToBox(o, d, { 3, 3, 3 }, { 5, 5, 5 }, t0, t1) ||
+        vo::ClipToBox(o, d, { 0, 0, 0 }, { 1, 1, 1 }, u0, u1);
+      mayChange += near;
+      const std::size_t p = static_cast<std::size_t>(py) * W + px;
+      bool differs = a.Transmittance[p] != b.Transmittance[p];
+      for (int k = 0; k < 4; ++k)
+      {
+        ASSERT_TRUE(std::isfinite(b.Radiance[4 * p + k]));
+        differs = differs || a.Radiance[4 * p + k] != b.Radiance[4 * p + k];
+      }
+      changed += differs;
+      if (!near)
+      {
+        EXPECT_FALSE(differs) << "pixel " << px << ", " << py << " is far from every bad voxel";
+      }
+    }
+  }
+  EXPECT_GT(changed, 0);
+  EXPECT_GT(mayChange, 0);
+}
