@@ -29,7 +29,7 @@ set(volumeoptics_vtk_components
   CommonCore CommonDataModel CommonExecutionModel CommonMath CommonSystem
   RenderingCore RenderingVolume RenderingOpenGL2 glew)
 set(volumeoptics_vtk_test_components
-  IOImage ImagingCore RenderingVolumeOpenGL2 InteractionStyle FiltersCore FiltersSources
+  CommonTransforms IOImage ImagingCore RenderingVolumeOpenGL2 InteractionStyle FiltersCore FiltersSources
   ChartsCore ViewsContext2D RenderingContextOpenGL2 IOXML)
 
 if (VOLUMEOPTICS_BUILD_PLUGIN)

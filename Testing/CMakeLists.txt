@@ -12,3 +12,27 @@ gtest_discover_tests(volumeoptics-kernel-tests
   TEST_PREFIX "kernel."
   PROPERTIES LABELS kernel
   DISCOVERY_MODE PRE_TEST)
+
+# VTK-level tests: the ray caster without a window, the mapper in a render window (the
+# suite runs under Xvfb, see scripts/test.sh).
+add_executable(volumeoptics-vtk-tests
+  Vtk/TestMapper.cxx
+  Vtk/TestRayCaster.cxx)
+target_link_libraries(volumeoptics-vtk-tests PRIVATE
+  VolumeOptics::VolumeOptics
+  VTK::CommonTransforms
+  VTK::FiltersSources
+  VTK::RenderingOpenGL2
+  VTK::RenderingVolumeOpenGL2
+  GTest::gtest_main)
+target_include_directories(volumeoptics-vtk-tests PRIVATE Vtk)
+vtk_module_autoinit(TARGETS volumeoptics-vtk-tests
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+gtest_discover_tests(volumeoptics-vtk-tests
+  TEST_PREFIX "vtk."
+  PROPERTIES LABELS vtk
+  DISCOVERY_MODE PRE_TEST)
+
+if (VOLUMEOPTICS_BUILD_PLUGIN AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Python/CMakeLists.txt")
+  add_subdirectory(Python)
+endif ()

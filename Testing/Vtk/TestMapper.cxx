@@ -1,0 +1,314 @@
+// vtkOpticalModelVolumeMapper in a real render window (run under Xvfb): the ray
+// caster's pixels, depth compositing with opaque geometry, agreement with VTK's
+// fixed-point mapper, and bad input.
+#include "VtkTestUtilities.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
+
+#include "vtkActor.h"
+#include "vtkCamera.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkFloatArray.h"
+#include "vtkPlaneSource.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <sstream>
+
+using namespace vo_vtk_test;
+
+namespace
+{
+constexpr int W = 160, H = 120;
+const double Zero[3] = { 0, 0, 0 };
+
+struct Window
+{
+  vtkNew<vtkRenderWindow> RenWin;
+  vtkNew<vtkRenderer> Ren;
+  Window(double r = 0, double g = 0, double b = 0)
+  {
+    this->RenWin->SetSize(W, H);
+    this->RenWin->SetMultiSamples(0);
+    this->RenWin->OffScreenRenderingOn();
+    this->RenWin->AddRenderer(this->Ren);
+    this->Ren->SetBackground(r, g, b);
+  }
+  /// RGB of the rendered frame, row by row from the bottom, in [0, 1].
+  std::vector<float> Pixels()
+  {
+    this->RenWin->Render();
+    vtkNew<vtkFloatArray> rgba;
+    this->RenWin->GetRGBAPixelData(0, 0, W - 1, H - 1, 0, rgba);
+    std::vector<float> rgb(3 * W * H);
+    for (int i = 0; i < W * H; ++i)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[3 * i + c] = rgba->GetValue(4 * i + c);
+      }
+    }
+    return rgb;
+  }
+};
+
+vtkSmartPointer<vtkImageData> Blob()
+{
+  const int n[3] = { 24, 20, 18 };
+  const double sp[3] = { 0.5, 0.6, 0.7 };
+  return MakeImage(n, sp, Zero, [](double x, double y, double z) {
+    const double dx = x - 5.5, dy = y - 5.5, dz = z - 6.0;
+    return 100.0 * std::exp(-(dx * dx + dy * dy + dz * dz) / 12.0);
+  });
+}
+
+vtkSmartPointer<vtkVolumeProperty> BlobProperty()
+{
+  return MakeProperty({ { 0, 0.0 }, { 20, 0.05 }, { 60, 0.4 }, { 100, 0.9 } },
+    { { 0, { 0.1, 0.2, 1.0 } }, { 50, { 1.0, 0.6, 0.2 } }, { 100, { 1.0, 1.0, 0.9 } } }, 1.0);
+}
+
+void LookAtBlob(vtkCamera* cam)
+{
+  cam->SetFocalPoint(5.8, 5.7, 6.0);
+  cam->SetPosition(18, 14, 30);
+  cam->SetViewUp(0, 1, 0);
+  cam->SetViewAngle(30);
+}
+}
+
+// The same kernel path: window pixels are the ray caster's, quantised to 8 bits.
+// Tolerance 1/255: 0.5/255 for the framebuffer's rounding of the blended result plus
+// 0.5/255 for the blend itself in 8-bit fixed point.
+TEST(Mapper, MatchesTheRayCasterInARenderWindow)
+{
+  auto img = Blob();
+  auto prop = BlobProperty();
+  for (int model = 0; model < 3; ++model)
+  {
+    Window win;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(img);
+    mapper->SetOpticalModel(model);
+    mapper->SetSampleDistance(0.2);
+    vtkNew<vtkVolume> vol;
+    vol->SetMapper(mapper);
+    vol->SetProperty(prop);
+    win.Ren->AddVolume(vol);
+    LookAtBlob(win.Ren->GetActiveCamera());
+    win.Ren->ResetCameraClippingRange();
+    // Absorption only shows the background, so give it one.
+    if (model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY)
+    {
+      win.Ren->SetBackground(1, 1, 1);
+    }
+    const std::vector<float> window = win.Pixels();
+    EXPECT_GT(mapper->GetLastNumberOfSamples(), 0);
+
+    vtkNew<vtkOpticalModelRayCaster> caster;
+    caster->SetInputData(img);
+    caster->SetVolumeProperty(prop);
+    caster->SetCamera(win.Ren->GetActiveCamera());
+    caster->SetOutputSize(W, H);
+    caster->SetOpticalModel(model);
+    caster->SetSampleDistance(0.2);
+    caster->Update();
+    auto* rad = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Radiance"));
+    auto* tr = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Transmittance"));
+    const double bg = model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ? 1.0 : 0.0;
+    double worst = 0, signal = 0;
+    for (int i = 0; i < W * H; ++i)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        const double want = std::min(1.0, rad->GetValue(4 * i + c) + tr->GetValue(i) * bg);
+        worst = std::max(worst, std::fabs(window[3 * i + c] - want));
+        signal += std::fabs(want - bg);
+      }
+    }
+    EXPECT_GT(signal, 100.0) << "model " << model << ": the volume must be visible";
+    EXPECT_LE(worst, 1.0 / 255 + 1e-6) << "model " << model;
+  }
+}
+
+// Opaque geometry inside the volume ends the rays: an unlit green plane halfway through
+// a homogeneous slab shows as c (1 - T) + T green with T = (1 - alpha)^((D/2)/u).
+// Tolerance: 1/255 of 8-bit rounding, plus the 24-bit depth buffer's error in the
+// stopping distance (range / 2^24, ~1e-6 world units: negligible).
+TEST(Mapper, CompositesWithOpaqueGeometryByDepth)
+{
+  const int n[3] = { 5, 5, 9 };
+  const double sp[3] = { 1, 1, 0.5 }; // 4 world units thick
+  auto img = MakeImage(n, sp, Zero, [](double, double, double) { return 1.0; });
+  const double alpha = 0.4, unit = 1.0, colour[3] = { 1.0, 0.2, 0.2 };
+  auto prop = MakeProperty({ { 0, alpha }, { 2, alpha } }, { { 0, { 1.0, 0.2, 0.2 } }, { 2, { 1.0, 0.2, 0.2 } } }, unit);
+
+  Window win;
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  mapper->SetInputData(img);
+  mapper->SetSampleDistance(0.1);
+  mapper->SetEarlyTerminationError(0);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vol->SetProperty(prop);
+  win.Ren->AddVolume(vol);
+
+  vtkNew<vtkPlaneSource> plane;
+  plane->SetOrigin(-1, -1, 2.0);
+  plane->SetPoint1(5, -1, 2.0);
+  plane->SetPoint2(-1, 5, 2.0);
+  vtkNew<vtkPolyDataMapper> pm;
+  pm->SetInputConnection(plane->GetOutputPort());
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(pm);
+  actor->GetProperty()->LightingOff();
+  actor->GetProperty()->SetColor(0, 1, 0);
+  win.Ren->AddActor(actor);
+
+  vtkCamera* cam = win.Ren->GetActiveCamera();
+  cam->ParallelProjectionOn();
+  cam->SetParallelScale(1.0);
+  cam->SetFocalPoint(2, 2, 0);
+  cam->SetPosition(2, 2, 20);
+  cam->SetViewUp(0, 1, 0);
+  win.Ren->ResetCameraClippingRange();
+  const std::vector<float> px = win.Pixels();
+
+  const double t = std::pow(1 - alpha, 2.0 / unit);
+  const double want[3] = { colour[0] * (1 - t), colour[1] * (1 - t) + t, colour[2] * (1 - t) };
+  const int centre = (H / 2) * W + W / 2;
+  for (int c = 0; c < 3; ++c)
+  {
+    EXPECT_NEAR(px[3 * centre + c], want[c], 1.0 / 255 + 1e-6) << "channel " << c;
+  }
+}
+
+// Both mappers integrate emission + absorption with VTK's opacity semantics. Where the
+// images differ it is by VTK's known display step (the ray image is drawn as a
+// bilinear texture magnified by N/(N-1): up to half a pixel of shift) and its 15-bit
+// arithmetic. Per-pixel tolerance: 2/255 (two 8-bit roundings) + half the largest
+// difference to a neighbouring pixel in our image (the half-pixel shift) + N 2^-15 for
+// N steps of 15-bit rounding.
+TEST(Mapper, AgreesWithVtkFixedPointMapper)
+{
+  auto img = Blob();
+  auto prop = BlobProperty();
+  const double step = 0.1;
+  std::vector<float> ours, theirs;
+  {
+    Window win;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(img);
+    mapper->SetSampleDistance(step);
+    vtkNew<vtkVolume> vol;
+    vol->SetMapper(mapper);
+    vol->SetProperty(prop);
+    win.Ren->AddVolume(vol);
+    LookAtBlob(win.Ren->GetActiveCamera());
+    win.Ren->ResetCameraClippingRange();
+    ours = win.Pixels();
+  }
+  {
+    Window win;
+    vtkNew<vtkFixedPointVolumeRayCastMapper> mapper;
+    mapper->SetInputData(img);
+    mapper->SetSampleDistance(step);
+    mapper->SetInteractiveSampleDistance(step);
+    mapper->AutoAdjustSampleDistancesOff();
+    mapper->SetImageSampleDistance(1.0);
+    mapper->LockSampleDistanceToInputSpacingOff();
+    vtkNew<vtkVolume> vol;
+    vol->SetMapper(mapper);
+    vol->SetProperty(prop);
+    win.Ren->AddVolume(vol);
+    LookAtBlob(win.Ren->GetActiveCamera());
+    win.Ren->ResetCameraClippingRange();
+    theirs = win.Pixels();
+  }
+  const double steps = 25.0 / step; // the blob's diagonal over the step
+  int outside = 0;
+  double rmse = 0, signal = 0;
+  for (int y = 0; y < H; ++y)
+  {
+    for (int x = 0; x < W; ++x)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        const int i = 3 * (y * W + x) + c;
+        double grad = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+        {
+          for (int dx = -1; dx <= 1; ++dx)
+          {
+            const int xx = std::clamp(x + dx, 0, W - 1), yy = std::clamp(y + dy, 0, H - 1);
+            grad = std::max(grad, static_cast<double>(std::fabs(ours[3 * (yy * W + xx) + c] - ours[i])));
+          }
+        }
+        const double tol = 2.0 / 255 + 0.5 * grad + steps / 32768.0;
+        const double d = std::fabs(ours[i] - theirs[i]);
+        outside += d > tol;
+        rmse += d * d;
+        signal += ours[i];
+      }
+    }
+  }
+  rmse = std::sqrt(rmse / (3.0 * W * H));
+  std::cout << "RMSE against vtkFixedPointVolumeRayCastMapper: " << rmse << "\n";
+  EXPECT_GT(signal, 100.0);
+  EXPECT_EQ(outside, 0) << "RMSE " << rmse;
+}
+
+TEST(Mapper, BadInputRendersNothingAndSaysWhy)
+{
+  auto prop = BlobProperty();
+  auto nan = Blob();
+  vtkFloatArray::SafeDownCast(nan->GetPointData()->GetScalars())->SetValue(1234, std::nanf(""));
+  const int thin[3] = { 6, 6, 1 };
+  const double sp[3] = { 1, 1, 1 };
+  auto flat = MakeImage(thin, sp, Zero, [](double, double, double) { return 50; });
+  struct Case
+  {
+    vtkSmartPointer<vtkImageData> Image;
+    double Step;
+    const char* Message;
+    bool Visible;
+  };
+  for (const Case& c : { Case{ nan, 0.2, "NaN", true }, Case{ flat, 0.2, "one point thick", false },
+         Case{ Blob(), -1.0, "SampleDistance", true }, Case{ Blob(), std::nan(""), "SampleDistance", true } })
+  {
+    Window win;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(c.Image);
+    mapper->SetSampleDistance(c.Step);
+    MessageLog log(mapper);
+    vtkNew<vtkVolume> vol;
+    vol->SetMapper(mapper);
+    vol->SetProperty(prop);
+    win.Ren->AddVolume(vol);
+    LookAtBlob(win.Ren->GetActiveCamera());
+    win.Ren->ResetCameraClippingRange();
+    const std::vector<float> px = win.Pixels();
+    EXPECT_TRUE(log.Has(c.Message)) << log.All();
+    double sum = 0;
+    for (float v : px)
+    {
+      ASSERT_TRUE(std::isfinite(v));
+      sum += v;
+    }
+    EXPECT_EQ(sum > 0, c.Visible) << c.Message;
+  }
+
+  std::ostringstream s;
+  vtkNew<vtkOpticalModelVolumeMapper> m;
+  m->SetCompositingOrderToBackToFront();
+  m->SetOpticalModelToAbsorptionOnly();
+  m->Print(s);
+  EXPECT_NE(s.str().find("CompositingOrder: BackToFront"), std::string::npos);
+  EXPECT_NE(s.str().find("OpticalModel: AbsorptionOnly"), std::string::npos);
+}
