@@ -65,6 +65,8 @@ vtk_module_build(
   TEST_DIRECTORY_NAME NONE)
 
 # The CMake package: find_package(VolumeOptics) then link VolumeOptics::VolumeOptics.
+# vtk_module_build installs the targets (VolumeOptics-targets.cmake) and the module
+# properties; this config file finds VTK and includes them.
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/VolumeOpticsConfig.cmake.in
   "${CMAKE_BINARY_DIR}/VolumeOpticsConfig.cmake"
@@ -73,9 +75,6 @@ write_basic_package_version_file("${CMAKE_BINARY_DIR}/VolumeOpticsConfigVersion.
   COMPATIBILITY SameMinorVersion)
 install(FILES "${CMAKE_BINARY_DIR}/VolumeOpticsConfig.cmake"
   "${CMAKE_BINARY_DIR}/VolumeOpticsConfigVersion.cmake"
-  DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/VolumeOptics")
-install(EXPORT VolumeOptics NAMESPACE VolumeOptics::
-  FILE VolumeOptics-targets.cmake
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/VolumeOptics")
 
 if (VOLUMEOPTICS_BUILD_TESTING)

@@ -36,3 +36,10 @@ gtest_discover_tests(volumeoptics-vtk-tests
 if (VOLUMEOPTICS_BUILD_PLUGIN AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Python/CMakeLists.txt")
   add_subdirectory(Python)
 endif ()
+
+# cmake --install gives a package that a downstream project finds and links.
+add_test(NAME install.find_package
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/Install/run-install-test.sh"
+    "${CMAKE_BINARY_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/Install/Downstream"
+    "${CMAKE_CURRENT_BINARY_DIR}/install-test" "${VTK_DIR}")
+set_tests_properties(install.find_package PROPERTIES LABELS install)
