@@ -138,7 +138,8 @@ int vtkOpticalModelRayCaster::RequestData(
   output->GetPointData()->AddArray(transmittance);
 
   vo::Image image;
-  image.Resize(w, h); // transparent, the defined result of every failure below
+  image.Resize(w, h);
+  image.Clear(); // transparent: the defined result of every failure below
   int cellFlag = 0;
   vtkDataArray* scalars = input ? vtkAbstractMapper::GetScalars(input, VTK_SCALAR_MODE_DEFAULT,
                                     VTK_GET_ARRAY_BY_ID, 0, nullptr, cellFlag)

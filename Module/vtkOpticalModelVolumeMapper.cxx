@@ -18,7 +18,6 @@
 #include "vtkVolume.h"
 #include "vtk_glew.h"
 
-#include <vector>
 
 /**
  * Draws the kernel's premultiplied float image over the renderer's viewport: one texel
@@ -102,6 +101,7 @@ vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
   : Core(new vtkOpticalModelRenderCore(this))
   , Display(new vtkOpticalModelImageDisplay)
+  , Frame(new vo::Image)
 {
 }
 
@@ -141,13 +141,13 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     ren->GetActiveCamera(), ren->GetTiledAspectRatio(), width, height);
 
   // Opaque geometry has been drawn already; its depth ends the rays.
-  std::vector<float> depth(static_cast<std::size_t>(width) * height, 1.0f);
-  ren->GetRenderWindow()->GetZbufferData(x0, y0, x0 + width - 1, y0 + height - 1, depth.data());
+  this->Depth.resize(static_cast<std::size_t>(width) * height);
+  ren->GetRenderWindow()->GetZbufferData(
+    x0, y0, x0 + width - 1, y0 + height - 1, this->Depth.data());
 
-  vo::Image image;
-  const vo::RenderStats stats = this->Core->Render(rays, depth.data(), image);
+  const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame);
   this->LastNumberOfSamples = stats.Segments;
-  this->Display->Draw(ren, image);
+  this->Display->Draw(ren, *this->Frame);
 
   timer->StopTimer();
   this->TimeToDraw = timer->GetElapsedTime();

@@ -33,8 +33,13 @@
 #include "vtkVolumeMapper.h"
 
 #include <memory> // for std::unique_ptr
+#include <vector> // for std::vector
 
 class vtkOpticalModelRenderCore;
+namespace vo
+{
+struct Image;
+}
 class vtkOpticalModelImageDisplay;
 
 class VOLUMEOPTICS_EXPORT vtkOpticalModelVolumeMapper : public vtkVolumeMapper
@@ -128,6 +133,8 @@ private:
 
   std::unique_ptr<vtkOpticalModelRenderCore> Core;
   std::unique_ptr<vtkOpticalModelImageDisplay> Display;
+  std::unique_ptr<vo::Image> Frame;        // reused between renders
+  std::vector<float> Depth;                // the window's depth under the viewport
 };
 
 #endif

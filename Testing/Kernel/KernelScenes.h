@@ -93,9 +93,10 @@ inline std::unique_ptr<OwnedScene> HomogeneousSlab(
     ConstantTable(alpha, rgb, unit), TopDownCamera(size, 1, 1));
 }
 
-/// A reproducible random scene: a smooth random field on 9^3 points and a random
+/// A reproducible random scene: a smooth random field on points^3 points and a random
 /// piecewise-linear TF with some nearly opaque entries, seen in perspective.
-inline std::unique_ptr<OwnedScene> RandomScene(unsigned seed, int w, int h, double unit = 0.05)
+inline std::unique_ptr<OwnedScene> RandomScene(
+  unsigned seed, int w, int h, double unit = 0.05, int points = 9)
 {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -129,7 +130,8 @@ inline std::unique_ptr<OwnedScene> RandomScene(unsigned seed, int w, int h, doub
   auto rays = vo::PixelRays::LookAt(
     { 0.5, 0.4, 3.0 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30.0, false, 1.0, 1.0, 5.0, w, h);
   return std::make_unique<OwnedScene>(
-    MakeVolume(9, 9, 9, size, field), vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, unit), rays);
+    MakeVolume(points, points, points, size, field),
+    vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, unit), rays);
 }
 
 /// A ParallelFor on `threads` std::threads, rows dealt out in blocks of `block`.

@@ -128,6 +128,41 @@ TEST(Compositing, ImagesIdenticalForAnyThreadCount)
   }
 }
 
+// Skipping blocks that the TF makes transparent is exact: same bits, less work. The TF
+// is zero below 0.9 so that most of the random scene is empty space.
+TEST(Compositing, EmptySpaceSkippingChangesNoBit)
+{
+  auto scene = RandomScene(13, W, H, 0.05, 41); // 5^3 blocks of 8^3 cells
+  const int n = 64;
+  std::vector<double> alpha(n), rgb(3 * n, 0.8);
+  for (int i = 0; i < n; ++i)
+  {
+    const double s = 2.5 * i / (n - 1);
+    alpha[i] = s < 0.9 ? 0.0 : 0.6 * (s - 0.9);
+  }
+  OwnedScene sparse(vo::ScalarVolume(41, 41, 41,
+                      std::vector<float>(scene->Volume.Data(), scene->Volume.Data() + 41 * 41 * 41),
+                      scene->Volume.WorldToIndex()),
+    vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, 0.05), scene->View.Rays);
+  for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+  {
+    for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+    {
+      auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
+      s.Interp = interp;
+      s.SampleDistance = 0.003;
+      s.SkipEmptySpace = false;
+      vo::RenderStats all, skipped;
+      const auto a = RenderImage(sparse.View, s, vo::SerialFor, &all);
+      s.SkipEmptySpace = true;
+      const auto b = RenderImage(sparse.View, s, vo::SerialFor, &skipped);
+      EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
+      EXPECT_EQ(0, std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)));
+      EXPECT_LT(skipped.Segments, all.Segments) << "the scene must have empty space to skip";
+    }
+  }
+}
+
 // Invalid scenes are reported and give a transparent, finite image.
 TEST(Compositing, InvalidInputsGiveTransparentImages)
 {

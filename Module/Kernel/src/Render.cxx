@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 
 namespace vo
@@ -13,8 +15,8 @@ void Image::Resize(int w, int h)
   this->Width = w;
   this->Height = h;
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  this->Radiance.assign(4 * n, 0.f);
-  this->Transmittance.assign(n, 1.f);
+  this->Radiance.resize(4 * n);
+  this->Transmittance.resize(n);
 }
 
 void Image::Clear()
@@ -81,14 +83,120 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
 namespace
 {
 
+/// A part [T0, T1) of a ray where the medium may be non-empty.
+struct Interval
+{
+  double T0, T1;
+};
+
+/// Which blocks of the volume can contribute under the current transfer function:
+/// a block is empty if every TF entry that its value range can reach (including the
+/// neighbours used by linear table interpolation) has zero extinction. Samples in an
+/// empty block would add exactly nothing (transmittance 1, radiance 0), so skipping
+/// them changes no bit of the image.
+class Occupancy
+{
+public:
+  Occupancy(const ScalarVolume& volume, const TransferFunctionTable& tf)
+    : Volume(&volume)
+  {
+    const int n = tf.Size();
+    std::vector<int> nonzero(n + 1, 0); // prefix counts of entries with extinction > 0
+    for (int i = 0; i < n; ++i)
+    {
+      nonzero[i + 1] = nonzero[i] + (tf.Entry(i).Extinction > 0.f);
+    }
+    const int* nb = volume.BlockCounts();
+    const std::int64_t count = static_cast<std::int64_t>(nb[0]) * nb[1] * nb[2];
+    this->Occupied.resize(count);
+    for (std::int64_t b = 0; b < count; ++b)
+    {
+      const float lo = volume.BlockMin(b), hi = volume.BlockMax(b);
+      if (!(lo <= hi))
+      {
+        this->Occupied[b] = 0; // only NaN voxels: empty space
+        continue;
+      }
+      const int i0 = static_cast<int>(std::floor(tf.Coordinate(lo)));
+      const int i1 = std::min(static_cast<int>(std::ceil(tf.Coordinate(hi))), n - 1);
+      this->Occupied[b] = nonzero[i1 + 1] - nonzero[i0] > 0;
+    }
+  }
+
+  /// The occupied parts of the ray range [t0, t1], in order, adjacent ones merged,
+  /// found by a 3-D DDA over the blocks (ray o + t d in index space).
+  void Intervals(Vec3 o, Vec3 d, double t0, double t1, std::vector<Interval>& out) const
+  {
+    out.clear();
+    const ScalarVolume& v = *this->Volume;
+    const int* nb = v.BlockCounts();
+    constexpr double size = ScalarVolume::BlockCells;
+    int b[3], stepDir[3];
+    double tNext[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const double p = o[a] + t0 * d[a];
+      b[a] = std::clamp(static_cast<int>(std::floor(p / size)), 0, nb[a] - 1);
+      if (d[a] > 0)
+      {
+        stepDir[a] = 1;
+        tNext[a] = ((b[a] + 1) * size - o[a]) / d[a];
+      }
+      else if (d[a] < 0)
+      {
+        stepDir[a] = -1;
+        tNext[a] = (b[a] * size - o[a]) / d[a];
+      }
+      else
+      {
+        stepDir[a] = 0;
+        tNext[a] = std::numeric_limits<double>::infinity();
+      }
+    }
+    double t = t0;
+    const int maxSteps = nb[0] + nb[1] + nb[2] + 3;
+    for (int s = 0; s < maxSteps && t < t1; ++s)
+    {
+      const int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+      const double exit = std::min(tNext[a], t1);
+      const std::int64_t id = b[0] + static_cast<std::int64_t>(nb[0]) * (b[1] + static_cast<std::int64_t>(nb[1]) * b[2]);
+      if (this->Occupied[id] && exit > t)
+      {
+        if (!out.empty() && out.back().T1 == t)
+        {
+          out.back().T1 = exit;
+        }
+        else
+        {
+          out.push_back({ t, exit });
+        }
+      }
+      t = exit;
+      b[a] += stepDir[a];
+      if (b[a] < 0 || b[a] >= nb[a])
+      {
+        break;
+      }
+      // From the origin, not by accumulation: boundaries stay where the grid has them.
+      tNext[a] = ((stepDir[a] > 0 ? b[a] + 1 : b[a]) * size - o[a]) / d[a];
+    }
+  }
+
+private:
+  const ScalarVolume* Volume;
+  std::vector<unsigned char> Occupied;
+};
+
 /// Equidistant traversal: the ray range [t0, t1] cut at the lattice of distances
 /// k * step from the eye (k integer; `eyeDistance` is the eye's distance to t = 0), so
 /// samples move neither with the volume nor with the clipping planes. Interior pieces
-/// are full steps; the first and last are partial. Positions come from the integer k,
-/// never from a running sum. Each piece goes to visit(a, b, isFullStep); visiting stops
-/// when it returns false.
+/// are full steps; the first and last are partial and always visited. A full step is
+/// visited if its midpoint lies in one of the occupied `intervals`. Positions come from
+/// the integer k, never from a running sum. Each piece goes to visit(a, b, isFullStep);
+/// visiting stops when it returns false.
 template <CompositingOrder O, class Visit>
-void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step, Visit&& visit)
+void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step,
+  const std::vector<Interval>& intervals, Visit&& visit)
 {
   const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
   const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
@@ -100,17 +208,27 @@ void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double 
   const auto k0 = static_cast<std::int64_t>(first);
   const auto k1 = static_cast<std::int64_t>(last);
   auto at = [&](std::int64_t k) { return static_cast<double>(k) * step - eyeDistance; };
+  // Full steps [at(k), at(k + 1)] whose midpoint lies in [i.T0, i.T1), within [k0, k1).
+  auto range = [&](const Interval& i, std::int64_t& kb, std::int64_t& ke) {
+    kb = std::max(k0, static_cast<std::int64_t>(std::ceil((i.T0 + eyeDistance) / step - 0.5)));
+    ke = std::min(k1, static_cast<std::int64_t>(std::ceil((i.T1 + eyeDistance) / step - 0.5)));
+  };
+  std::int64_t kb, ke;
   if constexpr (O == CompositingOrder::FrontToBack)
   {
     if (!visit(t0, at(k0), false))
     {
       return;
     }
-    for (std::int64_t k = k0; k < k1; ++k)
+    for (const Interval& i : intervals)
     {
-      if (!visit(at(k), at(k + 1), true))
+      range(i, kb, ke);
+      for (std::int64_t k = kb; k < ke; ++k)
       {
-        return;
+        if (!visit(at(k), at(k + 1), true))
+        {
+          return;
+        }
       }
     }
     visit(at(k1), t1, false);
@@ -118,9 +236,13 @@ void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double 
   else
   {
     visit(at(k1), t1, false);
-    for (std::int64_t k = k1 - 1; k >= k0; --k)
+    for (auto i = intervals.rbegin(); i != intervals.rend(); ++i)
     {
-      visit(at(k), at(k + 1), true);
+      range(*i, kb, ke);
+      for (std::int64_t k = ke - 1; k >= kb; --k)
+      {
+        visit(at(k), at(k + 1), true);
+      }
     }
     visit(t0, at(k0), false);
   }
@@ -200,6 +322,7 @@ struct Context
   const Scene* Input;
   const RenderSettings* Settings;
   const StepTable* FullStep;
+  const Occupancy* Occupied; ///< null: visit every step
   double Cutoff;
   Image* Out;
 };
@@ -219,6 +342,7 @@ std::int64_t RenderRows(const Context& ctx, std::int64_t rowBegin, std::int64_t 
   constexpr OpticsFunction optics = ModelOptics<M>();
   const int width = scene.Rays.Width();
   std::int64_t segments = 0;
+  std::vector<Interval> intervals;
 
   for (std::int64_t py = rowBegin; py < rowEnd; ++py)
   {
@@ -234,14 +358,25 @@ std::int64_t RenderRows(const Context& ctx, std::int64_t rowBegin, std::int64_t 
       }
       const Vec3 o = TransformPoint(w2i, ray.Origin);
       const Vec3 d = TransformVector(w2i, ray.Direction);
+      float* rgba = &ctx.Out->Radiance[4 * pixel];
       if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, boxLo, boxHi, t0, t1))
       {
-        continue; // the image was cleared to transparent
+        std::fill(rgba, rgba + 4, 0.f);
+        ctx.Out->Transmittance[pixel] = 1.f;
+        continue;
       }
       ++raysHit;
+      if (ctx.Occupied)
+      {
+        ctx.Occupied->Intervals(o, d, t0, t1, intervals);
+      }
+      else
+      {
+        intervals.assign(1, { t0, t1 });
+      }
 
       Compositor<M, O> acc;
-      ForEachEquidistantSegment<O>(t0, t1, ray.EyeDistance, step, [&](double a, double b, bool full) {
+      ForEachEquidistantSegment<O>(t0, t1, ray.EyeDistance, step, intervals, [&](double a, double b, bool full) {
         if (!(b > a))
         {
           return true; // a rounding sliver at the ends of the range
@@ -255,7 +390,6 @@ std::int64_t RenderRows(const Context& ctx, std::int64_t rowBegin, std::int64_t 
         return acc.Add(seg, ctx.Cutoff);
       });
 
-      float* rgba = &ctx.Out->Radiance[4 * pixel];
       for (int c = 0; c < 3; ++c)
       {
         rgba[c] = static_cast<float>(acc.L[c]);
@@ -319,16 +453,23 @@ RenderStats Render(
   const Scene& scene, const RenderSettings& settings, Image& image, const ParallelFor& parallelFor)
 {
   RenderStats stats;
+  // Every pixel is written below, so a reused image needs no clearing.
   image.Resize(std::max(scene.Rays.Width(), 0), std::max(scene.Rays.Height(), 0));
   if (!Validate(scene, settings).empty())
   {
+    image.Clear();
     return stats;
   }
 
   const StepTable fullStep(*scene.TransferFunction, settings.SampleDistance, OpticsOf(settings.Model));
   const double maxSource =
     settings.Model == OpticalModel::AbsorptionOnly ? 0.0 : scene.TransferFunction->MaxSourceRadiance();
-  Context ctx{ &scene, &settings, &fullStep,
+  std::unique_ptr<Occupancy> occupancy;
+  if (settings.SkipEmptySpace)
+  {
+    occupancy = std::make_unique<Occupancy>(*scene.Volume, *scene.TransferFunction);
+  }
+  Context ctx{ &scene, &settings, &fullStep, occupancy.get(),
     TerminationTransmittance(settings.EarlyTerminationError, maxSource,
       settings.BackgroundRadianceBound),
     &image };

@@ -45,6 +45,9 @@ struct RenderSettings
   double EarlyTerminationError = 1.0e-3;
   /// Brightest background the image will be composited over (1 for an LDR framebuffer).
   double BackgroundRadianceBound = 1.0;
+  /// Skip blocks of the volume that the transfer function makes fully transparent.
+  /// Exact: the image is bit-for-bit the same either way, only faster.
+  bool SkipEmptySpace = true;
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
@@ -73,8 +76,8 @@ struct Image
   std::vector<float> Radiance;      ///< 4 per pixel
   std::vector<float> Transmittance; ///< 1 per pixel
 
-  void Resize(int w, int h);
-  void Clear();
+  void Resize(int w, int h); ///< keeps the allocation; contents undefined until written
+  void Clear();              ///< transparent: radiance 0, transmittance 1
 };
 
 struct RenderStats
