@@ -38,12 +38,12 @@ vo::Mat4 ToMat4(const vtkMatrix4x4* m)
 }
 
 template <class T>
-void ConvertToFloat(const T* in, std::size_t n, std::vector<float>& out)
+void ConvertToFloat(const T* in, std::size_t n, double scale, std::vector<float>& out)
 {
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i)
   {
-    out[i] = static_cast<float>(in[i]);
+    out[i] = static_cast<float>(in[i] * scale);
   }
 }
 
@@ -93,24 +93,35 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
       "(vtkCellDataToPointData), which defines the field between cell centres.");
     return false;
   }
-  if (scalars->GetNumberOfComponents() != 1)
-  {
-    this->Report(Severity::Error,
-      "Scalars with " + std::to_string(scalars->GetNumberOfComponents()) +
-        " components have no supported meaning; give a single-component array.");
-    return false;
-  }
   if (!property)
   {
     this->Report(Severity::Error, "No volume property is set.");
     return false;
   }
-  return this->PrepareVolume(image, scalars, placement) &&
-    this->PrepareTransferFunction(property, params.TransferFunctionTableSize) &&
-    this->PrepareSettings(property, params);
+  const int components = scalars->GetNumberOfComponents();
+  this->UseClassified = components == 4 && !property->GetIndependentComponents();
+  if (components != 1 && !this->UseClassified)
+  {
+    this->Report(Severity::Error,
+      "Scalars with " + std::to_string(components) +
+        " components have no supported meaning: give one component (classified by the "
+        "transfer functions), or four with IndependentComponents off (pre-classified RGB + "
+        "opacity, VTK's dependent-components convention).");
+    return false;
+  }
+  if (!this->PrepareGeometry(image, scalars, placement))
+  {
+    return false;
+  }
+  this->PrepareUnitDistance(property);
+  const bool ready = this->UseClassified
+    ? this->PrepareClassifiedVolume(scalars, property, params.TransferFunctionTableSize)
+    : this->PrepareScalarVolume(scalars) &&
+      this->PrepareTransferFunction(property, params.TransferFunctionTableSize);
+  return ready && this->PrepareSettings(property, params);
 }
 
-bool vtkOpticalModelRenderCore::PrepareVolume(
+bool vtkOpticalModelRenderCore::PrepareGeometry(
   vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement)
 {
   int dims[3];
@@ -153,7 +164,7 @@ bool vtkOpticalModelRenderCore::PrepareVolume(
     vtkMatrix4x4::Multiply4x4(placement, indexToWorld, indexToWorld);
   }
   const vo::Mat4 i2w = ToMat4(indexToWorld);
-  vo::Mat4 w2i;
+  vo::Mat4& w2i = this->WorldToIndex;
   if (!vo::IsAffine(i2w) || !vo::Invert(i2w, w2i))
   {
     this->Report(Severity::Error,
@@ -185,33 +196,106 @@ bool vtkOpticalModelRenderCore::PrepareVolume(
   this->SmallestWorldSpacing = smallest;
   this->WorldDiagonal = vo::Length({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
 
-  const vtkMTimeType t = std::max({ image->GetMTime(), scalars->GetMTime(),
+  std::copy(dims, dims + 3, this->Dims);
+  this->GeometryTime = std::max({ image->GetMTime(), scalars->GetMTime(),
     placement ? placement->GetMTime() : vtkMTimeType(0) });
-  if (this->VolumeSource == scalars && this->VolumeTime == t && !this->Volume.Empty())
-  {
-    return true;
-  }
-  std::vector<float> values;
-  const std::size_t n = static_cast<std::size_t>(numPoints);
+  return true;
+}
+
+bool vtkOpticalModelRenderCore::ConvertScalars(
+  vtkDataArray* scalars, std::vector<float>& values, double scale)
+{
+  const std::size_t n =
+    static_cast<std::size_t>(scalars->GetNumberOfTuples()) * scalars->GetNumberOfComponents();
   switch (scalars->GetDataType())
   {
     vtkTemplateMacro(
-      ConvertToFloat(static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, values));
+      ConvertToFloat(static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, scale, values));
     default:
       this->Report(Severity::Error,
         std::string("Scalars of type ") + scalars->GetDataTypeAsString() + " are not supported.");
       return false;
   }
-  this->Volume = vo::ScalarVolume(dims[0], dims[1], dims[2], std::move(values), w2i);
-  this->VolumeSource = scalars;
-  this->VolumeTime = t;
-  this->TableTime = 0; // the table spans the data range: rebuild it
-  if (this->Volume.NonFiniteCount() > 0)
+  return true;
+}
+
+void vtkOpticalModelRenderCore::ReportNonFinite(std::int64_t count)
+{
+  if (count > 0)
   {
     this->Report(Severity::Warning,
-      std::to_string(this->Volume.NonFiniteCount()) +
+      std::to_string(count) +
         " voxels are NaN or infinite; the cells that touch them are rendered as empty space.");
   }
+}
+
+bool vtkOpticalModelRenderCore::PrepareScalarVolume(vtkDataArray* scalars)
+{
+  if (this->VolumeSource == scalars && this->VolumeTime == this->GeometryTime &&
+    !this->Volume.Empty())
+  {
+    return true;
+  }
+  std::vector<float> values;
+  if (!this->ConvertScalars(scalars, values, 1.0))
+  {
+    return false;
+  }
+  this->Volume = vo::ScalarVolume(this->Dims[0], this->Dims[1], this->Dims[2], std::move(values),
+    this->WorldToIndex);
+  this->VolumeSource = scalars;
+  this->VolumeTime = this->GeometryTime;
+  this->TableTime = 0; // the table spans the data range: rebuild it
+  this->ReportNonFinite(this->Volume.NonFiniteCount());
+  return true;
+}
+
+bool vtkOpticalModelRenderCore::PrepareClassifiedVolume(
+  vtkDataArray* scalars, vtkVolumeProperty* property, int tableSize)
+{
+  const vtkMTimeType t = std::max(this->GeometryTime, property->GetMTime());
+  if (this->ClassifiedSource == scalars && this->ClassifiedTime == t && !this->Classified.Empty())
+  {
+    return true;
+  }
+  // VTK's dependent-components convention: components 0-2 are the colour (unsigned char
+  // scaled to [0, 1]), component 3 goes through the scalar opacity function.
+  std::vector<float> values;
+  const double scale = scalars->GetDataType() == VTK_UNSIGNED_CHAR ? 1.0 / 255.0 : 1.0;
+  if (!this->ConvertScalars(scalars, values, 1.0))
+  {
+    return false;
+  }
+  double range[2];
+  scalars->GetRange(range, 3);
+  const int n = std::max(tableSize, 2);
+  std::vector<double> opacity(n);
+  property->GetScalarOpacity(0)->GetTable(range[0], range[1], n, opacity.data());
+  const double toIndex = range[1] > range[0] ? (n - 1) / (range[1] - range[0]) : 0.0;
+  for (std::size_t p = 0; p < values.size(); p += 4)
+  {
+    const double x = (values[p + 3] - range[0]) * toIndex;
+    if (!std::isfinite(x))
+    {
+      values[p + 3] = std::numeric_limits<float>::quiet_NaN(); // the kernel reads NaN as empty
+      continue;
+    }
+    const int i = std::clamp(static_cast<int>(x), 0, n - 2);
+    const double w = std::clamp(x - i, 0.0, 1.0);
+    const double alpha = std::clamp(opacity[i] + w * (opacity[i + 1] - opacity[i]), 0.0, 1.0);
+    for (int c = 0; c < 3; ++c)
+    {
+      // Opacity-weighted, so that interpolation weights colours by opacity (Levoy).
+      values[p + c] = static_cast<float>(alpha * std::max(values[p + c] * scale, 0.0));
+    }
+    values[p + 3] = static_cast<float>(alpha);
+  }
+  this->Classified = vo::ClassifiedVolume(this->Dims[0], this->Dims[1], this->Dims[2],
+    std::move(values), this->WorldToIndex);
+  this->ClassifiedMaxColour = vo::MaxUnweightedColour(this->Classified);
+  this->ClassifiedSource = scalars;
+  this->ClassifiedTime = t;
+  this->ReportNonFinite(this->Classified.NonFiniteCount());
   return true;
 }
 
@@ -240,19 +324,24 @@ bool vtkOpticalModelRenderCore::PrepareTransferFunction(vtkVolumeProperty* prope
       rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = grey[i];
     }
   }
-  double unit = property->GetScalarOpacityUnitDistance(0);
-  if (!(unit > 0) || !std::isfinite(unit))
-  {
-    this->Report(Severity::Error,
-      "ScalarOpacityUnitDistance " + Describe(unit) + " is not finite and positive; using 1.");
-    unit = 1.0;
-  }
-  this->Table = vo::TransferFunctionTable(lo, hi, alpha, rgb, unit);
+  this->Table = vo::TransferFunctionTable(lo, hi, alpha, rgb, this->UnitDistance);
   this->TableTime = property->GetMTime();
   this->TableSizeBuilt = tableSize;
   this->TableRange[0] = lo;
   this->TableRange[1] = hi;
   return true;
+}
+
+void vtkOpticalModelRenderCore::PrepareUnitDistance(vtkVolumeProperty* property)
+{
+  const double unit = property->GetScalarOpacityUnitDistance(0);
+  this->UnitDistance = unit;
+  if (!(unit > 0) || !std::isfinite(unit))
+  {
+    this->Report(Severity::Error,
+      "ScalarOpacityUnitDistance " + Describe(unit) + " is not finite and positive; using 1.");
+    this->UnitDistance = 1.0;
+  }
 }
 
 bool vtkOpticalModelRenderCore::PrepareSettings(
@@ -328,8 +417,17 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(
   const vo::PixelRays& rays, const float* depth, vo::Image& image)
 {
   vo::Scene scene;
-  scene.Volume = &this->Volume;
-  scene.TransferFunction = &this->Table;
+  if (this->UseClassified)
+  {
+    scene.Classified = &this->Classified;
+    scene.ClassifiedUnitDistance = this->UnitDistance;
+    scene.ClassifiedMaxColour = this->ClassifiedMaxColour;
+  }
+  else
+  {
+    scene.Volume = &this->Volume;
+    scene.TransferFunction = &this->Table;
+  }
   scene.Rays = rays;
   scene.Depth = depth;
 

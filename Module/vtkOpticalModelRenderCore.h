@@ -16,7 +16,9 @@
 #include "vo/Render.h"
 #include "vtkType.h"
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 class vtkCamera;
 class vtkDataArray;
@@ -65,7 +67,12 @@ public:
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image);
 
 private:
-  bool PrepareVolume(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);
+  bool PrepareGeometry(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);
+  void PrepareUnitDistance(vtkVolumeProperty* property);
+  bool ConvertScalars(vtkDataArray* scalars, std::vector<float>& values, double scale);
+  void ReportNonFinite(std::int64_t count);
+  bool PrepareScalarVolume(vtkDataArray* scalars);
+  bool PrepareClassifiedVolume(vtkDataArray* scalars, vtkVolumeProperty* property, int tableSize);
   bool PrepareTransferFunction(vtkVolumeProperty* property, int tableSize);
   bool PrepareSettings(vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
 
@@ -77,8 +84,21 @@ private:
   void Report(Severity severity, const std::string& message) const;
 
   vtkObject* Owner;
+  // The input's grid.
+  int Dims[3] = { 0, 0, 0 };
+  vo::Mat4 WorldToIndex;
+  vtkMTimeType GeometryTime = 0;
+  double UnitDistance = 1.0;
+
+  // One-component input: scalars and a transfer-function table.
   vo::ScalarVolume Volume;
   vo::TransferFunctionTable Table;
+  // Four dependent components: pre-classified voxels.
+  bool UseClassified = false;
+  vo::ClassifiedVolume Classified;
+  double ClassifiedMaxColour = 1.0;
+  const void* ClassifiedSource = nullptr;
+  vtkMTimeType ClassifiedTime = 0;
   vo::RenderSettings Settings;
   int NumberOfThreads = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # Kernel tests: no VTK, no window.
 add_executable(volumeoptics-kernel-tests
+  Kernel/TestClassified.cxx
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx)

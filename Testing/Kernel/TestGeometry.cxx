@@ -123,7 +123,7 @@ TEST(Interpolation, TrilinearIsExactOnLinearFields)
         const vo::Vec3 p = vo::TransformPoint(vol.WorldToIndex(), { x, y, z });
         const float pf[3] = { static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z) };
         // Float positions and values: a few ulps of the largest term (|f| <= 6).
-        EXPECT_NEAR(vol.SampleTrilinear(pf), f(x, y, z), 16 * FloatEps * 8);
+        EXPECT_NEAR(vol.Scalar<vo::Interpolation::Trilinear>(pf), f(x, y, z), 16 * FloatEps * 8);
       }
     }
   }
@@ -135,13 +135,13 @@ TEST(Interpolation, NearestPicksTheClosestPointAndClampsOutside)
     return static_cast<float>(x + 10 * y + 100 * z);
   });
   const float p[3] = { 0.4f, 1.6f, 1.2f };
-  EXPECT_EQ(vol.SampleNearest(p), 0 + 20 + 100);
+  EXPECT_EQ(vol.Scalar<vo::Interpolation::Nearest>(p), 0 + 20 + 100);
   const float outside[3] = { -3.f, 7.f, 0.f };
-  EXPECT_EQ(vol.SampleNearest(outside), 0 + 20 + 0);
+  EXPECT_EQ(vol.Scalar<vo::Interpolation::Nearest>(outside), 0 + 20 + 0);
   // Rays are clipped to the box, so trilinear sampling only sees rounding-size excursions
   // outside, where it continues the border cell linearly.
   const float justOutside[3] = { -1e-6f, 2.f + 1e-6f, 0.5f };
-  EXPECT_NEAR(vol.SampleTrilinear(justOutside), 0 + 20 + 50, 1e-3);
+  EXPECT_NEAR(vol.Scalar<vo::Interpolation::Trilinear>(justOutside), 0 + 20 + 50, 1e-3);
 }
 
 TEST(TransferFunctionTable, OpacityBecomesExtinction)

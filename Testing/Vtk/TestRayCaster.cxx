@@ -284,6 +284,40 @@ TEST(RayCaster, ImagesIdenticalForAnyThreadCount)
   }
 }
 
+// Four dependent components are pre-classified voxels (VTK's convention: RGB colour,
+// unsigned char scaled to [0, 1], the fourth component through the scalar opacity TF).
+// A homogeneous slab gives T = (1 - alpha)^(D/u) and L = C (1 - T).
+TEST(RayCaster, RendersPreClassifiedRgbaVolumes)
+{
+  for (int type : { VTK_FLOAT, VTK_UNSIGNED_CHAR })
+  {
+    auto img = vtkSmartPointer<vtkImageData>::New();
+    img->SetDimensions(SlabDims);
+    img->SetSpacing(SlabSpacing);
+    img->AllocateScalars(type, 4);
+    vtkDataArray* s = img->GetPointData()->GetScalars();
+    const double full = type == VTK_UNSIGNED_CHAR ? 255.0 : 1.0;
+    for (vtkIdType i = 0; i < s->GetNumberOfTuples(); ++i)
+    {
+      s->SetTuple4(i, 0.2 * full, 0.6 * full, 1.0 * full, 0.4 * full); // 8-bit exact
+    }
+    // Opacity TF maps the fourth component to alpha = 0.6 * A / full (a ramp through 0).
+    auto p = MakeProperty({ { 0, 0.0 }, { full, 0.6 } }, { { 0, { 1, 1, 1 } } }, 0.9);
+    p->IndependentComponentsOff();
+    auto rc = SlabCaster(img, p);
+    const Output o = Execute(rc);
+    const double alpha = 0.6 * 0.4, t = std::pow(1 - alpha, 2.0 / 0.9);
+    const std::size_t centre = 2 * 5 + 2;
+    // The 8-bit values are exact (51, 153, 255, 102); tau = 0.6 here, so the float bound of
+    // the slab test, (tau + 8) 2^-24, is below 16 2^-24.
+    const double rel = 16 * FloatEps;
+    EXPECT_NEAR(o.T[centre], t, rel) << type;
+    EXPECT_NEAR(o.Rgba[4 * centre + 0], 0.2 * (1 - t), rel) << type;
+    EXPECT_NEAR(o.Rgba[4 * centre + 1], 0.6 * (1 - t), rel) << type;
+    EXPECT_NEAR(o.Rgba[4 * centre + 2], 1.0 * (1 - t), rel) << type;
+  }
+}
+
 // ---- bad input: a clear message and a defined, finite result -------------------------
 
 TEST(RayCasterBadInput, NonFiniteVoxelsWarnAndStayFinite)
@@ -330,6 +364,13 @@ TEST(RayCasterBadInput, EmptyThinOrScalarlessVolumes)
   three->Fill(0.5);
   rgb->GetPointData()->SetScalars(three);
   cases.push_back({ "three components", rgb, "3 components" });
+  auto independent = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 1; });
+  vtkNew<vtkFloatArray> four;
+  four->SetNumberOfComponents(4);
+  four->SetNumberOfTuples(independent->GetNumberOfPoints());
+  four->Fill(0.5);
+  independent->GetPointData()->SetScalars(four);
+  cases.push_back({ "four independent components", independent, "4 components" });
   auto cells = vtkSmartPointer<vtkImageData>::New();
   cells->SetDimensions(4, 4, 4);
   vtkNew<vtkFloatArray> cellValues;

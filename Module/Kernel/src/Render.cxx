@@ -47,37 +47,53 @@ double TerminationTransmittance(double error, double maxSourceRadiance, double b
 std::string Validate(const Scene& scene, const RenderSettings& settings)
 {
   std::ostringstream why;
-  if (!scene.Volume || scene.Volume->Empty())
+  const int* dims = nullptr;
+  if (scene.Classified)
   {
-    why << "the volume is empty";
-  }
-  else if (!scene.TransferFunction || scene.TransferFunction->Size() < 1)
-  {
-    why << "the transfer function table is empty";
-  }
-  else if (scene.Rays.Width() <= 0 || scene.Rays.Height() <= 0)
-  {
-    why << "the image size " << scene.Rays.Width() << " x " << scene.Rays.Height()
-        << " is not positive";
-  }
-  else if (!(settings.SampleDistance > 0) || !std::isfinite(settings.SampleDistance))
-  {
-    why << "the sample distance " << settings.SampleDistance << " is not finite and positive";
+    if (scene.Classified->Empty())
+    {
+      return "the volume is empty";
+    }
+    if (!(scene.ClassifiedUnitDistance > 0) || !std::isfinite(scene.ClassifiedUnitDistance))
+    {
+      why << "the unit distance " << scene.ClassifiedUnitDistance << " is not finite and positive";
+      return why.str();
+    }
+    dims = scene.Classified->Dimensions();
   }
   else
   {
-    const int* dims = scene.Volume->Dimensions();
-    for (int a = 0; a < 3; ++a)
+    if (!scene.Volume || scene.Volume->Empty())
     {
-      if (dims[a] < 2)
-      {
-        why << "the volume is one point thick along axis " << a
-            << ": point scalars enclose no cell, so there is nothing to integrate";
-        break;
-      }
+      return "the volume is empty";
+    }
+    if (!scene.TransferFunction || scene.TransferFunction->Size() < 1)
+    {
+      return "the transfer function table is empty";
+    }
+    dims = scene.Volume->Dimensions();
+  }
+  if (scene.Rays.Width() <= 0 || scene.Rays.Height() <= 0)
+  {
+    why << "the image size " << scene.Rays.Width() << " x " << scene.Rays.Height()
+        << " is not positive";
+    return why.str();
+  }
+  if (!(settings.SampleDistance > 0) || !std::isfinite(settings.SampleDistance))
+  {
+    why << "the sample distance " << settings.SampleDistance << " is not finite and positive";
+    return why.str();
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] < 2)
+    {
+      why << "the volume is one point thick along axis " << a
+          << ": point scalars enclose no cell, so there is nothing to integrate";
+      return why.str();
     }
   }
-  return why.str();
+  return {};
 }
 
 namespace
@@ -89,37 +105,26 @@ struct Interval
   double T0, T1;
 };
 
-/// Which blocks of the volume can contribute under the current transfer function:
-/// a block is empty if every TF entry that its value range can reach (including the
-/// neighbours used by linear table interpolation) has zero extinction. Samples in an
-/// empty block would add exactly nothing (transmittance 1, radiance 0), so skipping
+/// Which blocks of the volume can contribute: the medium decides from a block's value
+/// range (for a TF, whether any entry that range can reach has nonzero extinction). Samples
+/// in an empty block would add exactly nothing (transmittance 1, radiance 0), so skipping
 /// them changes no bit of the image.
+template <class Grid>
 class Occupancy
 {
 public:
-  Occupancy(const ScalarVolume& volume, const TransferFunctionTable& tf)
+  template <class Medium>
+  Occupancy(const Grid& volume, const Medium& medium)
     : Volume(&volume)
   {
-    const int n = tf.Size();
-    std::vector<int> nonzero(n + 1, 0); // prefix counts of entries with extinction > 0
-    for (int i = 0; i < n; ++i)
-    {
-      nonzero[i + 1] = nonzero[i] + (tf.Entry(i).Extinction > 0.f);
-    }
     const int* nb = volume.BlockCounts();
     const std::int64_t count = static_cast<std::int64_t>(nb[0]) * nb[1] * nb[2];
     this->Occupied.resize(count);
     for (std::int64_t b = 0; b < count; ++b)
     {
       const float lo = volume.BlockMin(b), hi = volume.BlockMax(b);
-      if (!(lo <= hi))
-      {
-        this->Occupied[b] = 0; // only NaN voxels: empty space
-        continue;
-      }
-      const int i0 = static_cast<int>(std::floor(tf.Coordinate(lo)));
-      const int i1 = std::min(static_cast<int>(std::ceil(tf.Coordinate(hi))), n - 1);
-      this->Occupied[b] = nonzero[i1 + 1] - nonzero[i0] > 0;
+      // A block of only NaN points (lo > hi) is empty space.
+      this->Occupied[b] = lo <= hi && medium.MayContribute(lo, hi);
     }
   }
 
@@ -128,9 +133,8 @@ public:
   void Intervals(Vec3 o, Vec3 d, double t0, double t1, std::vector<Interval>& out) const
   {
     out.clear();
-    const ScalarVolume& v = *this->Volume;
-    const int* nb = v.BlockCounts();
-    constexpr double size = ScalarVolume::BlockCells;
+    const int* nb = this->Volume->BlockCounts();
+    constexpr double size = Grid::BlockCells;
     int b[3], stepDir[3];
     double tNext[3];
     for (int a = 0; a < 3; ++a)
@@ -183,7 +187,7 @@ public:
   }
 
 private:
-  const ScalarVolume* Volume;
+  const Grid* Volume;
   std::vector<unsigned char> Occupied;
 };
 
@@ -317,29 +321,135 @@ struct Compositor
   }
 };
 
-struct Context
+/// A scalar volume seen through a transfer function (post-classification: interpolate
+/// the field, then classify the sample).
+template <OpticalModel M, Interpolation I>
+class TransferFunctionMedium
 {
-  const Scene* Input;
-  const RenderSettings* Settings;
-  const StepTable* FullStep;
-  const Occupancy* Occupied; ///< null: visit every step
-  double Cutoff;
-  Image* Out;
+public:
+  using Grid = ScalarVolume;
+  static constexpr OpticalModel Model = M;
+
+  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, double step)
+    : Volume(v)
+    , Tf(tf)
+    , Full(tf, step, ModelOptics<M>())
+  {
+    const int n = tf.Size();
+    this->Nonzero.assign(n + 1, 0); // prefix counts of entries with extinction > 0
+    for (int i = 0; i < n; ++i)
+    {
+      this->Nonzero[i + 1] = this->Nonzero[i] + (tf.Entry(i).Extinction > 0.f);
+    }
+  }
+
+  const Grid& Volume;
+
+  SegmentOptics FullStep(const float p[3]) const
+  {
+    return this->Full.Lookup(this->Volume.template Scalar<I>(p));
+  }
+  SegmentOptics Piece(const float p[3], double length) const
+  {
+    return ModelOptics<M>()(this->Tf.Lookup(this->Volume.template Scalar<I>(p)), length);
+  }
+  /// Whether scalars in [lo, hi] can meet a TF entry of nonzero extinction, counting the
+  /// neighbours that linear table interpolation reads.
+  bool MayContribute(float lo, float hi) const
+  {
+    const int n = this->Tf.Size();
+    const int i0 = static_cast<int>(std::floor(this->Tf.Coordinate(lo)));
+    const int i1 = std::min(static_cast<int>(std::ceil(this->Tf.Coordinate(hi))), n - 1);
+    return this->Nonzero[i1 + 1] - this->Nonzero[i0] > 0;
+  }
+  double MaxSourceRadiance() const
+  {
+    return M == OpticalModel::AbsorptionOnly ? 0.0 : this->Tf.MaxSourceRadiance();
+  }
+
+private:
+  const TransferFunctionTable& Tf;
+  const StepTable Full;
+  std::vector<int> Nonzero;
 };
 
-template <OpticalModel M, CompositingOrder O, Interpolation I>
-std::int64_t RenderRows(const Context& ctx, std::int64_t rowBegin, std::int64_t rowEnd,
-  std::int64_t& raysHit)
+/// Levoy's pre-classified voxels: opacity-weighted colour and opacity interpolated, the
+/// colour recovered as (alpha C) / alpha, the opacity (per unit distance u) corrected
+/// for the segment length.
+template <OpticalModel M, Interpolation I>
+class ClassifiedMedium
 {
-  const Scene& scene = *ctx.Input;
-  const ScalarVolume& volume = *scene.Volume;
-  const TransferFunctionTable& tf = *scene.TransferFunction;
-  const StepTable& fullStep = *ctx.FullStep;
-  const double step = ctx.Settings->SampleDistance;
+public:
+  using Grid = ClassifiedVolume;
+  static constexpr OpticalModel Model = M;
+
+  ClassifiedMedium(const ClassifiedVolume& v, double unit, double step, double maxColour)
+    : Volume(v)
+    , Unit(unit)
+    , StepInUnits(step / unit)
+    , MaxColour(maxColour)
+  {
+  }
+
+  const Grid& Volume;
+
+  SegmentOptics FullStep(const float p[3]) const { return this->Optics(p, this->StepInUnits); }
+  SegmentOptics Piece(const float p[3], double length) const
+  {
+    return this->Optics(p, length / this->Unit);
+  }
+  bool MayContribute(float, float maxAlpha) const { return maxAlpha > 0.f; }
+  double MaxSourceRadiance() const { return M == OpticalModel::AbsorptionOnly ? 0.0 : this->MaxColour; }
+
+private:
+  /// A segment r unit distances long: T = (1 - alpha)^r, and (for emission + absorption)
+  /// radiance C (1 - T) = (alpha C) (1 - T) / alpha, which tends to (alpha C) r as alpha -> 0.
+  SegmentOptics Optics(const float p[3], double r) const
+  {
+    float s[4];
+    this->Volume.template Sample<I>(p, s);
+    SegmentOptics o;
+    if (!(s[3] == s[3]))
+    {
+      return o; // NaN: empty space
+    }
+    const double alpha = std::min(std::max(static_cast<double>(s[3]), 0.0), 1.0);
+    if constexpr (M == OpticalModel::EmissionOnly)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * r);
+      }
+    }
+    else
+    {
+      const double x = r * std::log1p(-alpha); // -inf for alpha = 1, and r > 0
+      o.Transmittance = std::exp(x);
+      if constexpr (M == OpticalModel::EmissionAbsorption)
+      {
+        const double weight = alpha > 0 ? -std::expm1(x) / alpha : r;
+        for (int c = 0; c < 3; ++c)
+        {
+          o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * weight);
+        }
+      }
+    }
+    return o;
+  }
+
+  double Unit, StepInUnits, MaxColour;
+};
+
+template <class Medium, CompositingOrder O>
+std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
+  const Occupancy<typename Medium::Grid>* occupancy, double cutoff, Image& out,
+  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+{
+  const auto& volume = medium.Volume;
+  const double step = settings.SampleDistance;
   const Mat4& w2i = volume.WorldToIndex();
   const Vec3 boxLo{ 0, 0, 0 };
   const Vec3 boxHi = volume.IndexBoxMax();
-  constexpr OpticsFunction optics = ModelOptics<M>();
   const int width = scene.Rays.Width();
   std::int64_t segments = 0;
   std::vector<Interval> intervals;
@@ -358,93 +468,98 @@ std::int64_t RenderRows(const Context& ctx, std::int64_t rowBegin, std::int64_t 
       }
       const Vec3 o = TransformPoint(w2i, ray.Origin);
       const Vec3 d = TransformVector(w2i, ray.Direction);
-      float* rgba = &ctx.Out->Radiance[4 * pixel];
+      float* rgba = &out.Radiance[4 * pixel];
       if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, boxLo, boxHi, t0, t1))
       {
         std::fill(rgba, rgba + 4, 0.f);
-        ctx.Out->Transmittance[pixel] = 1.f;
+        out.Transmittance[pixel] = 1.f;
         continue;
       }
       ++raysHit;
-      if (ctx.Occupied)
+      if (occupancy)
       {
-        ctx.Occupied->Intervals(o, d, t0, t1, intervals);
+        occupancy->Intervals(o, d, t0, t1, intervals);
       }
       else
       {
         intervals.assign(1, { t0, t1 });
       }
 
-      Compositor<M, O> acc;
-      ForEachEquidistantSegment<O>(t0, t1, ray.EyeDistance, step, intervals, [&](double a, double b, bool full) {
-        if (!(b > a))
-        {
-          return true; // a rounding sliver at the ends of the range
-        }
-        const double tm = 0.5 * (a + b);
-        const float p[3] = { static_cast<float>(o.x + tm * d.x),
-          static_cast<float>(o.y + tm * d.y), static_cast<float>(o.z + tm * d.z) };
-        const float s = volume.Sample<I>(p);
-        ++segments;
-        const SegmentOptics seg = full ? fullStep.Lookup(s) : optics(tf.Lookup(s), b - a);
-        return acc.Add(seg, ctx.Cutoff);
-      });
+      Compositor<Medium::Model, O> acc;
+      ForEachEquidistantSegment<O>(t0, t1, ray.EyeDistance, step, intervals,
+        [&](double a, double b, bool full) {
+          if (!(b > a))
+          {
+            return true; // a rounding sliver at the ends of the range
+          }
+          const double tm = 0.5 * (a + b);
+          const float p[3] = { static_cast<float>(o.x + tm * d.x),
+            static_cast<float>(o.y + tm * d.y), static_cast<float>(o.z + tm * d.z) };
+          ++segments;
+          return acc.Add(full ? medium.FullStep(p) : medium.Piece(p, b - a), cutoff);
+        });
 
       for (int c = 0; c < 3; ++c)
       {
         rgba[c] = static_cast<float>(acc.L[c]);
       }
       rgba[3] = static_cast<float>(1.0 - acc.T);
-      ctx.Out->Transmittance[pixel] = static_cast<float>(acc.T);
+      out.Transmittance[pixel] = static_cast<float>(acc.T);
     }
   }
   return segments;
 }
 
-using RowRenderer = std::int64_t (*)(const Context&, std::int64_t, std::int64_t, std::int64_t&);
-
-template <OpticalModel M, CompositingOrder O>
-RowRenderer SelectInterpolation(Interpolation i)
+/// Renders with one medium and one compositing order over all rows.
+template <CompositingOrder O, class Medium>
+RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const Medium& medium,
+  Image& image, const ParallelFor& parallelFor)
 {
-  return i == Interpolation::Nearest ? &RenderRows<M, O, Interpolation::Nearest>
-                                     : &RenderRows<M, O, Interpolation::Trilinear>;
-}
-
-template <OpticalModel M>
-RowRenderer SelectOrder(CompositingOrder o, Interpolation i)
-{
-  return o == CompositingOrder::FrontToBack
-    ? SelectInterpolation<M, CompositingOrder::FrontToBack>(i)
-    : SelectInterpolation<M, CompositingOrder::BackToFront>(i);
+  std::unique_ptr<Occupancy<typename Medium::Grid>> occupancy;
+  if (settings.SkipEmptySpace)
+  {
+    occupancy = std::make_unique<Occupancy<typename Medium::Grid>>(medium.Volume, medium);
+  }
+  const double cutoff = TerminationTransmittance(
+    settings.EarlyTerminationError, medium.MaxSourceRadiance(), settings.BackgroundRadianceBound);
+  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
+  parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
+    std::int64_t hit = 0;
+    segments += RenderRows<Medium, O>(
+      scene, settings, medium, occupancy.get(), cutoff, image, begin, end, hit);
+    rays += hit;
+  });
+  RenderStats stats;
+  stats.Segments = segments;
+  stats.Rays = rays;
+  return stats;
 }
 
 /// The one place where run-time settings become a compile-time specialised integrator.
-RowRenderer SelectIntegrator(const RenderSettings& s)
+template <OpticalModel M, Interpolation I>
+RenderStats RenderModel(
+  const Scene& scene, const RenderSettings& s, Image& image, const ParallelFor& pf)
 {
-  switch (s.Model)
+  auto run = [&](const auto& medium) {
+    return s.Order == CompositingOrder::FrontToBack
+      ? RenderWith<CompositingOrder::FrontToBack>(scene, s, medium, image, pf)
+      : RenderWith<CompositingOrder::BackToFront>(scene, s, medium, image, pf);
+  };
+  if (scene.Classified)
   {
-    case OpticalModel::EmissionOnly:
-      return SelectOrder<OpticalModel::EmissionOnly>(s.Order, s.Interp);
-    case OpticalModel::AbsorptionOnly:
-      return SelectOrder<OpticalModel::AbsorptionOnly>(s.Order, s.Interp);
-    case OpticalModel::EmissionAbsorption:
-    default:
-      return SelectOrder<OpticalModel::EmissionAbsorption>(s.Order, s.Interp);
+    return run(ClassifiedMedium<M, I>(*scene.Classified, scene.ClassifiedUnitDistance,
+      s.SampleDistance, scene.ClassifiedMaxColour));
   }
+  return run(TransferFunctionMedium<M, I>(*scene.Volume, *scene.TransferFunction, s.SampleDistance));
 }
 
-OpticsFunction OpticsOf(OpticalModel m)
+template <OpticalModel M>
+RenderStats RenderInterpolated(
+  const Scene& scene, const RenderSettings& s, Image& image, const ParallelFor& pf)
 {
-  switch (m)
-  {
-    case OpticalModel::EmissionOnly:
-      return ModelOptics<OpticalModel::EmissionOnly>();
-    case OpticalModel::AbsorptionOnly:
-      return ModelOptics<OpticalModel::AbsorptionOnly>();
-    case OpticalModel::EmissionAbsorption:
-    default:
-      return ModelOptics<OpticalModel::EmissionAbsorption>();
-  }
+  return s.Interp == Interpolation::Nearest
+    ? RenderModel<M, Interpolation::Nearest>(scene, s, image, pf)
+    : RenderModel<M, Interpolation::Trilinear>(scene, s, image, pf);
 }
 
 } // namespace
@@ -452,38 +567,23 @@ OpticsFunction OpticsOf(OpticalModel m)
 RenderStats Render(
   const Scene& scene, const RenderSettings& settings, Image& image, const ParallelFor& parallelFor)
 {
-  RenderStats stats;
-  // Every pixel is written below, so a reused image needs no clearing.
+  // Every pixel is written, so a reused image needs no clearing.
   image.Resize(std::max(scene.Rays.Width(), 0), std::max(scene.Rays.Height(), 0));
   if (!Validate(scene, settings).empty())
   {
     image.Clear();
-    return stats;
+    return {};
   }
-
-  const StepTable fullStep(*scene.TransferFunction, settings.SampleDistance, OpticsOf(settings.Model));
-  const double maxSource =
-    settings.Model == OpticalModel::AbsorptionOnly ? 0.0 : scene.TransferFunction->MaxSourceRadiance();
-  std::unique_ptr<Occupancy> occupancy;
-  if (settings.SkipEmptySpace)
+  switch (settings.Model)
   {
-    occupancy = std::make_unique<Occupancy>(*scene.Volume, *scene.TransferFunction);
+    case OpticalModel::EmissionOnly:
+      return RenderInterpolated<OpticalModel::EmissionOnly>(scene, settings, image, parallelFor);
+    case OpticalModel::AbsorptionOnly:
+      return RenderInterpolated<OpticalModel::AbsorptionOnly>(scene, settings, image, parallelFor);
+    case OpticalModel::EmissionAbsorption:
+    default:
+      return RenderInterpolated<OpticalModel::EmissionAbsorption>(scene, settings, image, parallelFor);
   }
-  Context ctx{ &scene, &settings, &fullStep, occupancy.get(),
-    TerminationTransmittance(settings.EarlyTerminationError, maxSource,
-      settings.BackgroundRadianceBound),
-    &image };
-  const RowRenderer rows = SelectIntegrator(settings);
-
-  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
-  parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
-    std::int64_t hit = 0;
-    segments += rows(ctx, begin, end, hit);
-    rays += hit;
-  });
-  stats.Segments = segments;
-  stats.Rays = rays;
-  return stats;
 }
 
 } // namespace vo

@@ -7,7 +7,8 @@
 namespace vo
 {
 
-ScalarVolume::ScalarVolume(
+template <int C>
+GridVolume<C>::GridVolume(
   int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex)
   : Values(std::move(values))
   , W2I(worldToIndex)
@@ -20,17 +21,25 @@ ScalarVolume::ScalarVolume(
 
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
-  for (float& v : this->Values)
+  const std::size_t points = this->Values.size() / C;
+  for (std::size_t p = 0; p < points; ++p)
   {
-    if (!std::isfinite(v))
+    float* v = &this->Values[C * p];
+    bool finite = true;
+    for (int c = 0; c < C; ++c)
     {
-      // One representation for every bad voxel, so a single NaN test covers Inf too.
-      v = std::numeric_limits<float>::quiet_NaN();
+      finite = finite && std::isfinite(v[c]);
+    }
+    if (!finite)
+    {
+      // One representation for every bad point, so a single NaN test covers Inf too.
+      std::fill(v, v + C, std::numeric_limits<float>::quiet_NaN());
       ++this->NumNonFinite;
       continue;
     }
-    lo = v < lo ? v : lo;
-    hi = v > hi ? v : hi;
+    const float key = v[C - 1];
+    lo = key < lo ? key : lo;
+    hi = key > hi ? key : hi;
   }
   if (lo <= hi)
   {
@@ -40,7 +49,8 @@ ScalarVolume::ScalarVolume(
   this->ComputeBlockRanges();
 }
 
-void ScalarVolume::ComputeBlockRanges()
+template <int C>
+void GridVolume<C>::ComputeBlockRanges()
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -74,10 +84,10 @@ void ScalarVolume::ComputeBlockRanges()
         {
           for (int j = first[1]; j <= last[1]; ++j)
           {
-            const float* row = this->Values.data() + this->Offset(0, j, k);
+            const float* row = this->Point(0, j, k) + (C - 1);
             for (int i = first[0]; i <= last[0]; ++i)
             {
-              const float v = row[i];
+              const float v = row[C * i];
               lo = v < lo ? v : lo; // NaN compares false: ignored
               hi = v > hi ? v : hi;
             }
@@ -90,5 +100,27 @@ void ScalarVolume::ComputeBlockRanges()
     }
   }
 }
+
+double MaxUnweightedColour(const ClassifiedVolume& volume)
+{
+  const int* n = volume.Dimensions();
+  const std::size_t points = static_cast<std::size_t>(n[0]) * n[1] * n[2];
+  const float* v = volume.Data();
+  double best = 0;
+  for (std::size_t p = 0; p < points; ++p, v += 4)
+  {
+    if (v[3] > 0.f) // false for NaN
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        best = std::max(best, static_cast<double>(v[c]) / v[3]);
+      }
+    }
+  }
+  return best;
+}
+
+template class GridVolume<1>;
+template class GridVolume<4>;
 
 } // namespace vo

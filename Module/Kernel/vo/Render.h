@@ -56,10 +56,16 @@ struct RenderSettings
 /// Never below 1e-300, where double products turn subnormal.
 double TerminationTransmittance(double error, double maxSourceRadiance, double backgroundBound);
 
+/// What to render: a scalar volume with a transfer function (post-classified), or, if
+/// Classified is set, Levoy's pre-classified voxels (then Volume and TransferFunction are
+/// not used).
 struct Scene
 {
   const ScalarVolume* Volume = nullptr;
   const TransferFunctionTable* TransferFunction = nullptr;
+  const ClassifiedVolume* Classified = nullptr;
+  double ClassifiedUnitDistance = 1.0; ///< the u of the voxels' opacities, world units
+  double ClassifiedMaxColour = 1.0;    ///< bound on any voxel's colour (early termination)
   PixelRays Rays;
   /// Optional window depth ([0, 1], OpenGL convention) of opaque geometry per pixel,
   /// Width x Height, row by row from the bottom; rays stop there.

@@ -1,4 +1,4 @@
-// VolumeOptics kernel: a scalar volume on a regular grid, and its interpolants.
+// VolumeOptics kernel: volumes on a regular grid, and their interpolants.
 #pragma once
 
 #include "vo/Math.h"
@@ -16,29 +16,38 @@ enum class Interpolation
   Trilinear
 };
 
-/// Point scalars on an Nx x Ny x Nz grid (x fastest, as in vtkImageData), stored as
-/// float, with the affine map from world coordinates to continuous index coordinates
-/// (it folds in the volume's placement matrix, the image's direction matrix, spacing and
-/// origin). Non-finite voxels are stored as NaN: every interpolant that touches one
-/// returns NaN, which the transfer-function lookup reads as empty space.
-class ScalarVolume
+/// C float components per point on an Nx x Ny x Nz grid (x fastest, as in vtkImageData),
+/// with the affine map from world coordinates to continuous index coordinates (it folds
+/// in the volume's placement matrix, the image's direction matrix, spacing and origin).
+///
+/// Two kinds are used: ScalarVolume (C = 1, the field f that transfer functions
+/// classify) and ClassifiedVolume (C = 4, Levoy's pre-classified voxels stored as
+/// opacity-weighted colour and opacity, (alpha r, alpha g, alpha b, alpha), so that
+/// interpolation weights colours by opacity). A point with any non-finite component is
+/// stored as NaN in all of them: every interpolant that touches it returns NaN, which
+/// the renderer reads as empty space.
+template <int C>
+class GridVolume
 {
 public:
-  ScalarVolume() = default;
-  ScalarVolume(int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex);
+  static constexpr int Components = C;
+
+  GridVolume() = default;
+  GridVolume(int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex);
 
   const int* Dimensions() const { return this->Dims; }
   const Mat4& WorldToIndex() const { return this->W2I; }
   const float* Data() const { return this->Values.data(); }
   bool Empty() const { return this->Values.empty(); }
 
-  /// Range of the finite voxel values; {0, 0} if there are none.
+  /// Range of the last component (the scalar, or the opacity) over finite points;
+  /// {0, 0} if there are none.
   double RangeMin() const { return this->Min; }
   double RangeMax() const { return this->Max; }
   std::int64_t NonFiniteCount() const { return this->NumNonFinite; }
 
   /// Empty-space skipping works on blocks of BlockCells^3 cells; each block records the
-  /// range of the finite values at its (BlockCells + 1)^3 points and one point beyond,
+  /// range of the last component at its (BlockCells + 1)^3 points and one point beyond,
   /// which bounds every sample (nearest or trilinear) taken inside it, even one whose
   /// position rounds across a face. A block of only NaN has min > max.
   static constexpr int BlockCells = 8;
@@ -46,13 +55,14 @@ public:
   float BlockMin(std::int64_t b) const { return this->BlockRange[2 * b]; }
   float BlockMax(std::int64_t b) const { return this->BlockRange[2 * b + 1]; }
 
-  /// The closed box [0, N-1]^3 of index space in which the point scalars are defined.
+  /// The closed box [0, N-1]^3 of index space in which the point values are defined.
   Vec3 IndexBoxMax() const { return { this->Dims[0] - 1.0, this->Dims[1] - 1.0, this->Dims[2] - 1.0 }; }
 
-  float Value(int i, int j, int k) const { return this->Values[this->Offset(i, j, k)]; }
+  const float* Point(int i, int j, int k) const { return this->Values.data() + C * this->Offset(i, j, k); }
+  float Value(int i, int j, int k) const { return this->Point(i, j, k)[C - 1]; }
 
-  /// Nearest point value at continuous index p; p is clamped into the box.
-  float SampleNearest(const float p[3]) const
+  /// Nearest point at continuous index p; p is clamped into the box.
+  void SampleNearest(const float p[3], float out[C]) const
   {
     int idx[3];
     for (int a = 0; a < 3; ++a)
@@ -60,13 +70,17 @@ public:
       // Truncation of p + 1/2 rounds to nearest for p >= -1/2, and clamps below.
       idx[a] = Clamp(static_cast<int>(p[a] + 0.5f), 0, this->Dims[a] - 1);
     }
-    return this->Value(idx[0], idx[1], idx[2]);
+    const float* v = this->Point(idx[0], idx[1], idx[2]);
+    for (int c = 0; c < C; ++c)
+    {
+      out[c] = v[c];
+    }
   }
 
   /// Trilinear interpolation of the 8 points around p, for p inside the box of a volume
   /// with at least two points per axis (what Validate guarantees before rendering);
   /// positions a rounding error outside extrapolate from the border cell.
-  float SampleTrilinear(const float p[3]) const
+  void SampleTrilinear(const float p[3], float out[C]) const
   {
     int i0[3];
     float f[3];
@@ -77,26 +91,40 @@ public:
       i0[a] = c < 0 ? 0 : (c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c);
       f[a] = p[a] - static_cast<float>(i0[a]);
     }
-    const std::int64_t sy = this->Stride[1], sz = this->Stride[2];
-    const float* c = this->Values.data() + this->Offset(i0[0], i0[1], i0[2]);
-    const float c00 = Lerp(c[0], c[1], f[0]);
-    const float c10 = Lerp(c[sy], c[sy + 1], f[0]);
-    const float c01 = Lerp(c[sz], c[sz + 1], f[0]);
-    const float c11 = Lerp(c[sz + sy], c[sz + sy + 1], f[0]);
-    return Lerp(Lerp(c00, c10, f[1]), Lerp(c01, c11, f[1]), f[2]);
+    const std::int64_t sx = C, sy = C * this->Stride[1], sz = C * this->Stride[2];
+    const float* v = this->Point(i0[0], i0[1], i0[2]);
+    for (int c = 0; c < C; ++c)
+    {
+      const float* q = v + c;
+      const float c00 = Lerp(q[0], q[sx], f[0]);
+      const float c10 = Lerp(q[sy], q[sy + sx], f[0]);
+      const float c01 = Lerp(q[sz], q[sz + sx], f[0]);
+      const float c11 = Lerp(q[sz + sy], q[sz + sy + sx], f[0]);
+      out[c] = Lerp(Lerp(c00, c10, f[1]), Lerp(c01, c11, f[1]), f[2]);
+    }
   }
 
   template <Interpolation I>
-  float Sample(const float p[3]) const
+  void Sample(const float p[3], float out[C]) const
   {
     if constexpr (I == Interpolation::Nearest)
     {
-      return this->SampleNearest(p);
+      this->SampleNearest(p, out);
     }
     else
     {
-      return this->SampleTrilinear(p);
+      this->SampleTrilinear(p, out);
     }
+  }
+
+  /// The interpolated value of a one-component volume.
+  template <Interpolation I>
+  float Scalar(const float p[3]) const
+  {
+    static_assert(C == 1, "Scalar() is for one-component volumes");
+    float v;
+    this->Sample<I>(p, &v);
+    return v;
   }
 
 private:
@@ -106,17 +134,26 @@ private:
   {
     return i + this->Stride[1] * j + this->Stride[2] * k;
   }
-
   void ComputeBlockRanges();
 
   int Dims[3] = { 0, 0, 0 };
-  int Blocks[3] = { 0, 0, 0 };
-  std::vector<float> BlockRange; // min, max per block, x fastest
   std::int64_t Stride[3] = { 1, 0, 0 };
+  int Blocks[3] = { 0, 0, 0 };
   std::vector<float> Values;
+  std::vector<float> BlockRange; // min, max per block, x fastest
   Mat4 W2I;
   double Min = 0, Max = 0;
   std::int64_t NumNonFinite = 0;
 };
+
+using ScalarVolume = GridVolume<1>;
+using ClassifiedVolume = GridVolume<4>;
+
+/// The largest colour channel C = (alpha C) / alpha over points with alpha > 0 of a
+/// classified volume: a bound on the radiance any part of it can send along a ray.
+double MaxUnweightedColour(const ClassifiedVolume& volume);
+
+extern template class GridVolume<1>;
+extern template class GridVolume<4>;
 
 } // namespace vo

@@ -1,0 +1,155 @@
+// Levoy's pre-classified voxels (classify, then interpolate opacity-weighted colours).
+#include "KernelScenes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+using namespace vo_test;
+
+namespace
+{
+/// A classified volume of nx x ny x nz points filling [0, size]^3, voxel (i, j, k) given
+/// as unweighted colour and opacity; stored opacity-weighted.
+vo::ClassifiedVolume MakeClassified(int nx, int ny, int nz, const vo::Vec3& size,
+  const std::function<std::array<float, 4>(int, int, int)>& voxel)
+{
+  std::vector<float> v;
+  for (int k = 0; k < nz; ++k)
+  {
+    for (int j = 0; j < ny; ++j)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        const auto c = voxel(i, j, k);
+        v.insert(v.end(), { c[3] * c[0], c[3] * c[1], c[3] * c[2], c[3] });
+      }
+    }
+  }
+  vo::Mat4 w2i;
+  w2i(0, 0) = (nx - 1) / size.x;
+  w2i(1, 1) = (ny - 1) / size.y;
+  w2i(2, 2) = (nz - 1) / size.z;
+  return vo::ClassifiedVolume(nx, ny, nz, std::move(v), w2i);
+}
+
+vo::Scene ClassifiedScene(const vo::ClassifiedVolume& v, double unit, const vo::PixelRays& rays)
+{
+  vo::Scene s;
+  s.Classified = &v;
+  s.ClassifiedUnitDistance = unit;
+  s.ClassifiedMaxColour = vo::MaxUnweightedColour(v);
+  s.Rays = rays;
+  return s;
+}
+
+vo::RenderSettings Exact(vo::OpticalModel m, double step)
+{
+  vo::RenderSettings s;
+  s.Model = m;
+  s.SampleDistance = step;
+  s.EarlyTerminationError = 0;
+  return s;
+}
+}
+
+// A homogeneous pre-classified slab gives the same closed forms as the transfer-function
+// path: T = (1 - alpha)^(D/u), L = C (1 - T) (E+A), C alpha D / u (emission only).
+// Tolerance: alpha and alpha C are stored in float (2^-24 relative each), which moves
+// tau = -(D/u) ln(1 - alpha) by tau 2^-24 alpha / ((1 - alpha) |ln(1 - alpha)|) <= a few
+// 2^-24 for these alphas; plus double accumulation and one float output rounding.
+TEST(Classified, HomogeneousSlabClosedForms)
+{
+  const double depth = 2.0, unit = 0.8;
+  const vo::Vec3 size{ 1, 1, depth };
+  for (float alpha : { 1e-6f, 0.01f, 0.5f, 0.99f, 1.0f })
+  {
+    const auto vol = MakeClassified(2, 2, 3, size, [&](int, int, int) { return std::array<float, 4>{ 0.3f, 0.6f, 0.9f, alpha }; });
+    const vo::Scene scene = ClassifiedScene(vol, unit, TopDownCamera(size, 1, 1));
+    const double a = alpha; // as stored
+    const double wantT = a >= 1 ? 0.0 : std::exp(depth / unit * std::log1p(-a));
+    const double tau = a >= 1 ? 0.0 : -depth / unit * std::log1p(-a);
+    for (double step : { 0.01, 0.3, 1.1 })
+    {
+      const double rel = (tau + 8) * FloatEps + (depth / step + 2) * DoubleEps;
+      const vo::Image ea = RenderImage(scene, Exact(vo::OpticalModel::EmissionAbsorption, step));
+      EXPECT_NEAR(ea.Transmittance[0], wantT, rel * wantT + 1e-30) << alpha << " " << step;
+      EXPECT_NEAR(ea.Radiance[1], 0.6 * (1 - wantT), rel * 0.6) << alpha << " " << step;
+      const vo::Image eo = RenderImage(scene, Exact(vo::OpticalModel::EmissionOnly, step));
+      EXPECT_NEAR(eo.Radiance[2], 0.9 * a * depth / unit, rel * 0.9 * a * depth / unit);
+      const vo::Image ao = RenderImage(scene, Exact(vo::OpticalModel::AbsorptionOnly, step));
+      EXPECT_NEAR(ao.Transmittance[0], wantT, rel * wantT + 1e-30);
+      EXPECT_EQ(ao.Radiance[0], 0.f);
+    }
+  }
+}
+
+// Levoy's erratum: between an opaque red voxel and a transparent green one the medium is
+// half as dense and still pure red; interpolating unweighted colours would give yellow.
+TEST(Classified, InterpolatesOpacityWeightedColours)
+{
+  const double depth = 1.0, unit = 1.0;
+  const vo::Vec3 size{ 1, 1, depth };
+  // x = 0: red, alpha 0.8; x = 1: green, alpha 0. The top-down ray runs at x = 0.5.
+  const auto vol = MakeClassified(2, 2, 2, size, [](int i, int, int) {
+    return i == 0 ? std::array<float, 4>{ 1, 0, 0, 0.8f } : std::array<float, 4>{ 0, 1, 0, 0.0f };
+  });
+  const vo::Scene scene = ClassifiedScene(vol, unit, TopDownCamera(size, 1, 1));
+  const vo::Image img = RenderImage(scene, Exact(vo::OpticalModel::EmissionAbsorption, 0.1));
+  const double t = std::pow(1 - 0.4, depth / unit); // interpolated alpha 0.4
+  EXPECT_NEAR(img.Transmittance[0], t, 1e-6);
+  EXPECT_NEAR(img.Radiance[0], 1 - t, 1e-6);
+  EXPECT_EQ(img.Radiance[1], 0.f) << "no green: it has no opacity to carry it";
+}
+
+// Pre- and post-classification agree wherever classification commutes with
+// interpolation: a constant medium.
+TEST(Classified, AgreesWithTransferFunctionPathOnAConstantMedium)
+{
+  const double depth = 1.7, unit = 0.5, alpha = 0.3;
+  const vo::Vec3 size{ 1, 1, depth };
+  auto post = HomogeneousSlab(depth, alpha, { 0.2, 0.4, 0.8 }, unit);
+  const auto vol = MakeClassified(2, 2, 4, size, [&](int, int, int) { return std::array<float, 4>{ 0.2f, 0.4f, 0.8f, static_cast<float>(alpha) }; });
+  const vo::Scene pre = ClassifiedScene(vol, unit, TopDownCamera(size, 1, 1));
+  const auto s = Exact(vo::OpticalModel::EmissionAbsorption, 0.07);
+  const vo::Image a = RenderImage(post->View, s), b = RenderImage(pre, s);
+  for (int c = 0; c < 4; ++c)
+  {
+    // Both are within (tau + 8) 2^-24 of the closed form, tau = 1.2 here.
+    EXPECT_NEAR(a.Radiance[c], b.Radiance[c], 20 * FloatEps);
+  }
+}
+
+TEST(Classified, NaNVoxelsAreEmptyAndSkippingIsExact)
+{
+  const vo::Vec3 size{ 1, 1, 1 };
+  const int n = 33;
+  auto vol = MakeClassified(n, n, n, size, [&](int i, int j, int k) {
+    const float r = std::hypot(i - 16.f, j - 16.f, k - 16.f) / 16.f;
+    const float a = r < 0.5f ? 0.2f : 0.f;
+    return std::array<float, 4>{ r, 1 - r, 0.5f, a };
+  });
+  std::vector<float> values(vol.Data(), vol.Data() + 4 * n * n * n);
+  values[4 * (16 + n * (16 + n * 16)) + 3] = std::nanf("");
+  const vo::ClassifiedVolume withNaN(n, n, n, values, vol.WorldToIndex());
+  EXPECT_EQ(withNaN.NonFiniteCount(), 1);
+  auto rays = vo::PixelRays::LookAt({ 0.5, 0.6, 3 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 25, false, 1, 1, 5, 40, 30);
+  const vo::Scene scene = ClassifiedScene(withNaN, 0.1, rays);
+  for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+  {
+    auto s = Exact(vo::OpticalModel::EmissionAbsorption, 0.01);
+    s.Order = order;
+    s.SkipEmptySpace = false;
+    vo::RenderStats all, skipped;
+    const vo::Image a = RenderImage(scene, s, vo::SerialFor, &all);
+    s.SkipEmptySpace = true;
+    const vo::Image b = RenderImage(scene, s, vo::SerialFor, &skipped);
+    EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
+    EXPECT_LT(skipped.Segments, all.Segments);
+    for (float v : b.Radiance)
+    {
+      ASSERT_TRUE(std::isfinite(v));
+    }
+  }
+}
