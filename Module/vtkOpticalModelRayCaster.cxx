@@ -169,7 +169,10 @@ int vtkOpticalModelRayCaster::RequestData(
     }
     const vo::PixelRays rays = vtkOpticalModelRenderCore::RaysFromCamera(
       camera, static_cast<double>(w) / h, w, h);
-    this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image).Segments;
+    vo::RenderControl control;
+    control.Abort = [this]() { return this->GetAbortExecute() != 0; };
+    control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
+    this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control).Segments;
   }
   std::memcpy(radiance->GetPointer(0), image.Radiance.data(), image.Radiance.size() * sizeof(float));
   std::memcpy(transmittance->GetPointer(0), image.Transmittance.data(),

@@ -413,8 +413,8 @@ void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
   std::copy(this->WorldBounds, this->WorldBounds + 6, bounds);
 }
 
-vo::RenderStats vtkOpticalModelRenderCore::Render(
-  const vo::PixelRays& rays, const float* depth, vo::Image& image)
+vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
+  vo::Image& image, const vo::RenderControl& control)
 {
   vo::Scene scene;
   if (this->UseClassified)
@@ -449,9 +449,10 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(
   }
   config.MaxNumberOfThreads = this->NumberOfThreads;
   vo::RenderStats stats;
-  vtkSMPTools::LocalScope(config, [&]() { stats = vo::Render(scene, this->Settings, image, smpFor); });
+  vtkSMPTools::LocalScope(
+    config, [&]() { stats = vo::Render(scene, this->Settings, image, smpFor, control); });
   return stats;
 #else
-  return vo::Render(scene, this->Settings, image, smpFor);
+  return vo::Render(scene, this->Settings, image, smpFor, control);
 #endif
 }

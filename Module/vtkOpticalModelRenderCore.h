@@ -63,8 +63,10 @@ public:
   /// World-space bounds of the prepared volume (after Prepare succeeded).
   void GetWorldBounds(double bounds[6]) const;
 
-  /// Renders the prepared scene; `depth` (optional) is the window depth per pixel.
-  vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image);
+  /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
+  /// `control` carries the caller's progress and abort hooks.
+  vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
+    const vo::RenderControl& control = {});
 
 private:
   bool PrepareGeometry(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);

@@ -3,6 +3,7 @@
 #include "vtkOpticalModelRenderCore.h"
 
 #include "vtkCamera.h"
+#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
 #include "vtkObjectFactory.h"
@@ -11,6 +12,7 @@
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLShaderCache.h"
 #include "vtkOpenGLState.h"
+#include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkShaderProgram.h"
 #include "vtkTextureObject.h"
@@ -145,8 +147,18 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   ren->GetRenderWindow()->GetZbufferData(
     x0, y0, x0 + width - 1, y0 + height - 1, this->Depth.data());
 
-  const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame);
+  vtkRenderWindow* renWin = ren->GetRenderWindow();
+  vo::RenderControl control;
+  control.Abort = [renWin]() { return renWin->CheckAbortStatus() != 0; };
+  control.Progress = [this](double fraction) {
+    this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
+  };
+  const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
   this->LastNumberOfSamples = stats.Segments;
+  if (stats.Aborted)
+  {
+    return; // the window discards this frame
+  }
   this->Display->Draw(ren, *this->Frame);
 
   timer->StopTimer();

@@ -134,20 +134,23 @@ inline std::unique_ptr<OwnedScene> RandomScene(
     vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, unit), rays);
 }
 
-/// A ParallelFor on `threads` std::threads, rows dealt out in blocks of `block`.
+/// A ParallelFor on `threads` threads (the caller and threads - 1 more), rows dealt out
+/// in blocks of `block`.
 inline vo::ParallelFor ThreadedFor(int threads, std::int64_t block = 3)
 {
   return [=](std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body) {
+    auto work = [&](int t) {
+      for (std::int64_t b = t * block; b < n; b += threads * block)
+      {
+        body(b, std::min(n, b + block));
+      }
+    };
     std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
+    for (int t = 1; t < threads; ++t)
     {
-      pool.emplace_back([&, t]() {
-        for (std::int64_t b = t * block; b < n; b += threads * block)
-        {
-          body(b, std::min(n, b + block));
-        }
-      });
+      pool.emplace_back(work, t);
     }
+    work(0);
     for (auto& th : pool)
     {
       th.join();

@@ -238,3 +238,35 @@ TEST(Compositing, NonFiniteVoxelsStayLocal)
   EXPECT_GT(changed, 0);
   EXPECT_GT(mayChange, 0);
 }
+
+// Progress rises to 1 on the calling thread; an abort stops the render and leaves a
+// transparent image.
+TEST(Compositing, ProgressAndAbort)
+{
+  auto scene = RandomScene(17, W, H);
+  const auto s = Settings(vo::OpticalModel::EmissionAbsorption, vo::CompositingOrder::FrontToBack, 0);
+  std::vector<double> progress;
+  vo::RenderControl control;
+  control.Progress = [&](double f) { progress.push_back(f); };
+  vo::Image img;
+  const vo::RenderStats full = vo::Render(scene->View, s, img, ThreadedFor(2, 4), control);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_FALSE(full.Aborted);
+  EXPECT_DOUBLE_EQ(progress.back(), 1.0);
+  for (std::size_t i = 1; i < progress.size(); ++i)
+  {
+    EXPECT_GE(progress[i], progress[i - 1]);
+  }
+  int polls = 0;
+  control.Abort = [&]() { return ++polls >= 2; };
+  const vo::RenderStats stopped = vo::Render(scene->View, s, img, vo::SerialFor, control);
+  EXPECT_FALSE(stopped.Aborted) << "SerialFor polls once, after the only block";
+  polls = 0;
+  const vo::RenderStats aborted = vo::Render(scene->View, s, img, ThreadedFor(1, 4), control);
+  EXPECT_TRUE(aborted.Aborted);
+  EXPECT_LT(aborted.Segments, full.Segments);
+  for (float t : img.Transmittance)
+  {
+    EXPECT_EQ(t, 1.f);
+  }
+}

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 namespace vo
 {
@@ -513,7 +514,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 /// Renders with one medium and one compositing order over all rows.
 template <CompositingOrder O, class Medium>
 RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const Medium& medium,
-  Image& image, const ParallelFor& parallelFor)
+  Image& image, const ParallelFor& parallelFor, const RenderControl& control)
 {
   std::unique_ptr<Occupancy<typename Medium::Grid>> occupancy;
   if (settings.SkipEmptySpace)
@@ -522,28 +523,55 @@ RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const
   }
   const double cutoff = TerminationTransmittance(
     settings.EarlyTerminationError, medium.MaxSourceRadiance(), settings.BackgroundRadianceBound);
-  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
+  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 }, rowsDone{ 0 };
+  std::atomic<bool> aborted{ false };
+  const std::thread::id caller = std::this_thread::get_id();
   parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
+    if (aborted)
+    {
+      return;
+    }
     std::int64_t hit = 0;
     segments += RenderRows<Medium, O>(
       scene, settings, medium, occupancy.get(), cutoff, image, begin, end, hit);
     rays += hit;
+    const std::int64_t done = rowsDone += end - begin;
+    if (std::this_thread::get_id() == caller)
+    {
+      if (control.Abort && control.Abort())
+      {
+        aborted = true;
+      }
+      if (control.Progress)
+      {
+        control.Progress(static_cast<double>(done) / image.Height);
+      }
+    }
   });
   RenderStats stats;
   stats.Segments = segments;
   stats.Rays = rays;
+  stats.Aborted = aborted;
+  if (stats.Aborted)
+  {
+    image.Clear(); // rows that were skipped hold nothing defined
+  }
+  else if (control.Progress)
+  {
+    control.Progress(1.0); // the last block may have finished on another thread
+  }
   return stats;
 }
 
 /// The one place where run-time settings become a compile-time specialised integrator.
 template <OpticalModel M, Interpolation I>
-RenderStats RenderModel(
-  const Scene& scene, const RenderSettings& s, Image& image, const ParallelFor& pf)
+RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& image,
+  const ParallelFor& pf, const RenderControl& control)
 {
   auto run = [&](const auto& medium) {
     return s.Order == CompositingOrder::FrontToBack
-      ? RenderWith<CompositingOrder::FrontToBack>(scene, s, medium, image, pf)
-      : RenderWith<CompositingOrder::BackToFront>(scene, s, medium, image, pf);
+      ? RenderWith<CompositingOrder::FrontToBack>(scene, s, medium, image, pf, control)
+      : RenderWith<CompositingOrder::BackToFront>(scene, s, medium, image, pf, control);
   };
   if (scene.Classified)
   {
@@ -554,18 +582,18 @@ RenderStats RenderModel(
 }
 
 template <OpticalModel M>
-RenderStats RenderInterpolated(
-  const Scene& scene, const RenderSettings& s, Image& image, const ParallelFor& pf)
+RenderStats RenderInterpolated(const Scene& scene, const RenderSettings& s, Image& image,
+  const ParallelFor& pf, const RenderControl& control)
 {
   return s.Interp == Interpolation::Nearest
-    ? RenderModel<M, Interpolation::Nearest>(scene, s, image, pf)
-    : RenderModel<M, Interpolation::Trilinear>(scene, s, image, pf);
+    ? RenderModel<M, Interpolation::Nearest>(scene, s, image, pf, control)
+    : RenderModel<M, Interpolation::Trilinear>(scene, s, image, pf, control);
 }
 
 } // namespace
 
-RenderStats Render(
-  const Scene& scene, const RenderSettings& settings, Image& image, const ParallelFor& parallelFor)
+RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& image,
+  const ParallelFor& parallelFor, const RenderControl& control)
 {
   // Every pixel is written, so a reused image needs no clearing.
   image.Resize(std::max(scene.Rays.Width(), 0), std::max(scene.Rays.Height(), 0));
@@ -577,12 +605,12 @@ RenderStats Render(
   switch (settings.Model)
   {
     case OpticalModel::EmissionOnly:
-      return RenderInterpolated<OpticalModel::EmissionOnly>(scene, settings, image, parallelFor);
+      return RenderInterpolated<OpticalModel::EmissionOnly>(scene, settings, image, parallelFor, control);
     case OpticalModel::AbsorptionOnly:
-      return RenderInterpolated<OpticalModel::AbsorptionOnly>(scene, settings, image, parallelFor);
+      return RenderInterpolated<OpticalModel::AbsorptionOnly>(scene, settings, image, parallelFor, control);
     case OpticalModel::EmissionAbsorption:
     default:
-      return RenderInterpolated<OpticalModel::EmissionAbsorption>(scene, settings, image, parallelFor);
+      return RenderInterpolated<OpticalModel::EmissionAbsorption>(scene, settings, image, parallelFor, control);
   }
 }
 

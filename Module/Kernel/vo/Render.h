@@ -90,6 +90,17 @@ struct RenderStats
 {
   std::int64_t Rays = 0;     ///< rays that met the volume
   std::int64_t Segments = 0; ///< ray segments integrated (samples taken)
+  bool Aborted = false;      ///< the render was stopped; the image is transparent
+};
+
+/// Optional hooks, called only on the thread that called Render() (VTK's progress and
+/// abort machinery is not thread-safe): Progress(fraction of rows done) and Abort(),
+/// polled between blocks of rows; once Abort() returns true the remaining rows are
+/// skipped.
+struct RenderControl
+{
+  std::function<void(double)> Progress;
+  std::function<bool()> Abort;
 };
 
 /// Runs body(begin, end) over disjoint sub-ranges covering [0, n), possibly in parallel.
@@ -106,6 +117,6 @@ std::string Validate(const Scene& scene, const RenderSettings& settings);
 /// Renders the scene into `image` (resized to the ray grid). An invalid scene (see
 /// Validate) gives a fully transparent image. Returns work counters.
 RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& image,
-  const ParallelFor& parallelFor = SerialFor);
+  const ParallelFor& parallelFor = SerialFor, const RenderControl& control = {});
 
 } // namespace vo
