@@ -1,0 +1,7 @@
+# Entered by paraview_plugin_build() in ../CMakeLists.txt.
+paraview_add_plugin(VolumeOpticsPlugin
+  VERSION "${PROJECT_VERSION}"
+  MODULES VolumeOptics::OpticalModelRepresentation
+  MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
+  SERVER_MANAGER_XML VolumeOpticsRepresentation.xml
+  XML_DOCUMENTATION OFF)

@@ -1,0 +1,47 @@
+# pvpython tests of the ParaView plugin and of the Python wrapping (Plugin/).
+#
+# Entered from Testing/CMakeLists.txt when VOLUMEOPTICS_BUILD_PLUGIN is on. That happens
+# before the top level enters Plugin/, so the plugin's targets are not defined yet:
+# everything about them goes through generator expressions, evaluated at generate time.
+#
+# The tests that render need an X display; scripts/test.sh runs ctest under
+# xvfb-run -a -s "-screen 0 1024x768x24" (pvpython --force-offscreen-rendering
+# without a display crashes on ParaView 5.11).
+
+if (TARGET ParaView::pvpython)
+  set(volumeoptics_pvpython "$<TARGET_FILE:ParaView::pvpython>")
+else ()
+  find_program(VOLUMEOPTICS_PVPYTHON NAMES pvpython DOC "ParaView's pvpython")
+  if (NOT VOLUMEOPTICS_PVPYTHON)
+    message(WARNING "VolumeOptics: pvpython not found; the plugin's Python tests are off")
+    return ()
+  endif ()
+  set(volumeoptics_pvpython "${VOLUMEOPTICS_PVPYTHON}")
+endif ()
+
+# The `volumeoptics` package is built by Plugin/CMakeLists.txt as the target
+# VolumeOpticsPython (unless VOLUMEOPTICS_WRAP_PYTHON is off); its module lies in
+# <site-packages>/volumeoptics/.
+set(volumeoptics_has_python "$<TARGET_EXISTS:VolumeOpticsPython>")
+set(volumeoptics_pythonpath
+  "$<${volumeoptics_has_python}:$<TARGET_FILE_DIR:VolumeOpticsPython>/..>")
+
+add_test(NAME VolumeOptics.Python.OpticalModelPlugin
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestOpticalModelPlugin.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+add_test(NAME VolumeOptics.Python.Wrapping
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestVolumeOpticsPython.py")
+
+set_tests_properties(
+  VolumeOptics.Python.OpticalModelPlugin
+  VolumeOptics.Python.Wrapping
+  PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath};VOLUMEOPTICS_EXPECT_PYTHON=${volumeoptics_has_python}"
+    LABELS "Python;Plugin"
+    SKIP_RETURN_CODE 125
+    TIMEOUT 300)
+set_tests_properties(VolumeOptics.Python.OpticalModelPlugin
+  PROPERTIES
+    LABELS "Python;Plugin;Rendering")
