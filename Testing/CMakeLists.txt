@@ -6,7 +6,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClassified.cxx
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
-  Kernel/TestGeometry.cxx)
+  Kernel/TestGeometry.cxx
+  Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
 gtest_discover_tests(volumeoptics-kernel-tests

@@ -1,6 +1,8 @@
 # The VTK-free kernel: compiled once as position-independent objects that go both into
 # the VTK module library and into a static library for the window-free kernel tests.
 set(volumeoptics_kernel_sources
+  src/Gradient.cxx
+  src/Levoy.cxx
   src/Math.cxx
   src/Ray.cxx
   src/Render.cxx

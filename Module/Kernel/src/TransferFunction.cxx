@@ -67,10 +67,9 @@ MediumSample TransferFunctionTable::Lookup(float s) const
 SegmentOptics TransferFunctionTable::EmissionAbsorption(const MediumSample& m, double l)
 {
   // Constant sigma and source radiance c over the segment: L = c (1 - e^{-sigma l}).
-  const double x = static_cast<double>(m.Extinction) * l;
   SegmentOptics s;
-  s.Transmittance = std::exp(-x);
-  const double alpha = -std::expm1(-x);
+  double alpha;
+  Attenuation(static_cast<double>(m.Extinction) * l, s.Transmittance, alpha);
   for (int c = 0; c < 3; ++c)
   {
     s.Radiance[c] = static_cast<float>(m.Color[c] * alpha);
@@ -94,16 +93,6 @@ SegmentOptics TransferFunctionTable::AbsorptionOnly(const MediumSample& m, doubl
   SegmentOptics s;
   s.Transmittance = std::exp(-static_cast<double>(m.Extinction) * l);
   return s;
-}
-
-StepTable::StepTable(const TransferFunctionTable& tf, double step, OpticsFunction optics)
-  : Tf(&tf)
-{
-  this->Optics.resize(tf.Size());
-  for (int i = 0; i < tf.Size(); ++i)
-  {
-    this->Optics[i] = optics(tf.Entry(i), step);
-  }
 }
 
 } // namespace vo

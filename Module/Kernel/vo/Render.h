@@ -32,13 +32,40 @@ enum class CompositingOrder
   BackToFront
 };
 
+/// How a ray is cut into pieces (the lecture's three ray traversals).
+enum class Traversal
+{
+  Equidistant, ///< a lattice of SampleDistance steps from the eye (optionally jittered)
+  VoxelWalk,   ///< every voxel once: pieces between the faces of each point's own cell
+               ///< (planes at i + 1/2), i.e. the nearest-neighbour field integrated exactly
+  CellWalk     ///< every cell once: pieces between cell faces (integer planes), with exact
+               ///< entry and exit points
+};
+
+/// Where a piece's medium is taken.
+enum class Quadrature
+{
+  Riemann,  ///< at the piece's start (standard compositing): first order
+  Midpoint, ///< at its middle: second order, one sample per piece
+  Trapezoid ///< at both ends: optical depth by the trapezoid rule, source radiance the
+            ///< extinction-weighted mean; second order, exact for constant media. With the
+            ///< cell walk the ends lie on cell faces: bilinear interpolation on faces
+};
+
 struct RenderSettings
 {
   OpticalModel Model = OpticalModel::EmissionAbsorption;
   CompositingOrder Order = CompositingOrder::FrontToBack;
   Interpolation Interp = Interpolation::Trilinear;
-  /// Distance between samples along a ray, world units; must be finite and > 0.
+  Traversal Walk = Traversal::Equidistant;
+  Quadrature Rule = Quadrature::Midpoint;
+  /// Distance between samples along a ray, world units; must be finite and > 0. Used by
+  /// the equidistant traversal only.
   double SampleDistance = 1.0;
+  /// Shift each ray's lattice by a pseudo-random fraction of a step (equidistant only):
+  /// trades wood-grain artefacts for noise; reproducible for a given seed.
+  bool Jitter = false;
+  std::uint32_t JitterSeed = 0;
   /// Largest error that early ray termination may add to any output channel (radiance,
   /// alpha, transmittance, and the pixel composited over a background of radiance at most
   /// BackgroundRadianceBound). 0 disables termination.

@@ -95,37 +95,21 @@ private:
 /// The optics of a segment of given length through a constant medium (one optical model).
 using OpticsFunction = SegmentOptics (*)(const MediumSample&, double length);
 
-/// Segment optics for one fixed segment length, tabulated per TF entry so that a full
-/// step costs one interpolated lookup instead of an exp per sample.
-class StepTable
+/// Transmittance e^-x and opacity 1 - e^-x of optical depth x >= 0 with one
+/// transcendental call, each to full relative precision: the smaller of the two is
+/// computed directly (expm1 near 0, exp for larger x) and the other as its complement.
+inline void Attenuation(double x, double& transmittance, double& opacity)
 {
-public:
-  StepTable(const TransferFunctionTable& tf, double step, OpticsFunction optics);
-
-  /// Linear interpolation between tabulated optics; a NaN scalar gives vacuum.
-  SegmentOptics Lookup(float s) const
+  if (x < 0.6931471805599453) // ln 2: below it alpha < 1/2 is the small one
   {
-    const int n = static_cast<int>(this->Optics.size());
-    int i;
-    float w;
-    if (!SplitTableCoordinate(this->Tf->Coordinate(s), n, i, w))
-    {
-      return {};
-    }
-    const SegmentOptics& a = this->Optics[i];
-    const SegmentOptics& b = this->Optics[n > 1 ? i + 1 : i];
-    SegmentOptics r;
-    r.Transmittance = a.Transmittance + w * (b.Transmittance - a.Transmittance);
-    for (int c = 0; c < 3; ++c)
-    {
-      r.Radiance[c] = a.Radiance[c] + w * (b.Radiance[c] - a.Radiance[c]);
-    }
-    return r;
+    opacity = -std::expm1(-x);
+    transmittance = 1.0 - opacity;
   }
-
-private:
-  const TransferFunctionTable* Tf;
-  std::vector<SegmentOptics> Optics;
-};
+  else
+  {
+    transmittance = std::exp(-x);
+    opacity = 1.0 - transmittance;
+  }
+}
 
 } // namespace vo

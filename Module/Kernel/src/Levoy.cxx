@@ -1,0 +1,541 @@
+#include "vo/Levoy.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cfloat>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+namespace vo
+{
+
+namespace
+{
+// Progress is reported this many times over a volume; each chunk is one ParallelFor.
+constexpr std::int64_t ProgressChunks = 20;
+
+std::string Num(double v)
+{
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void Report(Diagnostics* messages, Diagnostic::Level level, std::string text)
+{
+  if (messages)
+  {
+    messages->push_back({ level, std::move(text) });
+  }
+}
+
+/// v at the voxels' precision (float), unless it lies beyond the float range, where no
+/// voxel can equal it anyway and rounding would make it infinite.
+double AtFloatPrecision(double v)
+{
+  const float r = static_cast<float>(v);
+  return std::isfinite(r) ? static_cast<double>(r) : v;
+}
+
+/// Stored outputs are finite floats: a value beyond the float range saturates.
+float Saturate(double v)
+{
+  return static_cast<float>(std::fmin(std::fmax(v, -static_cast<double>(FLT_MAX)),
+    static_cast<double>(FLT_MAX)));
+}
+
+/// Unit vector along v, computed without overflow; false for a zero or non-finite v.
+bool Normalized(const Vec3& v, Vec3& unit)
+{
+  const double g[3] = { v.x, v.y, v.z };
+  if (!IsFinite(v))
+  {
+    return false;
+  }
+  const double m = Magnitude(g);
+  if (!(m > 0.0))
+  {
+    return false;
+  }
+  unit = { v.x / m, v.y / m, v.z / m };
+  return true;
+}
+
+/// Calls rowFn(j, k), which returns its number of bad stencils, for every row of x of the
+/// field, rows dealt out through `parallelFor` in chunks between which `progress` is
+/// called. If progress says stop, zeroRows(firstRow, endRow) clears the rows not done.
+template <class RowFn, class ZeroFn>
+LevoyStats ForEachRow(const GridField& field, const ParallelFor& parallelFor,
+  const ProgressCallback& progress, const RowFn& rowFn, const ZeroFn& zeroRows)
+{
+  LevoyStats stats;
+  const std::int64_t ny = field.Dims[1];
+  const std::int64_t rows = ny * field.Dims[2];
+  if (rows <= 0 || field.Dims[0] <= 0)
+  {
+    return stats;
+  }
+  const std::int64_t chunks = progress ? std::min(ProgressChunks, rows) : 1;
+  std::atomic<std::int64_t> bad{ 0 };
+  std::int64_t done = 0;
+  for (std::int64_t c = 0; c < chunks; ++c)
+  {
+    const std::int64_t begin = rows * c / chunks, end = rows * (c + 1) / chunks;
+    parallelFor(end - begin, [&](std::int64_t b, std::int64_t e) {
+      std::int64_t local = 0;
+      for (std::int64_t r = begin + b; r < begin + e; ++r)
+      {
+        local += rowFn(static_cast<int>(r % ny), static_cast<int>(r / ny));
+      }
+      bad += local;
+    });
+    done = end;
+    if (progress && !progress(static_cast<double>(end) / static_cast<double>(rows)))
+    {
+      zeroRows(end, rows);
+      stats.Completed = false;
+      break;
+    }
+  }
+  stats.Voxels = done * field.Dims[0];
+  stats.BadStencils = bad.load();
+  return stats;
+}
+
+/// Sets n values per point of rows [firstRow, endRow) to 0.
+void ZeroRows(float* data, int n, const GridField& field, std::int64_t firstRow, std::int64_t endRow)
+{
+  if (data)
+  {
+    const std::int64_t perRow = static_cast<std::int64_t>(n) * field.Dims[0];
+    std::fill(data + firstRow * perRow, data + endRow * perRow, 0.0f);
+  }
+}
+}
+
+// ---------------------------------------------------------------------------------------
+// Classification
+
+double IsoValueOpacity(const IsoValueContour& contour, double f, double gradientMagnitude)
+{
+  const double distance = std::fabs(contour.Value - f);
+  if (distance == 0.0)
+  {
+    // Both of Levoy's cases at f = f_v (g = 0, and g > 0 at zero distance); also keeps
+    // 0 / 0 out when r g underflows.
+    return contour.Opacity;
+  }
+  const double halfWidth = contour.Thickness * gradientMagnitude;
+  if (gradientMagnitude > 0.0 && distance <= halfWidth)
+  {
+    // halfWidth >= distance > 0, so the ratio is in (0, 1] (0 if halfWidth is inf).
+    return contour.Opacity * (1.0 - distance / halfWidth);
+  }
+  return 0.0;
+}
+
+double IsoValuesOpacity(
+  const IsoValueContour* contours, std::size_t count, double f, double gradientMagnitude)
+{
+  double a = 0.0;
+  for (std::size_t n = 0; n < count; ++n)
+  {
+    a += IsoValueOpacity(contours[n], f, gradientMagnitude) * (1.0 - a);
+  }
+  return a;
+}
+
+double RegionBoundaryOpacity(const RegionBoundaries& regions, double f, double gradientMagnitude)
+{
+  const std::vector<TissueValue>& t = regions.Tissues;
+  const std::size_t n = t.size();
+  if (n < 2 || !(f >= t.front().Value && f <= t.back().Value))
+  {
+    return 0.0;
+  }
+  // The first tissue above f, so that f lies in [t[hi - 1], t[hi]].
+  std::size_t hi = 1;
+  while (hi < n - 1 && t[hi].Value < f)
+  {
+    ++hi;
+  }
+  const TissueValue& a = t[hi - 1];
+  const TissueValue& b = t[hi];
+  const double blend =
+    (b.Opacity * (f - a.Value) + a.Opacity * (b.Value - f)) / (b.Value - a.Value);
+  if (!(blend > 0.0))
+  {
+    return 0.0; // also keeps inf * 0 out below
+  }
+  const double alpha = regions.GradientScale * gradientMagnitude * blend;
+  return alpha < 1.0 ? alpha : 1.0;
+}
+
+ClassifierSettings Sanitize(const ClassifierSettings& in, Diagnostics* messages)
+{
+  using L = Diagnostic::Level;
+  ClassifierSettings out = in;
+  if (in.Mode == ClassificationMode::IsoValueContours)
+  {
+    out.IsoValues.clear();
+    for (std::size_t n = 0; n < in.IsoValues.size(); ++n)
+    {
+      IsoValueContour c = in.IsoValues[n];
+      const std::string which = "Isovalue " + std::to_string(n) + " (f_v = " + Num(c.Value) +
+        ", alpha_v = " + Num(c.Opacity) + ", r = " + Num(c.Thickness) + ")";
+      if (!std::isfinite(c.Value))
+      {
+        Report(messages, L::Error, which + ": f_v is not finite; the contour is ignored.");
+        continue;
+      }
+      if (!(c.Thickness > 0.0) || !std::isfinite(c.Thickness))
+      {
+        Report(messages, L::Error,
+          which + ": the thickness r must be finite and > 0 (world units); the contour is ignored.");
+        continue;
+      }
+      if (std::isnan(c.Opacity))
+      {
+        Report(messages, L::Error, which + ": alpha_v is NaN; the contour is ignored.");
+        continue;
+      }
+      if (c.Opacity < 0.0 || c.Opacity > 1.0)
+      {
+        c.Opacity = std::clamp(c.Opacity, 0.0, 1.0);
+        Report(messages, L::Warning,
+          which + ": alpha_v is outside [0, 1]; using " + Num(c.Opacity) + ".");
+      }
+      c.Value = AtFloatPrecision(c.Value);
+      out.IsoValues.push_back(c);
+    }
+    if (out.IsoValues.empty())
+    {
+      Report(messages, L::Warning, "No valid isovalue contour: the opacity is 0 everywhere.");
+    }
+    return out;
+  }
+
+  RegionBoundaries& r = out.Regions;
+  if (!(r.GradientScale >= 0.0) || !std::isfinite(r.GradientScale))
+  {
+    Report(messages, L::Error,
+      "GradientScale " + Num(r.GradientScale) + " is not finite and >= 0; using 1.");
+    r.GradientScale = 1.0;
+  }
+  bool ok = true;
+  for (std::size_t n = 0; n < r.Tissues.size() && ok; ++n)
+  {
+    TissueValue& t = r.Tissues[n];
+    const std::string which = "Tissue " + std::to_string(n) + " (f_v = " + Num(t.Value) +
+      ", alpha_v = " + Num(t.Opacity) + ")";
+    if (!std::isfinite(t.Value) || std::isnan(t.Opacity))
+    {
+      Report(messages, L::Error,
+        which + ": value not finite or opacity NaN; region boundaries give opacity 0 everywhere.");
+      ok = false;
+      break;
+    }
+    if (t.Opacity < 0.0 || t.Opacity > 1.0)
+    {
+      t.Opacity = std::clamp(t.Opacity, 0.0, 1.0);
+      Report(messages, L::Warning,
+        which + ": opacity outside [0, 1]; using " + Num(t.Opacity) + ".");
+    }
+    t.Value = AtFloatPrecision(t.Value);
+    if (n > 0 && !(t.Value > r.Tissues[n - 1].Value))
+    {
+      Report(messages, L::Error,
+        which + ": tissue values must be strictly increasing (at float precision); region "
+                "boundaries give opacity 0 everywhere.");
+      ok = false;
+    }
+  }
+  if (ok && r.Tissues.size() < 2)
+  {
+    Report(messages, L::Warning,
+      "Region boundaries need at least two tissues (there is no boundary otherwise): the "
+      "opacity is 0 everywhere.");
+  }
+  if (!ok)
+  {
+    r.Tissues.clear();
+  }
+  return out;
+}
+
+LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
+  const ClassifierOutputs& out, const ParallelFor& parallelFor, const ProgressCallback& progress)
+{
+  const ClassifierSettings s = Sanitize(settings, nullptr);
+  const GradientOperator op(field);
+  auto zeroRows = [&](std::int64_t first, std::int64_t end) {
+    ZeroRows(out.Opacity, 1, field, first, end);
+    ZeroRows(out.GradientMagnitude, 1, field, first, end);
+    ZeroRows(out.Normals, 3, field, first, end);
+  };
+  if (!op.Valid())
+  {
+    zeroRows(0, static_cast<std::int64_t>(field.Dims[1]) * field.Dims[2]);
+    LevoyStats stats;
+    stats.Voxels = field.NumberOfPoints();
+    stats.BadStencils = stats.Voxels;
+    return stats;
+  }
+
+  const bool iso = s.Mode == ClassificationMode::IsoValueContours;
+  const IsoValueContour* contours = s.IsoValues.data();
+  const std::size_t numContours = s.IsoValues.size();
+  const int nx = field.Dims[0];
+  auto row = [&](int j, int k) -> std::int64_t {
+    std::int64_t bad = 0;
+    const std::int64_t base = op.Offset(0, j, k);
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::int64_t p = base + i;
+      double g[3];
+      double m = 0.0, alpha = 0.0;
+      if (op.At(i, j, k, g))
+      {
+        m = Magnitude(g);
+        const double f = field.Values[p];
+        alpha = iso ? IsoValuesOpacity(contours, numContours, f, m)
+                    : RegionBoundaryOpacity(s.Regions, f, m);
+      }
+      else
+      {
+        ++bad; // g = 0, m = 0, alpha = 0: the defined output
+      }
+      if (out.Opacity)
+      {
+        out.Opacity[p] = static_cast<float>(alpha);
+      }
+      if (out.GradientMagnitude)
+      {
+        out.GradientMagnitude[p] = Saturate(m);
+      }
+      if (out.Normals)
+      {
+        float* nrm = out.Normals + 3 * p;
+        const double inv = m > 0.0 ? 1.0 / m : 0.0;
+        for (int c = 0; c < 3; ++c)
+        {
+          // |g_c| <= m, so g_c / m is in [-1, 1]; m = 0 gives the zero normal.
+          nrm[c] = m > 0.0 ? static_cast<float>(g[c] * inv) : 0.0f;
+        }
+      }
+    }
+    return bad;
+  };
+  return ForEachRow(field, parallelFor, progress, row, zeroRows);
+}
+
+// ---------------------------------------------------------------------------------------
+// Shading
+
+ColourTable::ColourTable(double min, double max, std::vector<float> rgb)
+  : Lo(min)
+  , Hi(max)
+  , Rgb(std::move(rgb))
+{
+  this->Rgb.resize(this->Rgb.size() / 3 * 3);
+  for (float& v : this->Rgb)
+  {
+    if (!(v >= 0.0f)) // NaN or negative
+    {
+      v = 0.0f;
+    }
+    else if (!std::isfinite(v))
+    {
+      v = FLT_MAX;
+    }
+  }
+  const std::size_t n = this->Size();
+  const double width = max - min;
+  if (!std::isfinite(min))
+  {
+    this->Lo = 0.0;
+  }
+  this->Scale = (n > 1 && width > 0.0 && std::isfinite(width))
+    ? static_cast<double>(n - 1) / width
+    : 0.0;
+}
+
+PhongSettings Sanitize(const PhongSettings& in, Diagnostics* messages)
+{
+  using L = Diagnostic::Level;
+  const PhongSettings defaults;
+  PhongSettings out = in;
+  auto coefficient = [&](double& v, double fallback, const char* name) {
+    if (!(v >= 0.0) || !std::isfinite(v))
+    {
+      Report(messages, L::Error,
+        std::string(name) + " " + Num(v) + " is not finite and >= 0; using " + Num(fallback) + ".");
+      v = fallback;
+    }
+  };
+  coefficient(out.Ambient, defaults.Ambient, "Ambient");
+  coefficient(out.Diffuse, defaults.Diffuse, "Diffuse");
+  coefficient(out.Specular, defaults.Specular, "Specular");
+  coefficient(out.SpecularPower, defaults.SpecularPower, "SpecularPower");
+  Vec3 unit;
+  if (!Normalized(out.ViewDirection, unit))
+  {
+    Report(messages, L::Error, "The view direction is zero or not finite; using (0, 0, -1).");
+    out.ViewDirection = defaults.ViewDirection;
+  }
+  out.Lights.clear();
+  for (std::size_t n = 0; n < in.Lights.size(); ++n)
+  {
+    const DirectionalLight& l = in.Lights[n];
+    bool intensityOk = true;
+    for (double c : l.Intensity)
+    {
+      intensityOk = intensityOk && c >= 0.0 && std::isfinite(c);
+    }
+    if (!Normalized(l.Direction, unit))
+    {
+      Report(messages, L::Error,
+        "Light " + std::to_string(n) + ": the direction is zero or not finite; the light is ignored.");
+    }
+    else if (!intensityOk)
+    {
+      Report(messages, L::Error,
+        "Light " + std::to_string(n) + ": an intensity is not finite and >= 0; the light is ignored.");
+    }
+    else
+    {
+      out.Lights.push_back(l);
+    }
+  }
+  if (out.DepthCueing &&
+    (!(out.DepthCueConstant > 0.0) || !std::isfinite(out.DepthCueConstant) ||
+      !(out.DepthCueSlope >= 0.0) || !std::isfinite(out.DepthCueSlope)))
+  {
+    Report(messages, L::Error,
+      "Depth cueing needs k1 > 0 and k2 >= 0, both finite (k1 = " + Num(out.DepthCueConstant) +
+        ", k2 = " + Num(out.DepthCueSlope) + "); using k1 = 1, k2 = 0.");
+    out.DepthCueConstant = 1.0;
+    out.DepthCueSlope = 0.0;
+  }
+  return out;
+}
+
+LevoyStats Shade(const GridField& field, const ColourTable& colours, const PhongSettings& settings,
+  const float* opacity, float* rgba, const ParallelFor& parallelFor, const ProgressCallback& progress)
+{
+  const PhongSettings s = Sanitize(settings, nullptr);
+  const GradientOperator op(field);
+  auto zeroRows = [&](std::int64_t first, std::int64_t end) { ZeroRows(rgba, 4, field, first, end); };
+  if (!op.Valid() || !rgba)
+  {
+    zeroRows(0, static_cast<std::int64_t>(field.Dims[1]) * field.Dims[2]);
+    LevoyStats stats;
+    stats.Voxels = field.NumberOfPoints();
+    stats.BadStencils = stats.Voxels;
+    return stats;
+  }
+
+  // Unit vectors: towards the eye, towards each light, and the half vectors.
+  Vec3 forward;
+  Normalized(s.ViewDirection, forward); // sanitised: cannot fail
+  const Vec3 toEye = -1.0 * forward;
+  struct Light
+  {
+    Vec3 ToLight, Half;
+    bool HasHalf;
+    double I[3];
+  };
+  std::vector<Light> lights;
+  for (const DirectionalLight& l : s.Lights)
+  {
+    Light x;
+    Vec3 d;
+    Normalized(l.Direction, d);
+    x.ToLight = -1.0 * d;
+    // A light straight behind the volume (L = -V) has no half vector; its specular term
+    // could only appear where N.L > 0, i.e. on the side turned away from the eye.
+    x.HasHalf = Length(x.ToLight + toEye) > 1e-8 && Normalized(x.ToLight + toEye, x.Half);
+    for (int c = 0; c < 3; ++c)
+    {
+      x.I[c] = l.Intensity[c];
+    }
+    lights.push_back(x);
+  }
+
+  // Depth along the view direction, affine in the index: d = d0 + di i + dj j + dk k,
+  // shifted so that the grid corner nearest the eye is at 0.
+  const Mat4& m = field.IndexToWorld;
+  const double di = Dot(forward, { m(0, 0), m(1, 0), m(2, 0) });
+  const double dj = Dot(forward, { m(0, 1), m(1, 1), m(2, 1) });
+  const double dk = Dot(forward, { m(0, 2), m(1, 2), m(2, 2) });
+  const double ni = field.Dims[0] - 1.0, nj = field.Dims[1] - 1.0, nk = field.Dims[2] - 1.0;
+  const double d0 = -(std::fmin(0.0, di * ni) + std::fmin(0.0, dj * nj) + std::fmin(0.0, dk * nk));
+
+  const double ka = s.Ambient, kd = s.Diffuse, ks = s.Specular, power = s.SpecularPower;
+  const bool cueing = s.DepthCueing;
+  const double k1 = s.DepthCueConstant, k2 = s.DepthCueSlope;
+  const int nx = field.Dims[0];
+  auto row = [&](int j, int k) -> std::int64_t {
+    std::int64_t bad = 0;
+    const std::int64_t base = op.Offset(0, j, k);
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::int64_t p = base + i;
+      float* out = rgba + 4 * p;
+      double g[3];
+      if (!op.At(i, j, k, g))
+      {
+        out[0] = out[1] = out[2] = out[3] = 0.0f;
+        ++bad;
+        continue;
+      }
+      double c[3];
+      colours.Lookup(field.Values[p], c);
+      double rgb[3] = { ka * c[0], ka * c[1], ka * c[2] };
+      const double mag = Magnitude(g);
+      if (mag > 0.0)
+      {
+        double sign = s.TwoSided ? 1.0 : -1.0;
+        Vec3 n{ g[0] / mag, g[1] / mag, g[2] / mag };
+        if (s.TwoSided && Dot(n, toEye) < 0.0)
+        {
+          sign = -1.0;
+        }
+        n = sign * n;
+        double diffuse[3] = { 0, 0, 0 }, specular[3] = { 0, 0, 0 };
+        for (const Light& l : lights)
+        {
+          const double nl = Dot(n, l.ToLight);
+          if (nl <= 0.0)
+          {
+            continue;
+          }
+          const double nh = l.HasHalf ? Dot(n, l.Half) : 0.0;
+          const double spec = nh > 0.0 ? ks * std::pow(nh, power) : 0.0;
+          for (int ch = 0; ch < 3; ++ch)
+          {
+            diffuse[ch] += l.I[ch] * kd * nl;
+            specular[ch] += l.I[ch] * spec;
+          }
+        }
+        const double cue =
+          cueing ? 1.0 / (k1 + k2 * (d0 + di * i + dj * j + dk * k)) : 1.0;
+        for (int ch = 0; ch < 3; ++ch)
+        {
+          rgb[ch] += cue * (diffuse[ch] * c[ch] + specular[ch]);
+        }
+      }
+      for (int ch = 0; ch < 3; ++ch)
+      {
+        out[ch] = Saturate(rgb[ch]);
+      }
+      float a = opacity ? opacity[p] : 1.0f;
+      out[3] = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f; // NaN -> 0
+    }
+    return bad;
+  };
+  return ForEachRow(field, parallelFor, progress, row, zeroRows);
+}
+
+} // namespace vo

@@ -1,0 +1,258 @@
+// VolumeOptics kernel (internal): what a piece of ray does to light -- the optical models
+// per segment, the two media (transfer function or pre-classified voxels), compositing.
+#pragma once
+
+#include "vo/Render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace vo
+{
+namespace detail
+{
+
+template <OpticalModel M>
+constexpr OpticsFunction ModelOptics()
+{
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    return &TransferFunctionTable::EmissionOnly;
+  }
+  else if constexpr (M == OpticalModel::AbsorptionOnly)
+  {
+    return &TransferFunctionTable::AbsorptionOnly;
+  }
+  else
+  {
+    return &TransferFunctionTable::EmissionAbsorption;
+  }
+}
+
+/// The optics of a piece of length l from the media at its two ends: optical depth by the
+/// trapezoid rule (exact for linear extinction), source radiance the extinction-weighted
+/// mean of the end colours, emitted as from a constant medium -- exact for constant media,
+/// second order otherwise, and bounded by the brightest end colour for any step.
+template <OpticalModel M>
+SegmentOptics TrapezoidOptics(const MediumSample& a, const MediumSample& b, double l)
+{
+  SegmentOptics s;
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      s.Radiance[c] = static_cast<float>(
+        0.5 * l * (static_cast<double>(a.Glow) * a.Color[c] + static_cast<double>(b.Glow) * b.Color[c]));
+    }
+  }
+  else
+  {
+    const double sum = static_cast<double>(a.Extinction) + b.Extinction;
+    const double x = 0.5 * sum * l;
+    s.Transmittance = std::exp(-x);
+    if constexpr (M == OpticalModel::EmissionAbsorption)
+    {
+      if (sum > 0)
+      {
+        const double alpha = -std::expm1(-x);
+        for (int c = 0; c < 3; ++c)
+        {
+          const double mean = (a.Extinction * static_cast<double>(a.Color[c]) +
+                                b.Extinction * static_cast<double>(b.Color[c])) / sum;
+          s.Radiance[c] = static_cast<float>(mean * alpha);
+        }
+      }
+    }
+  }
+  return s;
+}
+
+/// Radiance and transmittance along one ray, composited segment by segment in double
+/// precision (a float product of 1e6 factors near 1 drifts by percent).
+template <OpticalModel M, CompositingOrder O>
+struct Compositor
+{
+  static constexpr bool Emits = M != OpticalModel::AbsorptionOnly;
+  static constexpr bool Absorbs = M != OpticalModel::EmissionOnly;
+
+  double L[3] = { 0, 0, 0 };
+  double T = 1.0;
+
+  /// Adds the next segment; returns false once the rest of the ray cannot matter.
+  bool Add(const SegmentOptics& s, double cutoff)
+  {
+    if constexpr (O == CompositingOrder::FrontToBack)
+    {
+      if constexpr (Emits)
+      {
+        for (int c = 0; c < 3; ++c)
+        {
+          this->L[c] += this->T * s.Radiance[c];
+        }
+      }
+      if constexpr (Absorbs)
+      {
+        this->T *= s.Transmittance;
+        return this->T > cutoff;
+      }
+      return true;
+    }
+    else
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        if constexpr (Absorbs)
+        {
+          this->L[c] *= s.Transmittance;
+        }
+        if constexpr (Emits)
+        {
+          this->L[c] += s.Radiance[c];
+        }
+      }
+      if constexpr (Absorbs)
+      {
+        this->T *= s.Transmittance;
+      }
+      return true;
+    }
+  }
+};
+
+/// A scalar volume seen through a transfer function (post-classification: interpolate
+/// the field, then classify the sample).
+template <OpticalModel M, Interpolation I>
+class TransferFunctionMedium
+{
+public:
+  using Grid = ScalarVolume;
+  static constexpr OpticalModel Model = M;
+
+  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf)
+    : Volume(v)
+    , Tf(tf)
+  {
+    const int n = tf.Size();
+    this->Nonzero.assign(n + 1, 0); // prefix counts of entries with extinction > 0
+    for (int i = 0; i < n; ++i)
+    {
+      this->Nonzero[i + 1] = this->Nonzero[i] + (tf.Entry(i).Extinction > 0.f);
+    }
+  }
+
+  const Grid& Volume;
+
+  MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
+  SegmentOptics Piece(const float p[3], double length) const
+  {
+    return ModelOptics<M>()(this->Tf.Lookup(this->Volume.template Scalar<I>(p)), length);
+  }
+  /// Whether scalars in [lo, hi] can meet a TF entry of nonzero extinction, counting the
+  /// neighbours that linear table interpolation reads.
+  bool MayContribute(float lo, float hi) const
+  {
+    const int n = this->Tf.Size();
+    const int i0 = static_cast<int>(std::floor(this->Tf.Coordinate(lo)));
+    const int i1 = std::min(static_cast<int>(std::ceil(this->Tf.Coordinate(hi))), n - 1);
+    return this->Nonzero[i1 + 1] - this->Nonzero[i0] > 0;
+  }
+  double MaxSourceRadiance() const
+  {
+    return M == OpticalModel::AbsorptionOnly ? 0.0 : this->Tf.MaxSourceRadiance();
+  }
+
+private:
+  const TransferFunctionTable& Tf;
+  std::vector<int> Nonzero;
+};
+
+/// Levoy's pre-classified voxels: opacity-weighted colour and opacity interpolated, the
+/// colour recovered as (alpha C) / alpha, the opacity (per unit distance u) corrected
+/// for the segment length.
+template <OpticalModel M, Interpolation I>
+class ClassifiedMedium
+{
+public:
+  using Grid = ClassifiedVolume;
+  static constexpr OpticalModel Model = M;
+
+  ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour)
+    : Volume(v)
+    , Unit(unit)
+    , MaxColour(maxColour)
+  {
+  }
+
+  const Grid& Volume;
+
+  /// The medium at p in physical units: sigma = -ln(1 - alpha) / u (alpha = 1 capped as
+  /// in the TF table), glow alpha / u, colour (alpha C) / alpha.
+  MediumSample At(const float p[3]) const
+  {
+    float s[4];
+    this->Volume.template Sample<I>(p, s);
+    MediumSample m;
+    if (!(s[3] > 0.f))
+    {
+      return m; // transparent or NaN: empty space
+    }
+    const double alpha = std::min(static_cast<double>(s[3]), 1.0);
+    const double depth = alpha >= 1.0 ? TransferFunctionTable::OpaqueOpticalDepth
+                                      : std::min(-std::log1p(-alpha), TransferFunctionTable::OpaqueOpticalDepth);
+    m.Extinction = static_cast<float>(depth / this->Unit);
+    m.Glow = static_cast<float>(alpha / this->Unit);
+    for (int c = 0; c < 3; ++c)
+    {
+      m.Color[c] = static_cast<float>(std::max(s[c], 0.f) / alpha);
+    }
+    return m;
+  }
+  SegmentOptics Piece(const float p[3], double length) const
+  {
+    return this->Optics(p, length / this->Unit);
+  }
+  bool MayContribute(float, float maxAlpha) const { return maxAlpha > 0.f; }
+  double MaxSourceRadiance() const { return M == OpticalModel::AbsorptionOnly ? 0.0 : this->MaxColour; }
+
+private:
+  /// A segment r unit distances long: T = (1 - alpha)^r, and (for emission + absorption)
+  /// radiance C (1 - T) = (alpha C) (1 - T) / alpha, which tends to (alpha C) r as alpha -> 0.
+  SegmentOptics Optics(const float p[3], double r) const
+  {
+    float s[4];
+    this->Volume.template Sample<I>(p, s);
+    SegmentOptics o;
+    if (!(s[3] == s[3]))
+    {
+      return o; // NaN: empty space
+    }
+    const double alpha = std::min(std::max(static_cast<double>(s[3]), 0.0), 1.0);
+    if constexpr (M == OpticalModel::EmissionOnly)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * r);
+      }
+    }
+    else
+    {
+      const double x = r * std::log1p(-alpha); // -inf for alpha = 1, and r > 0
+      o.Transmittance = std::exp(x);
+      if constexpr (M == OpticalModel::EmissionAbsorption)
+      {
+        const double weight = alpha > 0 ? -std::expm1(x) / alpha : r;
+        for (int c = 0; c < 3; ++c)
+        {
+          o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * weight);
+        }
+      }
+    }
+    return o;
+  }
+
+  double Unit, MaxColour;
+};
+
+} // namespace detail
+} // namespace vo

@@ -1,0 +1,257 @@
+// VolumeOptics kernel (internal): how a ray is cut into pieces -- the equidistant lattice,
+// the occupied intervals of empty-space skipping.
+#pragma once
+
+#include "vo/Render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace vo
+{
+namespace detail
+{
+
+/// A part [T0, T1) of a ray where the medium may be non-empty.
+struct Interval
+{
+  double T0, T1;
+};
+
+/// Which blocks of the volume can contribute: the medium decides from a block's value
+/// range (for a TF, whether any entry that range can reach has nonzero extinction). Samples
+/// in an empty block would add exactly nothing (transmittance 1, radiance 0), so skipping
+/// them changes no bit of the image.
+template <class Grid>
+class Occupancy
+{
+public:
+  template <class Medium>
+  Occupancy(const Grid& volume, const Medium& medium)
+    : Volume(&volume)
+  {
+    const int* nb = volume.BlockCounts();
+    const std::int64_t count = static_cast<std::int64_t>(nb[0]) * nb[1] * nb[2];
+    this->Occupied.resize(count);
+    for (std::int64_t b = 0; b < count; ++b)
+    {
+      const float lo = volume.BlockMin(b), hi = volume.BlockMax(b);
+      // A block of only NaN points (lo > hi) is empty space.
+      this->Occupied[b] = lo <= hi && medium.MayContribute(lo, hi);
+    }
+  }
+
+  /// The occupied parts of the ray range [t0, t1], in order, adjacent ones merged,
+  /// found by a 3-D DDA over the blocks (ray o + t d in index space).
+  void Intervals(Vec3 o, Vec3 d, double t0, double t1, std::vector<Interval>& out) const
+  {
+    out.clear();
+    const int* nb = this->Volume->BlockCounts();
+    constexpr double size = Grid::BlockCells;
+    int b[3], stepDir[3];
+    double tNext[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const double p = o[a] + t0 * d[a];
+      b[a] = std::clamp(static_cast<int>(std::floor(p / size)), 0, nb[a] - 1);
+      if (d[a] > 0)
+      {
+        stepDir[a] = 1;
+        tNext[a] = ((b[a] + 1) * size - o[a]) / d[a];
+      }
+      else if (d[a] < 0)
+      {
+        stepDir[a] = -1;
+        tNext[a] = (b[a] * size - o[a]) / d[a];
+      }
+      else
+      {
+        stepDir[a] = 0;
+        tNext[a] = std::numeric_limits<double>::infinity();
+      }
+    }
+    double t = t0;
+    const int maxSteps = nb[0] + nb[1] + nb[2] + 3;
+    for (int s = 0; s < maxSteps && t < t1; ++s)
+    {
+      const int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+      const double exit = std::min(tNext[a], t1);
+      const std::int64_t id = b[0] + static_cast<std::int64_t>(nb[0]) * (b[1] + static_cast<std::int64_t>(nb[1]) * b[2]);
+      if (this->Occupied[id] && exit > t)
+      {
+        if (!out.empty() && out.back().T1 == t)
+        {
+          out.back().T1 = exit;
+        }
+        else
+        {
+          out.push_back({ t, exit });
+        }
+      }
+      t = exit;
+      b[a] += stepDir[a];
+      if (b[a] < 0 || b[a] >= nb[a])
+      {
+        break;
+      }
+      // From the origin, not by accumulation: boundaries stay where the grid has them.
+      tNext[a] = ((stepDir[a] > 0 ? b[a] + 1 : b[a]) * size - o[a]) / d[a];
+    }
+  }
+
+private:
+  const Grid* Volume;
+  std::vector<unsigned char> Occupied;
+};
+
+/// Equidistant traversal: the ray range [t0, t1] cut at the lattice of distances
+/// k * step from the eye (k integer; `eyeDistance` is the eye's distance to t = 0, plus
+/// any jitter), so samples move neither with the volume nor with the clipping planes.
+/// Interior pieces are full steps; the first and last are partial and always visited. A
+/// full step is visited if it overlaps one of the occupied `intervals` (closed), each at
+/// most once, so every evaluation point of any quadrature in an occupied region is
+/// visited. Positions come from the integer k, never from a running sum. Each piece goes
+/// to visit(a, b); visiting stops when it returns false.
+template <CompositingOrder O, class Visit>
+void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step,
+  const std::vector<Interval>& intervals, Visit&& visit)
+{
+  const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
+  const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
+  if (first > last)
+  {
+    visit(t0, t1);
+    return;
+  }
+  const auto k0 = static_cast<std::int64_t>(first);
+  const auto k1 = static_cast<std::int64_t>(last);
+  auto at = [&](std::int64_t k) { return static_cast<double>(k) * step - eyeDistance; };
+  // Full steps [at(k), at(k + 1)], k in [k0, k1), that meet [i.T0, i.T1].
+  auto range = [&](const Interval& i, std::int64_t& kb, std::int64_t& ke) {
+    kb = std::max(k0, static_cast<std::int64_t>(std::ceil((i.T0 + eyeDistance) / step)) - 1);
+    ke = std::min(k1, static_cast<std::int64_t>(std::floor((i.T1 + eyeDistance) / step)) + 1);
+  };
+  std::int64_t kb, ke;
+  if constexpr (O == CompositingOrder::FrontToBack)
+  {
+    if (!visit(t0, at(k0)))
+    {
+      return;
+    }
+    std::int64_t next = k0; // steps before `next` were visited: no step twice
+    for (const Interval& i : intervals)
+    {
+      range(i, kb, ke);
+      for (std::int64_t k = std::max(kb, next); k < ke; ++k)
+      {
+        if (!visit(at(k), at(k + 1)))
+        {
+          return;
+        }
+      }
+      next = std::max(next, ke);
+    }
+    visit(at(k1), t1);
+  }
+  else
+  {
+    visit(at(k1), t1);
+    std::int64_t next = k1; // steps at or after `next` were visited
+    for (auto i = intervals.rbegin(); i != intervals.rend(); ++i)
+    {
+      range(*i, kb, ke);
+      for (std::int64_t k = std::min(ke, next) - 1; k >= kb; --k)
+      {
+        visit(at(k), at(k + 1));
+      }
+      next = std::min(next, kb);
+    }
+    visit(t0, at(k0));
+  }
+}
+
+/// The ray parameters in (t0, t1) where the ray o + t d (index space) crosses a grid
+/// plane x_a = k + offset of any axis, sorted: offset 0 gives the cell faces, 1/2 the
+/// faces of the points' own (nearest-neighbour) cells.
+inline void GridPlaneCrossings(
+  Vec3 o, Vec3 d, double t0, double t1, double offset, std::vector<double>& cuts)
+{
+  cuts.clear();
+  for (int a = 0; a < 3; ++a)
+  {
+    if (d[a] == 0)
+    {
+      continue;
+    }
+    const std::size_t begin = cuts.size();
+    const double x0 = o[a] + t0 * d[a] - offset, x1 = o[a] + t1 * d[a] - offset;
+    const double lo = std::min(x0, x1), hi = std::max(x0, x1);
+    const auto kFirst = static_cast<std::int64_t>(std::floor(lo)) + 1;
+    const auto kLast = static_cast<std::int64_t>(std::ceil(hi)) - 1;
+    for (std::int64_t k = kFirst; k <= kLast; ++k)
+    {
+      const double t = (static_cast<double>(k) + offset - o[a]) / d[a];
+      if (t > t0 && t < t1)
+      {
+        cuts.push_back(t);
+      }
+    }
+    if (d[a] < 0)
+    {
+      std::reverse(cuts.begin() + begin, cuts.end());
+    }
+    std::inplace_merge(cuts.begin(), cuts.begin() + begin, cuts.end());
+  }
+}
+
+/// Grid-walk traversal: the pieces of [t0, t1] between consecutive plane crossings, in
+/// compositing order; a piece that meets no occupied interval (closed) is skipped.
+template <CompositingOrder O, class Visit>
+void ForEachGridPiece(double t0, double t1, const std::vector<double>& cuts,
+  const std::vector<Interval>& intervals, Visit&& visit)
+{
+  const std::size_t n = cuts.size() + 1, m = intervals.size();
+  auto bounds = [&](std::size_t p, double& a, double& b) {
+    a = p == 0 ? t0 : cuts[p - 1];
+    b = p == n - 1 ? t1 : cuts[p];
+  };
+  double a, b;
+  if constexpr (O == CompositingOrder::FrontToBack)
+  {
+    std::size_t i = 0; // intervals before i end before every remaining piece
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      bounds(p, a, b);
+      while (i < m && intervals[i].T1 < a)
+      {
+        ++i;
+      }
+      if (i < m && intervals[i].T0 <= b && !visit(a, b))
+      {
+        return;
+      }
+    }
+  }
+  else
+  {
+    std::size_t j = m; // intervals from j on start after every remaining piece
+    for (std::size_t p = n; p-- > 0;)
+    {
+      bounds(p, a, b);
+      while (j > 0 && intervals[j - 1].T0 > b)
+      {
+        --j;
+      }
+      if (j > 0 && intervals[j - 1].T1 >= a)
+      {
+        visit(a, b);
+      }
+    }
+  }
+}
+
+} // namespace detail
+} // namespace vo
