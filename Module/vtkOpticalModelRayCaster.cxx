@@ -144,13 +144,8 @@ int vtkOpticalModelRayCaster::RequestData(
   vtkDataArray* scalars = input ? vtkAbstractMapper::GetScalars(input, VTK_SCALAR_MODE_DEFAULT,
                                     VTK_GET_ARRAY_BY_ID, 0, nullptr, cellFlag)
                                 : nullptr;
-  vtkOpticalModelParameters params;
-  params.OpticalModel = this->OpticalModel;
-  params.CompositingOrder = this->CompositingOrder;
-  params.SampleDistance = this->SampleDistance;
-  params.EarlyTerminationError = this->EarlyTerminationError;
+  vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = this->BackgroundRadianceBound;
-  params.NumberOfThreads = this->NumberOfThreads;
   if (!this->Camera)
   {
     vtkErrorMacro(<< "No camera is set; producing a transparent image.");
@@ -189,13 +184,7 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "VolumeMatrix: " << this->VolumeMatrix << "\n";
   os << indent << "OutputSize: " << this->OutputSize[0] << " x " << this->OutputSize[1] << "\n";
   os << indent << "ResetClippingRange: " << this->ResetClippingRange << "\n";
-  os << indent << "OpticalModel: "
-     << vtkOpticalModelRenderCore::OpticalModelName(this->OpticalModel) << "\n";
-  os << indent << "CompositingOrder: "
-     << vtkOpticalModelRenderCore::CompositingOrderName(this->CompositingOrder) << "\n";
-  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
-  os << indent << "EarlyTerminationError: " << this->EarlyTerminationError << "\n";
-  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

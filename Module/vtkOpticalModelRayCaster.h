@@ -84,6 +84,15 @@ public:
   vtkGetMacro(EarlyTerminationError, double);
   vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
   vtkGetMacro(NumberOfThreads, int);
+  vtkSetClampMacro(Traversal, int, 0, 2);
+  vtkGetMacro(Traversal, int);
+  vtkSetClampMacro(Quadrature, int, 0, 2);
+  vtkGetMacro(Quadrature, int);
+  vtkSetMacro(Jitter, bool);
+  vtkGetMacro(Jitter, bool);
+  vtkBooleanMacro(Jitter, bool);
+  vtkSetMacro(JitterSeed, int);
+  vtkGetMacro(JitterSeed, int);
   ///@}
 
   ///@{
@@ -119,6 +128,10 @@ protected:
   double SampleDistance = 1.0;
   double EarlyTerminationError = 1.0e-3;
   int NumberOfThreads = 0;
+  int Traversal = 0;
+  int Quadrature = 1;
+  bool Jitter = false;
+  int JitterSeed = 0;
   double BackgroundRadianceBound = 1.0;
   vtkIdType LastNumberOfSamples = 0;
 

@@ -354,6 +354,10 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   s.Interp = property->GetInterpolationType() == VTK_NEAREST_INTERPOLATION
     ? vo::Interpolation::Nearest
     : vo::Interpolation::Trilinear;
+  s.Walk = static_cast<vo::Traversal>(std::clamp(params.Traversal, 0, 2));
+  s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 2));
+  s.Jitter = params.Jitter;
+  s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
 
   double step = params.SampleDistance;
   if (!(step > 0) || !std::isfinite(step))
@@ -387,15 +391,21 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   return true;
 }
 
-const char* vtkOpticalModelRenderCore::OpticalModelName(int model)
+void vtkOpticalModelRenderCore::PrintParameters(
+  const vtkOpticalModelParameters& p, ostream& os, vtkIndent indent)
 {
-  static const char* names[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
-  return names[std::clamp(model, 0, 2)];
-}
-
-const char* vtkOpticalModelRenderCore::CompositingOrderName(int order)
-{
-  return order == 1 ? "BackToFront" : "FrontToBack";
+  static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
+  static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
+  static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid" };
+  os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
+  os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
+     << "\n";
+  os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
+  os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 2)] << "\n";
+  os << indent << "SampleDistance: " << p.SampleDistance << "\n";
+  os << indent << "Jitter: " << (p.Jitter ? "On" : "Off") << " (seed " << p.JitterSeed << ")\n";
+  os << indent << "EarlyTerminationError: " << p.EarlyTerminationError << "\n";
+  os << indent << "NumberOfThreads: " << p.NumberOfThreads << "\n";
 }
 
 vo::PixelRays vtkOpticalModelRenderCore::RaysFromCamera(

@@ -14,6 +14,7 @@
 #define vtkOpticalModelRenderCore_h
 
 #include "vo/Render.h"
+#include "vtkIndent.h"
 #include "vtkType.h"
 
 #include <cstdint>
@@ -37,6 +38,27 @@ struct vtkOpticalModelParameters
   double BackgroundRadianceBound = 1.0;
   int NumberOfThreads = 0; ///< 0: all cores
   int TransferFunctionTableSize = 4096;
+  int Traversal = 0;  ///< vtkOpticalModelVolumeMapper::EQUIDISTANT
+  int Quadrature = 1; ///< vtkOpticalModelVolumeMapper::MIDPOINT
+  bool Jitter = false;
+  int JitterSeed = 0;
+
+  /// The parameters of a mapper or ray caster: both have the same settings.
+  template <class Renderer>
+  static vtkOpticalModelParameters Of(Renderer* r)
+  {
+    vtkOpticalModelParameters p;
+    p.OpticalModel = r->GetOpticalModel();
+    p.CompositingOrder = r->GetCompositingOrder();
+    p.SampleDistance = r->GetSampleDistance();
+    p.EarlyTerminationError = r->GetEarlyTerminationError();
+    p.NumberOfThreads = r->GetNumberOfThreads();
+    p.Traversal = r->GetTraversal();
+    p.Quadrature = r->GetQuadrature();
+    p.Jitter = r->GetJitter();
+    p.JitterSeed = r->GetJitterSeed();
+    return p;
+  }
 };
 
 class vtkOpticalModelRenderCore
@@ -53,9 +75,8 @@ public:
   bool Prepare(vtkImageData* image, vtkDataArray* scalars, bool cellScalars,
     vtkMatrix4x4* placement, vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
 
-  /// Names for PrintSelf.
-  static const char* OpticalModelName(int model);
-  static const char* CompositingOrderName(int order);
+  /// Prints the settings shared by the mapper and the ray caster.
+  static void PrintParameters(const vtkOpticalModelParameters& p, ostream& os, vtkIndent indent);
 
   /// Rays of `camera` over a width x height grid with the given aspect ratio.
   static vo::PixelRays RaysFromCamera(vtkCamera* camera, double aspect, int width, int height);

@@ -120,13 +120,8 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   vtkDataArray* scalars = input ? this->GetScalars(input, this->ScalarMode, this->ArrayAccessMode,
                                     this->ArrayId, this->ArrayName, cellFlag)
                                 : nullptr;
-  vtkOpticalModelParameters params;
-  params.OpticalModel = this->OpticalModel;
-  params.CompositingOrder = this->CompositingOrder;
-  params.SampleDistance = this->SampleDistance;
-  params.EarlyTerminationError = this->EarlyTerminationError;
+  vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = 1.0; // an 8-bit framebuffer holds radiance <= 1
-  params.NumberOfThreads = this->NumberOfThreads;
   if (!this->Core->Prepare(
         input, scalars, cellFlag == 1, vol->GetMatrix(), vol->GetProperty(), params))
   {
@@ -173,12 +168,6 @@ void vtkOpticalModelVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
 void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "OpticalModel: "
-     << vtkOpticalModelRenderCore::OpticalModelName(this->OpticalModel) << "\n";
-  os << indent << "CompositingOrder: "
-     << vtkOpticalModelRenderCore::CompositingOrderName(this->CompositingOrder) << "\n";
-  os << indent << "SampleDistance: " << this->SampleDistance << "\n";
-  os << indent << "EarlyTerminationError: " << this->EarlyTerminationError << "\n";
-  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

@@ -61,6 +61,19 @@ public:
     FRONT_TO_BACK = 0,
     BACK_TO_FRONT = 1
   };
+  /// The lecture's ray traversals.
+  enum Traversals
+  {
+    EQUIDISTANT = 0, ///< samples SampleDistance apart, anchored at the eye
+    VOXEL_WALK = 1,  ///< every voxel once, weighted by the length of the ray in its own cell
+    CELL_WALK = 2    ///< every cell once, between exact entry and exit points on its faces
+  };
+  enum Quadratures
+  {
+    RIEMANN = 0,  ///< medium at each piece's start (standard compositing): first order
+    MIDPOINT = 1, ///< medium at each piece's middle: second order
+    TRAPEZOID = 2 ///< medium at both ends (bilinear on faces with CELL_WALK): second order
+  };
 
   ///@{
   /**
@@ -105,6 +118,30 @@ public:
   ///@}
 
   ///@{
+  /** How rays are cut into pieces (default EQUIDISTANT). */
+  vtkSetClampMacro(Traversal, int, EQUIDISTANT, CELL_WALK);
+  vtkGetMacro(Traversal, int);
+  ///@}
+
+  ///@{
+  /** Where each piece's medium is taken (default MIDPOINT). */
+  vtkSetClampMacro(Quadrature, int, RIEMANN, TRAPEZOID);
+  vtkGetMacro(Quadrature, int);
+  ///@}
+
+  ///@{
+  /**
+   * Shift every ray's sample lattice by a reproducible pseudo-random fraction of a step
+   * (EQUIDISTANT only): trades wood-grain artefacts for noise. Off by default.
+   */
+  vtkSetMacro(Jitter, bool);
+  vtkGetMacro(Jitter, bool);
+  vtkBooleanMacro(Jitter, bool);
+  vtkSetMacro(JitterSeed, int);
+  vtkGetMacro(JitterSeed, int);
+  ///@}
+
+  ///@{
   /** Number of threads (0: all cores). The image does not depend on it. */
   vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
   vtkGetMacro(NumberOfThreads, int);
@@ -125,6 +162,10 @@ protected:
   double SampleDistance = 1.0;
   double EarlyTerminationError = 1.0e-3;
   int NumberOfThreads = 0;
+  int Traversal = EQUIDISTANT;
+  int Quadrature = MIDPOINT;
+  bool Jitter = false;
+  int JitterSeed = 0;
   vtkIdType LastNumberOfSamples = 0;
 
 private:

@@ -9,5 +9,5 @@ build="${BUILD_DIR:-$root/build}"
 "$root/scripts/fetch-data.sh"
 BUILD_DIR="$build" "$root/scripts/build.sh"
 mkdir -p "$root/output"
-xvfb-run -a -s "-screen 0 1024x768x24" \
+xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-render-models" "$root/data" "$root/output"

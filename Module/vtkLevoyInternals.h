@@ -1,0 +1,326 @@
+// Private helpers shared by vtkLevoyClassifier and vtkLevoyShader (header-only, not
+// installed): from a vtkImageData and its scalars to the kernel's vo::GridField, the
+// kernel's ParallelFor on vtkSMPTools, progress/abort, and diagnostics as VTK messages.
+#ifndef vtkLevoyInternals_h
+#define vtkLevoyInternals_h
+
+#include "vo/Levoy.h"
+
+#include "vtkAlgorithm.h"
+#include "vtkDataArray.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkObject.h"
+#include "vtkSMPTools.h"
+#include "vtkVersionMacros.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace vtkLevoyInternals
+{
+
+/// Names of the arrays the filters produce.
+constexpr const char* OpacityName = "Opacity";
+constexpr const char* GradientMagnitudeName = "GradientMagnitude";
+constexpr const char* NormalsName = "Normals";
+constexpr const char* RGBAName = "RGBA";
+
+/// The scalars of an input image as the kernel sees them.
+struct Field
+{
+  vo::GridField View;
+  std::vector<float> Converted; ///< the float copy, unless the input is float already
+  vtkIdType NonFinite = 0;
+  double Range[2] = { 0, 0 }; ///< of the finite values; {0, 0} if there are none
+  bool Integral = false;      ///< the input type is an integer type
+};
+
+inline void Report(vtkObject* owner, const vo::Diagnostics& messages)
+{
+  for (const vo::Diagnostic& m : messages)
+  {
+    if (m.Severity == vo::Diagnostic::Level::Error)
+    {
+      vtkErrorWithObjectMacro(owner, << m.Text);
+    }
+    else
+    {
+      vtkWarningWithObjectMacro(owner, << m.Text);
+    }
+  }
+}
+
+/// world <- index for the image's points, counted from the first point of its extent.
+inline vo::Mat4 IndexToWorld(vtkImageData* image)
+{
+  int extent[6];
+  image->GetExtent(extent);
+  vtkNew<vtkMatrix4x4> m;
+  image->ComputeIndexToPhysicalMatrix(image->GetOrigin(), image->GetSpacing(),
+    image->GetDirectionMatrix()->GetData(), m->GetData());
+  vtkNew<vtkMatrix4x4> offset;
+  for (int a = 0; a < 3; ++a)
+  {
+    offset->SetElement(a, 3, extent[2 * a]);
+  }
+  vtkMatrix4x4::Multiply4x4(m, offset, m);
+  vo::Mat4 r;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = 0; j < 4; ++j)
+    {
+      r(i, j) = m->GetElement(i, j);
+    }
+  }
+  return r;
+}
+
+template <class T>
+void ConvertToFloat(const T* in, vtkIdType n, float* out)
+{
+  vtkSMPTools::For(0, n, 65536, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      out[i] = static_cast<float>(in[i]);
+    }
+  });
+}
+
+/**
+ * Checks `scalars` of `image` (null: none found; `cellScalars`: they were cell data) and
+ * builds the kernel's view of them, converting to float unless they are float already.
+ * Reports on `owner` what is wrong; returns false if there is nothing to compute from,
+ * and the caller then writes its defined zero output. NaN/Inf voxels, a volume one
+ * point thick and a singular placement are reported here too.
+ */
+inline bool PrepareField(
+  vtkObject* owner, vtkImageData* image, vtkDataArray* scalars, bool cellScalars, Field& out)
+{
+  if (!image || image->GetNumberOfPoints() <= 0)
+  {
+    vtkErrorWithObjectMacro(owner, << "The input image is empty: there is nothing to compute.");
+    return false;
+  }
+  if (!scalars)
+  {
+    vtkErrorWithObjectMacro(owner,
+      << "The input has no point scalars (set them, or choose an array with "
+         "SetInputArrayToProcess); the output is the defined zero.");
+    return false;
+  }
+  if (cellScalars)
+  {
+    vtkErrorWithObjectMacro(owner,
+      << "Cell scalars are not supported: gradients are taken between points. Convert them "
+         "with vtkCellDataToPointData first; the output is the defined zero.");
+    return false;
+  }
+  if (scalars->GetNumberOfComponents() != 1)
+  {
+    vtkErrorWithObjectMacro(owner,
+      << "The scalars have " << scalars->GetNumberOfComponents()
+      << " components; Levoy's classification and shading need one (extract a component "
+         "first). The output is the defined zero.");
+    return false;
+  }
+  const vtkIdType n = image->GetNumberOfPoints();
+  if (scalars->GetNumberOfTuples() != n)
+  {
+    vtkErrorWithObjectMacro(owner,
+      << "The scalar array has " << scalars->GetNumberOfTuples() << " tuples but the image has "
+      << n << " points; the output is the defined zero.");
+    return false;
+  }
+
+  int dims[3];
+  image->GetDimensions(dims);
+  out.View.Dims[0] = dims[0];
+  out.View.Dims[1] = dims[1];
+  out.View.Dims[2] = dims[2];
+  out.View.IndexToWorld = IndexToWorld(image);
+  out.Integral = scalars->GetDataType() != VTK_FLOAT && scalars->GetDataType() != VTK_DOUBLE;
+
+  vtkFloatArray* asFloat = vtkFloatArray::SafeDownCast(scalars);
+  if (asFloat)
+  {
+    out.View.Values = asFloat->GetPointer(0);
+  }
+  else
+  {
+    out.Converted.resize(static_cast<std::size_t>(n));
+    bool converted = false;
+    if (scalars->HasStandardMemoryLayout())
+    {
+      switch (scalars->GetDataType())
+      {
+        vtkTemplateMacro(ConvertToFloat(
+          static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, out.Converted.data());
+          converted = true);
+      }
+    }
+    if (!converted)
+    {
+      for (vtkIdType i = 0; i < n; ++i)
+      {
+        out.Converted[i] = static_cast<float>(scalars->GetComponent(i, 0));
+      }
+    }
+    out.View.Values = out.Converted.data();
+  }
+
+  // Finite range and count of bad voxels. min/max and integer sums are exact, so the
+  // result does not depend on how the work is split.
+  const float* v = out.View.Values;
+  const vtkIdType chunk = 1 << 16;
+  const vtkIdType chunks = (n + chunk - 1) / chunk;
+  std::vector<float> lo(chunks), hi(chunks);
+  std::vector<vtkIdType> bad(chunks);
+  vtkSMPTools::For(0, chunks, 1, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType c = b; c < e; ++c)
+    {
+      float l = std::numeric_limits<float>::infinity(), h = -l;
+      vtkIdType nb = 0;
+      for (vtkIdType i = c * chunk, end = std::min(n, (c + 1) * chunk); i < end; ++i)
+      {
+        if (std::isfinite(v[i]))
+        {
+          l = std::min(l, v[i]);
+          h = std::max(h, v[i]);
+        }
+        else
+        {
+          ++nb;
+        }
+      }
+      lo[c] = l;
+      hi[c] = h;
+      bad[c] = nb;
+    }
+  });
+  float l = std::numeric_limits<float>::infinity(), h = -l;
+  for (vtkIdType c = 0; c < chunks; ++c)
+  {
+    l = std::min(l, lo[c]);
+    h = std::max(h, hi[c]);
+    out.NonFinite += bad[c];
+  }
+  if (l <= h)
+  {
+    out.Range[0] = l;
+    out.Range[1] = h;
+  }
+  if (out.NonFinite > 0)
+  {
+    vtkWarningWithObjectMacro(owner,
+      << out.NonFinite
+      << " voxels are NaN or infinite; every voxel whose stencil (itself and its axis "
+         "neighbours) holds one gets opacity 0, colour 0 and gradient 0.");
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] == 1)
+    {
+      vtkWarningWithObjectMacro(owner,
+        << "The volume is one point thick along axis " << a
+        << ": the derivative along it is taken as 0.");
+    }
+  }
+  if (!vo::GradientOperator(out.View).Valid())
+  {
+    vtkErrorWithObjectMacro(owner,
+      << "The image's spacing and direction matrix are singular or not finite: there is no "
+         "gradient. The output is the defined zero.");
+    return false;
+  }
+  return true;
+}
+
+/// The kernel's ParallelFor on vtkSMPTools, with tasks of about 64k voxels.
+inline vo::ParallelFor SMPFor(int rowLength)
+{
+  const vtkIdType grain = std::max<vtkIdType>(1, (1 << 16) / std::max(rowLength, 1));
+  return [grain](std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body) {
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
+      [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
+  };
+}
+
+/// Runs `work` with at most `numberOfThreads` threads (0: all). ParaView's VTK defaults to
+/// the Sequential backend; unless the user chose a backend (VTK_SMP_BACKEND_IN_USE), the
+/// work runs on STDThread, as the renderer does. Voxels are independent, so the result
+/// does not depend on this choice.
+template <class Work>
+void RunThreaded(int numberOfThreads, Work&& work)
+{
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  vtkSMPTools::Config config;
+  if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
+    !std::getenv("VTK_SMP_BACKEND_IN_USE"))
+  {
+    config.Backend = "STDThread";
+  }
+  config.MaxNumberOfThreads = std::max(numberOfThreads, 0);
+  vtkSMPTools::LocalScope(config, [&]() { work(); });
+#else
+  (void)numberOfThreads;
+  work();
+#endif
+}
+
+// vtkAlgorithm::CheckAbort() (which also honours a container algorithm) appeared during
+// the 9.2 development cycle; older VTK (9.1, 9.2.x releases) only has the AbortExecute flag.
+template <class A, class = void>
+struct HasCheckAbort : std::false_type
+{
+};
+template <class A>
+struct HasCheckAbort<A, std::void_t<decltype(std::declval<A&>().CheckAbort())>> : std::true_type
+{
+};
+template <class A>
+bool ShouldAbort(A* algorithm)
+{
+  if constexpr (HasCheckAbort<A>::value)
+  {
+    return algorithm->CheckAbort();
+  }
+  else
+  {
+    return algorithm->GetAbortExecute() != 0;
+  }
+}
+
+/// Progress between chunks of kernel work; stops the kernel when the algorithm aborts.
+inline vo::ProgressCallback Progress(vtkAlgorithm* algorithm)
+{
+  return [algorithm](double fraction) {
+    algorithm->UpdateProgress(fraction);
+    return !ShouldAbort(algorithm);
+  };
+}
+
+/// A float array of `components` x `tuples`, zero-filled.
+inline vtkSmartPointer<vtkFloatArray> ZeroArray(const char* name, int components, vtkIdType tuples)
+{
+  auto a = vtkSmartPointer<vtkFloatArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(components);
+  a->SetNumberOfTuples(tuples);
+  a->Fill(0.0);
+  return a;
+}
+
+} // namespace vtkLevoyInternals
+
+#endif
