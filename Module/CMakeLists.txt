@@ -1,6 +1,8 @@
 add_subdirectory(Kernel)
 
 set(classes
+  vtkLevoyClassifier
+  vtkLevoyShader
   vtkOpticalModelRayCaster
   vtkOpticalModelVolumeMapper)
 

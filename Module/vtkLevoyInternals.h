@@ -15,6 +15,7 @@
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
 #include "vtkVersionMacros.h"
 
 #include <algorithm>

@@ -86,7 +86,7 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   vtkSetClampMacro(Traversal, int, 0, 2);
   vtkGetMacro(Traversal, int);
-  vtkSetClampMacro(Quadrature, int, 0, 2);
+  vtkSetClampMacro(Quadrature, int, 0, 3);
   vtkGetMacro(Quadrature, int);
   vtkSetMacro(Jitter, bool);
   vtkGetMacro(Jitter, bool);

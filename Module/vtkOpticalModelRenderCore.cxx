@@ -355,7 +355,7 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
     ? vo::Interpolation::Nearest
     : vo::Interpolation::Trilinear;
   s.Walk = static_cast<vo::Traversal>(std::clamp(params.Traversal, 0, 2));
-  s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 2));
+  s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 3));
   s.Jitter = params.Jitter;
   s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
 
@@ -396,12 +396,12 @@ void vtkOpticalModelRenderCore::PrintParameters(
 {
   static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
   static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
-  static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid" };
+  static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
   os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
   os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
-  os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 2)] << "\n";
+  os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 3)] << "\n";
   os << indent << "SampleDistance: " << p.SampleDistance << "\n";
   os << indent << "Jitter: " << (p.Jitter ? "On" : "Off") << " (seed " << p.JitterSeed << ")\n";
   os << indent << "EarlyTerminationError: " << p.EarlyTerminationError << "\n";

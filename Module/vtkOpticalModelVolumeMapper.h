@@ -72,7 +72,8 @@ public:
   {
     RIEMANN = 0,  ///< medium at each piece's start (standard compositing): first order
     MIDPOINT = 1, ///< medium at each piece's middle: second order
-    TRAPEZOID = 2 ///< medium at both ends (bilinear on faces with CELL_WALK): second order
+    TRAPEZOID = 2, ///< medium at both ends (bilinear on faces with CELL_WALK): second order
+    ANALYTIC = 3   ///< field linear between the ends, split at TF entries, integrated exactly
   };
 
   ///@{
@@ -125,7 +126,7 @@ public:
 
   ///@{
   /** Where each piece's medium is taken (default MIDPOINT). */
-  vtkSetClampMacro(Quadrature, int, RIEMANN, TRAPEZOID);
+  vtkSetClampMacro(Quadrature, int, RIEMANN, ANALYTIC);
   vtkGetMacro(Quadrature, int);
   ///@}
 

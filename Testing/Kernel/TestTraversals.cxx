@@ -316,3 +316,60 @@ TEST(Traversals, OpacityCorrectionInvarianceEverywhere)
     }
   }
 }
+
+// The analytic integrator is exact (to float rounding of the stored table and field) on
+// a linear field, for every step and traversal: no order to fit, the error is flat.
+TEST(Convergence, AnalyticIsExactOnLinearFields)
+{
+  const double depth = 2.0, unit = 0.5;
+  const vo::Vec3 size{ 1, 1, depth };
+  // Few nodes with steep changes, so that most pieces are split at table entries.
+  const std::vector<double> alpha{ 0.0, 0.9, 0.2, 0.6, 0.05 };
+  const std::vector<double> rgb{ 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0.5, 0.5, 0.5 };
+  OwnedScene scene(MakeVolume(2, 2, 3, size, [&](double, double, double z) { return static_cast<float>(z / depth); }),
+    vo::TransferFunctionTable(0.0, 1.0, alpha, rgb, unit), TopDownCamera(size, 1, 1));
+  double exact[3], exactT;
+  ExactAlongRay(scene.Table, 1.0, 0.0, depth, exact, exactT);
+  for (auto w : { vo::Traversal::Equidistant, vo::Traversal::CellWalk })
+  {
+    for (double step : { 0.7, 0.4, 0.1, 0.025, 0.00625 })
+    {
+      const vo::Image img = RenderImage(scene.View,
+        Make(vo::OpticalModel::EmissionAbsorption, w, vo::Quadrature::Analytic, step));
+      // Rounding only: float positions and scalars (2^-24 of the field's range) move the
+      // table coordinate by ~2^-22, the medium by that times its steepest slope (~4),
+      // and float radiances per piece add 2^-24 each over a few hundred pieces.
+      const double tol = 64 * FloatEps;
+      for (int c = 0; c < 3; ++c)
+      {
+        EXPECT_NEAR(img.Radiance[c], exact[c], tol) << "step " << step;
+      }
+      EXPECT_NEAR(img.Transmittance[0], exactT, tol) << "step " << step;
+    }
+  }
+}
+
+// A thin layer (the hat of one nonzero point) moved by fractions of a cell: the cell walk
+// with the analytic integrator gives its exact optical depth wherever it lies, since
+// along an axis-aligned ray the trilinear field is linear in every cell.
+TEST(Traversals, AnalyticIsIndependentOfTheLayerOffset)
+{
+  const int nz = 21;
+  const double dz = 0.1, unit = 1.0, kappa = 3.0;
+  const double exact = kappa / unit * dz; // hat area dz, sigma linear in s
+  for (double offset : { 0.0, 0.013, 0.05, 0.0731 })
+  {
+    const vo::Vec3 size{ 1, 1, dz * (nz - 1) };
+    vo::ScalarVolume base = MakeVolume(2, 2, nz, size, [&](double, double, double z) {
+      return std::lround(z / dz) == 10 ? 1.f : 0.f;
+    });
+    vo::Mat4 shifted = base.WorldToIndex();
+    shifted(2, 3) = -offset / dz; // the volume moved up by `offset`
+    OwnedScene scene(vo::ScalarVolume(2, 2, nz, std::vector<float>(base.Data(), base.Data() + 4 * nz), shifted),
+      vo::TransferFunctionTable(0.0, 1.0, { 0.0, -std::expm1(-kappa) }, { 1, 1, 1, 1, 1, 1 }, unit),
+      TopDownCamera({ 1, 1, size.z + 1 }, 1, 1));
+    const vo::Image img = RenderImage(scene.View,
+      Make(vo::OpticalModel::AbsorptionOnly, vo::Traversal::CellWalk, vo::Quadrature::Analytic, 1.0));
+    EXPECT_NEAR(-std::log(static_cast<double>(img.Transmittance[0])), exact, 16 * FloatEps) << offset;
+  }
+}

@@ -197,6 +197,13 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         {
           return acc.Add(TrapezoidOptics<Medium::Model>(mediumAt(a), mediumAt(b), b - a), cutoff);
         }
+        else if constexpr (R == Quadrature::Analytic)
+        {
+          float pa[3], pb[3];
+          position(a, pa);
+          position(b, pb);
+          return acc.Add(medium.Analytic(pa, pb, b - a), cutoff);
+        }
         else
         {
           float p[3];
@@ -241,6 +248,7 @@ RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const
     settings.EarlyTerminationError, medium.MaxSourceRadiance(), settings.BackgroundRadianceBound);
   const auto rows = settings.Rule == Quadrature::Riemann ? &RenderRows<Medium, O, Quadrature::Riemann>
     : settings.Rule == Quadrature::Trapezoid           ? &RenderRows<Medium, O, Quadrature::Trapezoid>
+    : settings.Rule == Quadrature::Analytic            ? &RenderRows<Medium, O, Quadrature::Analytic>
                                                        : &RenderRows<Medium, O, Quadrature::Midpoint>;
   std::atomic<std::int64_t> segments{ 0 }, rays{ 0 }, rowsDone{ 0 };
   std::atomic<bool> aborted{ false };

@@ -43,12 +43,12 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
   this->LastIndex = static_cast<float>(n > 0 ? n - 1 : 0);
 }
 
-MediumSample TransferFunctionTable::Lookup(float s) const
+MediumSample TransferFunctionTable::AtCoordinate(float x) const
 {
   const int n = this->Size();
   int i;
   float w;
-  if (!SplitTableCoordinate(this->Coordinate(s), n, i, w))
+  if (!SplitTableCoordinate(x, n, i, w))
   {
     return {};
   }

@@ -47,9 +47,12 @@ enum class Quadrature
 {
   Riemann,  ///< at the piece's start (standard compositing): first order
   Midpoint, ///< at its middle: second order, one sample per piece
-  Trapezoid ///< at both ends: optical depth by the trapezoid rule, source radiance the
-            ///< extinction-weighted mean; second order, exact for constant media. With the
-            ///< cell walk the ends lie on cell faces: bilinear interpolation on faces
+  Trapezoid, ///< at both ends: optical depth by the trapezoid rule, source radiance the
+             ///< extinction-weighted mean; second order, exact for constant media. With the
+             ///< cell walk the ends lie on cell faces: bilinear interpolation on faces
+  Analytic   ///< the field taken linear between the ends, split at TF table entries, each
+             ///< sub-piece integrated exactly: exact for fields linear along the piece. For
+             ///< pre-classified voxels (no exact form) it is the trapezoid rule
 };
 
 struct RenderSettings

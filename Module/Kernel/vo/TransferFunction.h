@@ -77,7 +77,9 @@ public:
     return x > this->LastIndex ? this->LastIndex : x;
   }
 
-  MediumSample Lookup(float s) const;
+  MediumSample Lookup(float s) const { return this->AtCoordinate(this->Coordinate(s)); }
+  /// The medium at continuous table coordinate x (linear between entries); NaN: vacuum.
+  MediumSample AtCoordinate(float x) const;
 
   /// The optics of a segment of length l through a medium of constant properties m
   /// under each of the three basic models: exact for piecewise-constant media.

@@ -1,0 +1,339 @@
+#include "vtkLevoyShader.h"
+
+#include "vtkLevoyInternals.h"
+
+#include "vtkCamera.h"
+#include "vtkCellData.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkDataObject.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
+#include "vtkMatrix4x4.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <algorithm>
+
+vtkStandardNewMacro(vtkLevoyShader);
+vtkCxxSetObjectMacro(vtkLevoyShader, ColorTransferFunction, vtkColorTransferFunction);
+vtkCxxSetObjectMacro(vtkLevoyShader, Camera, vtkCamera);
+
+namespace
+{
+// Integer scalars spanning at most this many values get one table entry per value.
+constexpr double MaxExactTableSize = 1 << 20;
+
+vo::Vec3 TransformedPoint(vtkMatrix4x4* m, const double p[3])
+{
+  const double in[4] = { p[0], p[1], p[2], 1.0 };
+  double out[4];
+  m->MultiplyPoint(in, out);
+  return { out[0] / out[3], out[1] / out[3], out[2] / out[3] };
+}
+}
+
+vtkLevoyShader::vtkLevoyShader()
+  : Lights(vtkLightCollection::New())
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(1);
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+  this->SetOpacityArrayName(vtkLevoyInternals::OpacityName);
+}
+
+vtkLevoyShader::~vtkLevoyShader()
+{
+  this->SetColorTransferFunction(nullptr);
+  this->SetCamera(nullptr);
+  this->SetOpacityArrayName(nullptr);
+  this->Lights->Delete();
+}
+
+void vtkLevoyShader::AddLightDirection(double dx, double dy, double dz, double intensity)
+{
+  // Checked at execution (vo::Sanitize), where the message can say what is done instead.
+  this->LightDirections.push_back({ dx, dy, dz, intensity });
+  this->Modified();
+}
+
+void vtkLevoyShader::RemoveAllLightDirections()
+{
+  if (!this->LightDirections.empty())
+  {
+    this->LightDirections.clear();
+    this->Modified();
+  }
+}
+
+void vtkLevoyShader::AddLight(vtkLight* light)
+{
+  if (light)
+  {
+    this->Lights->AddItem(light);
+    this->Modified();
+  }
+}
+
+void vtkLevoyShader::RemoveAllLights()
+{
+  if (this->Lights->GetNumberOfItems() > 0)
+  {
+    this->Lights->RemoveAllItems();
+    this->Modified();
+  }
+}
+
+vtkMTimeType vtkLevoyShader::GetMTime()
+{
+  vtkMTimeType t = std::max(this->Superclass::GetMTime(), this->Lights->GetMTime());
+  if (this->ColorTransferFunction)
+  {
+    t = std::max(t, this->ColorTransferFunction->GetMTime());
+  }
+  if (this->Camera)
+  {
+    t = std::max(t, this->Camera->GetMTime());
+  }
+  vtkCollectionSimpleIterator it;
+  this->Lights->InitTraversal(it);
+  while (vtkLight* light = this->Lights->GetNextLight(it))
+  {
+    t = std::max(t, light->GetMTime());
+  }
+  return t;
+}
+
+int vtkLevoyShader::RequestInformation(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestInformation(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  vtkDataObject::SetPointDataActiveScalarInfo(
+    outputVector->GetInformationObject(0), VTK_FLOAT, 4);
+  return 1;
+}
+
+int vtkLevoyShader::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  // Every point needs its neighbours: ask for the whole input, produce all of it.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+  }
+  return 1;
+}
+
+int vtkLevoyShader::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  namespace vi = vtkLevoyInternals;
+  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkImageData* output = vtkImageData::GetData(outputVector);
+  this->LastNumberOfBadStencils = 0;
+  if (!input || !output)
+  {
+    vtkErrorMacro(<< "No input image.");
+    return 1;
+  }
+  output->CopyStructure(input);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  const vtkIdType n = output->GetNumberOfPoints();
+  // Zero (transparent black) is the defined output of every failure below.
+  auto rgba = vi::ZeroArray(vi::RGBAName, 4, n);
+  output->GetPointData()->SetScalars(rgba);
+
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
+  vi::RunThreaded(this->NumberOfThreads, [&]() {
+    vi::Field field;
+    if (!vi::PrepareField(this, input, scalars,
+          association == vtkDataObject::FIELD_ASSOCIATION_CELLS, field))
+    {
+      this->LastNumberOfBadStencils = n;
+      return;
+    }
+    if (!this->ColorTransferFunction)
+    {
+      vtkErrorMacro(<< "No colour transfer function is set; the output is RGBA = 0.");
+      this->LastNumberOfBadStencils = n;
+      return;
+    }
+
+    // The colour TF sampled over the finite data range.
+    const double lo = field.Range[0], hi = field.Range[1];
+    int entries = this->ColorTableSize;
+    if (lo == hi)
+    {
+      entries = 1;
+    }
+    else if (field.Integral && hi - lo + 1 <= MaxExactTableSize)
+    {
+      entries = static_cast<int>(hi - lo) + 1; // entry e at the integer lo + e: exact
+    }
+    std::vector<double> table(3 * static_cast<std::size_t>(entries));
+    this->ColorTransferFunction->GetTable(lo, hi, entries, table.data());
+    const vo::ColourTable colours(lo, hi, std::vector<float>(table.begin(), table.end()));
+
+    // The opacity: copied, or 1 if there is none.
+    std::vector<float> alphaStore;
+    const float* alpha = nullptr;
+    vtkDataArray* opacity = this->OpacityArrayName
+      ? input->GetPointData()->GetArray(this->OpacityArrayName)
+      : nullptr;
+    if (!opacity)
+    {
+      vtkWarningMacro(<< "The input has no point array \""
+                      << (this->OpacityArrayName ? this->OpacityArrayName : "")
+                      << "\" (run vtkLevoyClassifier first); every voxel gets opacity 1.");
+    }
+    else if (opacity->GetNumberOfComponents() != 1 || opacity->GetNumberOfTuples() != n)
+    {
+      vtkErrorMacro(<< "The opacity array \"" << this->OpacityArrayName << "\" has "
+                    << opacity->GetNumberOfComponents() << " components and "
+                    << opacity->GetNumberOfTuples() << " tuples; one per point is needed. "
+                    << "Every voxel gets opacity 0.");
+      alphaStore.assign(static_cast<std::size_t>(n), 0.0f);
+      alpha = alphaStore.data();
+    }
+    else
+    {
+      if (vtkFloatArray* f = vtkFloatArray::SafeDownCast(opacity))
+      {
+        alpha = f->GetPointer(0);
+      }
+      else
+      {
+        alphaStore.resize(static_cast<std::size_t>(n));
+        for (vtkIdType i = 0; i < n; ++i)
+        {
+          alphaStore[i] = static_cast<float>(opacity->GetComponent(i, 0));
+        }
+        alpha = alphaStore.data();
+      }
+      vtkIdType outside = 0;
+      for (vtkIdType i = 0; i < n; ++i)
+      {
+        outside += !(alpha[i] >= 0.0f && alpha[i] <= 1.0f);
+      }
+      if (outside > 0)
+      {
+        vtkWarningMacro(<< outside
+                        << " opacities are outside [0, 1] or NaN; they are clamped (NaN -> 0).");
+      }
+    }
+
+    // Phong parameters and lights.
+    vo::PhongSettings s;
+    s.Ambient = this->Ambient;
+    s.Diffuse = this->Diffuse;
+    s.Specular = this->Specular;
+    s.SpecularPower = this->SpecularPower;
+    const double* dop = this->Camera ? this->Camera->GetDirectionOfProjection() : this->ViewDirection;
+    s.ViewDirection = { dop[0], dop[1], dop[2] };
+    s.TwoSided = this->TwoSidedLighting;
+    s.DepthCueing = this->DepthCueing;
+    s.DepthCueConstant = this->DepthCueConstant;
+    s.DepthCueSlope = this->DepthCueSlope;
+    for (const auto& d : this->LightDirections)
+    {
+      s.Lights.push_back({ { d[0], d[1], d[2] }, { d[3], d[3], d[3] } });
+    }
+    vtkCollectionSimpleIterator it;
+    this->Lights->InitTraversal(it);
+    int index = 0;
+    while (vtkLight* light = this->Lights->GetNextLight(it))
+    {
+      const int which = index++;
+      if (!light->GetSwitch())
+      {
+        continue;
+      }
+      if (light->GetPositional())
+      {
+        vtkWarningMacro(<< "vtkLight " << which
+                        << " is positional; it is used as a directional light (Levoy's "
+                           "lights are at infinity).");
+      }
+      vo::Vec3 direction;
+      const double* p = light->GetPosition();
+      const double* f = light->GetFocalPoint();
+      if (light->LightTypeIsHeadlight())
+      {
+        direction = s.ViewDirection;
+      }
+      else if (light->LightTypeIsCameraLight())
+      {
+        if (!this->Camera)
+        {
+          vtkErrorMacro(<< "vtkLight " << which
+                        << " is a camera light but no Camera is set; the light is ignored.");
+          continue;
+        }
+        vtkMatrix4x4* m = this->Camera->GetCameraLightTransformMatrix();
+        direction = TransformedPoint(m, f) - TransformedPoint(m, p);
+      }
+      else
+      {
+        direction = { f[0] - p[0], f[1] - p[1], f[2] - p[2] };
+      }
+      const double intensity = light->GetIntensity();
+      const double* colour = light->GetDiffuseColor();
+      s.Lights.push_back(
+        { direction, { intensity * colour[0], intensity * colour[1], intensity * colour[2] } });
+    }
+    if (this->LightDirections.empty() && this->Lights->GetNumberOfItems() == 0)
+    {
+      s.Lights.push_back({ s.ViewDirection, { 1, 1, 1 } }); // vtkRenderer's automatic headlight
+    }
+    vo::Diagnostics messages;
+    s = vo::Sanitize(s, &messages);
+    vi::Report(this, messages);
+
+    const vo::LevoyStats stats = vo::Shade(field.View, colours, s, alpha, rgba->GetPointer(0),
+      vi::SMPFor(field.View.Dims[0]), vi::Progress(this));
+    this->LastNumberOfBadStencils = stats.BadStencils;
+  });
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkLevoyShader::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "ColorTransferFunction: " << this->ColorTransferFunction << "\n";
+  os << indent << "Ambient: " << this->Ambient << "\n";
+  os << indent << "Diffuse: " << this->Diffuse << "\n";
+  os << indent << "Specular: " << this->Specular << "\n";
+  os << indent << "SpecularPower: " << this->SpecularPower << "\n";
+  os << indent << "LightDirections (direction, intensity): " << this->LightDirections.size() << "\n";
+  for (const auto& d : this->LightDirections)
+  {
+    os << indent.GetNextIndent() << "(" << d[0] << ", " << d[1] << ", " << d[2] << "), " << d[3]
+       << "\n";
+  }
+  os << indent << "Lights: " << this->Lights->GetNumberOfItems() << "\n";
+  os << indent << "ViewDirection: (" << this->ViewDirection[0] << ", " << this->ViewDirection[1]
+     << ", " << this->ViewDirection[2] << ")\n";
+  os << indent << "Camera: " << this->Camera << "\n";
+  os << indent << "TwoSidedLighting: " << this->TwoSidedLighting << "\n";
+  os << indent << "DepthCueing: " << this->DepthCueing << "\n";
+  os << indent << "DepthCueConstant: " << this->DepthCueConstant << "\n";
+  os << indent << "DepthCueSlope: " << this->DepthCueSlope << "\n";
+  os << indent << "OpacityArrayName: "
+     << (this->OpacityArrayName ? this->OpacityArrayName : "(none)") << "\n";
+  os << indent << "ColorTableSize: " << this->ColorTableSize << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "LastNumberOfBadStencils: " << this->LastNumberOfBadStencils << "\n";
+}
