@@ -13,21 +13,37 @@ namespace vo
 namespace detail
 {
 
+/// The optics of a segment of length l through a medium of constant properties m under
+/// model M: exact for piecewise-constant media.
+/// - emission + absorption: L = c (1 - e^{-sigma l}), T = e^{-sigma l};
+/// - emission only: L = c g l with the glow g = alpha / u, T = 1;
+/// - absorption only: L = 0, T = e^{-sigma l}.
 template <OpticalModel M>
-constexpr OpticsFunction ModelOptics()
+inline SegmentOptics ConstantOptics(const MediumSample& m, double l)
 {
+  SegmentOptics s;
   if constexpr (M == OpticalModel::EmissionOnly)
   {
-    return &TransferFunctionTable::EmissionOnly;
+    const double gl = static_cast<double>(m.Glow) * l;
+    for (int c = 0; c < 3; ++c)
+    {
+      s.Radiance[c] = static_cast<float>(m.Color[c] * gl);
+    }
   }
   else if constexpr (M == OpticalModel::AbsorptionOnly)
   {
-    return &TransferFunctionTable::AbsorptionOnly;
+    s.Transmittance = std::exp(-static_cast<double>(m.Extinction) * l);
   }
   else
   {
-    return &TransferFunctionTable::EmissionAbsorption;
+    double alpha;
+    Attenuation(static_cast<double>(m.Extinction) * l, s.Transmittance, alpha);
+    for (int c = 0; c < 3; ++c)
+    {
+      s.Radiance[c] = static_cast<float>(m.Color[c] * alpha);
+    }
   }
+  return s;
 }
 
 /// The optics of a piece of length l from the media at its two ends: optical depth by the
@@ -226,7 +242,7 @@ public:
   MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
   SegmentOptics Piece(const float p[3], double length) const
   {
-    return ModelOptics<M>()(this->Tf.Lookup(this->Volume.template Scalar<I>(p)), length);
+    return ConstantOptics<M>(this->Tf.Lookup(this->Volume.template Scalar<I>(p)), length);
   }
   /// The analytic integrator: the scalar taken linear between the piece's ends pa and pb,
   /// the piece split where it crosses TF table entries, so that on every sub-piece the

@@ -79,13 +79,26 @@ public:
 
   MediumSample Lookup(float s) const { return this->AtCoordinate(this->Coordinate(s)); }
   /// The medium at continuous table coordinate x (linear between entries); NaN: vacuum.
-  MediumSample AtCoordinate(float x) const;
-
-  /// The optics of a segment of length l through a medium of constant properties m
-  /// under each of the three basic models: exact for piecewise-constant media.
-  static SegmentOptics EmissionAbsorption(const MediumSample& m, double l);
-  static SegmentOptics EmissionOnly(const MediumSample& m, double l);
-  static SegmentOptics AbsorptionOnly(const MediumSample& m, double l);
+  MediumSample AtCoordinate(float x) const
+  {
+    const int n = this->Size();
+    int i;
+    float w;
+    if (!SplitTableCoordinate(x, n, i, w))
+    {
+      return {};
+    }
+    const MediumSample& a = this->Medium[i];
+    const MediumSample& b = this->Medium[n > 1 ? i + 1 : i];
+    MediumSample r;
+    r.Extinction = a.Extinction + w * (b.Extinction - a.Extinction);
+    r.Glow = a.Glow + w * (b.Glow - a.Glow);
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Color[c] = a.Color[c] + w * (b.Color[c] - a.Color[c]);
+    }
+    return r;
+  }
 
 private:
   std::vector<MediumSample> Medium;
@@ -93,9 +106,6 @@ private:
   float LoF = 0.f, InvDelta = 0.f, LastIndex = 0.f;
   float MaxRadiance = 0.f;
 };
-
-/// The optics of a segment of given length through a constant medium (one optical model).
-using OpticsFunction = SegmentOptics (*)(const MediumSample&, double length);
 
 /// Transmittance e^-x and opacity 1 - e^-x of optical depth x >= 0 with one
 /// transcendental call, each to full relative precision: the smaller of the two is

@@ -7,6 +7,12 @@
 #include <cstdint>
 #include <vector>
 
+#if defined(__GNUC__) || defined(__clang__)
+#define VO_INLINE inline __attribute__((always_inline))
+#else
+#define VO_INLINE inline
+#endif
+
 namespace vo
 {
 
@@ -62,7 +68,7 @@ public:
   float Value(int i, int j, int k) const { return this->Point(i, j, k)[C - 1]; }
 
   /// Nearest point at continuous index p; p is clamped into the box.
-  void SampleNearest(const float p[3], float out[C]) const
+  VO_INLINE void SampleNearest(const float p[3], float out[C]) const
   {
     int idx[3];
     for (int a = 0; a < 3; ++a)
@@ -80,7 +86,7 @@ public:
   /// Trilinear interpolation of the 8 points around p, for p inside the box of a volume
   /// with at least two points per axis (what Validate guarantees before rendering);
   /// positions a rounding error outside extrapolate from the border cell.
-  void SampleTrilinear(const float p[3], float out[C]) const
+  VO_INLINE void SampleTrilinear(const float p[3], float out[C]) const
   {
     int i0[3];
     float f[3];
@@ -105,7 +111,7 @@ public:
   }
 
   template <Interpolation I>
-  void Sample(const float p[3], float out[C]) const
+  VO_INLINE void Sample(const float p[3], float out[C]) const
   {
     if constexpr (I == Interpolation::Nearest)
     {
@@ -119,7 +125,7 @@ public:
 
   /// The interpolated value of a one-component volume.
   template <Interpolation I>
-  float Scalar(const float p[3]) const
+  VO_INLINE float Scalar(const float p[3]) const
   {
     static_assert(C == 1, "Scalar() is for one-component volumes");
     float v;
