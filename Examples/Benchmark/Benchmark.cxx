@@ -52,7 +52,8 @@ void Usage()
        "  --fp-lock           turn the fixed-point mapper's LockSampleDistanceToInputSpacing on\n"
        "                      (it then ignores the requested sample distance)\n"
        "  --csv FILE          also write the results as CSV\n"
-       "  --images DIR        write the read-back and reference images as PNGs\n"
+       "  --images DIR        write the read-back and reference images as PNGs, and error\n"
+       "                      maps (largest channel error x 16: white = 1/16 or more)\n"
        "  --onscreen          map the window (default offscreen; X is needed either way)\n";
 }
 
@@ -329,6 +330,9 @@ int main(int argc, char* argv[])
         std::snprintf(name, sizeof name, "/benchmark-%s-%gmm.png",
           kind == 0 ? "opticalmodel" : "fixedpoint", d);
         voex::WritePNG(shot, imagesDir + name);
+        std::snprintf(name, sizeof name, "/benchmark-%s-%gmm-error.png",
+          kind == 0 ? "opticalmodel" : "fixedpoint", d);
+        voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), imagesDir + name);
       }
     }
 

@@ -337,6 +337,29 @@ ImageError CompareFloat(const FloatImage& a, const FloatImage& b)
   return acc.Result();
 }
 
+Rgb8Image ErrorMap(const Rgb8Image& image, const FloatImage& reference, double gain)
+{
+  Rgb8Image r;
+  if (image.Width != reference.Width || image.Height != reference.Height)
+  {
+    return r;
+  }
+  r.Width = image.Width;
+  r.Height = image.Height;
+  r.Rgb.assign(image.Rgb.size(), 0);
+  for (std::size_t p = 0; 3 * p < image.Rgb.size(); ++p)
+  {
+    double e = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      e = std::max(e, std::fabs(image.Rgb[3 * p + c] / 255.0 - Clamp01(reference.Rgb[3 * p + c])));
+    }
+    const unsigned char v = To8Bit(gain * e);
+    r.Rgb[3 * p] = r.Rgb[3 * p + 1] = r.Rgb[3 * p + 2] = v;
+  }
+  return r;
+}
+
 bool MakeDirectories(const std::string& path)
 {
   std::string partial;

@@ -91,6 +91,9 @@ struct ImageError
 ImageError CompareToReference(const Rgb8Image& image, const FloatImage& reference);
 /// The same measure between two float images (both over black, clamped).
 ImageError CompareFloat(const FloatImage& a, const FloatImage& b);
+/// A grey map of the per-pixel largest channel error of `image` against `reference` (as in
+/// CompareToReference), multiplied by `gain` and clamped: white = error >= 1 / gain.
+Rgb8Image ErrorMap(const Rgb8Image& image, const FloatImage& reference, double gain);
 
 /// Makes a directory and its parents; false (and a message) on failure.
 bool MakeDirectories(const std::string& path);

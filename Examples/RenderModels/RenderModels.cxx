@@ -51,6 +51,7 @@ struct Row
   std::string Model;
   std::string Path;
   double Ms;
+  double CpuMs;
   long long Samples;
   std::string Note;
 };
@@ -150,16 +151,18 @@ int main(int argc, char* argv[])
   for (const Model& m : Models)
   {
     caster->SetOpticalModel(m.Id);
-    std::vector<double> times;
+    std::vector<double> times, cpu;
     for (int r = 0; r <= runs; ++r)
     {
       caster->Modified();
+      const double c0 = voex::CpuMs();
       const double t0 = voex::NowMs();
       caster->Update();
       const double t1 = voex::NowMs();
       if (r > 0)
       {
         times.push_back(t1 - t0);
+        cpu.push_back(voex::CpuMs() - c0);
       }
     }
     const voex::FloatImage image = voex::FromRayCasterOutput(caster->GetOutput());
@@ -170,7 +173,7 @@ int main(int argc, char* argv[])
       return 1;
     }
     casterImages.push_back(png);
-    rows.push_back({ m.Name, "vtkOpticalModelRayCaster", voex::Median(times),
+    rows.push_back({ m.Name, "vtkOpticalModelRayCaster", voex::Median(times), voex::Median(cpu),
       static_cast<long long>(caster->GetLastNumberOfSamples()), path });
   }
 
@@ -200,9 +203,10 @@ int main(int argc, char* argv[])
       const Model& m = Models[k];
       mapper->SetOpticalModel(m.Id);
       ren->SetBackground(m.Background[0], m.Background[1], m.Background[2]);
-      std::vector<double> times;
+      std::vector<double> times, cpu;
       for (int r = 0; r <= runs; ++r)
       {
+        const double c0 = voex::CpuMs();
         const double t0 = voex::NowMs();
         renWin->Render();
         renWin->WaitForCompletion();
@@ -210,6 +214,7 @@ int main(int argc, char* argv[])
         if (r > 0)
         {
           times.push_back(t1 - t0);
+          cpu.push_back(voex::CpuMs() - c0);
         }
       }
       const long long samples = static_cast<long long>(mapper->GetLastNumberOfSamples());
@@ -229,18 +234,19 @@ int main(int argc, char* argv[])
       {
         maxDiff = std::max(maxDiff, std::abs(int(png.Rgb[i]) - int(casterImages[k].Rgb[i])));
       }
-      rows.push_back({ m.Name, "vtkOpticalModelVolumeMapper", voex::Median(times), samples,
+      rows.push_back({ m.Name, "vtkOpticalModelVolumeMapper", voex::Median(times),
+        voex::Median(cpu), samples,
         path + " (max diff to ray caster: " + std::to_string(maxDiff) + "/255)" });
     }
   }
 
-  std::cout << "| model | path | ms/frame (median) | samples | ns/sample |\n"
-            << "|---|---|---:|---:|---:|\n";
+  std::cout << "| model | path | ms/frame (median) | CPU ms/frame | samples | ns/sample |\n"
+            << "|---|---|---:|---:|---:|---:|\n";
   char line[512];
   for (const Row& r : rows)
   {
-    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %lld | %.2f |\n", r.Model.c_str(),
-      r.Path.c_str(), r.Ms, r.Samples, r.Samples > 0 ? r.Ms * 1e6 / r.Samples : 0.0);
+    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %.1f | %lld | %.2f |\n", r.Model.c_str(),
+      r.Path.c_str(), r.Ms, r.CpuMs, r.Samples, r.Samples > 0 ? r.Ms * 1e6 / r.Samples : 0.0);
     std::cout << line;
   }
   std::cout << "\nImages:\n";
