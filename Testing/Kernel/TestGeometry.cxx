@@ -168,3 +168,18 @@ TEST(TransferFunctionTable, OpacityBecomesExtinction)
   EXPECT_EQ(bad.Entry(0).Color[1], 0.f);
   EXPECT_TRUE(std::isfinite(bad.Entry(1).Extinction));
 }
+
+// Attenuation against long-double expm1/exp over 40 decades of optical depth, across the
+// switch at x = 1/8: each of T and alpha within a few double ulps of itself.
+TEST(TransferFunctionTable, AttenuationIsAccurateEverywhere)
+{
+  for (double x = 1e-30; x < 800; x *= 1.37)
+  {
+    double t, a;
+    vo::Attenuation(x, t, a);
+    const long double wantA = -std::expm1(-static_cast<long double>(x));
+    const long double wantT = std::exp(-static_cast<long double>(x));
+    EXPECT_NEAR(a, static_cast<double>(wantA), 4 * DoubleEps * static_cast<double>(wantA)) << x;
+    EXPECT_NEAR(t, static_cast<double>(wantT), 4 * DoubleEps * static_cast<double>(wantT) + 1e-300) << x;
+  }
+}

@@ -107,14 +107,26 @@ private:
   float MaxRadiance = 0.f;
 };
 
-/// Transmittance e^-x and opacity 1 - e^-x of optical depth x >= 0 with one
-/// transcendental call, each to full relative precision: the smaller of the two is
-/// computed directly (expm1 near 0, exp for larger x) and the other as its complement.
+/// Transmittance e^-x and opacity 1 - e^-x of optical depth x >= 0, each to double
+/// precision relative to itself. For x < 1/8 the opacity is x times the Taylor series of
+/// (1 - e^-x) / x to degree 9 (truncation below x^10 / 11! < 3e-17 relative), which is
+/// also exact as x -> 0 where 1 - e^-x would cancel; beyond, e^-x with the opacity as its
+/// complement (>= 0.117, so no cancellation). Cheaper than expm1 for the common thin steps.
 inline void Attenuation(double x, double& transmittance, double& opacity)
 {
-  if (x < 0.6931471805599453) // ln 2: below it alpha < 1/2 is the small one
+  if (x < 0.125)
   {
-    opacity = -std::expm1(-x);
+    double p = 1.0 / 3628800.0; // (-x)^k / (k + 1)!, Horner from k = 9
+    p = 1.0 / 362880.0 - x * p;
+    p = 1.0 / 40320.0 - x * p;
+    p = 1.0 / 5040.0 - x * p;
+    p = 1.0 / 720.0 - x * p;
+    p = 1.0 / 120.0 - x * p;
+    p = 1.0 / 24.0 - x * p;
+    p = 1.0 / 6.0 - x * p;
+    p = 0.5 - x * p;
+    p = 1.0 - x * p;
+    opacity = x * p;
     transmittance = 1.0 - opacity;
   }
   else
