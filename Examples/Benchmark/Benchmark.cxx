@@ -225,7 +225,8 @@ int main(int argc, char* argv[])
             << spacing[2] << " mm; trilinear, Shade off, ScalarOpacityUnitDistance "
             << voex::CTHeadOpacityUnitDistance() << " mm\n"
             << "- vtkOpticalModelVolumeMapper: EarlyTerminationError " << terminationError
-            << ", front-to-back\n"
+            << ", front-to-back, Traversal " << omMapper->GetTraversal() << ", Quadrature "
+            << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults)\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
                "= 1), LockSampleDistanceToInputSpacing "
