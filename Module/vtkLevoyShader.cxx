@@ -152,7 +152,9 @@ int vtkLevoyShader::RequestData(
   const vtkIdType n = output->GetNumberOfPoints();
   // Zero (transparent black) is the defined output of every failure below.
   auto rgba = vi::ZeroArray(vi::RGBAName, 4, n);
-  output->GetPointData()->SetScalars(rgba);
+  // Added, then made active: SetScalars would drop the input's scalars from the output.
+  output->GetPointData()->AddArray(rgba);
+  output->GetPointData()->SetActiveScalars(vi::RGBAName);
 
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);

@@ -7,6 +7,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx
+  Kernel/TestLevoy.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
@@ -18,6 +19,7 @@ gtest_discover_tests(volumeoptics-kernel-tests
 # VTK-level tests: the ray caster without a window, the mapper in a render window (the
 # suite runs under Xvfb, see scripts/test.sh).
 add_executable(volumeoptics-vtk-tests
+  Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
