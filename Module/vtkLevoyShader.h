@@ -154,7 +154,7 @@ public:
   vtkSetMacro(DepthCueing, bool);
   vtkGetMacro(DepthCueing, bool);
   vtkBooleanMacro(DepthCueing, bool);
-  vtkSetClampMacro(DepthCueConstant, double, VTK_DOUBLE_MIN, VTK_DOUBLE_MAX);
+  vtkSetClampMacro(DepthCueConstant, double, 0.0, VTK_DOUBLE_MAX); // 0 is refused at execution
   vtkGetMacro(DepthCueConstant, double);
   vtkSetClampMacro(DepthCueSlope, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(DepthCueSlope, double);

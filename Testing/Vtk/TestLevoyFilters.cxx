@@ -627,10 +627,12 @@ TEST(LevoyFilters, BadInputHasDefinedOutput)
     sh->SetViewDirection(0, 0, 0);
     sh->AddLightDirection(NaN, 0, 0);
     sh->AddLightDirection(0, 0, -1, -2.0);
+    sh->DepthCueingOn();
+    sh->SetDepthCueConstant(-1.0); // clamped to 0, which the kernel refuses
     MessageLog log(sh);
     sh->Update();
     EXPECT_TRUE(log.Has("Ambient") && log.Has("view direction") && log.Has("Light 0") &&
-      log.Has("Light 1"))
+      log.Has("Light 1") && log.Has("Depth cueing needs k1 > 0"))
       << log.All();
     EXPECT_TRUE(AllFinite(Array(sh->GetOutput(), "RGBA", 4)));
   }

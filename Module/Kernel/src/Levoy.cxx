@@ -41,8 +41,8 @@ double AtFloatPrecision(double v)
 /// Stored outputs are finite floats: a value beyond the float range saturates.
 float Saturate(double v)
 {
-  return static_cast<float>(std::fmin(std::fmax(v, -static_cast<double>(FLT_MAX)),
-    static_cast<double>(FLT_MAX)));
+  constexpr double big = FLT_MAX;
+  return static_cast<float>(v > big ? big : (v < -big ? -big : v));
 }
 
 /// Unit vector along v, computed without overflow; false for a zero or non-finite v.
@@ -101,6 +101,13 @@ LevoyStats ForEachRow(const GridField& field, const ParallelFor& parallelFor,
   stats.Voxels = done * field.Dims[0];
   stats.BadStencils = bad.load();
   return stats;
+}
+
+/// A row of x whose points, except its two ends, have neighbours on both sides along
+/// every axis (GradientOperator::AtInterior applies to them).
+bool IsInteriorRow(const GridField& field, int j, int k)
+{
+  return j > 0 && k > 0 && j < field.Dims[1] - 1 && k < field.Dims[2] - 1 && field.Dims[0] > 2;
 }
 
 /// Sets n values per point of rows [firstRow, endRow) to 0.
@@ -290,12 +297,13 @@ LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
   auto row = [&](int j, int k) -> std::int64_t {
     std::int64_t bad = 0;
     const std::int64_t base = op.Offset(0, j, k);
+    const bool interiorRow = IsInteriorRow(field, j, k);
     for (int i = 0; i < nx; ++i)
     {
       const std::int64_t p = base + i;
       double g[3];
       double m = 0.0, alpha = 0.0;
-      if (op.At(i, j, k, g))
+      if (interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g))
       {
         m = Magnitude(g);
         const double f = field.Values[p];
@@ -479,12 +487,13 @@ LevoyStats Shade(const GridField& field, const ColourTable& colours, const Phong
   auto row = [&](int j, int k) -> std::int64_t {
     std::int64_t bad = 0;
     const std::int64_t base = op.Offset(0, j, k);
+    const bool interiorRow = IsInteriorRow(field, j, k);
     for (int i = 0; i < nx; ++i)
     {
       const std::int64_t p = base + i;
       float* out = rgba + 4 * p;
       double g[3];
-      if (!op.At(i, j, k, g))
+      if (!(interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g)))
       {
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         ++bad;
@@ -512,7 +521,7 @@ LevoyStats Shade(const GridField& field, const ColourTable& colours, const Phong
             continue;
           }
           const double nh = l.HasHalf ? Dot(n, l.Half) : 0.0;
-          const double spec = nh > 0.0 ? ks * std::pow(nh, power) : 0.0;
+          const double spec = nh > 0.0 && ks > 0.0 ? ks * std::pow(nh, power) : 0.0;
           for (int ch = 0; ch < 3; ++ch)
           {
             diffuse[ch] += l.I[ch] * kd * nl;

@@ -66,6 +66,11 @@ public:
     const float* p = this->F.Values + this->Offset(i, j, k);
     const double c = *p;
     const int idx[3] = { i, j, k };
+    if (i > 0 && j > 0 && k > 0 && i < this->F.Dims[0] - 1 && j < this->F.Dims[1] - 1 &&
+      k < this->F.Dims[2] - 1)
+    {
+      return this->AtInterior(this->Offset(i, j, k), g);
+    }
     double d[3];
     for (int a = 0; a < 3; ++a)
     {
@@ -88,6 +93,24 @@ public:
         d[a] = 0.5 * (static_cast<double>(p[s]) - static_cast<double>(p[-s]));
       }
     }
+    return this->Finish(c, d, g);
+  }
+
+  /// At() for a point with neighbours on both sides along every axis, given by its
+  /// offset: the same arithmetic (so the same bits) without the border branches.
+  bool AtInterior(std::int64_t offset, double g[3]) const
+  {
+    const float* p = this->F.Values + offset;
+    const std::int64_t sy = this->Stride[1], sz = this->Stride[2];
+    const double d[3] = { 0.5 * (static_cast<double>(p[1]) - static_cast<double>(p[-1])),
+      0.5 * (static_cast<double>(p[sy]) - static_cast<double>(p[-sy])),
+      0.5 * (static_cast<double>(p[sz]) - static_cast<double>(p[-sz])) };
+    return this->Finish(*p, d, g);
+  }
+
+private:
+  bool Finish(double c, const double d[3], double g[3]) const
+  {
     const double* m = this->InvT;
     g[0] = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
     g[1] = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
@@ -102,7 +125,7 @@ public:
     return false;
   }
 
-private:
+
   GridField F;
   double InvT[9] = { 0, 0, 0, 0, 0, 0, 0, 0, 0 };
   std::int64_t Stride[3] = { 1, 0, 0 };
