@@ -6,6 +6,9 @@
 #include "vtkOpticalModelVolumeMapper.h"
 
 #include "vtkActor.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkLevoyClassifier.h"
+#include "vtkLevoyShader.h"
 #include "vtkCamera.h"
 #include "vtkFixedPointVolumeRayCastMapper.h"
 #include "vtkFloatArray.h"
@@ -135,6 +138,62 @@ TEST(Mapper, MatchesTheRayCasterInARenderWindow)
     EXPECT_GT(signal, 100.0) << "model " << model << ": the volume must be visible";
     EXPECT_LE(worst, 1.0 / 255 + 1e-6) << "model " << model;
   }
+}
+
+// Levoy's pipeline (classify and shade per voxel, then interpolate opacity-weighted
+// colours) through the mapper gives the ray caster's pixels: the same kernel path.
+TEST(Mapper, LevoyPipelineMatchesTheRayCaster)
+{
+  vtkNew<vtkLevoyClassifier> classify;
+  classify->SetInputData(Blob());
+  classify->AddIsoValue(50.0, 0.6, 2.0);
+  vtkNew<vtkColorTransferFunction> colour;
+  colour->AddRGBPoint(0, 0.9, 0.5, 0.3);
+  colour->AddRGBPoint(100, 1.0, 1.0, 0.9);
+  vtkNew<vtkLevoyShader> shade;
+  shade->SetInputConnection(classify->GetOutputPort());
+  shade->SetColorTransferFunction(colour);
+  shade->AddLightDirection(-0.3, 0.5, 1.0);
+  shade->Update();
+  ASSERT_EQ(shade->GetOutput()->GetPointData()->GetScalars()->GetNumberOfComponents(), 4);
+
+  // Dependent components: RGB is the colour, the 4th component goes through the opacity
+  // function -- here the identity, so the classifier's opacity is used as is.
+  auto prop = MakeProperty({ { 0, 0.0 }, { 1, 1.0 } }, { { 0, { 1, 1, 1 } } }, 1.0);
+  prop->IndependentComponentsOff();
+
+  Window win;
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  mapper->SetInputConnection(shade->GetOutputPort());
+  mapper->SetSampleDistance(0.2);
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vol->SetProperty(prop);
+  win.Ren->AddVolume(vol);
+  LookAtBlob(win.Ren->GetActiveCamera());
+  win.Ren->ResetCameraClippingRange();
+  const std::vector<float> window = win.Pixels();
+
+  vtkNew<vtkOpticalModelRayCaster> caster;
+  caster->SetInputConnection(shade->GetOutputPort());
+  caster->SetVolumeProperty(prop);
+  caster->SetCamera(win.Ren->GetActiveCamera());
+  caster->SetOutputSize(W, H);
+  caster->SetSampleDistance(0.2);
+  caster->Update();
+  auto* rad = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Radiance"));
+  double worst = 0, signal = 0;
+  for (int i = 0; i < W * H; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      const double want = std::min(1.0, static_cast<double>(rad->GetValue(4 * i + c)));
+      worst = std::max(worst, std::fabs(window[3 * i + c] - want));
+      signal += want;
+    }
+  }
+  EXPECT_GT(signal, 50.0) << "the iso-surface must be visible";
+  EXPECT_LE(worst, 1.0 / 255 + 1e-6); // as in MatchesTheRayCasterInARenderWindow
 }
 
 // Opaque geometry inside the volume ends the rays: an unlit green plane halfway through
