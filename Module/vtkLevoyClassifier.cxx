@@ -3,6 +3,7 @@
 #include "vtkLevoyInternals.h"
 
 #include "vtkCellData.h"
+#include "vtkDemandDrivenPipeline.h"
 #include "vtkDataObject.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -14,7 +15,14 @@
 
 vtkStandardNewMacro(vtkLevoyClassifier);
 
+/// The output arrays of the last execution, for reuse (vtkLevoyInternals::OutputArray).
+struct vtkLevoyClassifier::Cache
+{
+  vtkSmartPointer<vtkFloatArray> Opacity, Magnitude, Normals;
+};
+
 vtkLevoyClassifier::vtkLevoyClassifier()
+  : ArrayCache(new Cache)
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
@@ -108,19 +116,20 @@ int vtkLevoyClassifier::RequestData(
   output->GetPointData()->PassData(input->GetPointData());
   output->GetCellData()->PassData(input->GetCellData());
 
-  // The arrays start at 0, the defined output of every failure below.
   const vtkIdType n = output->GetNumberOfPoints();
-  auto opacity = vi::ZeroArray(vi::OpacityName, 1, n);
+  const bool keep = !this->GetOutputInformation(0)->Get(vtkDemandDrivenPipeline::RELEASE_DATA());
+  Cache& cache = *this->ArrayCache;
+  auto opacity = vi::OutputArray(cache.Opacity, keep, vi::OpacityName, 1, n);
   output->GetPointData()->AddArray(opacity);
   vtkSmartPointer<vtkFloatArray> magnitude, normals;
   if (this->ComputeGradientMagnitude)
   {
-    magnitude = vi::ZeroArray(vi::GradientMagnitudeName, 1, n);
+    magnitude = vi::OutputArray(cache.Magnitude, keep, vi::GradientMagnitudeName, 1, n);
     output->GetPointData()->AddArray(magnitude);
   }
   if (this->ComputeNormals)
   {
-    normals = vi::ZeroArray(vi::NormalsName, 3, n);
+    normals = vi::OutputArray(cache.Normals, keep, vi::NormalsName, 3, n);
     output->GetPointData()->SetNormals(normals);
   }
 
@@ -131,6 +140,10 @@ int vtkLevoyClassifier::RequestData(
     if (!vi::PrepareField(this, input, scalars,
           association == vtkDataObject::FIELD_ASSOCIATION_CELLS, field))
     {
+      // The defined output of every failure: all zero.
+      vi::Zero(opacity);
+      vi::Zero(magnitude);
+      vi::Zero(normals);
       this->LastNumberOfBadStencils = n;
       return;
     }

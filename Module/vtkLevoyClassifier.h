@@ -56,6 +56,7 @@
 #include "VolumeOpticsModule.h" // for export macro
 #include "vtkImageAlgorithm.h"
 
+#include <memory> // for std::unique_ptr
 #include <vector> // for the contour and tissue lists
 
 class VOLUMEOPTICS_EXPORT vtkLevoyClassifier : public vtkImageAlgorithm
@@ -161,6 +162,8 @@ private:
   };
   std::vector<Contour> IsoValues;
   std::vector<Tissue> Tissues;
+  struct Cache;
+  std::unique_ptr<Cache> ArrayCache;
 };
 
 #endif

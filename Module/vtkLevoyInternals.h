@@ -14,6 +14,7 @@
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
+#include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkVersionMacros.h"
@@ -311,15 +312,45 @@ inline vo::ProgressCallback Progress(vtkAlgorithm* algorithm)
   };
 }
 
-/// A float array of `components` x `tuples`, zero-filled.
-inline vtkSmartPointer<vtkFloatArray> ZeroArray(const char* name, int components, vtkIdType tuples)
+/**
+ * A float array of `components` x `tuples` for an output, not initialised: the kernel
+ * writes every value (the defined zero included), and Zero() clears it where the kernel
+ * does not run. `cache` keeps the array of the previous execution; it is reused when it
+ * has that shape and nothing but the cache holds it any more (the executive has cleared
+ * the output, and nobody kept a reference), as vtkImageData::AllocateScalars reuses
+ * memory: re-executing then touches no fresh pages, and in a virtual machine the page
+ * faults of a new 256^3 array cost as much as classifying it. With `keep` off (the
+ * output's ReleaseDataFlag), nothing is cached.
+ */
+inline vtkSmartPointer<vtkFloatArray> OutputArray(vtkSmartPointer<vtkFloatArray>& cache,
+  bool keep, const char* name, int components, vtkIdType tuples)
 {
-  auto a = vtkSmartPointer<vtkFloatArray>::New();
+  vtkSmartPointer<vtkFloatArray> a;
+  if (cache && cache->GetReferenceCount() == 1 && cache->GetNumberOfComponents() == components &&
+    cache->GetNumberOfTuples() == tuples)
+  {
+    a = cache;
+  }
+  else
+  {
+    a = vtkSmartPointer<vtkFloatArray>::New();
+    a->SetNumberOfComponents(components);
+    a->SetNumberOfTuples(tuples);
+  }
   a->SetName(name);
-  a->SetNumberOfComponents(components);
-  a->SetNumberOfTuples(tuples);
-  a->Fill(0.0);
+  a->Modified();
+  cache = keep ? a : nullptr;
   return a;
+}
+
+/// Sets every value of `a` (may be null) to 0; std::fill, not vtkDataArray::Fill, which
+/// goes through a virtual call per component (seconds for a 256^3 volume).
+inline void Zero(vtkFloatArray* a)
+{
+  if (a)
+  {
+    std::fill_n(a->GetPointer(0), a->GetNumberOfValues(), 0.0f);
+  }
 }
 
 } // namespace vtkLevoyInternals

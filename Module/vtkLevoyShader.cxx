@@ -6,6 +6,7 @@
 #include "vtkCellData.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataObject.h"
+#include "vtkDemandDrivenPipeline.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
@@ -37,8 +38,15 @@ vo::Vec3 TransformedPoint(vtkMatrix4x4* m, const double p[3])
 }
 }
 
+/// The output array of the last execution, for reuse (vtkLevoyInternals::OutputArray).
+struct vtkLevoyShader::Cache
+{
+  vtkSmartPointer<vtkFloatArray> RGBA;
+};
+
 vtkLevoyShader::vtkLevoyShader()
   : Lights(vtkLightCollection::New())
+  , ArrayCache(new Cache)
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
@@ -150,8 +158,8 @@ int vtkLevoyShader::RequestData(
   output->GetPointData()->PassData(input->GetPointData());
   output->GetCellData()->PassData(input->GetCellData());
   const vtkIdType n = output->GetNumberOfPoints();
-  // Zero (transparent black) is the defined output of every failure below.
-  auto rgba = vi::ZeroArray(vi::RGBAName, 4, n);
+  const bool keep = !this->GetOutputInformation(0)->Get(vtkDemandDrivenPipeline::RELEASE_DATA());
+  auto rgba = vi::OutputArray(this->ArrayCache->RGBA, keep, vi::RGBAName, 4, n);
   // Added, then made active: SetScalars would drop the input's scalars from the output.
   output->GetPointData()->AddArray(rgba);
   output->GetPointData()->SetActiveScalars(vi::RGBAName);
@@ -163,12 +171,14 @@ int vtkLevoyShader::RequestData(
     if (!vi::PrepareField(this, input, scalars,
           association == vtkDataObject::FIELD_ASSOCIATION_CELLS, field))
     {
+      vi::Zero(rgba); // transparent black: the defined output of every failure
       this->LastNumberOfBadStencils = n;
       return;
     }
     if (!this->ColorTransferFunction)
     {
       vtkErrorMacro(<< "No colour transfer function is set; the output is RGBA = 0.");
+      vi::Zero(rgba);
       this->LastNumberOfBadStencils = n;
       return;
     }

@@ -70,6 +70,7 @@
 #include "vtkImageAlgorithm.h"
 
 #include <array>  // for light directions
+#include <memory> // for std::unique_ptr
 #include <vector> // for light directions
 
 class vtkCamera;
@@ -213,6 +214,8 @@ private:
   void operator=(const vtkLevoyShader&) = delete;
 
   std::vector<std::array<double, 4>> LightDirections; // dx, dy, dz, intensity
+  struct Cache;
+  std::unique_ptr<Cache> ArrayCache;
 };
 
 #endif

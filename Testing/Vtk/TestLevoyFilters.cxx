@@ -852,6 +852,37 @@ TEST(LevoyShader, ReExecutesWhenItsObjectsChange)
   EXPECT_NE(b, c);
 }
 
+// Re-executing reuses the output arrays only when nothing else holds them: an array
+// kept from an earlier output keeps its values.
+TEST(LevoyFilters, KeptOutputArraysAreNotOverwritten)
+{
+  Geometry g;
+  g.Dims[0] = 9;
+  auto img = MakeField(g, [](const double* x) { return x[0]; });
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputData(img);
+  c->AddIsoValue(2.0, 1.0, 1.0);
+  c->Update();
+  vtkSmartPointer<vtkDataArray> kept = c->GetOutput()->GetPointData()->GetArray("Opacity");
+  const auto before = Array(c->GetOutput(), "Opacity", 1);
+  c->RemoveAllIsoValues();
+  c->AddIsoValue(6.0, 0.5, 1.0);
+  c->Update();
+  const auto after = Array(c->GetOutput(), "Opacity", 1);
+  EXPECT_NE(before, after);
+  ASSERT_EQ(kept->GetNumberOfTuples(), static_cast<vtkIdType>(before.size()));
+  for (vtkIdType p = 0; p < kept->GetNumberOfTuples(); ++p)
+  {
+    EXPECT_EQ(kept->GetComponent(p, 0), before[p]);
+  }
+  // Not kept: the next execution may reuse the array, and the values are the new ones.
+  kept = nullptr;
+  c->RemoveAllIsoValues();
+  c->AddIsoValue(2.0, 1.0, 1.0);
+  c->Update();
+  EXPECT_EQ(Array(c->GetOutput(), "Opacity", 1), before);
+}
+
 // ---------------------------------------------------------------------------------------
 // Threads, progress, PrintSelf
 
