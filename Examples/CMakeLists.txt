@@ -36,3 +36,8 @@ vtk_module_autoinit(
   TARGETS volumeoptics-render-models volumeoptics-benchmark
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
           VTK::RenderingCore VTK::IOImage)
+
+# Levoy classifier throughput against stock VTK filters (docs/levoy.md).
+if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/LevoyBenchmark/CMakeLists.txt")
+  add_subdirectory(LevoyBenchmark)
+endif ()
