@@ -41,3 +41,5 @@ vtk_module_autoinit(
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/LevoyBenchmark/CMakeLists.txt")
   add_subdirectory(LevoyBenchmark)
 endif ()
+add_subdirectory(AccuracyStudy)
+add_subdirectory(ClassificationOrderStudy)

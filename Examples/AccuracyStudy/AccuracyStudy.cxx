@@ -1,0 +1,1339 @@
+// volumeoptics-accuracy-study: what accuracy costs in time (issue 4).
+//
+// Three scenes -- an analytic one (exact line integrals computed in StudyScenes.cxx), the
+// CT head and the MRI head (converged references from vtkOpticalModelRayCaster) -- each
+// rendered in one run by:
+//   * vtkOpticalModelRayCaster (float output, no window) over a sweep of step size x
+//     interpolation x traversal x quadrature x early-termination error (+ jitter);
+//   * in one render window, read back in 8 bits: vtkOpticalModelVolumeMapper,
+//     vtkFixedPointVolumeRayCastMapper and vtkGPUVolumeRayCastMapper (Mesa llvmpipe under
+//     Xvfb) at several sample distances, same camera, same property.
+// For each configuration: RMSE and max abs error of linear RGB over black in [0, 1]
+// against the reference, and the median wall time of a frame over repeated rounds (all
+// configurations once per round, so load from other processes falls on all alike).
+// Output: a CSV (one row per configuration), a log-log plot of error against time per
+// scene with the Pareto fronts marked (VTK charts), reference images, error maps, and a
+// markdown summary (tables of budgets, targets and knobs) -- see docs/accuracy.md.
+//
+// Run under xvfb-run -a -s "-screen 0 1024x768x24 -noreset" without a display.
+#include "CTHeadScene.h"
+#include "StudyPlot.h"
+#include "StudyScenes.h"
+
+#include "vtkCamera.h"
+#include "vtkFixedPointVolumeRayCastMapper.h"
+#include "vtkGPUVolumeRayCastMapper.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkSMPTools.h"
+#include "vtkVersion.h"
+#include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using vtkOM = vtkOpticalModelVolumeMapper;
+
+void Usage()
+{
+  std::cout
+    << "usage: volumeoptics-accuracy-study [options]\n"
+       "  --short             reduced sweep, 128x128, reference at 1/16 voxel, no analytic rule\n"
+       "                      (well under a minute; the README's main job runs it)\n"
+       "  --data DIR          directory holding ct-head/ and mri-head/ (default\n"
+       "                      $VOLUMEOPTICS_DATA_DIR or <repo>/data; scripts/fetch-data.sh)\n"
+       "  --out DIR           output directory (default <repo>/output/accuracy)\n"
+       "  --scenes LIST       comma separated from analytic,ct,mri (default all three)\n"
+       "  --size N            image size in pixels (default 256, --short 128)\n"
+       "  --repeats N         timed rounds, >= 3 (default 5); one untimed round first\n"
+       "  --reference-fraction F  reference step = smallest spacing / F (default 32, --short 16)\n"
+       "  --threads N         threads of vtkOpticalModel* (default 0: all cores)\n"
+       "  --no-window         skip the render-window part (VTK's mappers and ours in a window)\n"
+       "  --switch-frames N   untimed window frames after each switch of mapper/setting (default 0)\n"
+       "  --help\n";
+}
+
+std::string Fmt(const char* format, double v)
+{
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+/// 0.25 -> "1/4", 2 -> "2".
+std::string StepName(double voxels)
+{
+  if (voxels <= 0)
+  {
+    return "-";
+  }
+  if (voxels >= 1)
+  {
+    return Fmt("%g", voxels);
+  }
+  return "1/" + Fmt("%g", 1.0 / voxels);
+}
+
+enum class Kind
+{
+  RayCaster,  // vtkOpticalModelRayCaster, float output
+  OursWindow, // vtkOpticalModelVolumeMapper in the window, 8-bit read-back
+  FixedPoint, // vtkFixedPointVolumeRayCastMapper, 8-bit read-back
+  Gpu         // vtkGPUVolumeRayCastMapper (llvmpipe), 8-bit read-back
+};
+
+const char* KindName(Kind k)
+{
+  switch (k)
+  {
+    case Kind::RayCaster:
+      return "vtkOpticalModelRayCaster";
+    case Kind::OursWindow:
+      return "vtkOpticalModelVolumeMapper";
+    case Kind::FixedPoint:
+      return "vtkFixedPointVolumeRayCastMapper";
+    case Kind::Gpu:
+      return "vtkGPUVolumeRayCastMapper";
+  }
+  return "?";
+}
+
+/// The family a configuration's Pareto front is computed in.
+const char* FamilyName(Kind k)
+{
+  return k == Kind::RayCaster ? "ours-float" : k == Kind::OursWindow ? "ours-window" : "vtk";
+}
+
+const char* TraversalName(int t)
+{
+  return t == vtkOM::EQUIDISTANT ? "equidistant" : t == vtkOM::VOXEL_WALK ? "voxel walk" : "cell walk";
+}
+const char* QuadratureName(int q)
+{
+  return q == vtkOM::RIEMANN ? "Riemann"
+    : q == vtkOM::MIDPOINT   ? "midpoint"
+    : q == vtkOM::TRAPEZOID  ? "trapezoid"
+                             : "analytic";
+}
+
+struct Config
+{
+  Kind K = Kind::RayCaster;
+  int Traversal = vtkOM::EQUIDISTANT;
+  int Quadrature = vtkOM::MIDPOINT;
+  bool Linear = true;
+  bool Jitter = false;
+  double StepVoxels = 1; ///< sample distance in units of the smallest spacing; 0 for the walks
+  double Error = 1e-3;   ///< EarlyTerminationError (ours)
+
+  bool Ours() const { return this->K == Kind::RayCaster || this->K == Kind::OursWindow; }
+  bool operator==(const Config& o) const
+  {
+    return this->K == o.K && this->Traversal == o.Traversal && this->Quadrature == o.Quadrature &&
+      this->Linear == o.Linear && this->Jitter == o.Jitter && this->StepVoxels == o.StepVoxels &&
+      this->Error == o.Error;
+  }
+  std::string Label() const
+  {
+    std::ostringstream s;
+    if (!this->Ours())
+    {
+      s << (this->K == Kind::FixedPoint ? "fixed-point" : "GPU") << ", step "
+        << StepName(this->StepVoxels);
+      return s.str();
+    }
+    s << TraversalName(this->Traversal) << ", " << (this->Linear ? "linear" : "nearest") << ", "
+      << QuadratureName(this->Quadrature);
+    if (this->Traversal == vtkOM::EQUIDISTANT)
+    {
+      s << ", step " << StepName(this->StepVoxels);
+    }
+    if (this->Jitter)
+    {
+      s << ", jitter";
+    }
+    s << ", E " << Fmt("%g", this->Error);
+    return s.str();
+  }
+};
+
+struct Result
+{
+  Config C;
+  double SampleDistance = 0; ///< world units (0 for the walks)
+  std::vector<double> Times;
+  double MedianMs = 0, MinMs = 0, MaxMs = 0;
+  long long Samples = -1;
+  int Threads = 0;
+  voex::ImageError Err;
+  bool Pareto = false;
+
+  double NsPerSample() const
+  {
+    return this->Samples > 0 ? this->MedianMs * 1e6 * this->Threads / this->Samples : -1;
+  }
+};
+
+struct SceneSetup
+{
+  std::string Name;  ///< file prefix
+  std::string Title; ///< for plots and tables
+  std::string Description;
+  vtkSmartPointer<vtkImageData> Volume;
+  vtkSmartPointer<vtkVolumeProperty> Property;
+  vtkSmartPointer<vtkCamera> Camera;
+  double Voxel = 1; ///< smallest spacing
+  bool Analytic = false;
+};
+
+/// The OpenGL renderer string of the study's windows (filled by the first one).
+std::string GLRenderer;
+
+struct SceneOutcome
+{
+  SceneSetup Scene;
+  std::vector<Result> Results;
+  std::string ReferenceNote;
+  voex::ImageError Floor; ///< the reference rounded to 8 bits, against itself
+  std::string LoadBefore, LoadAfter;
+  double Seconds = 0;
+  int Size = 0; ///< image width = height
+};
+
+/// Marks the Pareto front (no other configuration of the family is at least as fast and at
+/// least as accurate, and strictly better in one) of every family.
+void MarkPareto(std::vector<Result>& results)
+{
+  for (Result& a : results)
+  {
+    a.Pareto = true;
+    for (const Result& b : results)
+    {
+      if (&a == &b || std::string(FamilyName(a.C.K)) != FamilyName(b.C.K))
+      {
+        continue;
+      }
+      const bool noWorse = b.MedianMs <= a.MedianMs && b.Err.Rmse <= a.Err.Rmse;
+      const bool better = b.MedianMs < a.MedianMs || b.Err.Rmse < a.Err.Rmse;
+      if (noWorse && better)
+      {
+        a.Pareto = false;
+        break;
+      }
+    }
+  }
+}
+
+void Summarise(Result& r)
+{
+  r.MedianMs = voex::Median(r.Times);
+  r.MinMs = r.Times.empty() ? 0 : *std::min_element(r.Times.begin(), r.Times.end());
+  r.MaxMs = r.Times.empty() ? 0 : *std::max_element(r.Times.begin(), r.Times.end());
+}
+
+voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step, int threads,
+  double& ms, long long& samples)
+{
+  vtkNew<vtkOpticalModelRayCaster> caster;
+  caster->SetInputData(scene.Volume);
+  scene.Property->SetInterpolationTypeToLinear();
+  caster->SetVolumeProperty(scene.Property);
+  caster->SetCamera(scene.Camera);
+  caster->SetOutputSize(size, size);
+  caster->SetOpticalModel(vtkOM::EMISSION_ABSORPTION);
+  caster->SetTraversal(vtkOM::EQUIDISTANT);
+  caster->SetQuadrature(vtkOM::MIDPOINT);
+  caster->SetSampleDistance(step);
+  caster->SetEarlyTerminationError(0.0);
+  caster->SetNumberOfThreads(threads);
+  const double t0 = voex::NowMs();
+  caster->Update();
+  ms = voex::NowMs() - t0;
+  samples = static_cast<long long>(caster->GetLastNumberOfSamples());
+  return voex::FromRayCasterOutput(caster->GetOutput());
+}
+
+/// The ray caster's configurations. Pruned: the early-termination sweep only where it is
+/// studied (equidistant linear midpoint and the walks); the voxel walk only with nearest +
+/// midpoint (it then integrates the nearest-neighbour field exactly); the analytic rule,
+/// which costs 100x the others (it splits at every TF-table entry), only with the cell walk
+/// (none in the short run).
+std::vector<Config> RayCasterSweep(bool shortRun)
+{
+  const std::vector<double> steps =
+    shortRun ? std::vector<double>{ 2, 1, 0.5 } : std::vector<double>{ 4, 2, 1, 0.5, 0.25 };
+  const std::vector<double> errors =
+    shortRun ? std::vector<double>{ 1e-3 } : std::vector<double>{ 1e-3, 0, 1e-2 };
+  std::vector<Config> configs;
+  auto eq = [&](bool linear, int q, double step, double e, bool jitter) {
+    Config c;
+    c.Traversal = vtkOM::EQUIDISTANT;
+    c.Linear = linear;
+    c.Quadrature = q;
+    c.StepVoxels = step;
+    c.Error = e;
+    c.Jitter = jitter;
+    configs.push_back(c);
+  };
+  auto walk = [&](int traversal, bool linear, int q, double e) {
+    Config c;
+    c.Traversal = traversal;
+    c.Linear = linear;
+    c.Quadrature = q;
+    c.StepVoxels = 0;
+    c.Error = e;
+    configs.push_back(c);
+  };
+  for (double e : errors)
+  {
+    for (double s : steps)
+    {
+      eq(true, vtkOM::MIDPOINT, s, e, false);
+    }
+    // The voxel walk integrates the nearest-neighbour field exactly with the midpoint rule.
+    walk(vtkOM::VOXEL_WALK, false, vtkOM::MIDPOINT, e);
+    // The cell walk: midpoint = trilinear inside the cell.
+    walk(vtkOM::CELL_WALK, true, vtkOM::MIDPOINT, e);
+  }
+  for (double s : steps)
+  {
+    eq(true, vtkOM::TRAPEZOID, s, 1e-3, false);
+    eq(true, vtkOM::RIEMANN, s, 1e-3, false);
+    eq(false, vtkOM::MIDPOINT, s, 1e-3, false);
+    eq(true, vtkOM::MIDPOINT, s, 1e-3, true); // jitter: a per-ray random lattice phase
+  }
+  // The cell walk with the trapezoid rule: bilinear on the faces.
+  walk(vtkOM::CELL_WALK, true, vtkOM::TRAPEZOID, 1e-3);
+  if (!shortRun)
+  {
+    // Analytic: linear between the ends, split at TF-table entries, integrated exactly.
+    walk(vtkOM::CELL_WALK, true, vtkOM::ANALYTIC, 1e-3);
+  }
+  return configs;
+}
+
+std::vector<Config> WindowSweep(bool shortRun)
+{
+  const std::vector<double> steps =
+    shortRun ? std::vector<double>{ 2, 1, 0.5 } : std::vector<double>{ 4, 2, 1, 0.5, 0.25 };
+  const std::vector<double> errors =
+    shortRun ? std::vector<double>{ 1e-3 } : std::vector<double>{ 1e-3, 1e-2 };
+  std::vector<Config> configs;
+  for (double e : errors)
+  {
+    for (double s : steps)
+    {
+      Config c;
+      c.K = Kind::OursWindow;
+      c.StepVoxels = s;
+      c.Error = e;
+      configs.push_back(c);
+    }
+  }
+  for (Kind k : { Kind::FixedPoint, Kind::Gpu })
+  {
+    for (double s : steps)
+    {
+      Config c;
+      c.K = k;
+      c.StepVoxels = s;
+      c.Error = 0;
+      configs.push_back(c);
+    }
+  }
+  return configs;
+}
+
+/// A grey map of each pixel's largest channel error of an 8-bit image against the reference
+/// (over black, clamped), times `gain`: white = error >= 1 / gain.
+voex::Rgb8Image ErrorImage(const voex::Rgb8Image& image, const voex::FloatImage& reference, double gain)
+{
+  voex::Rgb8Image r;
+  if (image.Width != reference.Width || image.Height != reference.Height)
+  {
+    return r;
+  }
+  r.Width = image.Width;
+  r.Height = image.Height;
+  r.Rgb.assign(image.Rgb.size(), 0);
+  for (std::size_t p = 0; 3 * p < image.Rgb.size(); ++p)
+  {
+    double e = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      const double want = std::min(std::max(static_cast<double>(reference.Rgb[3 * p + c]), 0.0), 1.0);
+      e = std::max(e, std::fabs(image.Rgb[3 * p + c] / 255.0 - want));
+    }
+    const double v = std::min(gain * e, 1.0);
+    r.Rgb[3 * p] = r.Rgb[3 * p + 1] = r.Rgb[3 * p + 2] = static_cast<unsigned char>(std::lround(255 * v));
+  }
+  return r;
+}
+
+bool WriteFloatPng(const voex::FloatImage& image, const std::string& path)
+{
+  const double black[3] = { 0, 0, 0 };
+  return voex::WritePNG(voex::ToneMap(image, black), path);
+}
+
+/// The part of the study for one scene.
+bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int size, int repeats,
+  double fraction, int threads, bool window, const std::string& outDir)
+{
+  const int switchFrames = std::max(opt.GetInt("switch-frames", 0), 0);
+  SceneSetup& scene = out.Scene;
+  out.Size = size;
+  const double t0 = voex::NowMs();
+  out.LoadBefore = voex::LoadAverage();
+  std::cout << "\n## " << scene.Title << "\n\n" << scene.Description << "\n\n";
+  std::cout << "load average before: " << out.LoadBefore << "\n" << std::flush;
+
+  // --- Reference.
+  voex::FloatImage reference;
+  const double refStep = scene.Voxel / fraction;
+  {
+    double ms = 0;
+    long long samples = 0;
+    const voex::FloatImage converged = RenderWithCaster(scene, size, refStep, threads, ms, samples);
+    std::ostringstream note;
+    if (scene.Analytic)
+    {
+      const double e0 = voex::NowMs();
+      reference = vostudy::analytic::ExactImage(scene.Volume, size, size);
+      const double exactMs = voex::NowMs() - e0;
+      const voex::ImageError e = voex::CompareFloat(converged, reference);
+      note << "exact line integrals (StudyScenes.cxx: closed-form optical depth, 16-point "
+              "Gauss-Legendre radiance per TF-node interval of each cell; "
+           << Fmt("%.0f", exactMs) << " ms); check: vtkOpticalModelRayCaster at step 1/"
+           << fraction << " voxel (trilinear, midpoint, E 0) differs from it by RMSE "
+           << Fmt("%.2e", e.Rmse) << ", max " << Fmt("%.2e", e.MaxAbs);
+    }
+    else
+    {
+      reference = converged;
+      double ms2 = 0;
+      long long samples2 = 0;
+      const voex::FloatImage coarser =
+        RenderWithCaster(scene, size, 2 * refStep, threads, ms2, samples2);
+      const voex::ImageError e = voex::CompareFloat(coarser, reference);
+      note << "vtkOpticalModelRayCaster, step 1/" << fraction << " of the smallest spacing ("
+           << Fmt("%.4g", refStep) << " world units), trilinear, midpoint, EarlyTerminationError "
+           << "0, same camera: " << Fmt("%.0f", ms) << " ms, " << samples
+           << " samples; convergence check: step 1/" << fraction / 2 << " differs from it by RMSE "
+           << Fmt("%.2e", e.Rmse) << ", max " << Fmt("%.2e", e.MaxAbs)
+           << " (midpoint is second order, so the reference's own error is about a quarter of "
+              "that)";
+    }
+    out.ReferenceNote = note.str();
+    std::cout << "reference: " << out.ReferenceNote << "\n" << std::flush;
+    WriteFloatPng(reference, outDir + "/" + scene.Name + "-reference.png");
+    const double black[3] = { 0, 0, 0 };
+    out.Floor = voex::CompareToReference(voex::ToneMap(reference, black), reference);
+  }
+
+  std::vector<Result>& results = out.Results;
+  const int ourThreads = threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads();
+
+  // --- The ray caster sweep, in rounds: round 0 measures the error (and warms up), rounds
+  // 1..repeats time every configuration once each.
+  {
+    vtkNew<vtkOpticalModelRayCaster> caster;
+    caster->SetInputData(scene.Volume);
+    caster->SetVolumeProperty(scene.Property);
+    caster->SetCamera(scene.Camera);
+    caster->SetOutputSize(size, size);
+    caster->SetOpticalModel(vtkOM::EMISSION_ABSORPTION);
+    caster->SetNumberOfThreads(threads);
+    caster->SetJitterSeed(1);
+    const std::vector<Config> configs = RayCasterSweep(shortRun);
+    std::vector<Result> sweep(configs.size());
+    for (int round = 0; round <= repeats; ++round)
+    {
+      for (std::size_t i = 0; i < configs.size(); ++i)
+      {
+        const Config& c = configs[i];
+        Result& r = sweep[i];
+        r.C = c;
+        r.Threads = ourThreads;
+        r.SampleDistance = c.StepVoxels > 0 ? c.StepVoxels * scene.Voxel : 0;
+        scene.Property->SetInterpolationType(c.Linear ? VTK_LINEAR_INTERPOLATION : VTK_NEAREST_INTERPOLATION);
+        caster->SetTraversal(c.Traversal);
+        caster->SetQuadrature(c.Quadrature);
+        caster->SetJitter(c.Jitter);
+        // The walks ignore the sample distance; keep a valid one.
+        caster->SetSampleDistance(c.StepVoxels > 0 ? r.SampleDistance : scene.Voxel);
+        caster->SetEarlyTerminationError(c.Error);
+        // The analytic rule costs seconds a frame: it gets no untimed round of its own (the
+        // other configurations of round 0 have warmed the same caster, volume and table up);
+        // its error is measured on its first timed frame.
+        const bool expensive = c.Quadrature == vtkOM::ANALYTIC;
+        if (round == 0 && expensive)
+        {
+          continue;
+        }
+        caster->Modified();
+        const double s0 = voex::NowMs();
+        caster->Update();
+        const double ms = voex::NowMs() - s0;
+        if (round == 0 || (expensive && round == 1))
+        {
+          r.Err = voex::CompareFloat(voex::FromRayCasterOutput(caster->GetOutput()), reference);
+          r.Samples = static_cast<long long>(caster->GetLastNumberOfSamples());
+        }
+        if (round > 0)
+        {
+          r.Times.push_back(ms);
+        }
+      }
+      std::cout << "ray caster round " << round << "/" << repeats << " done\n" << std::flush;
+    }
+    scene.Property->SetInterpolationTypeToLinear();
+    for (Result& r : sweep)
+    {
+      Summarise(r);
+      results.push_back(r);
+    }
+  }
+
+  // --- The render window: our mapper and VTK's two, 8-bit read-back, same camera.
+  if (window)
+  {
+    vtkNew<vtkRenderWindow> renWin;
+    renWin->SetSize(size, size);
+    renWin->SetMultiSamples(0);
+    renWin->SetOffScreenRendering(1);
+    renWin->SetDesiredUpdateRate(0.0001); // still renders: no interactive LOD
+    vtkNew<vtkRenderer> ren;
+    ren->SetBackground(0, 0, 0);
+    renWin->AddRenderer(ren);
+    ren->GetActiveCamera()->DeepCopy(scene.Camera);
+
+    vtkNew<vtkOpticalModelVolumeMapper> om;
+    om->SetInputData(scene.Volume);
+    om->SetOpticalModel(vtkOM::EMISSION_ABSORPTION);
+    om->SetTraversal(vtkOM::EQUIDISTANT);
+    om->SetQuadrature(vtkOM::MIDPOINT);
+    om->SetNumberOfThreads(threads);
+    vtkNew<vtkFixedPointVolumeRayCastMapper> fp;
+    fp->SetInputData(scene.Volume);
+    fp->SetBlendModeToComposite();
+    fp->SetAutoAdjustSampleDistances(0);
+    fp->SetImageSampleDistance(1.0f);
+    fp->SetMinimumImageSampleDistance(1.0f);
+    fp->SetMaximumImageSampleDistance(1.0f);
+    fp->SetLockSampleDistanceToInputSpacing(0);
+    if (threads > 0)
+    {
+      fp->SetNumberOfThreads(threads);
+    }
+    vtkNew<vtkGPUVolumeRayCastMapper> gpu;
+    gpu->SetInputData(scene.Volume);
+    gpu->SetBlendModeToComposite();
+    gpu->SetAutoAdjustSampleDistances(0);
+    gpu->SetLockSampleDistanceToInputSpacing(0);
+    gpu->SetUseJittering(0);
+    gpu->SetImageSampleDistance(1.0f);
+
+    vtkVolumeMapper* mappers[3] = { om, fp, gpu };
+    vtkSmartPointer<vtkVolume> actors[3];
+    for (int m = 0; m < 3; ++m)
+    {
+      actors[m] = vtkSmartPointer<vtkVolume>::New();
+      actors[m]->SetMapper(mappers[m]);
+      actors[m]->SetProperty(scene.Property);
+      actors[m]->SetVisibility(m == 0);
+      ren->AddVolume(actors[m]);
+    }
+    ren->ResetCameraClippingRange();
+    renWin->Render(); // creates the context
+    if (GLRenderer.empty())
+    {
+      GLRenderer = voex::GLRendererName(renWin);
+      std::cout << "OpenGL renderer: " << GLRenderer << "\n";
+    }
+
+    const char* lp = std::getenv("LP_NUM_THREADS");
+    const int gpuThreads = lp && *lp ? std::atoi(lp) : voex::LogicalCpuCount();
+    auto apply = [&](const Config& c, double distance) {
+      const int m = c.K == Kind::OursWindow ? 0 : c.K == Kind::FixedPoint ? 1 : 2;
+      for (int j = 0; j < 3; ++j)
+      {
+        actors[j]->SetVisibility(j == m);
+      }
+      if (m == 0)
+      {
+        om->SetSampleDistance(distance);
+        om->SetEarlyTerminationError(c.Error);
+      }
+      else if (m == 1)
+      {
+        fp->SetSampleDistance(static_cast<float>(distance));
+        fp->SetInteractiveSampleDistance(static_cast<float>(distance));
+      }
+      else
+      {
+        gpu->SetSampleDistance(static_cast<float>(distance));
+      }
+      return m;
+    };
+    const std::vector<Config> configs = WindowSweep(shortRun);
+    std::vector<Result> sweep(configs.size());
+    for (int round = 0; round <= repeats; ++round)
+    {
+      for (std::size_t i = 0; i < configs.size(); ++i)
+      {
+        const Config& c = configs[i];
+        Result& r = sweep[i];
+        r.C = c;
+        r.SampleDistance = c.StepVoxels * scene.Voxel;
+        const int m = apply(c, r.SampleDistance);
+        r.Threads = m == 0 ? ourThreads : m == 1 ? fp->GetNumberOfThreads() : gpuThreads;
+        // Untimed frames after switching mapper or setting (first-use costs, if any).
+        for (int f = 0; f < switchFrames; ++f)
+        {
+          renWin->Render();
+          renWin->WaitForCompletion();
+        }
+        if (round == 0)
+        {
+          renWin->Render();
+          renWin->WaitForCompletion();
+          const voex::Rgb8Image shot = voex::ReadWindow(renWin);
+          r.Err = voex::CompareToReference(shot, reference);
+          if (m == 0)
+          {
+            r.Samples = static_cast<long long>(om->GetLastNumberOfSamples());
+          }
+          if (c.StepVoxels == 1 && (m != 0 || c.Error == 1e-3))
+          {
+            const std::string base = outDir + "/" + scene.Name + "-" +
+              (m == 0 ? "opticalmodel" : m == 1 ? "fixedpoint" : "gpu") + "-step1";
+            voex::WritePNG(shot, base + ".png");
+            voex::WritePNG(ErrorImage(shot, reference, 16.0), base + "-error.png");
+          }
+        }
+        else
+        {
+          const double s0 = voex::NowMs();
+          renWin->Render();
+          renWin->WaitForCompletion();
+          r.Times.push_back(voex::NowMs() - s0);
+        }
+      }
+      std::cout << "window round " << round << "/" << repeats << " done\n" << std::flush;
+    }
+    for (Result& r : sweep)
+    {
+      Summarise(r);
+      results.push_back(r);
+    }
+  }
+  MarkPareto(results);
+  out.LoadAfter = voex::LoadAverage();
+  out.Seconds = (voex::NowMs() - t0) / 1000;
+  std::cout << "load average after: " << out.LoadAfter << "; scene took "
+            << Fmt("%.1f", out.Seconds) << " s\n";
+  return true;
+}
+
+// ------------------------------------------------------------------------------------
+// Output: plots, CSV, summary tables.
+
+void Plot(const SceneOutcome& o, const std::string& outDir, bool maxAbs, int repeats)
+{
+  using vostudy::PlotSeries;
+  std::vector<PlotSeries> series;
+  auto metric = [&](const Result& r) { return maxAbs ? r.Err.MaxAbs : r.Err.Rmse; };
+  auto add = [&](const std::string& label, std::function<bool(const Result&)> pick,
+               unsigned char r, unsigned char g, unsigned char b, int marker, float markerSize) {
+    PlotSeries s;
+    s.Label = label;
+    s.Rgb[0] = r;
+    s.Rgb[1] = g;
+    s.Rgb[2] = b;
+    s.Marker = marker;
+    s.MarkerSize = markerSize;
+    for (const Result& res : o.Results)
+    {
+      if (pick(res))
+      {
+        s.X.push_back(res.MedianMs);
+        s.Y.push_back(metric(res));
+      }
+    }
+    if (!s.X.empty())
+    {
+      series.push_back(s);
+    }
+  };
+  auto eq = [](const Result& r) { return r.C.K == Kind::RayCaster && r.C.Traversal == vtkOM::EQUIDISTANT && !r.C.Jitter; };
+  add("ours float: linear, midpoint",
+    [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::MIDPOINT; }, 31, 119, 180, 4, 7);
+  add("ours float: linear, trapezoid",
+    [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::TRAPEZOID; }, 44, 160, 44, 3, 6);
+  add("ours float: linear, Riemann",
+    [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::RIEMANN; }, 148, 103, 189, 5, 7);
+  add("ours float: linear, analytic",
+    [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::ANALYTIC; }, 227, 119, 194, 1, 9);
+  add("ours float: nearest (any rule)", [&](const Result& r) { return eq(r) && !r.C.Linear; }, 150, 150, 150, 2, 7);
+  add("ours float: linear, midpoint, jitter",
+    [&](const Result& r) { return r.C.K == Kind::RayCaster && r.C.Jitter; }, 23, 190, 207, 1, 8);
+  add("ours float: voxel walk (nearest)",
+    [&](const Result& r) { return r.C.K == Kind::RayCaster && r.C.Traversal == vtkOM::VOXEL_WALK; }, 140, 86, 75, 3, 9);
+  add("ours float: cell walk (trapezoid, midpoint)",
+    [&](const Result& r) {
+      return r.C.K == Kind::RayCaster && r.C.Traversal == vtkOM::CELL_WALK && r.C.Quadrature != vtkOM::ANALYTIC;
+    }, 188, 189, 34, 5, 10);
+  add("ours float: cell walk, analytic",
+    [&](const Result& r) {
+      return r.C.K == Kind::RayCaster && r.C.Traversal == vtkOM::CELL_WALK && r.C.Quadrature == vtkOM::ANALYTIC;
+    }, 0, 0, 0, 2, 11);
+  add("ours in window (8-bit): linear, midpoint",
+    [&](const Result& r) { return r.C.K == Kind::OursWindow; }, 0, 0, 128, 4, 11);
+  add("vtkFixedPointVolumeRayCastMapper (8-bit)",
+    [&](const Result& r) { return r.C.K == Kind::FixedPoint; }, 214, 39, 40, 3, 10);
+  add("vtkGPUVolumeRayCastMapper, llvmpipe (8-bit)",
+    [&](const Result& r) { return r.C.K == Kind::Gpu; }, 255, 127, 14, 5, 11);
+
+  auto front = [&](const std::string& label, std::function<bool(const Result&)> pick,
+                 unsigned char r, unsigned char g, unsigned char b, bool dashed) {
+    std::vector<const Result*> pts;
+    for (const Result& res : o.Results)
+    {
+      if (pick(res))
+      {
+        pts.push_back(&res);
+      }
+    }
+    std::sort(pts.begin(), pts.end(), [](const Result* a, const Result* b) { return a->MedianMs < b->MedianMs; });
+    PlotSeries s;
+    s.Label = label;
+    s.Rgb[0] = r;
+    s.Rgb[1] = g;
+    s.Rgb[2] = b;
+    s.Line = true;
+    s.Dashed = dashed;
+    s.Marker = 0;
+    // A staircase: the lowest error reachable within each time budget.
+    double best = std::numeric_limits<double>::infinity();
+    for (const Result* p : pts)
+    {
+      if (metric(*p) < best)
+      {
+        if (!s.X.empty())
+        {
+          s.X.push_back(p->MedianMs);
+          s.Y.push_back(best);
+        }
+        best = metric(*p);
+        s.X.push_back(p->MedianMs);
+        s.Y.push_back(best);
+      }
+    }
+    if (s.X.size() >= 1)
+    {
+      series.push_back(s);
+    }
+  };
+  front("Pareto front (staircase): ours, float", [](const Result& r) { return r.C.K == Kind::RayCaster; }, 31, 119, 180, false);
+  front("Pareto front (staircase): ours, window", [](const Result& r) { return r.C.K == Kind::OursWindow; }, 0, 0, 128, true);
+  front("Pareto front (staircase): VTK's mappers", [](const Result& r) { return !r.C.Ours(); }, 214, 39, 40, true);
+  // The 8-bit floor: the reference itself rounded to 8 bits.
+  {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for (const Result& r : o.Results)
+    {
+      lo = std::min(lo, r.MedianMs);
+      hi = std::max(hi, r.MedianMs);
+    }
+    PlotSeries s;
+    s.Label = "8-bit rounding of the reference";
+    s.X = { lo, hi };
+    const double floor = maxAbs ? o.Floor.MaxAbs : o.Floor.Rmse;
+    s.Y = { floor, floor };
+    s.Line = true;
+    s.Dashed = true;
+    s.Marker = 0;
+    s.LineWidth = 1;
+    s.Rgb[0] = s.Rgb[1] = s.Rgb[2] = 90;
+    if (floor > 0)
+    {
+      series.push_back(s);
+    }
+  }
+  const std::string yTitle = maxAbs ? "max abs error over pixels and channels (linear RGB over black, [0, 1])"
+                                    : "RMSE (linear RGB over black, [0, 1])";
+  const std::string path = outDir + "/" + o.Scene.Name + (maxAbs ? "-maxabs.png" : "-rmse.png");
+  vostudy::WriteLogLogChart(path, o.Scene.Title + (maxAbs ? ": max abs error" : ": RMSE") + " against time",
+    "time per frame (ms, median of " + std::to_string(repeats) + " rounds; " + std::to_string(o.Size) + "x" +
+      std::to_string(o.Size) + ", " + std::to_string(voex::LogicalCpuCount()) + " cores)",
+    yTitle, series, 1200, 720);
+}
+
+void WriteCsv(const std::vector<SceneOutcome>& outcomes, const std::string& path)
+{
+  std::ofstream out(path);
+  out << "scene,renderer,family,traversal,quadrature,interpolation,jitter,step_voxels,"
+         "sample_distance,early_termination_error,threads,median_ms,min_ms,max_ms,repeats,samples,"
+         "ns_per_sample,rmse,max_abs,fraction_above_2_255,pareto_in_family,label\n";
+  for (const SceneOutcome& o : outcomes)
+  {
+    for (const Result& r : o.Results)
+    {
+      const bool ours = r.C.Ours();
+      out << o.Scene.Name << "," << KindName(r.C.K) << "," << FamilyName(r.C.K) << ","
+          << (ours ? TraversalName(r.C.Traversal) : "equidistant") << ","
+          << (ours ? QuadratureName(r.C.Quadrature) : "") << ","
+          << (r.C.Linear ? "linear" : "nearest") << "," << (r.C.Jitter ? 1 : 0) << ","
+          << (r.C.StepVoxels > 0 ? Fmt("%g", r.C.StepVoxels) : "") << ","
+          << (r.SampleDistance > 0 ? Fmt("%.6g", r.SampleDistance) : "") << ","
+          << (ours ? Fmt("%g", r.C.Error) : "") << "," << r.Threads << ","
+          << Fmt("%.3f", r.MedianMs) << "," << Fmt("%.3f", r.MinMs) << ","
+          << Fmt("%.3f", r.MaxMs) << "," << r.Times.size() << ","
+          << (r.Samples >= 0 ? std::to_string(r.Samples) : "") << ","
+          << (r.NsPerSample() > 0 ? Fmt("%.3f", r.NsPerSample()) : "") << ","
+          << Fmt("%.6e", r.Err.Rmse) << "," << Fmt("%.6e", r.Err.MaxAbs) << ","
+          << Fmt("%.6f", r.Err.FractionAbove2) << "," << (r.Pareto ? 1 : 0) << ",\""
+          << r.C.Label() << "\"\n";
+    }
+  }
+  if (!out)
+  {
+    std::cerr << "error: could not write " << path << "\n";
+  }
+}
+
+std::string Sci(double v)
+{
+  return Fmt(v < 1e-3 ? "%.2e" : "%.5f", v);
+}
+
+/// Geometric mean, min and max of ratios b / a over matched pairs.
+struct RatioStats
+{
+  int Count = 0;
+  double LogSum = 0, Min = std::numeric_limits<double>::infinity(), Max = 0;
+  void Add(double v)
+  {
+    if (v > 0 && std::isfinite(v))
+    {
+      ++this->Count;
+      this->LogSum += std::log(v);
+      this->Min = std::min(this->Min, v);
+      this->Max = std::max(this->Max, v);
+    }
+  }
+  std::string Text() const
+  {
+    if (!this->Count)
+    {
+      return "n/a";
+    }
+    return Fmt("%.2f", std::exp(this->LogSum / this->Count)) + " (" + Fmt("%.2f", this->Min) + ".." +
+      Fmt("%.2f", this->Max) + ")";
+  }
+};
+
+const Result* Find(const std::vector<Result>& results, const Config& c)
+{
+  for (const Result& r : results)
+  {
+    if (r.C == c)
+    {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+struct Knob
+{
+  std::string Name;
+  /// For a configuration "without" the knob, the configuration "with" it (false: no pair).
+  std::function<bool(const Config& without, Config& with)> Partner;
+};
+
+std::vector<Knob> Knobs()
+{
+  auto isEq = [](const Config& c, bool linear, int q) {
+    return c.K == Kind::RayCaster && c.Traversal == vtkOM::EQUIDISTANT && !c.Jitter &&
+      c.Linear == linear && c.Quadrature == q;
+  };
+  std::vector<Knob> k;
+  k.push_back({ "halve the step (equidistant, linear, midpoint)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.StepVoxels = a.StepVoxels / 2;
+                 return isEq(a, true, vtkOM::MIDPOINT);
+               } });
+  k.push_back({ "halve the step (equidistant, nearest, midpoint)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.StepVoxels = a.StepVoxels / 2;
+                 return isEq(a, false, vtkOM::MIDPOINT);
+               } });
+  k.push_back({ "trilinear instead of nearest (equidistant, same step, rule and E)",
+    [](const Config& a, Config& b) {
+      b = a;
+      b.Linear = true;
+      return a.K == Kind::RayCaster && a.Traversal == vtkOM::EQUIDISTANT && !a.Jitter && !a.Linear;
+    } });
+  k.push_back({ "midpoint instead of Riemann (equidistant, linear)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.Quadrature = vtkOM::MIDPOINT;
+                 return isEq(a, true, vtkOM::RIEMANN);
+               } });
+  k.push_back({ "trapezoid instead of midpoint (equidistant, linear)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.Quadrature = vtkOM::TRAPEZOID;
+                 return isEq(a, true, vtkOM::MIDPOINT);
+               } });
+  k.push_back({ "analytic instead of midpoint (equidistant, linear)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.Quadrature = vtkOM::ANALYTIC;
+                 return isEq(a, true, vtkOM::MIDPOINT);
+               } });
+  k.push_back({ "EarlyTerminationError 1e-3 instead of 0 (equidistant, linear, midpoint)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Error = 1e-3;
+      return isEq(a, true, vtkOM::MIDPOINT) && a.Error == 0;
+    } });
+  k.push_back({ "EarlyTerminationError 1e-2 instead of 1e-3 (equidistant, linear, midpoint)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Error = 1e-2;
+      return isEq(a, true, vtkOM::MIDPOINT) && a.Error == 1e-3;
+    } });
+  k.push_back({ "jitter on (equidistant, linear, midpoint, E 1e-3)", [=](const Config& a, Config& b) {
+                 b = a;
+                 b.Jitter = true;
+                 return isEq(a, true, vtkOM::MIDPOINT) && a.Error == 1e-3;
+               } });
+  k.push_back({ "voxel walk instead of equidistant step 1 (nearest, midpoint, same E)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Traversal = vtkOM::VOXEL_WALK;
+      b.StepVoxels = 0;
+      return isEq(a, false, vtkOM::MIDPOINT) && a.StepVoxels == 1;
+    } });
+  k.push_back({ "cell walk + trapezoid (bilinear on faces) instead of equidistant step 1 (linear, midpoint, same E)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Traversal = vtkOM::CELL_WALK;
+      b.Quadrature = vtkOM::TRAPEZOID;
+      b.StepVoxels = 0;
+      return isEq(a, true, vtkOM::MIDPOINT) && a.StepVoxels == 1;
+    } });
+  k.push_back({ "cell walk + midpoint (trilinear inside) instead of equidistant step 1 (linear, midpoint, same E)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Traversal = vtkOM::CELL_WALK;
+      b.StepVoxels = 0;
+      return isEq(a, true, vtkOM::MIDPOINT) && a.StepVoxels == 1;
+    } });
+  k.push_back({ "cell walk + analytic instead of equidistant step 1 (linear, midpoint, same E)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.Traversal = vtkOM::CELL_WALK;
+      b.Quadrature = vtkOM::ANALYTIC;
+      b.StepVoxels = 0;
+      return isEq(a, true, vtkOM::MIDPOINT) && a.StepVoxels == 1;
+    } });
+  k.push_back({ "in the render window (draw + 8-bit read-back) instead of the ray caster (linear, midpoint, same step and E)",
+    [=](const Config& a, Config& b) {
+      b = a;
+      b.K = Kind::OursWindow;
+      return isEq(a, true, vtkOM::MIDPOINT);
+    } });
+  return k;
+}
+
+/// The best (lowest-RMSE) result of `pick` with time <= budget; null if none.
+const Result* BestWithin(const std::vector<Result>& rs, double budget, std::function<bool(const Result&)> pick)
+{
+  const Result* best = nullptr;
+  for (const Result& r : rs)
+  {
+    if (pick(r) && r.MedianMs <= budget && (!best || r.Err.Rmse < best->Err.Rmse))
+    {
+      best = &r;
+    }
+  }
+  return best;
+}
+
+/// The fastest result of `pick` with RMSE <= target; null if none.
+const Result* FastestBelow(const std::vector<Result>& rs, double target, std::function<bool(const Result&)> pick)
+{
+  const Result* best = nullptr;
+  for (const Result& r : rs)
+  {
+    if (pick(r) && r.Err.Rmse <= target && (!best || r.MedianMs < best->MedianMs))
+    {
+      best = &r;
+    }
+  }
+  return best;
+}
+
+std::string Cell(const Result* r, bool withTime)
+{
+  if (!r)
+  {
+    return "none";
+  }
+  std::string s = Sci(r->Err.Rmse);
+  if (withTime)
+  {
+    s = Fmt("%.1f ms", r->MedianMs) + ", RMSE " + s;
+  }
+  return s + " (" + r->C.Label() + ")";
+}
+
+void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& path,
+  const std::string& header, bool print)
+{
+  std::ostringstream md;
+  md << header;
+  if (!GLRenderer.empty())
+  {
+    md << "- OpenGL renderer of the windows (vtkGPUVolumeRayCastMapper runs on it): " << GLRenderer << "\n";
+  }
+  auto oursFloat = [](const Result& r) { return r.C.K == Kind::RayCaster; };
+  auto oursWin = [](const Result& r) { return r.C.K == Kind::OursWindow; };
+  auto fixedPoint = [](const Result& r) { return r.C.K == Kind::FixedPoint; };
+  auto gpuPick = [](const Result& r) { return r.C.K == Kind::Gpu; };
+  auto vtkPick = [](const Result& r) { return !r.C.Ours(); };
+  for (const SceneOutcome& o : outcomes)
+  {
+    const std::vector<Result>& rs = o.Results;
+    md << "\n## " << o.Scene.Title << "\n\n"
+       << o.Scene.Description << "\n\n"
+       << "- Reference: " << o.ReferenceNote << ".\n"
+       << "- 8-bit rounding of the reference against itself (the floor of every window "
+          "read-back): RMSE "
+       << Sci(o.Floor.Rmse) << ", max " << Sci(o.Floor.MaxAbs) << ".\n"
+       << "- Load average (1, 5, 15 min) before " << o.LoadBefore << ", after " << o.LoadAfter
+       << "; the scene took " << Fmt("%.0f", o.Seconds) << " s.\n"
+       << "- Plots: `" << o.Scene.Name << "-rmse.png`, `" << o.Scene.Name << "-maxabs.png`.\n";
+
+    // Against each VTK configuration: the issue's target.
+    bool haveVtk = false;
+    for (const Result& r : rs)
+    {
+      haveVtk = haveVtk || !r.C.Ours();
+    }
+    if (haveVtk)
+    {
+      md << "\n### Against each VTK mapper configuration (the target)\n\n"
+         << "\"Ours, window\" is vtkOpticalModelVolumeMapper in the same window with the same "
+            "8-bit read-back (like for like); \"ours, float\" is the window-free ray caster.\n\n"
+         << "| VTK mapper, step (voxels) | ms | RMSE | ours, window: best RMSE within that time | "
+            "ours, window: fastest at <= that RMSE | speed-up | ours, float: best RMSE within that "
+            "time | ours, float: fastest at <= that RMSE | speed-up | target holds (window) |\n"
+         << "|---|---:|---:|---|---|---:|---|---|---:|---|\n";
+      for (const Result& v : rs)
+      {
+        if (v.C.Ours())
+        {
+          continue;
+        }
+        const Result* wBest = BestWithin(rs, v.MedianMs, oursWin);
+        const Result* wFast = FastestBelow(rs, v.Err.Rmse, oursWin);
+        const Result* fBest = BestWithin(rs, v.MedianMs, oursFloat);
+        const Result* fFast = FastestBelow(rs, v.Err.Rmse, oursFloat);
+        const bool lower = wBest && wBest->Err.Rmse < v.Err.Rmse;
+        const bool faster = wFast && wFast->MedianMs < v.MedianMs;
+        md << "| " << (v.C.K == Kind::FixedPoint ? "fixed-point" : "GPU") << ", "
+           << StepName(v.C.StepVoxels) << " | " << Fmt("%.1f", v.MedianMs) << " | " << Sci(v.Err.Rmse)
+           << " | " << Cell(wBest, false) << " | " << Cell(wFast, true) << " | "
+           << (wFast ? Fmt("%.2fx", v.MedianMs / wFast->MedianMs) : "-") << " | "
+           << Cell(fBest, false) << " | " << Cell(fFast, true) << " | "
+           << (fFast ? Fmt("%.2fx", v.MedianMs / fFast->MedianMs) : "-") << " | "
+           << (lower && faster ? "yes"
+                 : std::string("NO") + (lower ? "" : ": not lower error at equal time") +
+                   (faster ? "" : (lower ? ": " : "; ") + std::string("not faster at equal error")))
+           << " |\n";
+      }
+    }
+
+    // Time budgets.
+    md << "\n### Best RMSE within a time budget\n\n"
+       << "| budget (ms) | ours, float | ours, window | vtkFixedPointVolumeRayCastMapper | "
+          "vtkGPUVolumeRayCastMapper |\n|---:|---|---|---|---|\n";
+    for (double budget : { 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0, 1000.0 })
+    {
+      const Result* a = BestWithin(rs, budget, oursFloat);
+      const Result* b = BestWithin(rs, budget, oursWin);
+      const Result* c = BestWithin(rs, budget, fixedPoint);
+      const Result* d = BestWithin(rs, budget, gpuPick);
+      if (!a && !b && !c && !d)
+      {
+        continue;
+      }
+      md << "| " << budget << " | " << Cell(a, false) << " | " << Cell(b, false) << " | "
+         << Cell(c, false) << " | " << Cell(d, false) << " |\n";
+    }
+
+    // Error targets.
+    md << "\n### Fastest setting for a given RMSE\n\n"
+       << "| RMSE <= | ours, float | ours, window | VTK's mappers |\n|---:|---|---|---|\n";
+    for (double target : { 3e-2, 1e-2, 5e-3, 3e-3, 2e-3, 1e-3, 5e-4, 2e-4, 1e-4 })
+    {
+      const Result* a = FastestBelow(rs, target, oursFloat);
+      const Result* b = FastestBelow(rs, target, oursWin);
+      const Result* c = FastestBelow(rs, target, vtkPick);
+      md << "| " << Fmt("%g", target) << " | " << Cell(a, true) << " | " << Cell(b, true) << " | "
+         << Cell(c, true) << " |\n";
+    }
+
+    // Knobs.
+    md << "\n### What each knob costs and buys (ratios with / without, geometric mean "
+          "(min..max) over matched pairs)\n\n"
+       << "| knob | pairs | time ratio | RMSE ratio | max-abs ratio |\n|---|---:|---:|---:|---:|\n";
+    for (const Knob& k : Knobs())
+    {
+      RatioStats t, e, m;
+      for (const Result& a : rs)
+      {
+        Config partner;
+        if (!k.Partner(a.C, partner))
+        {
+          continue;
+        }
+        const Result* b = Find(rs, partner);
+        if (!b)
+        {
+          continue;
+        }
+        t.Add(b->MedianMs / a.MedianMs);
+        e.Add(b->Err.Rmse / a.Err.Rmse);
+        m.Add(b->Err.MaxAbs / a.Err.MaxAbs);
+      }
+      md << "| " << k.Name << " | " << t.Count << " | " << t.Text() << " | " << e.Text() << " | "
+         << m.Text() << " |\n";
+    }
+
+    // Pareto fronts.
+    for (const char* family : { "ours-float", "ours-window", "vtk" })
+    {
+      std::vector<const Result*> front;
+      for (const Result& r : rs)
+      {
+        if (r.Pareto && family == std::string(FamilyName(r.C.K)))
+        {
+          front.push_back(&r);
+        }
+      }
+      if (front.empty())
+      {
+        continue;
+      }
+      std::sort(front.begin(), front.end(), [](const Result* a, const Result* b) { return a->MedianMs < b->MedianMs; });
+      md << "\n### Pareto front: " << family << "\n\n"
+         << "| configuration | ms (min..max) | samples | ns/sample | RMSE | max abs |\n"
+         << "|---|---:|---:|---:|---:|---:|\n";
+      for (const Result* r : front)
+      {
+        md << "| " << KindName(r->C.K) << ": " << r->C.Label() << " | " << Fmt("%.1f", r->MedianMs)
+           << " (" << Fmt("%.1f", r->MinMs) << ".." << Fmt("%.1f", r->MaxMs) << ") | "
+           << (r->Samples >= 0 ? std::to_string(r->Samples) : "-") << " | "
+           << (r->NsPerSample() > 0 ? Fmt("%.2f", r->NsPerSample()) : "-") << " | "
+           << Sci(r->Err.Rmse) << " | " << Sci(r->Err.MaxAbs) << " |\n";
+      }
+    }
+  }
+  std::ofstream out(path);
+  out << md.str();
+  if (!out)
+  {
+    std::cerr << "error: could not write " << path << "\n";
+  }
+  if (print)
+  {
+    std::cout << md.str();
+  }
+}
+
+std::vector<std::string> SplitList(const std::string& s)
+{
+  std::vector<std::string> r;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+  {
+    if (!item.empty())
+    {
+      r.push_back(item);
+    }
+  }
+  return r;
+}
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  voex::Options opt(argc, argv, { "short", "no-window", "help" });
+  if (opt.Has("help"))
+  {
+    Usage();
+    return 0;
+  }
+  if (!opt.CheckKnown({ "short", "data", "out", "scenes", "size", "repeats",
+        "reference-fraction", "threads", "no-window", "switch-frames", "help" }) ||
+    !opt.Positional().empty())
+  {
+    Usage();
+    return 2;
+  }
+  const bool shortRun = opt.Has("short");
+  const bool window = !opt.Has("no-window");
+  const std::string dataDir = opt.Get("data", voex::DefaultDataDirectory());
+  const std::string outDir = opt.Get("out", voex::DefaultOutputDirectory() + "/accuracy");
+  const int size = opt.GetInt("size", shortRun ? 128 : 256);
+  const int repeats = std::max(opt.GetInt("repeats", 5), 3);
+  const double fraction = opt.GetDouble("reference-fraction", shortRun ? 16 : 32);
+  const int threads = std::max(opt.GetInt("threads", 0), 0);
+  const std::vector<std::string> sceneNames = SplitList(opt.Get("scenes", "analytic,ct,mri"));
+  if (size < 16 || !(fraction >= 2) || sceneNames.empty())
+  {
+    Usage();
+    return 2;
+  }
+  if (!std::getenv("DISPLAY"))
+  {
+    std::cerr << "error: no X display (DISPLAY is unset). The plots (VTK charts) and the "
+                 "render-window part need one (this VTK is X11 only); run under\n"
+                 "  xvfb-run -a -s \"-screen 0 1024x768x24 -noreset\" "
+              << argv[0] << " ...\n";
+    return 1;
+  }
+  if (!voex::MakeDirectories(outDir))
+  {
+    return 1;
+  }
+  if (!std::getenv("VTK_SMP_BACKEND_IN_USE"))
+  {
+    vtkSMPTools::SetBackend("STDThread");
+  }
+
+  std::ostringstream header;
+  {
+    const std::time_t now = std::time(nullptr);
+    char date[64];
+    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    header << "# Accuracy against time: study output\n\n"
+           << "Generated by `volumeoptics-accuracy-study" << (shortRun ? " --short" : "") << "` on "
+           << date << "; read docs/accuracy.md for the discussion.\n\n"
+           << "- Machine: " << voex::CpuModel() << ", nproc " << voex::LogicalCpuCount() << "\n"
+           << "- VTK " << vtkVersion::GetVTKVersionFull()
+           << " (ParaView 5.11's build; VTK's mappers and ours come from it)\n"
+           << "- Threads: vtkOpticalModel* " << (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
+           << " (vtkSMPTools " << vtkSMPTools::GetBackend()
+           << "), vtkFixedPointVolumeRayCastMapper its default (vtkMultiThreader, one per core), "
+              "llvmpipe "
+           << (std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "its default (one per core)")
+           << "\n"
+           << "- Image " << size << "x" << size << "; " << repeats
+           << " timed rounds after one untimed round; every round renders every configuration "
+              "once, so the median of a configuration spans the whole run\n"
+           << "- Error: linear RGB composited over black, clamped to [0, 1], over all pixels and "
+              "channels; window read-backs are 8-bit\n"
+           << "- Time: wall ms of caster->Update() (ray caster) or renWin->Render() + glFinish "
+              "(window); ns/sample = ms x threads / ray segments\n";
+  }
+  std::cout << header.str() << std::flush;
+
+  std::vector<SceneOutcome> outcomes;
+  bool ok = true;
+  for (const std::string& name : sceneNames)
+  {
+    SceneOutcome o;
+    SceneSetup& s = o.Scene;
+    s.Name = name;
+    s.Camera = vtkSmartPointer<vtkCamera>::New();
+    if (name == "analytic")
+    {
+      s.Title = "Analytic scene";
+      s.Volume = vostudy::analytic::MakeVolume();
+      s.Property = vostudy::analytic::MakeProperty();
+      vostudy::analytic::SetupCamera(s.Camera);
+      s.Analytic = true;
+      s.Description = "64^3 float field (spherical shell + two Gaussian blobs), spacing 1, "
+                      "piecewise-linear TFs with a narrow opacity peak (0.012 -> 0.30 -> 0.012 "
+                      "over 0.06 of the range), unit distance 1; parallel rays along -z (each "
+                      "ray crosses 63 cells).";
+    }
+    else if (name == "ct")
+    {
+      s.Title = "CT head";
+      s.Volume = voex::ReadCTHead(dataDir);
+      s.Property = voex::MakeCTHeadProperty();
+      if (s.Volume)
+      {
+        voex::SetupCTHeadCamera(s.Camera, s.Volume);
+      }
+      s.Description = "256x256x108 int16, spacing 0.957x0.957x1.5 mm, the examples' skin-and-bone "
+                      "TFs (Examples/Common), unit distance 1 mm; the examples' camera (perspective, "
+                      "30 degrees, face on).";
+    }
+    else if (name == "mri")
+    {
+      s.Title = "MRI head";
+      s.Volume = vostudy::mri::ReadVolume(dataDir);
+      s.Property = vostudy::mri::MakeProperty();
+      if (s.Volume)
+      {
+        vostudy::mri::SetupCamera(s.Camera, s.Volume);
+      }
+      s.Description = "brainsmall.den: 128x128x84 uint8, spacing assumed 1x1x1, skin/brain/fat "
+                      "TFs, unit distance 1 voxel; perspective, 30 degrees, 40 degrees off the "
+                      "face's axis (oblique rays).";
+    }
+    else
+    {
+      std::cerr << "error: unknown scene '" << name << "' (analytic, ct, mri)\n";
+      ok = false;
+      continue;
+    }
+    if (!s.Volume)
+    {
+      ok = false;
+      continue;
+    }
+    double spacing[3];
+    s.Volume->GetSpacing(spacing);
+    s.Voxel = std::min({ spacing[0], spacing[1], spacing[2] });
+    if (!RunScene(o, opt, shortRun, size, repeats, fraction, threads, window, outDir))
+    {
+      ok = false;
+      continue;
+    }
+    Plot(o, outDir, false, repeats);
+    Plot(o, outDir, true, repeats);
+    outcomes.push_back(o);
+    // Written after every scene, so an interrupted run leaves what it measured.
+    WriteCsv(outcomes, outDir + "/accuracy.csv");
+    WriteSummary(outcomes, outDir + "/summary.md", header.str(), false);
+  }
+  WriteSummary(outcomes, outDir + "/summary.md", header.str(), true);
+  std::cout << "\nwrote " << outDir << "/accuracy.csv, summary.md and the PNGs\n";
+  return ok ? 0 : 1;
+}
