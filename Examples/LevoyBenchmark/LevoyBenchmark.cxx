@@ -16,7 +16,8 @@
 //      formula, zero-gradient cases included, in one expression.
 // Every pipeline runs threaded: the imaging filters on vtkMultiThreader (all cores by
 // default), vtkLevoyClassifier and vtkArrayCalculator on vtkSMPTools (STDThread).
-// Each timing is the median of --repeats executions after one warm-up. The opacities are
+// The methods run round robin (--repeats timed rounds after a warm-up round), so that all
+// see the same mix of machine load; median and minimum are reported. The opacities are
 // compared voxel by voxel; vtkImageGradient's border handling (the border point
 // replicated: half the one-sided difference) differs from the classifier's one-sided
 // differences, so border voxels are compared separately.
@@ -131,20 +132,6 @@ void WithThreads(int threads, const std::function<void()>& work)
 #endif
 }
 
-/// Median wall time of `run` (ms) over `repeats` executions after one warm-up.
-double Time(int repeats, const std::function<void()>& run)
-{
-  run();
-  std::vector<double> t;
-  for (int r = 0; r < repeats; ++r)
-  {
-    const double t0 = NowMs();
-    run();
-    t.push_back(NowMs() - t0);
-  }
-  return Median(t);
-}
-
 vtkSmartPointer<vtkImageData> Synthetic(int n)
 {
   auto img = vtkSmartPointer<vtkImageData>::New();
@@ -216,11 +203,14 @@ struct StockMath
     this->OneMinus->SetShift(-1.0);
     this->OneMinus->SetScale(-c.Opacity);
     this->OneMinus->SetOutputScalarTypeToDouble();
+    // max(0, .): keep [0, VTK_DOUBLE_MAX], replace the rest by 0. ThresholdByLower(0) with
+    // ReplaceIn would not do: its lower bound is VTK_DOUBLE_MIN = -1e299, and d / tiny
+    // reaches -1e302 where the gradient is 0 (the CT head's air).
     this->Clamp->SetInputConnection(this->OneMinus->GetOutputPort());
-    this->Clamp->ThresholdByLower(0.0);
-    this->Clamp->ReplaceInOn();
-    this->Clamp->SetInValue(0.0);
-    this->Clamp->ReplaceOutOff();
+    this->Clamp->ThresholdByUpper(0.0);
+    this->Clamp->ReplaceInOff();
+    this->Clamp->ReplaceOutOn();
+    this->Clamp->SetOutValue(0.0);
     this->Clamp->SetOutputScalarTypeToDouble();
     if (threads > 0)
     {
@@ -253,11 +243,14 @@ struct StockCalculator
   vtkNew<vtkImageMagnitude> Magnitude;
   vtkNew<vtkImageData> Both;
   vtkNew<vtkArrayCalculator> Calculator;
-  vtkImageData* Input;
+  vtkSmartPointer<vtkDataArray> F; // the input scalars under the name "f" (shared memory)
 
   StockCalculator(vtkImageData* input, const Contour& c, int threads)
-    : Input(input)
   {
+    vtkDataArray* scalars = input->GetPointData()->GetScalars();
+    this->F.TakeReference(scalars->NewInstance());
+    this->F->ShallowCopy(scalars);
+    this->F->SetName("f");
     this->Gradient->SetInputData(input);
     this->Gradient->SetDimensionality(3);
     this->Gradient->HandleBoundariesOn();
@@ -286,7 +279,7 @@ struct StockCalculator
     this->Both->ShallowCopy(this->Magnitude->GetOutput());
     vtkDataArray* m = this->Both->GetPointData()->GetScalars();
     m->SetName("m");
-    this->Both->GetPointData()->AddArray(this->Input->GetPointData()->GetScalars());
+    this->Both->GetPointData()->AddArray(this->F);
     this->Both->Modified();
     this->Calculator->Update();
   }
@@ -337,9 +330,18 @@ struct Row
 {
   std::string Volume, Method;
   int Threads;
-  double Ms;
+  double MedianMs, MinMs;
   double Voxels;
   std::string Note;
+};
+
+/// One pipeline to time: `Run` re-executes it (the work between Modified() and Update()).
+struct Method
+{
+  std::string Label;
+  int Threads;
+  std::function<void()> Run;
+  std::vector<double> Ms;
 };
 
 void Benchmark(const std::string& name, vtkImageData* img, const std::vector<Contour>& contours,
@@ -352,111 +354,108 @@ void Benchmark(const std::string& name, vtkImageData* img, const std::vector<Con
             << " x " << img->GetDimensions()[2] << " points, "
             << img->GetPointData()->GetScalars()->GetDataTypeAsString() << "\n"
             << std::flush;
-
-  // vtkLevoyClassifier, one contour (the stock pipelines' formula), all threads and one.
-  const Contour& c0 = contours.front();
-  vtkNew<vtkLevoyClassifier> classifier;
-  classifier->SetInputData(img);
-  classifier->AddIsoValue(c0.Value, c0.Opacity, c0.Thickness);
-  for (int t : { threads, 1 })
-  {
-    classifier->SetNumberOfThreads(t);
-    double ms = 0;
+  auto update = [](vtkAlgorithm* a, int t) {
     WithThreads(t, [&]() {
-      ms = Time(o.Repeats, [&]() {
-        classifier->Modified();
-        classifier->Update();
-      });
+      a->Modified();
+      a->Update();
     });
-    rows.push_back({ name, "vtkLevoyClassifier, 1 contour", t, ms, voxels, "" });
+  };
+
+  // vtkLevoyClassifier with one contour (the stock pipelines' formula), on all threads and
+  // on one (separate instances, so that each keeps its output memory).
+  const Contour& c0 = contours.front();
+  vtkNew<vtkLevoyClassifier> classifier, serial;
+  for (vtkLevoyClassifier* c : { classifier.Get(), serial.Get() })
+  {
+    c->SetInputData(img);
+    c->AddIsoValue(c0.Value, c0.Opacity, c0.Thickness);
   }
   classifier->SetNumberOfThreads(threads);
-  WithThreads(threads, [&]() {
-    classifier->Modified();
-    classifier->Update();
-  });
-  vtkDataArray* ours = classifier->GetOutput()->GetPointData()->GetArray("Opacity");
+  serial->SetNumberOfThreads(1);
+  StockMath stockA(img, c0, o.Threads);
+  StockCalculator stockB(img, c0, o.Threads);
 
+  // Context: all contours with normals and gradient magnitude; the shader on the output
+  // of another classifier instance (its output shares the classifier's arrays).
+  vtkNew<vtkLevoyClassifier> full, forShader;
+  for (vtkLevoyClassifier* c : { full.Get(), forShader.Get() })
   {
-    StockMath stock(img, c0, o.Threads);
-    double ms = 0;
-    WithThreads(threads, [&]() { ms = Time(o.Repeats, [&]() { stock.Run(); }); });
-    const Comparison cmp = Compare(img, ours, stock.Result());
-    std::ostringstream note;
-    note << "max abs diff (interior) " << cmp.MaxInterior << "; border voxels differing "
-         << cmp.BorderDiffering << " / " << cmp.Border;
-    rows.push_back({ name, "stock A: gradient, magnitude, 6 arithmetic filters", threads, ms,
-      voxels, note.str() });
-    // The gradient stage alone: what any stock pipeline pays before the arithmetic.
-    double gms = 0;
-    WithThreads(threads, [&]() {
-      gms = Time(o.Repeats, [&]() {
-        stock.Gradient->Modified();
-        stock.Magnitude->Update();
-      });
-    });
-    rows.push_back({ name, "  of which vtkImageGradient + vtkImageMagnitude", threads, gms, voxels, "" });
-  }
-  {
-    StockCalculator stock(img, c0, o.Threads);
-    double ms = 0;
-    WithThreads(threads, [&]() { ms = Time(o.Repeats, [&]() { stock.Run(); }); });
-    vtkDataArray* r = stock.Result();
-    std::ostringstream note;
-    if (r)
+    c->SetInputData(img);
+    for (const Contour& c1 : contours)
     {
-      const Comparison cmp = Compare(img, ours, r);
-      note << "max abs diff (interior) " << cmp.MaxInterior << "; border voxels differing "
-           << cmp.BorderDiffering << " / " << cmp.Border;
+      c->AddIsoValue(c1.Value, c1.Opacity, c1.Thickness);
     }
-    else
-    {
-      note << "vtkArrayCalculator produced no result";
-    }
-    rows.push_back({ name, "stock B: gradient, magnitude, vtkArrayCalculator", threads, ms,
-      voxels, note.str() });
+    c->ComputeNormalsOn();
+    c->ComputeGradientMagnitudeOn();
+    c->SetNumberOfThreads(threads);
   }
-
-  // Context: all contours, with normals and gradient magnitude, and the shader.
-  vtkNew<vtkLevoyClassifier> full;
-  full->SetInputData(img);
-  for (const Contour& c : contours)
-  {
-    full->AddIsoValue(c.Value, c.Opacity, c.Thickness);
-  }
-  full->ComputeNormalsOn();
-  full->ComputeGradientMagnitudeOn();
-  full->SetNumberOfThreads(threads);
-  double fms = 0;
-  WithThreads(threads, [&]() {
-    fms = Time(o.Repeats, [&]() {
-      full->Modified();
-      full->Update();
-    });
-  });
-  std::ostringstream label;
-  label << "vtkLevoyClassifier, " << contours.size() << " contours + normals + gradient magnitude";
-  rows.push_back({ name, label.str(), threads, fms, voxels, "" });
-
   vtkNew<vtkColorTransferFunction> ctf;
   double range[2];
   img->GetPointData()->GetScalars()->GetRange(range);
   ctf->AddRGBPoint(range[0], 0.2, 0.1, 0.05);
   ctf->AddRGBPoint(range[1], 1.0, 0.95, 0.9);
   vtkNew<vtkLevoyShader> shader;
-  shader->SetInputConnection(full->GetOutputPort());
+  shader->SetInputConnection(forShader->GetOutputPort());
   shader->SetColorTransferFunction(ctf);
   shader->AddLightDirection(-1, 1, -1);
   shader->SetNumberOfThreads(threads);
-  double sms = 0;
-  WithThreads(threads, [&]() {
-    full->Update();
-    sms = Time(o.Repeats, [&]() {
-      shader->Modified();
-      shader->Update();
-    });
-  });
-  rows.push_back({ name, "vtkLevoyShader (1 light, RGBA out)", threads, sms, voxels, "" });
+  update(forShader, threads);
+
+  std::ostringstream fullLabel;
+  fullLabel << "vtkLevoyClassifier, " << contours.size()
+            << " contours + normals + gradient magnitude";
+  std::vector<Method> methods = {
+    { "vtkLevoyClassifier, 1 contour", threads, [&]() { update(classifier, threads); }, {} },
+    { "vtkLevoyClassifier, 1 contour", 1, [&]() { update(serial, 1); }, {} },
+    { "stock A: gradient, magnitude, 6 arithmetic filters", threads,
+      [&]() { WithThreads(threads, [&]() { stockA.Run(); }); }, {} },
+    { "  of which vtkImageGradient + vtkImageMagnitude", threads,
+      [&]() {
+        WithThreads(threads, [&]() {
+          stockA.Gradient->Modified();
+          stockA.Magnitude->Update();
+        });
+      },
+      {} },
+    { "stock B: gradient, magnitude, vtkArrayCalculator", threads,
+      [&]() { WithThreads(threads, [&]() { stockB.Run(); }); }, {} },
+    { fullLabel.str(), threads, [&]() { update(full, threads); }, {} },
+    { "vtkLevoyShader (1 light, RGBA out)", threads, [&]() { update(shader, threads); }, {} },
+  };
+  // Round robin, one warm-up round: every method sees the same mix of machine load.
+  for (int round = 0; round <= o.Repeats; ++round)
+  {
+    for (Method& m : methods)
+    {
+      const double t0 = NowMs();
+      m.Run();
+      if (round > 0)
+      {
+        m.Ms.push_back(NowMs() - t0);
+      }
+    }
+  }
+
+  vtkDataArray* ours = classifier->GetOutput()->GetPointData()->GetArray("Opacity");
+  auto note = [&](vtkDataArray* stock) {
+    std::ostringstream s;
+    if (!stock)
+    {
+      s << "no result";
+      return s.str();
+    }
+    const Comparison cmp = Compare(img, ours, stock);
+    s << "max abs diff (interior) " << cmp.MaxInterior << "; border voxels differing "
+      << cmp.BorderDiffering << " / " << cmp.Border;
+    return s.str();
+  };
+  for (std::size_t i = 0; i < methods.size(); ++i)
+  {
+    const Method& m = methods[i];
+    const std::string n = i == 2 ? note(stockA.Result()) : (i == 4 ? note(stockB.Result()) : "");
+    rows.push_back({ name, m.Label, m.Threads, Median(m.Ms), *std::min_element(m.Ms.begin(), m.Ms.end()),
+      voxels, n });
+  }
 }
 }
 
@@ -533,13 +532,15 @@ int main(int argc, char* argv[])
             << std::thread::hardware_concurrency() << " logical CPUs; VTK "
             << vtkVersion::GetVTKVersion() << "; load average before " << loadBefore
             << ", after " << loadAfter << "\n";
-  std::cout << "Median of " << o.Repeats << " runs after one warm-up.\n\n";
-  std::cout << "| volume | method | threads | median ms | Mvoxel/s | notes |\n"
-            << "|---|---|---:|---:|---:|---|\n";
+  std::cout << o.Repeats << " timed rounds after one warm-up round, methods interleaved; "
+               "Mvoxel/s from the median.\n\n";
+  std::cout << "| volume | method | threads | median ms | min ms | Mvoxel/s | notes |\n"
+            << "|---|---|---:|---:|---:|---:|---|\n";
   for (const Row& r : rows)
   {
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "%.1f | %.1f", r.Ms, r.Voxels / (r.Ms * 1e3));
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "%.1f | %.1f | %.1f", r.MedianMs, r.MinMs,
+      r.Voxels / (r.MedianMs * 1e3));
     std::cout << "| " << r.Volume << " | " << r.Method << " | " << r.Threads << " | " << buf << " | "
               << r.Note << " |\n";
   }
