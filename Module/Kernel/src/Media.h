@@ -19,7 +19,7 @@ namespace detail
 /// - emission only: L = c g l with the glow g = alpha / u, T = 1;
 /// - absorption only: L = 0, T = e^{-sigma l}.
 template <OpticalModel M>
-inline SegmentOptics ConstantOptics(const MediumSample& m, double l)
+VO_INLINE SegmentOptics ConstantOptics(const MediumSample& m, double l)
 {
   SegmentOptics s;
   if constexpr (M == OpticalModel::EmissionOnly)
@@ -239,10 +239,39 @@ public:
 
   const Grid& Volume;
 
-  MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
-  SegmentOptics Piece(const float p[3], double length) const
+  VO_INLINE MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
+  /// The medium at p, constant over a piece of the given length. Reads only the table
+  /// fields model M uses (the hot path of every renderer setting but the trapezoid).
+  VO_INLINE SegmentOptics Piece(const float p[3], double length) const
   {
-    return ConstantOptics<M>(this->Tf.Lookup(this->Volume.template Scalar<I>(p)), length);
+    int i;
+    float w;
+    SegmentOptics s;
+    if (!SplitTableCoordinate(this->Tf.Coordinate(this->Volume.template Scalar<I>(p)), this->Tf.Size(), i, w))
+    {
+      return s; // NaN: empty space
+    }
+    const MediumSample& a = this->Tf.Entry(i);
+    const MediumSample& b = this->Tf.Entry(i + 1);
+    if constexpr (M == OpticalModel::EmissionOnly)
+    {
+      const double gl = (a.Glow + w * (b.Glow - a.Glow)) * length;
+      for (int c = 0; c < 3; ++c)
+      {
+        s.Radiance[c] = static_cast<float>((a.Color[c] + w * (b.Color[c] - a.Color[c])) * gl);
+      }
+      return s;
+    }
+    double alpha;
+    Attenuation((a.Extinction + w * (b.Extinction - a.Extinction)) * length, s.Transmittance, alpha);
+    if constexpr (M == OpticalModel::EmissionAbsorption)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        s.Radiance[c] = static_cast<float>((a.Color[c] + w * (b.Color[c] - a.Color[c])) * alpha);
+      }
+    }
+    return s;
   }
   /// The analytic integrator: the scalar taken linear between the piece's ends pa and pb,
   /// the piece split where it crosses TF table entries, so that on every sub-piece the
@@ -346,7 +375,7 @@ public:
     }
     return m;
   }
-  SegmentOptics Piece(const float p[3], double length) const
+  VO_INLINE SegmentOptics Piece(const float p[3], double length) const
   {
     return this->Optics(p, length / this->Unit);
   }

@@ -156,14 +156,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         continue;
       }
       ++raysHit;
-      if (occupancy)
-      {
-        occupancy->Intervals(o, d, t0, t1, intervals);
-      }
-      else
-      {
-        intervals.assign(1, { t0, t1 });
-      }
+      OccupiedIntervals<typename Medium::Grid> occupied(occupancy, o, d, t0, t1);
 
       Compositor<Medium::Model, O> acc;
       auto position = [&](double t, float p[3]) {
@@ -215,10 +208,15 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
       {
         const double eye = ray.EyeDistance +
           (settings.Jitter ? step * JitterFraction(px, static_cast<int>(py), settings.JitterSeed) : 0.0);
-        ForEachEquidistantSegment<O>(t0, t1, eye, step, intervals, visit);
+        ForEachEquidistantSegment<O>(t0, t1, eye, step, occupied, visit);
       }
       else
       {
+        intervals.clear();
+        for (Interval i; occupied.Next(i);)
+        {
+          intervals.push_back(i);
+        }
         GridPlaneCrossings(o, d, t0, t1, settings.Walk == Traversal::VoxelWalk ? 0.5 : 0.0, cuts);
         ForEachGridPiece<O>(t0, t1, cuts, intervals, visit);
       }

@@ -19,11 +19,13 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
   , RangeHi(hi)
   , Unit(unitDistance)
 {
-  const int n = static_cast<int>(opacity.size());
+  const int given = static_cast<int>(opacity.size());
+  const int n = given == 1 ? 2 : given;
   this->Medium.resize(n);
   for (int i = 0; i < n; ++i)
   {
-    const double alpha = std::clamp(Finite(opacity[i]), 0.0, 1.0);
+    const int j = std::min(i, given - 1);
+    const double alpha = std::clamp(Finite(opacity[j]), 0.0, 1.0);
     const double depthPerUnit =
       alpha >= 1.0 ? OpaqueOpticalDepth : std::min(-std::log1p(-alpha), OpaqueOpticalDepth);
     MediumSample& m = this->Medium[i];
@@ -31,7 +33,7 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
     m.Glow = static_cast<float>(alpha / unitDistance);
     for (int c = 0; c < 3; ++c)
     {
-      m.Color[c] = static_cast<float>(std::max(Finite(rgb[3 * i + c]), 0.0));
+      m.Color[c] = static_cast<float>(std::max(Finite(rgb[3 * j + c]), 0.0));
       if (m.Extinction > 0.f)
       {
         this->MaxRadiance = std::max(this->MaxRadiance, m.Color[c]);

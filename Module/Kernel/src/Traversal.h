@@ -35,89 +35,132 @@ public:
   {
     const int* nb = volume.BlockCounts();
     const std::int64_t count = static_cast<std::int64_t>(nb[0]) * nb[1] * nb[2];
-    this->Occupied.resize(count);
+    this->Flags.resize(count);
     for (std::int64_t b = 0; b < count; ++b)
     {
       const float lo = volume.BlockMin(b), hi = volume.BlockMax(b);
       // A block of only NaN points (lo > hi) is empty space.
-      this->Occupied[b] = lo <= hi && medium.MayContribute(lo, hi);
+      this->Flags[b] = lo <= hi && medium.MayContribute(lo, hi);
     }
   }
 
-  /// The occupied parts of the ray range [t0, t1], in order, adjacent ones merged,
-  /// found by a 3-D DDA over the blocks (ray o + t d in index space).
-  void Intervals(Vec3 o, Vec3 d, double t0, double t1, std::vector<Interval>& out) const
+  bool Occupied(const int b[3]) const
   {
-    out.clear();
     const int* nb = this->Volume->BlockCounts();
-    constexpr double size = Grid::BlockCells;
-    int b[3], stepDir[3];
-    double tNext[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      const double p = o[a] + t0 * d[a];
-      b[a] = std::clamp(static_cast<int>(std::floor(p / size)), 0, nb[a] - 1);
-      if (d[a] > 0)
-      {
-        stepDir[a] = 1;
-        tNext[a] = ((b[a] + 1) * size - o[a]) / d[a];
-      }
-      else if (d[a] < 0)
-      {
-        stepDir[a] = -1;
-        tNext[a] = (b[a] * size - o[a]) / d[a];
-      }
-      else
-      {
-        stepDir[a] = 0;
-        tNext[a] = std::numeric_limits<double>::infinity();
-      }
-    }
-    double t = t0;
-    const int maxSteps = nb[0] + nb[1] + nb[2] + 3;
-    for (int s = 0; s < maxSteps && t < t1; ++s)
-    {
-      const int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
-      const double exit = std::min(tNext[a], t1);
-      const std::int64_t id = b[0] + static_cast<std::int64_t>(nb[0]) * (b[1] + static_cast<std::int64_t>(nb[1]) * b[2]);
-      if (this->Occupied[id] && exit > t)
-      {
-        if (!out.empty() && out.back().T1 == t)
-        {
-          out.back().T1 = exit;
-        }
-        else
-        {
-          out.push_back({ t, exit });
-        }
-      }
-      t = exit;
-      b[a] += stepDir[a];
-      if (b[a] < 0 || b[a] >= nb[a])
-      {
-        break;
-      }
-      // From the origin, not by accumulation: boundaries stay where the grid has them.
-      tNext[a] = ((stepDir[a] > 0 ? b[a] + 1 : b[a]) * size - o[a]) / d[a];
-    }
+    return this->Flags[b[0] + static_cast<std::int64_t>(nb[0]) * (b[1] + static_cast<std::int64_t>(nb[1]) * b[2])];
   }
+  const Grid& Blocks() const { return *this->Volume; }
 
 private:
   const Grid* Volume;
-  std::vector<unsigned char> Occupied;
+  std::vector<unsigned char> Flags;
+};
+
+/// The occupied parts of a ray range [t0, t1], in order, adjacent ones merged, produced
+/// lazily by a 3-D DDA over the blocks (ray o + t d in index space): a ray that stops
+/// early (termination) walks no further blocks.
+template <class Grid>
+class OccupiedIntervals
+{
+public:
+  /// occupancy null: the whole range is one interval.
+  OccupiedIntervals(const Occupancy<Grid>* occupancy, Vec3 o, Vec3 d, double t0, double t1)
+    : Occ(occupancy)
+    , O(o)
+    , D(d)
+    , T(t0)
+    , T1(t1)
+  {
+    if (!occupancy)
+    {
+      return;
+    }
+    const int* nb = occupancy->Blocks().BlockCounts();
+    this->MaxSteps = nb[0] + nb[1] + nb[2] + 3;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double p = o[a] + t0 * d[a];
+      this->B[a] = std::clamp(static_cast<int>(std::floor(p / Size)), 0, nb[a] - 1);
+      this->Step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
+      this->TNext[a] = this->Step[a] == 0 ? std::numeric_limits<double>::infinity() : this->Crossing(a);
+    }
+  }
+
+  /// The next occupied interval; false when the range is exhausted.
+  bool Next(Interval& out)
+  {
+    if (!this->Occ)
+    {
+      out = { this->T, this->T1 };
+      const bool first = this->T < this->T1;
+      this->T = this->T1;
+      return first;
+    }
+    bool open = false;
+    const int* nb = this->Occ->Blocks().BlockCounts();
+    while (this->T < this->T1 && this->Steps < this->MaxSteps)
+    {
+      const int a = this->TNext[0] < this->TNext[1] ? (this->TNext[0] < this->TNext[2] ? 0 : 2)
+                                                    : (this->TNext[1] < this->TNext[2] ? 1 : 2);
+      const double exit = std::min(this->TNext[a], this->T1);
+      const bool occupied = this->Occ->Occupied(this->B) && exit > this->T;
+      if (occupied)
+      {
+        if (!open)
+        {
+          out.T0 = this->T;
+          open = true;
+        }
+        out.T1 = exit;
+      }
+      // Advance into the next block.
+      this->T = exit;
+      ++this->Steps;
+      this->B[a] += this->Step[a];
+      if (this->B[a] < 0 || this->B[a] >= nb[a])
+      {
+        this->T = this->T1;
+      }
+      else
+      {
+        this->TNext[a] = this->Crossing(a);
+      }
+      if (open && !occupied)
+      {
+        return true;
+      }
+    }
+    return open;
+  }
+
+private:
+  static constexpr double Size = Grid::BlockCells;
+  /// Where the ray leaves block B along axis a: from the origin, not by accumulation, so
+  /// boundaries stay where the grid has them.
+  double Crossing(int a) const
+  {
+    return ((this->Step[a] > 0 ? this->B[a] + 1 : this->B[a]) * Size - this->O[a]) / this->D[a];
+  }
+
+  const Occupancy<Grid>* Occ;
+  Vec3 O, D;
+  double T, T1;
+  int B[3] = { 0, 0, 0 }, Step[3] = { 0, 0, 0 };
+  double TNext[3] = { 0, 0, 0 };
+  int Steps = 0, MaxSteps = 0;
 };
 
 /// Equidistant traversal: the ray range [t0, t1] cut at the lattice of distances
 /// k * step from the eye (k integer; `eyeDistance` is the eye's distance to t = 0, plus
 /// any jitter), so samples move neither with the volume nor with the clipping planes.
 /// Interior pieces are full steps; the first and last are partial and always visited. A
-/// full step is visited if it overlaps one of the occupied `intervals` (closed), each at
-/// most once, so every evaluation point of any quadrature in an occupied region is
-/// visited. Positions come from the integer k, never from a running sum. Each piece goes
+/// full step is visited if it overlaps one of the occupied intervals (closed; drawn from
+/// `intervals.Next()`, in order), each at most once, so every evaluation point of any
+/// quadrature in an occupied region is visited. Positions come from the integer k, never from a running sum. Each piece goes
 /// to visit(a, b); visiting stops when it returns false.
-template <CompositingOrder O, class Visit>
-void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step,
-  const std::vector<Interval>& intervals, Visit&& visit)
+template <CompositingOrder O, class Intervals, class Visit>
+void ForEachEquidistantSegment(
+  double t0, double t1, double eyeDistance, double step, Intervals& intervals, Visit&& visit)
 {
   const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
   const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
@@ -142,7 +185,8 @@ void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double 
       return;
     }
     std::int64_t next = k0; // steps before `next` were visited: no step twice
-    for (const Interval& i : intervals)
+    Interval i;
+    while (intervals.Next(i))
     {
       range(i, kb, ke);
       for (std::int64_t k = std::max(kb, next); k < ke; ++k)
@@ -159,8 +203,13 @@ void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double 
   else
   {
     visit(at(k1), t1);
+    std::vector<Interval> all; // back to front needs them from the far end
+    for (Interval i; intervals.Next(i);)
+    {
+      all.push_back(i);
+    }
     std::int64_t next = k1; // steps at or after `next` were visited
-    for (auto i = intervals.rbegin(); i != intervals.rend(); ++i)
+    for (auto i = all.rbegin(); i != all.rend(); ++i)
     {
       range(*i, kb, ke);
       for (std::int64_t k = std::min(ke, next) - 1; k >= kb; --k)

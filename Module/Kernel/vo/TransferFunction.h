@@ -1,6 +1,8 @@
 // VolumeOptics kernel: transfer functions as tables of physical quantities.
 #pragma once
 
+#include "vo/Volume.h" // VO_INLINE
+
 #include <cmath>
 #include <vector>
 
@@ -16,17 +18,17 @@ struct SegmentOptics
   float Radiance[3] = { 0.f, 0.f, 0.f };
 };
 
-/// Splits a continuous table coordinate x in [0, n-1] into the entry i below it and the
-/// weight w of entry i + 1; returns false for a NaN coordinate (empty space).
-inline bool SplitTableCoordinate(float x, int n, int& i, float& w)
+/// Splits a continuous table coordinate x in [0, n-1] (n >= 2) into the entry i below
+/// it and the weight w of entry i + 1; returns false for a NaN coordinate (empty space).
+VO_INLINE bool SplitTableCoordinate(float x, int n, int& i, float& w)
 {
   if (!(x == x))
   {
     return false;
   }
   i = static_cast<int>(x);
-  i = i > n - 2 ? (n > 1 ? n - 2 : 0) : i;
-  w = n > 1 ? x - static_cast<float>(i) : 0.f;
+  i = i > n - 2 ? n - 2 : i;
+  w = x - static_cast<float>(i);
   return true;
 }
 
@@ -56,6 +58,7 @@ public:
   TransferFunctionTable() = default;
   /// opacity[i] and rgb[3 i .. 3 i + 2] are the TF values at lo + i (hi - lo) / (N - 1).
   /// Opacities are clamped to [0, 1] and colours to [0, inf); non-finite entries become 0.
+  /// A single entry is a constant TF (stored twice, so that lookups always interpolate).
   TransferFunctionTable(double lo, double hi, const std::vector<double>& opacity,
     const std::vector<double>& rgb, double unitDistance);
 
@@ -77,9 +80,9 @@ public:
     return x > this->LastIndex ? this->LastIndex : x;
   }
 
-  MediumSample Lookup(float s) const { return this->AtCoordinate(this->Coordinate(s)); }
+  VO_INLINE MediumSample Lookup(float s) const { return this->AtCoordinate(this->Coordinate(s)); }
   /// The medium at continuous table coordinate x (linear between entries); NaN: vacuum.
-  MediumSample AtCoordinate(float x) const
+  VO_INLINE MediumSample AtCoordinate(float x) const
   {
     const int n = this->Size();
     int i;
@@ -89,7 +92,7 @@ public:
       return {};
     }
     const MediumSample& a = this->Medium[i];
-    const MediumSample& b = this->Medium[n > 1 ? i + 1 : i];
+    const MediumSample& b = this->Medium[i + 1];
     MediumSample r;
     r.Extinction = a.Extinction + w * (b.Extinction - a.Extinction);
     r.Glow = a.Glow + w * (b.Glow - a.Glow);
@@ -112,7 +115,7 @@ private:
 /// (1 - e^-x) / x to degree 9 (truncation below x^10 / 11! < 3e-17 relative), which is
 /// also exact as x -> 0 where 1 - e^-x would cancel; beyond, e^-x with the opacity as its
 /// complement (>= 0.117, so no cancellation). Cheaper than expm1 for the common thin steps.
-inline void Attenuation(double x, double& transmittance, double& opacity)
+VO_INLINE void Attenuation(double x, double& transmittance, double& opacity)
 {
   if (x < 0.125)
   {

@@ -85,16 +85,18 @@ public:
 
   /// Trilinear interpolation of the 8 points around p, for p inside the box of a volume
   /// with at least two points per axis (what Validate guarantees before rendering);
-  /// positions a rounding error outside extrapolate from the border cell.
+  /// positions a rounding error outside (p > -1 on every axis) extrapolate from the
+  /// border cell.
   VO_INLINE void SampleTrilinear(const float p[3], float out[C]) const
   {
     int i0[3];
     float f[3];
     for (int a = 0; a < 3; ++a)
     {
-      // Truncation is floor for p >= 0; a slightly negative p lands in cell 0 too.
+      // Truncation is floor for p >= 0, and p > -1 (a clipped ray's rounding) lands in
+      // cell 0 too, so only the upper end needs clamping.
       const int c = static_cast<int>(p[a]);
-      i0[a] = c < 0 ? 0 : (c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c);
+      i0[a] = c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c;
       f[a] = p[a] - static_cast<float>(i0[a]);
     }
     const std::int64_t sx = C, sy = C * this->Stride[1], sz = C * this->Stride[2];
