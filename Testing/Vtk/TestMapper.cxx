@@ -43,6 +43,9 @@ struct Window
     this->RenWin->AddRenderer(this->Ren);
     this->Ren->SetBackground(r, g, b);
   }
+  /// Puts a volume with this mapper and property in the scene, seen as in LookAtBlob.
+  void Show(vtkVolumeMapper* mapper, vtkVolumeProperty* property);
+
   /// RGB of the rendered frame, row by row from the bottom, in [0, 1].
   std::vector<float> Pixels()
   {
@@ -86,6 +89,45 @@ void LookAtBlob(vtkCamera* cam)
 }
 }
 
+void Window::Show(vtkVolumeMapper* mapper, vtkVolumeProperty* property)
+{
+  vtkNew<vtkVolume> vol;
+  vol->SetMapper(mapper);
+  vol->SetProperty(property);
+  this->Ren->AddVolume(vol);
+  LookAtBlob(this->Ren->GetActiveCamera());
+  this->Ren->ResetCameraClippingRange();
+}
+
+/// The largest difference between the window's pixels and the ray caster's image of the
+/// same scene (input, property, the window's camera) composited over `background`, and
+/// the summed |image - background| (to check that something is visible).
+std::pair<double, double> CompareWithRayCaster(const std::vector<float>& window, Window& win,
+  vtkImageData* input, vtkVolumeProperty* property, int model, double step, double background)
+{
+  vtkNew<vtkOpticalModelRayCaster> caster;
+  caster->SetInputData(input);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(win.Ren->GetActiveCamera());
+  caster->SetOutputSize(W, H);
+  caster->SetOpticalModel(model);
+  caster->SetSampleDistance(step);
+  caster->Update();
+  auto* rad = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Radiance"));
+  auto* tr = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Transmittance"));
+  double worst = 0, signal = 0;
+  for (int i = 0; i < W * H; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      const double want = std::min(1.0, rad->GetValue(4 * i + c) + tr->GetValue(i) * background);
+      worst = std::max(worst, std::fabs(window[3 * i + c] - want));
+      signal += std::fabs(want - background);
+    }
+  }
+  return { worst, signal };
+}
+
 // The same kernel path: window pixels are the ray caster's, quantised to 8 bits.
 // Tolerance 1/255: 0.5/255 for the framebuffer's rounding of the blended result plus
 // 0.5/255 for the blend itself in 8-bit fixed point.
@@ -95,46 +137,17 @@ TEST(Mapper, MatchesTheRayCasterInARenderWindow)
   auto prop = BlobProperty();
   for (int model = 0; model < 3; ++model)
   {
-    Window win;
+    // Absorption only shows the background, so give it one.
+    const double bg = model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ? 1.0 : 0.0;
+    Window win(bg, bg, bg);
     vtkNew<vtkOpticalModelVolumeMapper> mapper;
     mapper->SetInputData(img);
     mapper->SetOpticalModel(model);
     mapper->SetSampleDistance(0.2);
-    vtkNew<vtkVolume> vol;
-    vol->SetMapper(mapper);
-    vol->SetProperty(prop);
-    win.Ren->AddVolume(vol);
-    LookAtBlob(win.Ren->GetActiveCamera());
-    win.Ren->ResetCameraClippingRange();
-    // Absorption only shows the background, so give it one.
-    if (model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY)
-    {
-      win.Ren->SetBackground(1, 1, 1);
-    }
+    win.Show(mapper, prop);
     const std::vector<float> window = win.Pixels();
     EXPECT_GT(mapper->GetLastNumberOfSamples(), 0);
-
-    vtkNew<vtkOpticalModelRayCaster> caster;
-    caster->SetInputData(img);
-    caster->SetVolumeProperty(prop);
-    caster->SetCamera(win.Ren->GetActiveCamera());
-    caster->SetOutputSize(W, H);
-    caster->SetOpticalModel(model);
-    caster->SetSampleDistance(0.2);
-    caster->Update();
-    auto* rad = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Radiance"));
-    auto* tr = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Transmittance"));
-    const double bg = model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ? 1.0 : 0.0;
-    double worst = 0, signal = 0;
-    for (int i = 0; i < W * H; ++i)
-    {
-      for (int c = 0; c < 3; ++c)
-      {
-        const double want = std::min(1.0, rad->GetValue(4 * i + c) + tr->GetValue(i) * bg);
-        worst = std::max(worst, std::fabs(window[3 * i + c] - want));
-        signal += std::fabs(want - bg);
-      }
-    }
+    const auto [worst, signal] = CompareWithRayCaster(window, win, img, prop, model, 0.2, bg);
     EXPECT_GT(signal, 100.0) << "model " << model << ": the volume must be visible";
     EXPECT_LE(worst, 1.0 / 255 + 1e-6) << "model " << model;
   }
@@ -166,32 +179,10 @@ TEST(Mapper, LevoyPipelineMatchesTheRayCaster)
   vtkNew<vtkOpticalModelVolumeMapper> mapper;
   mapper->SetInputConnection(shade->GetOutputPort());
   mapper->SetSampleDistance(0.2);
-  vtkNew<vtkVolume> vol;
-  vol->SetMapper(mapper);
-  vol->SetProperty(prop);
-  win.Ren->AddVolume(vol);
-  LookAtBlob(win.Ren->GetActiveCamera());
-  win.Ren->ResetCameraClippingRange();
+  win.Show(mapper, prop);
   const std::vector<float> window = win.Pixels();
-
-  vtkNew<vtkOpticalModelRayCaster> caster;
-  caster->SetInputConnection(shade->GetOutputPort());
-  caster->SetVolumeProperty(prop);
-  caster->SetCamera(win.Ren->GetActiveCamera());
-  caster->SetOutputSize(W, H);
-  caster->SetSampleDistance(0.2);
-  caster->Update();
-  auto* rad = vtkFloatArray::SafeDownCast(caster->GetOutput()->GetPointData()->GetArray("Radiance"));
-  double worst = 0, signal = 0;
-  for (int i = 0; i < W * H; ++i)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      const double want = std::min(1.0, static_cast<double>(rad->GetValue(4 * i + c)));
-      worst = std::max(worst, std::fabs(window[3 * i + c] - want));
-      signal += want;
-    }
-  }
+  const auto [worst, signal] = CompareWithRayCaster(window, win, shade->GetOutput(), prop,
+    vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION, 0.2, 0.0);
   EXPECT_GT(signal, 50.0) << "the iso-surface must be visible";
   EXPECT_LE(worst, 1.0 / 255 + 1e-6); // as in MatchesTheRayCasterInARenderWindow
 }
@@ -265,12 +256,7 @@ TEST(Mapper, AgreesWithVtkFixedPointMapper)
     vtkNew<vtkOpticalModelVolumeMapper> mapper;
     mapper->SetInputData(img);
     mapper->SetSampleDistance(step);
-    vtkNew<vtkVolume> vol;
-    vol->SetMapper(mapper);
-    vol->SetProperty(prop);
-    win.Ren->AddVolume(vol);
-    LookAtBlob(win.Ren->GetActiveCamera());
-    win.Ren->ResetCameraClippingRange();
+    win.Show(mapper, prop);
     ours = win.Pixels();
   }
   {
@@ -282,12 +268,7 @@ TEST(Mapper, AgreesWithVtkFixedPointMapper)
     mapper->AutoAdjustSampleDistancesOff();
     mapper->SetImageSampleDistance(1.0);
     mapper->LockSampleDistanceToInputSpacingOff();
-    vtkNew<vtkVolume> vol;
-    vol->SetMapper(mapper);
-    vol->SetProperty(prop);
-    win.Ren->AddVolume(vol);
-    LookAtBlob(win.Ren->GetActiveCamera());
-    win.Ren->ResetCameraClippingRange();
+    win.Show(mapper, prop);
     theirs = win.Pixels();
   }
   const double steps = 25.0 / step; // the blob's diagonal over the step
@@ -346,12 +327,7 @@ TEST(Mapper, BadInputRendersNothingAndSaysWhy)
     mapper->SetInputData(c.Image);
     mapper->SetSampleDistance(c.Step);
     MessageLog log(mapper);
-    vtkNew<vtkVolume> vol;
-    vol->SetMapper(mapper);
-    vol->SetProperty(prop);
-    win.Ren->AddVolume(vol);
-    LookAtBlob(win.Ren->GetActiveCamera());
-    win.Ren->ResetCameraClippingRange();
+    win.Show(mapper, prop);
     const std::vector<float> px = win.Pixels();
     EXPECT_TRUE(log.Has(c.Message)) << log.All();
     double sum = 0;
