@@ -15,7 +15,7 @@ namespace vo
 namespace detail
 {
 
-/// A part [T0, T1) of a ray where the medium may be non-empty.
+/// A part [T0, T1] of a ray where the medium may be non-empty.
 struct Interval
 {
   double T0, T1;
