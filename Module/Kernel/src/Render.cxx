@@ -134,9 +134,11 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
   std::vector<double> cuts;
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-  for (std::int64_t py = rowBegin; py < rowEnd; ++py)
+  // Column by column within the block of rows: neighbouring rays in both directions
+  // follow each other, so the voxels one ray loads are still in cache for the next.
+  for (int px = 0; px < width; ++px)
   {
-    for (int px = 0; px < width; ++px)
+    for (std::int64_t py = rowBegin; py < rowEnd; ++py)
     {
       const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
       const Ray ray = scene.Rays.Generate(px, static_cast<int>(py));
