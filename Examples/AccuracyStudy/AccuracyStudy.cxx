@@ -215,6 +215,12 @@ struct SceneOutcome
   voex::ImageError Floor; ///< the reference rounded to 8 bits, against itself
   std::string LoadBefore, LoadAfter;
   double Seconds = 0;
+  /// Process CPU time / wall time over the timed ray-caster frames: about the thread count
+  /// on an otherwise idle machine, less when other processes take cores away.
+  double CasterCores = 0;
+  /// The same over the timed window frames (llvmpipe's threads are in this process; Xvfb
+  /// is not).
+  double WindowCores = 0;
   int Size = 0; ///< image width = height
 };
 
@@ -465,6 +471,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     caster->SetJitterSeed(1);
     const std::vector<Config> configs = RayCasterSweep(shortRun);
     std::vector<Result> sweep(configs.size());
+    double cpuSum = 0, wallSum = 0;
     for (int round = 0; round <= repeats; ++round)
     {
       for (std::size_t i = 0; i < configs.size(); ++i)
@@ -490,9 +497,15 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
           continue;
         }
         caster->Modified();
+        const double c0 = voex::CpuMs();
         const double s0 = voex::NowMs();
         caster->Update();
         const double ms = voex::NowMs() - s0;
+        if (round > 0)
+        {
+          cpuSum += voex::CpuMs() - c0;
+          wallSum += ms;
+        }
         if (round == 0 || (expensive && round == 1))
         {
           r.Err = voex::CompareFloat(voex::FromRayCasterOutput(caster->GetOutput()), reference);
@@ -511,6 +524,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
       Summarise(r);
       results.push_back(r);
     }
+    out.CasterCores = wallSum > 0 ? cpuSum / wallSum : 0;
+    std::cout << "ray caster: " << Fmt("%.2f", out.CasterCores) << " cores busy on average in the timed frames\n";
   }
 
   // --- The render window: our mapper and VTK's two, 8-bit read-back, same camera.
@@ -596,6 +611,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     };
     const std::vector<Config> configs = WindowSweep(shortRun);
     std::vector<Result> sweep(configs.size());
+    double cpuSum = 0, wallSum = 0;
     for (int round = 0; round <= repeats; ++round)
     {
       for (std::size_t i = 0; i < configs.size(); ++i)
@@ -632,10 +648,13 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         }
         else
         {
+          const double c0 = voex::CpuMs();
           const double s0 = voex::NowMs();
           renWin->Render();
           renWin->WaitForCompletion();
           r.Times.push_back(voex::NowMs() - s0);
+          cpuSum += voex::CpuMs() - c0;
+          wallSum += r.Times.back();
         }
       }
       std::cout << "window round " << round << "/" << repeats << " done\n" << std::flush;
@@ -645,6 +664,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
       Summarise(r);
       results.push_back(r);
     }
+    out.WindowCores = wallSum > 0 ? cpuSum / wallSum : 0;
+    std::cout << "window: " << Fmt("%.2f", out.WindowCores) << " cores busy on average in the timed frames\n";
   }
   MarkPareto(results);
   out.LoadAfter = voex::LoadAverage();
@@ -1031,7 +1052,11 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
           "read-back): RMSE "
        << Sci(o.Floor.Rmse) << ", max " << Sci(o.Floor.MaxAbs) << ".\n"
        << "- Load average (1, 5, 15 min) before " << o.LoadBefore << ", after " << o.LoadAfter
-       << "; the scene took " << Fmt("%.0f", o.Seconds) << " s.\n"
+       << "; the scene took " << Fmt("%.0f", o.Seconds) << " s. Cores this process kept busy "
+          "(CPU time / wall time) during the timed frames: "
+       << Fmt("%.2f", o.CasterCores) << " (ray caster), " << Fmt("%.2f", o.WindowCores)
+       << " (window) of " << voex::LogicalCpuCount()
+       << "; below the core count, other processes (or serial parts) took the rest.\n"
        << "- Plots: `" << o.Scene.Name << "-rmse.png`, `" << o.Scene.Name << "-maxabs.png`.\n";
 
     // Against each VTK configuration: the target.
