@@ -182,7 +182,8 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         endMedium[0] = medium.At(p);
         return endMedium[0];
       };
-      auto visit = [&](double a, double b) {
+      // Inlined into every traversal: this is the per-sample path.
+      auto visit = [&](double a, double b) VO_INLINE_LAMBDA {
         if (!(b > a))
         {
           return true; // a rounding sliver, or a plane crossed twice at an edge

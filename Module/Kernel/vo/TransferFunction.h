@@ -114,21 +114,18 @@ private:
 /// precision relative to itself. For x < 1/8 the opacity is x times the Taylor series of
 /// (1 - e^-x) / x to degree 9 (truncation below x^10 / 11! < 3e-17 relative), which is
 /// also exact as x -> 0 where 1 - e^-x would cancel; beyond, e^-x with the opacity as its
-/// complement (>= 0.117, so no cancellation). Cheaper than expm1 for the common thin steps.
+/// complement (>= 0.117, so no cancellation). The series is evaluated in Estrin's form:
+/// four dependent multiply-adds instead of Horner's ten, since this sits on every sample.
 VO_INLINE void Attenuation(double x, double& transmittance, double& opacity)
 {
   if (x < 0.125)
   {
-    double p = 1.0 / 3628800.0; // (-x)^k / (k + 1)!, Horner from k = 9
-    p = 1.0 / 362880.0 - x * p;
-    p = 1.0 / 40320.0 - x * p;
-    p = 1.0 / 5040.0 - x * p;
-    p = 1.0 / 720.0 - x * p;
-    p = 1.0 / 120.0 - x * p;
-    p = 1.0 / 24.0 - x * p;
-    p = 1.0 / 6.0 - x * p;
-    p = 0.5 - x * p;
-    p = 1.0 - x * p;
+    // Coefficients (-1)^k / (k + 1)!, k = 0..9.
+    const double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+    const double q0 = 1.0 - x * (1.0 / 2.0), q1 = 1.0 / 6.0 - x * (1.0 / 24.0);
+    const double q2 = 1.0 / 120.0 - x * (1.0 / 720.0), q3 = 1.0 / 5040.0 - x * (1.0 / 40320.0);
+    const double q4 = 1.0 / 362880.0 - x * (1.0 / 3628800.0);
+    const double p = (q0 + x2 * q1) + x4 * (q2 + x2 * q3) + x8 * q4;
     opacity = x * p;
     transmittance = 1.0 - opacity;
   }

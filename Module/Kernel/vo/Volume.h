@@ -9,8 +9,10 @@
 
 #if defined(__GNUC__) || defined(__clang__)
 #define VO_INLINE inline __attribute__((always_inline))
+#define VO_INLINE_LAMBDA __attribute__((always_inline))
 #else
 #define VO_INLINE inline
+#define VO_INLINE_LAMBDA
 #endif
 
 namespace vo
