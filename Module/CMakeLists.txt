@@ -9,7 +9,7 @@ set(classes
 vtk_module_add_module(VolumeOptics::VolumeOptics
   CLASSES ${classes}
   SOURCES vtkOpticalModelRenderCore.cxx
-  PRIVATE_HEADERS vtkOpticalModelRenderCore.h)
+  PRIVATE_HEADERS vtkLevoyInternals.h vtkOpticalModelRenderCore.h vtkVolumeOpticsInternals.h)
 vtk_module_sources(VolumeOptics::VolumeOptics
   PRIVATE $<TARGET_OBJECTS:VolumeOpticsKernelObjects>)
 vtk_module_include(VolumeOptics::VolumeOptics

@@ -5,6 +5,7 @@
 #define vtkLevoyInternals_h
 
 #include "vo/Levoy.h"
+#include "vtkVolumeOpticsInternals.h"
 
 #include "vtkAlgorithm.h"
 #include "vtkDataArray.h"
@@ -31,6 +32,10 @@
 
 namespace vtkLevoyInternals
 {
+using vtkVolumeOpticsInternals::ConvertToFloat;
+using vtkVolumeOpticsInternals::IndexToWorld;
+using vtkVolumeOpticsInternals::RunThreaded;
+using vtkVolumeOpticsInternals::ShouldAbort;
 
 /// Names of the arrays the filters produce.
 constexpr const char* OpacityName = "Opacity";
@@ -61,42 +66,6 @@ inline void Report(vtkObject* owner, const vo::Diagnostics& messages)
       vtkWarningWithObjectMacro(owner, << m.Text);
     }
   }
-}
-
-/// world <- index for the image's points, counted from the first point of its extent.
-inline vo::Mat4 IndexToWorld(vtkImageData* image)
-{
-  int extent[6];
-  image->GetExtent(extent);
-  vtkNew<vtkMatrix4x4> m;
-  image->ComputeIndexToPhysicalMatrix(image->GetOrigin(), image->GetSpacing(),
-    image->GetDirectionMatrix()->GetData(), m->GetData());
-  vtkNew<vtkMatrix4x4> offset;
-  for (int a = 0; a < 3; ++a)
-  {
-    offset->SetElement(a, 3, extent[2 * a]);
-  }
-  vtkMatrix4x4::Multiply4x4(m, offset, m);
-  vo::Mat4 r;
-  for (int i = 0; i < 4; ++i)
-  {
-    for (int j = 0; j < 4; ++j)
-    {
-      r(i, j) = m->GetElement(i, j);
-    }
-  }
-  return r;
-}
-
-template <class T>
-void ConvertToFloat(const T* in, vtkIdType n, float* out)
-{
-  vtkSMPTools::For(0, n, 65536, [&](vtkIdType b, vtkIdType e) {
-    for (vtkIdType i = b; i < e; ++i)
-    {
-      out[i] = static_cast<float>(in[i]);
-    }
-  });
 }
 
 /**
@@ -167,7 +136,7 @@ inline bool PrepareField(
       switch (scalars->GetDataType())
       {
         vtkTemplateMacro(ConvertToFloat(
-          static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, out.Converted.data());
+          static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, 1.0, out.Converted.data());
           converted = true);
       }
     }
@@ -256,51 +225,6 @@ inline vo::ParallelFor SMPFor(int rowLength)
     vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
       [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
   };
-}
-
-/// Runs `work` with at most `numberOfThreads` threads (0: all). ParaView's VTK defaults to
-/// the Sequential backend; unless the user chose a backend (VTK_SMP_BACKEND_IN_USE), the
-/// work runs on STDThread, as the renderer does. Voxels are independent, so the result
-/// does not depend on this choice.
-template <class Work>
-void RunThreaded(int numberOfThreads, Work&& work)
-{
-#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
-  vtkSMPTools::Config config;
-  if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
-    !std::getenv("VTK_SMP_BACKEND_IN_USE"))
-  {
-    config.Backend = "STDThread";
-  }
-  config.MaxNumberOfThreads = std::max(numberOfThreads, 0);
-  vtkSMPTools::LocalScope(config, [&]() { work(); });
-#else
-  (void)numberOfThreads;
-  work();
-#endif
-}
-
-// vtkAlgorithm::CheckAbort() (which also honours a container algorithm) appeared during
-// the 9.2 development cycle; older VTK (9.1, 9.2.x releases) only has the AbortExecute flag.
-template <class A, class = void>
-struct HasCheckAbort : std::false_type
-{
-};
-template <class A>
-struct HasCheckAbort<A, std::void_t<decltype(std::declval<A&>().CheckAbort())>> : std::true_type
-{
-};
-template <class A>
-bool ShouldAbort(A* algorithm)
-{
-  if constexpr (HasCheckAbort<A>::value)
-  {
-    return algorithm->CheckAbort();
-  }
-  else
-  {
-    return algorithm->GetAbortExecute() != 0;
-  }
 }
 
 /// Progress between chunks of kernel work; stops the kernel when the algorithm aborts.

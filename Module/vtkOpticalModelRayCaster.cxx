@@ -1,5 +1,7 @@
 #include "vtkOpticalModelRayCaster.h"
 
+#include "vtkVolumeOpticsInternals.h"
+
 #include "vtkOpticalModelRenderCore.h"
 
 #include "vtkAbstractMapper.h"
@@ -102,12 +104,7 @@ int vtkOpticalModelRayCaster::RequestUpdateExtent(
 {
   // Any pixel may see any voxel: the output's extent (the image plane) says nothing
   // about which part of the volume is needed, so ask for all of it.
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-  {
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
-  }
+  vtkVolumeOpticsInternals::RequestWholeInputExtent(inputVector);
   return 1;
 }
 

@@ -1,16 +1,15 @@
 #include "vtkOpticalModelRenderCore.h"
+#include "vtkVolumeOpticsInternals.h"
 
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
-#include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkSMPTools.h"
-#include "vtkVersionMacros.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -37,15 +36,6 @@ vo::Mat4 ToMat4(const vtkMatrix4x4* m)
   return r;
 }
 
-template <class T>
-void ConvertToFloat(const T* in, std::size_t n, double scale, std::vector<float>& out)
-{
-  out.resize(n);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    out[i] = static_cast<float>(in[i] * scale);
-  }
-}
 
 std::string Describe(double v)
 {
@@ -148,22 +138,9 @@ bool vtkOpticalModelRenderCore::PrepareGeometry(
 
   // World <- index: the volume's placement, the image's direction, spacing and origin,
   // and the offset of the extent's first point.
-  int extent[6];
-  image->GetExtent(extent);
-  vtkNew<vtkMatrix4x4> indexToWorld;
-  image->ComputeIndexToPhysicalMatrix(image->GetOrigin(), image->GetSpacing(),
-    image->GetDirectionMatrix()->GetData(), indexToWorld->GetData());
-  vtkNew<vtkMatrix4x4> extentOffset;
-  for (int a = 0; a < 3; ++a)
-  {
-    extentOffset->SetElement(a, 3, extent[2 * a]);
-  }
-  vtkMatrix4x4::Multiply4x4(indexToWorld, extentOffset, indexToWorld);
-  if (placement)
-  {
-    vtkMatrix4x4::Multiply4x4(placement, indexToWorld, indexToWorld);
-  }
-  const vo::Mat4 i2w = ToMat4(indexToWorld);
+  const vo::Mat4 i2w = placement
+    ? ToMat4(placement) * vtkVolumeOpticsInternals::IndexToWorld(image)
+    : vtkVolumeOpticsInternals::IndexToWorld(image);
   vo::Mat4& w2i = this->WorldToIndex;
   if (!vo::IsAffine(i2w) || !vo::Invert(i2w, w2i))
   {
@@ -205,12 +182,12 @@ bool vtkOpticalModelRenderCore::PrepareGeometry(
 bool vtkOpticalModelRenderCore::ConvertScalars(
   vtkDataArray* scalars, std::vector<float>& values, double scale)
 {
-  const std::size_t n =
-    static_cast<std::size_t>(scalars->GetNumberOfTuples()) * scalars->GetNumberOfComponents();
+  const vtkIdType n = scalars->GetNumberOfTuples() * scalars->GetNumberOfComponents();
+  values.resize(static_cast<std::size_t>(n));
   switch (scalars->GetDataType())
   {
-    vtkTemplateMacro(
-      ConvertToFloat(static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, scale, values));
+    vtkTemplateMacro(vtkVolumeOpticsInternals::ConvertToFloat(
+      static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, scale, values.data()));
     default:
       this->Report(Severity::Error,
         std::string("Scalars of type ") + scalars->GetDataTypeAsString() + " are not supported.");
@@ -448,21 +425,9 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
       [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
   };
 
-#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
-  // ParaView's VTK defaults to the Sequential backend; use threads unless the user chose
-  // a backend. Pixels are independent, so the image does not depend on this choice.
-  vtkSMPTools::Config config;
-  if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
-    !std::getenv("VTK_SMP_BACKEND_IN_USE"))
-  {
-    config.Backend = "STDThread";
-  }
-  config.MaxNumberOfThreads = this->NumberOfThreads;
+  // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
-  vtkSMPTools::LocalScope(
-    config, [&]() { stats = vo::Render(scene, this->Settings, image, smpFor, control); });
+  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
+    [&]() { stats = vo::Render(scene, this->Settings, image, smpFor, control); });
   return stats;
-#else
-  return vo::Render(scene, this->Settings, image, smpFor, control);
-#endif
 }

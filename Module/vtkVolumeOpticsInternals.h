@@ -1,0 +1,126 @@
+// Private helpers shared by the module's VTK classes (header-only, not installed): the
+// image's placement as a kernel matrix, scalars to float, vtkSMPTools with a parallel
+// backend, the abort check, and the whole-extent request of filters whose every output
+// depends on every input point.
+#ifndef vtkVolumeOpticsInternals_h
+#define vtkVolumeOpticsInternals_h
+
+#include "vo/Math.h"
+
+#include "vtkAlgorithm.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMatrix3x3.h"
+#include "vtkMatrix4x4.h"
+#include "vtkNew.h"
+#include "vtkSMPTools.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkVersionMacros.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+namespace vtkVolumeOpticsInternals
+{
+
+/// world <- index for the image's points, counted from the first point of its extent.
+inline vo::Mat4 IndexToWorld(vtkImageData* image)
+{
+  int extent[6];
+  image->GetExtent(extent);
+  vtkNew<vtkMatrix4x4> m;
+  image->ComputeIndexToPhysicalMatrix(image->GetOrigin(), image->GetSpacing(),
+    image->GetDirectionMatrix()->GetData(), m->GetData());
+  vtkNew<vtkMatrix4x4> offset;
+  for (int a = 0; a < 3; ++a)
+  {
+    offset->SetElement(a, 3, extent[2 * a]);
+  }
+  vtkMatrix4x4::Multiply4x4(m, offset, m);
+  vo::Mat4 r;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = 0; j < 4; ++j)
+    {
+      r(i, j) = m->GetElement(i, j);
+    }
+  }
+  return r;
+}
+
+/// in * scale as float, in parallel.
+template <class T>
+void ConvertToFloat(const T* in, vtkIdType n, double scale, float* out)
+{
+  vtkSMPTools::For(0, n, 65536, [&](vtkIdType b, vtkIdType e) {
+    for (vtkIdType i = b; i < e; ++i)
+    {
+      out[i] = static_cast<float>(in[i] * scale);
+    }
+  });
+}
+
+/// Runs `work` with at most `numberOfThreads` threads (0: all). ParaView's VTK defaults to
+/// the Sequential backend; unless the user chose a backend (VTK_SMP_BACKEND_IN_USE), the
+/// work runs on STDThread, as the renderer does. Voxels are independent, so the result
+/// does not depend on this choice.
+template <class Work>
+void RunThreaded(int numberOfThreads, Work&& work)
+{
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  vtkSMPTools::Config config;
+  if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
+    !std::getenv("VTK_SMP_BACKEND_IN_USE"))
+  {
+    config.Backend = "STDThread";
+  }
+  config.MaxNumberOfThreads = std::max(numberOfThreads, 0);
+  vtkSMPTools::LocalScope(config, [&]() { work(); });
+#else
+  (void)numberOfThreads;
+  work();
+#endif
+}
+
+// vtkAlgorithm::CheckAbort() (which also honours a container algorithm) appeared during
+// the 9.2 development cycle; older VTK (9.1, 9.2.x releases) only has the AbortExecute flag.
+template <class A, class = void>
+struct HasCheckAbort : std::false_type
+{
+};
+template <class A>
+struct HasCheckAbort<A, std::void_t<decltype(std::declval<A&>().CheckAbort())>> : std::true_type
+{
+};
+template <class A>
+bool ShouldAbort(A* algorithm)
+{
+  if constexpr (HasCheckAbort<A>::value)
+  {
+    return algorithm->CheckAbort();
+  }
+  else
+  {
+    return algorithm->GetAbortExecute() != 0;
+  }
+}
+
+/// RequestUpdateExtent for an algorithm that needs its whole input image whatever part of
+/// the output is requested.
+inline void RequestWholeInputExtent(vtkInformationVector** inputVector)
+{
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+  }
+}
+
+} // namespace vtkVolumeOpticsInternals
+
+#endif
