@@ -68,6 +68,10 @@ void Usage()
        "  --threads N         threads of vtkOpticalModel* (default 0: all cores)\n"
        "  --no-window         skip the render-window part (VTK's mappers and ours in a window)\n"
        "  --switch-frames N   untimed window frames after each switch of mapper/setting (default 0)\n"
+       "  --min-cores C       measure a ray-caster frame again (up to 3 times) if the process kept\n"
+       "                      fewer than C cores busy in it (default 0.75 x threads): other load\n"
+       "  --min-window-cores C  the same for window frames (default 0.6 x threads; GL and\n"
+       "                      texture work is partly serial)\n"
        "  --help\n";
 }
 
@@ -180,6 +184,7 @@ struct Result
   Config C;
   double SampleDistance = 0; ///< world units (0 for the walks)
   std::vector<double> Times;
+  std::vector<double> Cores; ///< CPU time / wall time of each timed frame
   double MedianMs = 0, MinMs = 0, MaxMs = 0;
   long long Samples = -1;
   int Threads = 0;
@@ -217,10 +222,10 @@ struct SceneOutcome
   double Seconds = 0;
   /// Process CPU time / wall time over the timed ray-caster frames: about the thread count
   /// on an otherwise idle machine, less when other processes take cores away.
-  double CasterCores = 0;
+  std::string CasterTiming;
   /// The same over the timed window frames (llvmpipe's threads are in this process; Xvfb
   /// is not).
-  double WindowCores = 0;
+  std::string WindowTiming;
   int Size = 0; ///< image width = height
 };
 
@@ -254,6 +259,55 @@ void Summarise(Result& r)
   r.MinMs = r.Times.empty() ? 0 : *std::min_element(r.Times.begin(), r.Times.end());
   r.MaxMs = r.Times.empty() ? 0 : *std::max_element(r.Times.begin(), r.Times.end());
 }
+
+/// Times frames and retries one (up to MaxRetries times) when this process did not get
+/// the cores it asked for: CPU time / wall time below MinCores means that other processes
+/// (a compile on this shared machine) took cores away during the frame, and its time says
+/// more about them than about the renderer.
+struct FrameTimer
+{
+  double MinCores = 0;
+  int MaxRetries = 3;
+  int Frames = 0;         ///< accepted frames
+  int Retried = 0;        ///< frames thrown away and measured again
+  int StillContended = 0; ///< accepted after MaxRetries although below MinCores
+  double CpuSum = 0, WallSum = 0;
+
+  double LastCores = 0; ///< of the accepted frame
+
+  double Time(const std::function<void()>& render)
+  {
+    double ms = 0, cores = 0;
+    for (int attempt = 0;; ++attempt)
+    {
+      const double c0 = voex::CpuMs();
+      const double s0 = voex::NowMs();
+      render();
+      ms = voex::NowMs() - s0;
+      cores = ms > 0 ? (voex::CpuMs() - c0) / ms : 0;
+      if (cores >= this->MinCores || attempt >= this->MaxRetries)
+      {
+        break;
+      }
+      ++this->Retried;
+    }
+    this->StillContended += cores < this->MinCores ? 1 : 0;
+    this->LastCores = cores;
+    ++this->Frames;
+    this->CpuSum += cores * ms;
+    this->WallSum += ms;
+    return ms;
+  }
+  double Cores() const { return this->WallSum > 0 ? this->CpuSum / this->WallSum : 0; }
+  std::string Text() const
+  {
+    return Fmt("%.2f", this->Cores()) + " cores busy on average (accept a frame at >= " +
+      Fmt("%.2f", this->MinCores) + "); " + std::to_string(this->Retried) + " of " +
+      std::to_string(this->Frames + this->Retried) + " timed frames measured again, " +
+      std::to_string(this->StillContended) + " accepted below the threshold after " +
+      std::to_string(this->MaxRetries) + " retries";
+  }
+};
 
 voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step, int threads,
   double& ms, long long& samples)
@@ -405,6 +459,10 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
   double fraction, int threads, bool window, const std::string& outDir)
 {
   const int switchFrames = std::max(opt.GetInt("switch-frames", 0), 0);
+  const int cores = voex::LogicalCpuCount();
+  const int used = threads > 0 ? std::min(threads, cores) : cores;
+  const double minCasterCores = opt.GetDouble("min-cores", 0.75 * used);
+  const double minWindowCores = opt.GetDouble("min-window-cores", 0.6 * used);
   SceneSetup& scene = out.Scene;
   out.Size = size;
   const double t0 = voex::NowMs();
@@ -471,7 +529,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     caster->SetJitterSeed(1);
     const std::vector<Config> configs = RayCasterSweep(shortRun);
     std::vector<Result> sweep(configs.size());
-    double cpuSum = 0, wallSum = 0;
+    FrameTimer timer;
+    timer.MinCores = minCasterCores;
     for (int round = 0; round <= repeats; ++round)
     {
       for (std::size_t i = 0; i < configs.size(); ++i)
@@ -496,15 +555,14 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         {
           continue;
         }
-        caster->Modified();
-        const double c0 = voex::CpuMs();
-        const double s0 = voex::NowMs();
-        caster->Update();
-        const double ms = voex::NowMs() - s0;
+        auto render = [&]() {
+          caster->Modified();
+          caster->Update();
+        };
+        const double ms = round > 0 ? timer.Time(render) : (render(), 0.0);
         if (round > 0)
         {
-          cpuSum += voex::CpuMs() - c0;
-          wallSum += ms;
+          r.Cores.push_back(timer.LastCores);
         }
         if (round == 0 || (expensive && round == 1))
         {
@@ -524,8 +582,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
       Summarise(r);
       results.push_back(r);
     }
-    out.CasterCores = wallSum > 0 ? cpuSum / wallSum : 0;
-    std::cout << "ray caster: " << Fmt("%.2f", out.CasterCores) << " cores busy on average in the timed frames\n";
+    out.CasterTiming = timer.Text();
+    std::cout << "ray caster: " << out.CasterTiming << "\n";
   }
 
   // --- The render window: our mapper and VTK's two, 8-bit read-back, same camera.
@@ -611,7 +669,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     };
     const std::vector<Config> configs = WindowSweep(shortRun);
     std::vector<Result> sweep(configs.size());
-    double cpuSum = 0, wallSum = 0;
+    FrameTimer timer;
+    timer.MinCores = minWindowCores;
     for (int round = 0; round <= repeats; ++round)
     {
       for (std::size_t i = 0; i < configs.size(); ++i)
@@ -648,13 +707,11 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         }
         else
         {
-          const double c0 = voex::CpuMs();
-          const double s0 = voex::NowMs();
-          renWin->Render();
-          renWin->WaitForCompletion();
-          r.Times.push_back(voex::NowMs() - s0);
-          cpuSum += voex::CpuMs() - c0;
-          wallSum += r.Times.back();
+          r.Times.push_back(timer.Time([&]() {
+            renWin->Render();
+            renWin->WaitForCompletion();
+          }));
+          r.Cores.push_back(timer.LastCores);
         }
       }
       std::cout << "window round " << round << "/" << repeats << " done\n" << std::flush;
@@ -664,8 +721,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
       Summarise(r);
       results.push_back(r);
     }
-    out.WindowCores = wallSum > 0 ? cpuSum / wallSum : 0;
-    std::cout << "window: " << Fmt("%.2f", out.WindowCores) << " cores busy on average in the timed frames\n";
+    out.WindowTiming = timer.Text();
+    std::cout << "window: " << out.WindowTiming << "\n";
   }
   MarkPareto(results);
   out.LoadAfter = voex::LoadAverage();
@@ -814,7 +871,7 @@ void WriteCsv(const std::vector<SceneOutcome>& outcomes, const std::string& path
   std::ofstream out(path);
   out << "scene,renderer,family,traversal,quadrature,interpolation,jitter,step_voxels,"
          "sample_distance,early_termination_error,threads,median_ms,min_ms,max_ms,repeats,samples,"
-         "ns_per_sample,rmse,max_abs,fraction_above_2_255,pareto_in_family,label\n";
+         "ns_per_sample,rmse,max_abs,fraction_above_2_255,pareto_in_family,cores_busy,label\n";
   for (const SceneOutcome& o : outcomes)
   {
     for (const Result& r : o.Results)
@@ -832,7 +889,8 @@ void WriteCsv(const std::vector<SceneOutcome>& outcomes, const std::string& path
           << (r.Samples >= 0 ? std::to_string(r.Samples) : "") << ","
           << (r.NsPerSample() > 0 ? Fmt("%.3f", r.NsPerSample()) : "") << ","
           << Fmt("%.6e", r.Err.Rmse) << "," << Fmt("%.6e", r.Err.MaxAbs) << ","
-          << Fmt("%.6f", r.Err.FractionAbove2) << "," << (r.Pareto ? 1 : 0) << ",\""
+          << Fmt("%.6f", r.Err.FractionAbove2) << "," << (r.Pareto ? 1 : 0) << ","
+          << Fmt("%.2f", voex::Median(r.Cores)) << ",\""
           << r.C.Label() << "\"\n";
     }
   }
@@ -1052,11 +1110,10 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
           "read-back): RMSE "
        << Sci(o.Floor.Rmse) << ", max " << Sci(o.Floor.MaxAbs) << ".\n"
        << "- Load average (1, 5, 15 min) before " << o.LoadBefore << ", after " << o.LoadAfter
-       << "; the scene took " << Fmt("%.0f", o.Seconds) << " s. Cores this process kept busy "
-          "(CPU time / wall time) during the timed frames: "
-       << Fmt("%.2f", o.CasterCores) << " (ray caster), " << Fmt("%.2f", o.WindowCores)
-       << " (window) of " << voex::LogicalCpuCount()
-       << "; below the core count, other processes (or serial parts) took the rest.\n"
+       << "; the scene took " << Fmt("%.0f", o.Seconds) << " s.\n"
+       << "- Contention check (process CPU time / wall time of each timed frame, of "
+       << voex::LogicalCpuCount() << " cores): ray caster " << o.CasterTiming << "; window "
+       << (o.WindowTiming.empty() ? std::string("not run") : o.WindowTiming) << ".\n"
        << "- Plots: `" << o.Scene.Name << "-rmse.png`, `" << o.Scene.Name << "-maxabs.png`.\n";
 
     // Against each VTK configuration: the issue's target.
@@ -1222,7 +1279,8 @@ int main(int argc, char* argv[])
     return 0;
   }
   if (!opt.CheckKnown({ "short", "data", "out", "scenes", "size", "repeats",
-        "reference-fraction", "threads", "no-window", "switch-frames", "help" }) ||
+        "reference-fraction", "threads", "no-window", "switch-frames", "min-cores",
+        "min-window-cores", "help" }) ||
     !opt.Positional().empty())
   {
     Usage();
