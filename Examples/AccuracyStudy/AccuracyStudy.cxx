@@ -769,9 +769,7 @@ void Plot(const SceneOutcome& o, const std::string& outDir, bool maxAbs, int rep
     [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::TRAPEZOID; }, 44, 160, 44, 3, 6);
   add("ours float: linear, Riemann",
     [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::RIEMANN; }, 148, 103, 189, 5, 7);
-  add("ours float: linear, analytic",
-    [&](const Result& r) { return eq(r) && r.C.Linear && r.C.Quadrature == vtkOM::ANALYTIC; }, 227, 119, 194, 1, 9);
-  add("ours float: nearest (any rule)", [&](const Result& r) { return eq(r) && !r.C.Linear; }, 150, 150, 150, 2, 7);
+  add("ours float: nearest, midpoint", [&](const Result& r) { return eq(r) && !r.C.Linear; }, 150, 150, 150, 2, 7);
   add("ours float: linear, midpoint, jitter",
     [&](const Result& r) { return r.C.K == Kind::RayCaster && r.C.Jitter; }, 23, 190, 207, 1, 8);
   add("ours float: voxel walk (nearest)",
@@ -981,11 +979,6 @@ std::vector<Knob> Knobs()
   k.push_back({ "trapezoid instead of midpoint (equidistant, linear)", [=](const Config& a, Config& b) {
                  b = a;
                  b.Quadrature = vtkOM::TRAPEZOID;
-                 return isEq(a, true, vtkOM::MIDPOINT);
-               } });
-  k.push_back({ "analytic instead of midpoint (equidistant, linear)", [=](const Config& a, Config& b) {
-                 b = a;
-                 b.Quadrature = vtkOM::ANALYTIC;
                  return isEq(a, true, vtkOM::MIDPOINT);
                } });
   k.push_back({ "EarlyTerminationError 1e-3 instead of 0 (equidistant, linear, midpoint)",
