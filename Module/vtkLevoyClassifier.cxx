@@ -102,14 +102,10 @@ int vtkLevoyClassifier::RequestData(
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   this->LastNumberOfBadStencils = 0;
-  if (!input || !output)
+  if (!vi::PassInput(this, input, output))
   {
-    vtkErrorMacro(<< "No input image.");
     return 1;
   }
-  output->CopyStructure(input);
-  output->GetPointData()->PassData(input->GetPointData());
-  output->GetCellData()->PassData(input->GetCellData());
 
   const vtkIdType n = output->GetNumberOfPoints();
   const bool keep = !this->GetOutputInformation(0)->Get(vtkDemandDrivenPipeline::RELEASE_DATA());

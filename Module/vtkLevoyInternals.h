@@ -8,6 +8,7 @@
 #include "vtkVolumeOpticsInternals.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -52,6 +53,21 @@ struct Field
   double Range[2] = { 0, 0 }; ///< of the finite values; {0, 0} if there are none
   bool Integral = false;      ///< the input type is an integer type
 };
+
+/// The filters' output starts as the input with its point and cell data passed through;
+/// false (after an error on `owner`) if there is no input.
+inline bool PassInput(vtkObject* owner, vtkImageData* input, vtkImageData* output)
+{
+  if (!input || !output)
+  {
+    vtkErrorWithObjectMacro(owner, << "No input image.");
+    return false;
+  }
+  output->CopyStructure(input);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  return true;
+}
 
 inline void Report(vtkObject* owner, const vo::Diagnostics& messages)
 {

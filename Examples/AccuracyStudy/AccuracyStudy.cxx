@@ -422,32 +422,6 @@ std::vector<Config> WindowSweep(bool shortRun)
   return configs;
 }
 
-/// A grey map of each pixel's largest channel error of an 8-bit image against the reference
-/// (over black, clamped), times `gain`: white = error >= 1 / gain.
-voex::Rgb8Image ErrorImage(const voex::Rgb8Image& image, const voex::FloatImage& reference, double gain)
-{
-  voex::Rgb8Image r;
-  if (image.Width != reference.Width || image.Height != reference.Height)
-  {
-    return r;
-  }
-  r.Width = image.Width;
-  r.Height = image.Height;
-  r.Rgb.assign(image.Rgb.size(), 0);
-  for (std::size_t p = 0; 3 * p < image.Rgb.size(); ++p)
-  {
-    double e = 0;
-    for (int c = 0; c < 3; ++c)
-    {
-      const double want = std::min(std::max(static_cast<double>(reference.Rgb[3 * p + c]), 0.0), 1.0);
-      e = std::max(e, std::fabs(image.Rgb[3 * p + c] / 255.0 - want));
-    }
-    const double v = std::min(gain * e, 1.0);
-    r.Rgb[3 * p] = r.Rgb[3 * p + 1] = r.Rgb[3 * p + 2] = static_cast<unsigned char>(std::lround(255 * v));
-  }
-  return r;
-}
-
 bool WriteFloatPng(const voex::FloatImage& image, const std::string& path)
 {
   const double black[3] = { 0, 0, 0 };
@@ -702,7 +676,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
             const std::string base = outDir + "/" + scene.Name + "-" +
               (m == 0 ? "opticalmodel" : m == 1 ? "fixedpoint" : "gpu") + "-step1";
             voex::WritePNG(shot, base + ".png");
-            voex::WritePNG(ErrorImage(shot, reference, 16.0), base + "-error.png");
+            voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), base + "-error.png");
           }
         }
         else

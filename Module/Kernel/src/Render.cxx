@@ -211,7 +211,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
       {
         const double eye = ray.EyeDistance +
           (settings.Jitter ? step * JitterFraction(px, static_cast<int>(py), settings.JitterSeed) : 0.0);
-        ForEachEquidistantSegment<O>(t0, t1, eye, step, occupied, visit);
+        ForEachEquidistantSegment<O>(t0, t1, eye, step, occupied, intervals, visit);
       }
       else
       {

@@ -158,9 +158,10 @@ private:
 /// `intervals.Next()`, in order), each at most once, so every evaluation point of any
 /// quadrature in an occupied region is visited. Positions come from the integer k, never from a running sum. Each piece goes
 /// to visit(a, b); visiting stops when it returns false.
+/// `scratch` holds the intervals for back to front (reused across rays: no allocation per ray).
 template <CompositingOrder O, class Intervals, class Visit>
-void ForEachEquidistantSegment(
-  double t0, double t1, double eyeDistance, double step, Intervals& intervals, Visit&& visit)
+void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step,
+  Intervals& intervals, std::vector<Interval>& scratch, Visit&& visit)
 {
   const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
   const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
@@ -203,7 +204,8 @@ void ForEachEquidistantSegment(
   else
   {
     visit(at(k1), t1);
-    std::vector<Interval> all; // back to front needs them from the far end
+    std::vector<Interval>& all = scratch; // back to front needs them from the far end
+    all.clear();
     for (Interval i; intervals.Next(i);)
     {
       all.push_back(i);
