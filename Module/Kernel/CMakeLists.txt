@@ -1,6 +1,7 @@
 # The VTK-free kernel: compiled once as position-independent objects that go both into
 # the VTK module library and into a static library for the window-free kernel tests.
 set(volumeoptics_kernel_sources
+  src/BatchAvx2.cxx
   src/Gradient.cxx
   src/Levoy.cxx
   src/Math.cxx
@@ -14,6 +15,11 @@ set_target_properties(VolumeOpticsKernelObjects PROPERTIES
   CXX_STANDARD 17
   CXX_STANDARD_REQUIRED ON
   CXX_VISIBILITY_PRESET hidden)
+# No fused multiply-adds from contraction: the AVX2 batch path reproduces the scalar path
+# bit for bit (src/Batch.h), whatever -march a user adds.
+if (CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(VolumeOpticsKernelObjects PRIVATE -ffp-contract=off)
+endif ()
 target_include_directories(VolumeOpticsKernelObjects PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>")
 

@@ -163,6 +163,69 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
   }
 }
 
+// The AVX2 batch path computes what the scalar path computes, operation for operation:
+// same bits for every model, interpolant, order, one-sample rule and traversal, on a
+// scene with NaN voxels (empty space), scalars beyond both ends of the TF range (clamped)
+// and fully opaque entries (optical depth far beyond the series' 1/8).
+TEST(Compositing, SimdChangesNoBit)
+{
+  if (!vo::SimdAvailable())
+  {
+    GTEST_SKIP() << "no AVX2 on this CPU or in this build";
+  }
+  auto scene = RandomScene(17, W, H, 0.05, 13);
+  std::vector<float> values(scene->Volume.Data(), scene->Volume.Data() + 13 * 13 * 13);
+  for (std::size_t i = 5; i < values.size(); i += 97)
+  {
+    values[i] = std::nanf("");
+  }
+  const int n = 32;
+  std::vector<double> alpha(n), rgb(3 * n);
+  for (int i = 0; i < n; ++i)
+  {
+    alpha[i] = i % 7 == 3 ? 1.0 : (i % 5 == 0 ? 0.0 : 0.02 * i);
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[3 * i + c] = 0.1 + 0.03 * ((i + 5 * c) % 29);
+    }
+  }
+  OwnedScene mixed(vo::ScalarVolume(13, 13, 13, values, scene->Volume.WorldToIndex()),
+    vo::TransferFunctionTable(0.3, 1.6, alpha, rgb, 0.05), scene->View.Rays);
+  int compared = 0;
+  for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::AbsorptionOnly,
+         vo::OpticalModel::EmissionAbsorption })
+  {
+    for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+    {
+      for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+      {
+        for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint })
+        {
+          for (auto walk : { vo::Traversal::Equidistant, vo::Traversal::CellWalk })
+          {
+            auto s = Settings(model, order, 1e-3);
+            s.Interp = interp;
+            s.Rule = rule;
+            s.Walk = walk;
+            s.SampleDistance = 0.007;
+            s.Simd = false;
+            vo::RenderStats scalarStats, simdStats;
+            const auto a = RenderImage(mixed.View, s, vo::SerialFor, &scalarStats);
+            s.Simd = true;
+            const auto b = RenderImage(mixed.View, s, vo::SerialFor, &simdStats);
+            EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
+            EXPECT_EQ(0,
+              std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)));
+            EXPECT_EQ(scalarStats.Segments, simdStats.Segments);
+            ++compared;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(compared, 48);
+}
+
 // Invalid scenes are reported and give a transparent, finite image.
 TEST(Compositing, InvalidInputsGiveTransparentImages)
 {

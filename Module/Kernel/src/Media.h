@@ -2,6 +2,7 @@
 // per segment, the two media (transfer function or pre-classified voxels), compositing.
 #pragma once
 
+#include "Batch.h"
 #include "vo/Render.h"
 
 #include <algorithm>
@@ -216,6 +217,17 @@ struct Compositor
   }
 };
 
+/// Medium::Piece for each piece of a batch, one after the other.
+template <class Medium>
+void PiecesOneByOne(const Medium& medium, const PieceBatch& in, BatchOptics& out)
+{
+  for (int k = 0; k < in.Count; ++k)
+  {
+    const float p[3] = { in.X[k], in.Y[k], in.Z[k] };
+    out.Set(k, medium.Piece(p, in.Length[k]));
+  }
+}
+
 /// A scalar volume seen through a transfer function (post-classification: interpolate
 /// the field, then classify the sample).
 template <OpticalModel M, Interpolation I>
@@ -225,7 +237,8 @@ public:
   using Grid = ScalarVolume;
   static constexpr OpticalModel Model = M;
 
-  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf)
+  /// simd: evaluate batches with AVX2 if the CPU has it (same bits either way).
+  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false)
     : Volume(v)
     , Tf(tf)
   {
@@ -235,9 +248,28 @@ public:
     {
       this->Nonzero[i + 1] = this->Nonzero[i] + (tf.Entry(i).Extinction > 0.f);
     }
+    const int* dims = v.Dimensions();
+    const double points = static_cast<double>(dims[0]) * dims[1] * dims[2];
+    this->Simd = simd && CpuHasAvx2() && points < 2147483648.0 && n >= 2;
+    if (this->Simd)
+    {
+      this->BuildView();
+    }
   }
 
   const Grid& Volume;
+
+  void Pieces(const PieceBatch& in, BatchOptics& out) const
+  {
+#if VO_KERNEL_HAS_AVX2
+    if (this->Simd)
+    {
+      TransferFunctionPiecesAvx2<M, I>(this->View, in, out);
+      return;
+    }
+#endif
+    PiecesOneByOne(*this, in, out);
+  }
 
   VO_INLINE MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
   /// The medium at p, constant over a piece of the given length. Reads only the table
@@ -330,8 +362,46 @@ public:
   }
 
 private:
+  /// The table as per-field arrays of entry values and differences to the next entry.
+  void BuildView()
+  {
+    using F = TransferFunctionView;
+    const int n = this->Tf.Size();
+    auto field = [](const MediumSample& m, int f) {
+      return f == F::Extinction ? m.Extinction : (f == F::Glow ? m.Glow : m.Color[f - F::Red]);
+    };
+    this->Fields.resize(2 * F::FieldCount * static_cast<std::size_t>(n - 1));
+    for (int f = 0; f < F::FieldCount; ++f)
+    {
+      float* base = this->Fields.data() + static_cast<std::size_t>(2 * f) * (n - 1);
+      float* delta = base + (n - 1);
+      for (int i = 0; i + 1 < n; ++i)
+      {
+        base[i] = field(this->Tf.Entry(i), f);
+        delta[i] = field(this->Tf.Entry(i + 1), f) - base[i];
+      }
+      this->View.Base[f] = base;
+      this->View.Delta[f] = delta;
+    }
+    const int* dims = this->Volume.Dimensions();
+    this->View.Values = this->Volume.Data();
+    for (int a = 0; a < 3; ++a)
+    {
+      this->View.Dims[a] = dims[a];
+    }
+    this->View.StrideY = dims[0];
+    this->View.StrideZ = dims[0] * dims[1];
+    this->View.Lo = this->Tf.CoordinateOrigin();
+    this->View.InvDelta = this->Tf.CoordinateScale();
+    this->View.LastIndex = static_cast<float>(n - 1);
+    this->View.Size = n;
+  }
+
   const TransferFunctionTable& Tf;
   std::vector<int> Nonzero;
+  bool Simd = false;
+  std::vector<float> Fields;
+  TransferFunctionView View;
 };
 
 /// Levoy's pre-classified voxels: opacity-weighted colour and opacity interpolated, the
@@ -379,6 +449,7 @@ public:
   {
     return this->Optics(p, length / this->Unit);
   }
+  void Pieces(const PieceBatch& in, BatchOptics& out) const { PiecesOneByOne(*this, in, out); }
   /// Opacity-weighted colours interpolate linearly, but sigma = -ln(1 - alpha) / u does
   /// not: no exact piece integral exists here, so the analytic rule falls back to the
   /// trapezoid rule (documented on Quadrature::Analytic).

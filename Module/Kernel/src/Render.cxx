@@ -48,6 +48,11 @@ double TerminationTransmittance(double error, double maxSourceRadiance, double b
   return std::max(error / scale, floorT);
 }
 
+bool SimdAvailable()
+{
+  return detail::CpuHasAvx2();
+}
+
 std::string Validate(const Scene& scene, const RenderSettings& settings)
 {
   std::ostringstream why;
@@ -132,6 +137,8 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
   std::int64_t segments = 0;
   std::vector<Interval> intervals;
   std::vector<double> cuts;
+  PieceBatch batch;
+  BatchOptics optics;
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
   // Column by column within the block of rows: neighbouring rays in both directions
@@ -182,19 +189,31 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         endMedium[0] = medium.At(p);
         return endMedium[0];
       };
+      bool terminated = false;
+      auto flush = [&] {
+        medium.Pieces(batch, optics);
+        for (int k = 0; k < batch.Count && !terminated; ++k)
+        {
+          ++segments;
+          terminated = !acc.Add(optics[k], cutoff);
+        }
+        batch.Count = 0;
+        return !terminated;
+      };
       // Inlined into every traversal: this is the per-sample path.
       auto visit = [&](double a, double b) VO_INLINE_LAMBDA {
         if (!(b > a))
         {
           return true; // a rounding sliver, or a plane crossed twice at an edge
         }
-        ++segments;
         if constexpr (R == Quadrature::Trapezoid)
         {
+          ++segments;
           return acc.Add(TrapezoidOptics<Medium::Model>(mediumAt(a), mediumAt(b), b - a), cutoff);
         }
         else if constexpr (R == Quadrature::Analytic)
         {
+          ++segments;
           float pa[3], pb[3];
           position(a, pa);
           position(b, pb);
@@ -202,9 +221,17 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         }
         else
         {
+          // One-sample rules: pieces are evaluated a batch at a time, then composited in
+          // ray order (flush counts those before a termination).
+          const double t = R == Quadrature::Riemann ? a : 0.5 * (a + b);
           float p[3];
-          position(R == Quadrature::Riemann ? a : 0.5 * (a + b), p);
-          return acc.Add(medium.Piece(p, b - a), cutoff);
+          position(t, p);
+          const int k = batch.Count++;
+          batch.X[k] = p[0];
+          batch.Y[k] = p[1];
+          batch.Z[k] = p[2];
+          batch.Length[k] = b - a;
+          return !batch.Full() || flush();
         }
       };
       if (settings.Walk == Traversal::Equidistant)
@@ -222,6 +249,10 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         }
         GridPlaneCrossings(o, d, t0, t1, settings.Walk == Traversal::VoxelWalk ? 0.5 : 0.0, cuts);
         ForEachGridPiece<O>(t0, t1, cuts, intervals, visit);
+      }
+      if (batch.Count > 0)
+      {
+        flush();
       }
 
       for (int c = 0; c < 3; ++c)
@@ -305,7 +336,7 @@ RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& imag
     return run(ClassifiedMedium<M, I>(
       *scene.Classified, scene.ClassifiedUnitDistance, scene.ClassifiedMaxColour));
   }
-  return run(TransferFunctionMedium<M, I>(*scene.Volume, *scene.TransferFunction));
+  return run(TransferFunctionMedium<M, I>(*scene.Volume, *scene.TransferFunction, s.Simd));
 }
 
 template <OpticalModel M>

@@ -78,6 +78,9 @@ struct RenderSettings
   /// Skip blocks of the volume that the transfer function makes fully transparent.
   /// Exact: the image is bit-for-bit the same either way, only faster.
   bool SkipEmptySpace = true;
+  /// Evaluate one-sample pieces (Riemann, midpoint) eight at a time with AVX2 when the
+  /// CPU has it. Exact: the image is bit-for-bit the same either way, only faster.
+  bool Simd = true;
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
@@ -139,6 +142,10 @@ using ParallelFor =
 
 /// Runs the body once over the whole range, on the calling thread.
 void SerialFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body);
+
+/// Whether RenderSettings::Simd takes effect here: this build has the AVX2 path and this
+/// CPU runs it.
+bool SimdAvailable();
 
 /// Checks a scene and settings; returns an empty string if they can be rendered,
 /// otherwise what is wrong.

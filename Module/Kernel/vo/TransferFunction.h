@@ -72,6 +72,9 @@ public:
   /// radiance any part of the medium can send along a ray.
   float MaxSourceRadiance() const { return this->MaxRadiance; }
 
+  /// The table coordinate is (s - CoordinateOrigin()) * CoordinateScale(), clamped.
+  float CoordinateOrigin() const { return this->LoF; }
+  float CoordinateScale() const { return this->InvDelta; }
   /// Continuous table coordinate of a scalar, clamped to [0, N-1]; NaN stays NaN.
   float Coordinate(float s) const
   {

@@ -1,0 +1,99 @@
+// VolumeOptics kernel (internal): pieces of one ray evaluated as a batch.
+//
+// A ray's one-sample pieces (Riemann and midpoint rules) are independent until they are
+// composited, so the renderer gathers them in batches: the media evaluate a whole batch
+// at once (with AVX2 where the CPU has it), then the compositor adds them in ray order
+// and stops where the scalar loop would stop. Per piece the batch computes exactly what
+// Piece() computes, in the same operations and precision, so images are bit-for-bit the
+// same with and without SIMD; only the time changes.
+#pragma once
+
+#include "vo/Render.h"
+
+#include <cstdint>
+
+// The AVX2 path needs GCC or Clang (target attributes, __builtin_cpu_supports) on x86.
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define VO_KERNEL_HAS_AVX2 1
+#else
+#define VO_KERNEL_HAS_AVX2 0
+#endif
+
+namespace vo
+{
+namespace detail
+{
+
+/// Up to Capacity pieces of one ray: where each one's medium is taken (continuous index
+/// coordinates) and its length (world units).
+struct PieceBatch
+{
+  static constexpr int Capacity = 16; // two AVX2 float vectors; a terminated ray wastes < 16 samples
+  int Count = 0;
+  alignas(32) float X[Capacity];
+  alignas(32) float Y[Capacity];
+  alignas(32) float Z[Capacity];
+  alignas(32) double Length[Capacity];
+
+  bool Full() const { return this->Count == Capacity; }
+};
+
+/// The optics of each piece of a batch (what SegmentOptics holds, as arrays).
+struct BatchOptics
+{
+  alignas(32) double Transmittance[PieceBatch::Capacity];
+  alignas(32) float Radiance[3][PieceBatch::Capacity];
+
+  SegmentOptics operator[](int i) const
+  {
+    SegmentOptics s;
+    s.Transmittance = this->Transmittance[i];
+    for (int c = 0; c < 3; ++c)
+    {
+      s.Radiance[c] = this->Radiance[c][i];
+    }
+    return s;
+  }
+  void Set(int i, const SegmentOptics& s)
+  {
+    this->Transmittance[i] = s.Transmittance;
+    for (int c = 0; c < 3; ++c)
+    {
+      this->Radiance[c][i] = s.Radiance[c];
+    }
+  }
+};
+
+/// A scalar volume and a transfer-function table as plain arrays, for the SIMD path.
+/// Table fields are split into the value at entry i and the difference to entry i + 1
+/// (computed in float, as the scalar lookup computes it), one array per field.
+struct TransferFunctionView
+{
+  enum Field
+  {
+    Extinction,
+    Glow,
+    Red,
+    Green,
+    Blue,
+    FieldCount
+  };
+  const float* Values = nullptr; // the grid, x fastest
+  std::int32_t Dims[3] = { 0, 0, 0 };
+  std::int32_t StrideY = 0, StrideZ = 0;
+  const float* Base[FieldCount] = {};
+  const float* Delta[FieldCount] = {};
+  float Lo = 0.f, InvDelta = 0.f, LastIndex = 0.f;
+  std::int32_t Size = 0;
+};
+
+/// Whether this CPU runs the AVX2 batch path (checked once), and whether this build has it.
+bool CpuHasAvx2();
+
+/// TransferFunctionMedium<M, I>::Piece for every piece of `in`, with AVX2. Call only if
+/// CpuHasAvx2() and the grid has fewer than 2^31 points (32-bit gather offsets).
+template <OpticalModel M, Interpolation I>
+void TransferFunctionPiecesAvx2(const TransferFunctionView& view, const PieceBatch& in, BatchOptics& out);
+
+} // namespace detail
+} // namespace vo

@@ -1,0 +1,244 @@
+// VolumeOptics kernel: the AVX2 batch path for a scalar volume seen through a transfer
+// function, eight pieces per vector.
+//
+// Bit-identical to TransferFunctionMedium::Piece by construction: every operation is the
+// scalar one in the same order and precision (float interpolation, double attenuation),
+// written with separate multiplies and adds (the kernel is built without FP contraction,
+// so the scalar path has no fused multiply-adds either); the rare optical depths >= 1/8
+// take the scalar exp(). Compiled for AVX2 function by function (target attribute), so
+// the rest of the library stays portable and the CPU is checked at run time.
+#include "Batch.h"
+
+#include <cmath>
+
+#if VO_KERNEL_HAS_AVX2
+#include <immintrin.h>
+#endif
+
+namespace vo
+{
+namespace detail
+{
+
+#if VO_KERNEL_HAS_AVX2
+
+bool CpuHasAvx2()
+{
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+
+#define VO_AVX2 __attribute__((target("avx2"), always_inline)) inline
+
+namespace
+{
+
+VO_AVX2 __m256 Lerp8(__m256 a, __m256 b, __m256 t)
+{
+  return _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
+}
+
+VO_AVX2 __m256 Gather(const float* base, __m256i index)
+{
+  return _mm256_i32gather_ps(base, index, 4);
+}
+
+/// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions.
+template <Interpolation I>
+VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
+{
+  const __m256i sy = _mm256_set1_epi32(v.StrideY), sz = _mm256_set1_epi32(v.StrideZ);
+  if constexpr (I == Interpolation::Nearest)
+  {
+    __m256i idx[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const __m256i i = _mm256_cvttps_epi32(_mm256_add_ps(p[a], _mm256_set1_ps(0.5f)));
+      idx[a] = _mm256_max_epi32(_mm256_min_epi32(i, _mm256_set1_epi32(v.Dims[a] - 1)), _mm256_setzero_si256());
+    }
+    const __m256i offset = _mm256_add_epi32(
+      _mm256_add_epi32(idx[0], _mm256_mullo_epi32(sy, idx[1])), _mm256_mullo_epi32(sz, idx[2]));
+    return Gather(v.Values, offset);
+  }
+  else
+  {
+    __m256i i0[3];
+    __m256 f[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
+      f[a] = _mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a]));
+    }
+    const __m256i o = _mm256_add_epi32(
+      _mm256_add_epi32(i0[0], _mm256_mullo_epi32(sy, i0[1])), _mm256_mullo_epi32(sz, i0[2]));
+    const __m256i one = _mm256_set1_epi32(1);
+    const __m256i oy = _mm256_add_epi32(o, sy), oz = _mm256_add_epi32(o, sz);
+    const __m256i ozy = _mm256_add_epi32(oz, sy);
+    const __m256 c00 = Lerp8(Gather(v.Values, o), Gather(v.Values, _mm256_add_epi32(o, one)), f[0]);
+    const __m256 c10 = Lerp8(Gather(v.Values, oy), Gather(v.Values, _mm256_add_epi32(oy, one)), f[0]);
+    const __m256 c01 = Lerp8(Gather(v.Values, oz), Gather(v.Values, _mm256_add_epi32(oz, one)), f[0]);
+    const __m256 c11 = Lerp8(Gather(v.Values, ozy), Gather(v.Values, _mm256_add_epi32(ozy, one)), f[0]);
+    return Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]);
+  }
+}
+
+/// One table field at entry i with weight w (base + w * delta), zero in invalid lanes.
+VO_AVX2 __m256 Field8(const TransferFunctionView& v, int field, __m256i i, __m256 w, __m256 valid)
+{
+  const __m256 value = _mm256_add_ps(Gather(v.Base[field], i), _mm256_mul_ps(w, Gather(v.Delta[field], i)));
+  return _mm256_and_ps(value, valid);
+}
+
+VO_AVX2 __m256d Low(__m256 x)
+{
+  return _mm256_cvtps_pd(_mm256_castps256_ps128(x));
+}
+VO_AVX2 __m256d High(__m256 x)
+{
+  return _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1));
+}
+
+/// c0 - x c1.
+VO_AVX2 __m256d Term(__m256d x, double c0, double c1)
+{
+  return _mm256_sub_pd(_mm256_set1_pd(c0), _mm256_mul_pd(x, _mm256_set1_pd(c1)));
+}
+
+/// vo::Attenuation for four optical depths: the Estrin series below 1/8, exp() beyond.
+VO_AVX2 void Attenuation4(__m256d x, double* transmittance, double* opacity)
+{
+  const __m256d x2 = _mm256_mul_pd(x, x), x4 = _mm256_mul_pd(x2, x2), x8 = _mm256_mul_pd(x4, x4);
+  const __m256d q0 = Term(x, 1.0, 1.0 / 2.0), q1 = Term(x, 1.0 / 6.0, 1.0 / 24.0);
+  const __m256d q2 = Term(x, 1.0 / 120.0, 1.0 / 720.0), q3 = Term(x, 1.0 / 5040.0, 1.0 / 40320.0);
+  const __m256d q4 = Term(x, 1.0 / 362880.0, 1.0 / 3628800.0);
+  const __m256d p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(q0, _mm256_mul_pd(x2, q1)),
+                                    _mm256_mul_pd(x4, _mm256_add_pd(q2, _mm256_mul_pd(x2, q3)))),
+    _mm256_mul_pd(x8, q4));
+  const __m256d a = _mm256_mul_pd(x, p);
+  _mm256_storeu_pd(opacity, a);
+  _mm256_storeu_pd(transmittance, _mm256_sub_pd(_mm256_set1_pd(1.0), a));
+  int large = _mm256_movemask_pd(_mm256_cmp_pd(x, _mm256_set1_pd(0.125), _CMP_GE_OQ));
+  if (large)
+  {
+    alignas(32) double xs[4];
+    _mm256_store_pd(xs, x);
+    for (int l = 0; l < 4; ++l, large >>= 1)
+    {
+      if (large & 1)
+      {
+        transmittance[l] = std::exp(-xs[l]);
+        opacity[l] = 1.0 - transmittance[l];
+      }
+    }
+  }
+}
+
+/// float(double(colour) * weight) for four lanes, stored.
+VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
+{
+  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_mul_pd(colour, weight)));
+}
+
+template <OpticalModel M, Interpolation I>
+__attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const PieceBatch& in, BatchOptics& out)
+{
+  using F = TransferFunctionView;
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int g = 0; g < in.Count; g += 8)
+  {
+    // Lanes past the end read position 0 and length 0: in bounds, never composited.
+    const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(in.Count - g), lane);
+    const __m256 p[3] = { _mm256_maskload_ps(in.X + g, live), _mm256_maskload_ps(in.Y + g, live),
+      _mm256_maskload_ps(in.Z + g, live) };
+    const __m256d length[2] = {
+      _mm256_maskload_pd(in.Length + g, _mm256_cvtepi32_epi64(_mm256_castsi256_si128(live))),
+      _mm256_maskload_pd(in.Length + g + 4, _mm256_cvtepi32_epi64(_mm256_extracti128_si256(live, 1)))
+    };
+
+    // TransferFunctionTable::Coordinate, then SplitTableCoordinate (NaN: empty space).
+    const __m256 s = Scalar8<I>(v, p);
+    __m256 x = _mm256_mul_ps(_mm256_sub_ps(s, _mm256_set1_ps(v.Lo)), _mm256_set1_ps(v.InvDelta));
+    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.LastIndex);
+    x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
+    x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
+    const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);
+    x = _mm256_and_ps(x, valid);
+    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
+    const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+
+    // The model's fields: colour (unless absorption only), glow or extinction.
+    __m256 colour[3];
+    if constexpr (M != OpticalModel::AbsorptionOnly)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        colour[c] = Field8(v, F::Red + c, i, w, valid);
+      }
+    }
+    const __m256 density = Field8(v, M == OpticalModel::EmissionOnly ? F::Glow : F::Extinction, i, w, valid);
+    for (int h = 0; h < 2; ++h) // four doubles at a time
+    {
+      const int at = g + 4 * h;
+      const __m256d depth = _mm256_mul_pd(h == 0 ? Low(density) : High(density), length[h]);
+      __m256d weight; // of the colour: glow * length, or the opacity
+      if constexpr (M == OpticalModel::EmissionOnly)
+      {
+        weight = depth;
+        _mm256_storeu_pd(out.Transmittance + at, _mm256_set1_pd(1.0));
+      }
+      else
+      {
+        alignas(32) double alpha[4];
+        Attenuation4(depth, out.Transmittance + at, alpha);
+        weight = _mm256_load_pd(alpha);
+      }
+      for (int c = 0; c < 3; ++c)
+      {
+        if constexpr (M == OpticalModel::AbsorptionOnly)
+        {
+          _mm_storeu_ps(out.Radiance[c] + at, _mm_setzero_ps());
+        }
+        else
+        {
+          Scale4(h == 0 ? Low(colour[c]) : High(colour[c]), weight, out.Radiance[c] + at);
+        }
+      }
+    }
+  }
+}
+
+} // namespace
+
+// A function of the default target that calls the AVX2 one: GCC would otherwise read a
+// target attribute on the definition as a second version of the declared function.
+template <OpticalModel M, Interpolation I>
+void TransferFunctionPiecesAvx2(const TransferFunctionView& v, const PieceBatch& in, BatchOptics& out)
+{
+  Pieces<M, I>(v, in, out);
+}
+
+#define VO_INSTANTIATE(M, I)                                                                       \
+  template void TransferFunctionPiecesAvx2<OpticalModel::M, Interpolation::I>(                     \
+    const TransferFunctionView&, const PieceBatch&, BatchOptics&);
+VO_INSTANTIATE(EmissionOnly, Nearest)
+VO_INSTANTIATE(EmissionOnly, Trilinear)
+VO_INSTANTIATE(AbsorptionOnly, Nearest)
+VO_INSTANTIATE(AbsorptionOnly, Trilinear)
+VO_INSTANTIATE(EmissionAbsorption, Nearest)
+VO_INSTANTIATE(EmissionAbsorption, Trilinear)
+#undef VO_INSTANTIATE
+
+#else // no AVX2 path in this build
+
+bool CpuHasAvx2()
+{
+  return false;
+}
+
+#endif
+
+} // namespace detail
+} // namespace vo
