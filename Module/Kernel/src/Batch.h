@@ -24,18 +24,27 @@ namespace vo
 namespace detail
 {
 
-/// Up to Capacity pieces of one ray: where each one's medium is taken (continuous index
-/// coordinates) and its length (world units).
+/// The point o + t d of a ray (index space) where a rule takes its medium, rounded to
+/// float once.
+VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
+{
+  p[0] = static_cast<float>(o.x + t * d.x);
+  p[1] = static_cast<float>(o.y + t * d.y);
+  p[2] = static_cast<float>(o.z + t * d.z);
+}
+
+/// Up to Capacity pieces of one ray o + t d (index space): the ray parameter t where
+/// each one's medium is taken, and its length (world units).
 struct PieceBatch
 {
   static constexpr int Capacity = 16; // two AVX2 float vectors; a terminated ray wastes < 16 samples
   int Count = 0;
-  alignas(32) float X[Capacity];
-  alignas(32) float Y[Capacity];
-  alignas(32) float Z[Capacity];
+  Vec3 Origin, Direction;
+  alignas(32) double T[Capacity];
   alignas(32) double Length[Capacity];
 
   bool Full() const { return this->Count == Capacity; }
+  void Position(int k, float p[3]) const { RayPoint(this->Origin, this->Direction, this->T[k], p); }
 };
 
 /// The optics of each piece of a batch (what SegmentOptics holds, as arrays).
@@ -65,24 +74,16 @@ struct BatchOptics
 };
 
 /// A scalar volume and a transfer-function table as plain arrays, for the SIMD path.
-/// Table fields are split into the value at entry i and the difference to entry i + 1
-/// (computed in float, as the scalar lookup computes it), one array per field.
+/// Each table entry i < n - 1 is 8 floats, 32-byte aligned: the model's density (glow for
+/// emission only, else extinction) and the colour at entry i, then their differences to
+/// entry i + 1 (computed in float, as the scalar lookup computes them).
 struct TransferFunctionView
 {
-  enum Field
-  {
-    Extinction,
-    Glow,
-    Red,
-    Green,
-    Blue,
-    FieldCount
-  };
+  static constexpr int EntryFloats = 8;
   const float* Values = nullptr; // the grid, x fastest
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
-  const float* Base[FieldCount] = {};
-  const float* Delta[FieldCount] = {};
+  const float* Entries = nullptr;
   float Lo = 0.f, InvDelta = 0.f, LastIndex = 0.f;
   std::int32_t Size = 0;
 };

@@ -10,6 +10,7 @@
 #include "Batch.h"
 
 #include <cmath>
+#include <cstdint>
 
 #if VO_KERNEL_HAS_AVX2
 #include <immintrin.h>
@@ -46,6 +47,21 @@ VO_AVX2 __m256 Gather(const float* base, __m256i index)
   return _mm256_i32gather_ps(base, index, 4);
 }
 
+/// Lanes [0 1 2 3 4 5 6 7] -> [0 1 4 5 2 3 6 7] (its own inverse).
+VO_AVX2 __m256 SwapMiddle(__m256 x)
+{
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(x), _MM_SHUFFLE(3, 1, 2, 0)));
+}
+
+/// Lerp(v[o], v[o + 1], t) for eight offsets o, in SwapMiddle lane order (t too).
+VO_AVX2 __m256 PairLerp(const float* v, __m256i o, __m256 t)
+{
+  const auto* pairs = reinterpret_cast<const long long*>(v);
+  const __m256 lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(o), 4));
+  const __m256 hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(o, 1), 4));
+  return Lerp8(_mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)), t);
+}
+
 /// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions.
 template <Interpolation I>
 VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
@@ -65,31 +81,55 @@ VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
   }
   else
   {
+    // The two points along x of each corner pair are adjacent: one 64-bit gather
+    // element brings both. Pairs come out in the lane order [0 1 4 5 2 3 6 7] (Swap
+    // Middle), so the weights go into that order and the result back out of it.
     __m256i i0[3];
     __m256 f[3];
     for (int a = 0; a < 3; ++a)
     {
       i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
-      f[a] = _mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a]));
+      f[a] = SwapMiddle(_mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a])));
     }
     const __m256i o = _mm256_add_epi32(
       _mm256_add_epi32(i0[0], _mm256_mullo_epi32(sy, i0[1])), _mm256_mullo_epi32(sz, i0[2]));
-    const __m256i one = _mm256_set1_epi32(1);
     const __m256i oy = _mm256_add_epi32(o, sy), oz = _mm256_add_epi32(o, sz);
     const __m256i ozy = _mm256_add_epi32(oz, sy);
-    const __m256 c00 = Lerp8(Gather(v.Values, o), Gather(v.Values, _mm256_add_epi32(o, one)), f[0]);
-    const __m256 c10 = Lerp8(Gather(v.Values, oy), Gather(v.Values, _mm256_add_epi32(oy, one)), f[0]);
-    const __m256 c01 = Lerp8(Gather(v.Values, oz), Gather(v.Values, _mm256_add_epi32(oz, one)), f[0]);
-    const __m256 c11 = Lerp8(Gather(v.Values, ozy), Gather(v.Values, _mm256_add_epi32(ozy, one)), f[0]);
-    return Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]);
+    const __m256 c00 = PairLerp(v.Values, o, f[0]), c10 = PairLerp(v.Values, oy, f[0]);
+    const __m256 c01 = PairLerp(v.Values, oz, f[0]), c11 = PairLerp(v.Values, ozy, f[0]);
+    return SwapMiddle(Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]));
   }
 }
 
-/// One table field at entry i with weight w (base + w * delta), zero in invalid lanes.
-VO_AVX2 __m256 Field8(const TransferFunctionView& v, int field, __m256i i, __m256 w, __m256 valid)
+/// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
+/// field f of every lane. One aligned load per lane and an 8 x 8 transpose.
+VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8])
 {
-  const __m256 value = _mm256_add_ps(Gather(v.Base[field], i), _mm256_mul_ps(w, Gather(v.Delta[field], i)));
-  return _mm256_and_ps(value, valid);
+  alignas(32) std::int32_t index[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(index), i);
+  __m256 r[8];
+  for (int l = 0; l < 8; ++l)
+  {
+    r[l] = _mm256_load_ps(v.Entries + TransferFunctionView::EntryFloats * index[l]);
+  }
+  __m256 t[8], u[8];
+  for (int l = 0; l < 8; l += 2)
+  {
+    t[l] = _mm256_unpacklo_ps(r[l], r[l + 1]);
+    t[l + 1] = _mm256_unpackhi_ps(r[l], r[l + 1]);
+  }
+  for (int l = 0; l < 8; l += 4)
+  {
+    u[l] = _mm256_shuffle_ps(t[l], t[l + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    u[l + 1] = _mm256_shuffle_ps(t[l], t[l + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    u[l + 2] = _mm256_shuffle_ps(t[l + 1], t[l + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    u[l + 3] = _mm256_shuffle_ps(t[l + 1], t[l + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int f = 0; f < 4; ++f)
+  {
+    out[f] = _mm256_permute2f128_ps(u[f], u[f + 4], 0x20);
+    out[f + 4] = _mm256_permute2f128_ps(u[f], u[f + 4], 0x31);
+  }
 }
 
 VO_AVX2 __m256d Low(__m256 x)
@@ -145,18 +185,31 @@ VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
 template <OpticalModel M, Interpolation I>
 __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const PieceBatch& in, BatchOptics& out)
 {
-  using F = TransferFunctionView;
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   for (int g = 0; g < in.Count; g += 8)
   {
     // Lanes past the end read position 0 and length 0: in bounds, never composited.
     const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(in.Count - g), lane);
-    const __m256 p[3] = { _mm256_maskload_ps(in.X + g, live), _mm256_maskload_ps(in.Y + g, live),
-      _mm256_maskload_ps(in.Z + g, live) };
-    const __m256d length[2] = {
-      _mm256_maskload_pd(in.Length + g, _mm256_cvtepi32_epi64(_mm256_castsi256_si128(live))),
-      _mm256_maskload_pd(in.Length + g + 4, _mm256_cvtepi32_epi64(_mm256_extracti128_si256(live, 1)))
-    };
+    const __m256i liveHalf[2] = { _mm256_cvtepi32_epi64(_mm256_castsi256_si128(live)),
+      _mm256_cvtepi32_epi64(_mm256_extracti128_si256(live, 1)) };
+    const __m256d t[2] = { _mm256_maskload_pd(in.T + g, liveHalf[0]), _mm256_maskload_pd(in.T + g + 4, liveHalf[1]) };
+    const __m256d length[2] = { _mm256_maskload_pd(in.Length + g, liveHalf[0]),
+      _mm256_maskload_pd(in.Length + g + 4, liveHalf[1]) };
+    // RayPoint: o + t d in double, rounded to float once. Dead lanes (t = 0) sit at the
+    // ray's origin, which the clipped ray may leave the box by: give them position 0.
+    const double origin[3] = { in.Origin.x, in.Origin.y, in.Origin.z };
+    const double direction[3] = { in.Direction.x, in.Direction.y, in.Direction.z };
+    __m256 p[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      __m128 half[2];
+      for (int h = 0; h < 2; ++h)
+      {
+        half[h] = _mm256_cvtpd_ps(
+          _mm256_add_pd(_mm256_set1_pd(origin[a]), _mm256_mul_pd(t[h], _mm256_set1_pd(direction[a]))));
+      }
+      p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), _mm256_castsi256_ps(live));
+    }
 
     // TransferFunctionTable::Coordinate, then SplitTableCoordinate (NaN: empty space).
     const __m256 s = Scalar8<I>(v, p);
@@ -169,16 +222,16 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
     const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
 
-    // The model's fields: colour (unless absorption only), glow or extinction.
-    __m256 colour[3];
-    if constexpr (M != OpticalModel::AbsorptionOnly)
+    // The model's density (glow or extinction) and colour: base + w * delta, zero in
+    // invalid lanes.
+    __m256 entry[8], field[4];
+    LoadEntries(v, i, entry);
+    for (int f = 0; f < 4; ++f)
     {
-      for (int c = 0; c < 3; ++c)
-      {
-        colour[c] = Field8(v, F::Red + c, i, w, valid);
-      }
+      field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
     }
-    const __m256 density = Field8(v, M == OpticalModel::EmissionOnly ? F::Glow : F::Extinction, i, w, valid);
+    const __m256 density = field[0];
+    const __m256* colour = field + 1;
     for (int h = 0; h < 2; ++h) // four doubles at a time
     {
       const int at = g + 4 * h;

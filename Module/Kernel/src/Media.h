@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace vo
@@ -223,7 +224,8 @@ void PiecesOneByOne(const Medium& medium, const PieceBatch& in, BatchOptics& out
 {
   for (int k = 0; k < in.Count; ++k)
   {
-    const float p[3] = { in.X[k], in.Y[k], in.Z[k] };
+    float p[3];
+    in.Position(k, p);
     out.Set(k, medium.Piece(p, in.Length[k]));
   }
 }
@@ -362,27 +364,33 @@ public:
   }
 
 private:
-  /// The table as per-field arrays of entry values and differences to the next entry.
+  /// The table as the SIMD path reads it (TransferFunctionView).
   void BuildView()
   {
-    using F = TransferFunctionView;
+    constexpr int F = TransferFunctionView::EntryFloats;
     const int n = this->Tf.Size();
-    auto field = [](const MediumSample& m, int f) {
-      return f == F::Extinction ? m.Extinction : (f == F::Glow ? m.Glow : m.Color[f - F::Red]);
-    };
-    this->Fields.resize(2 * F::FieldCount * static_cast<std::size_t>(n - 1));
-    for (int f = 0; f < F::FieldCount; ++f)
-    {
-      float* base = this->Fields.data() + static_cast<std::size_t>(2 * f) * (n - 1);
-      float* delta = base + (n - 1);
-      for (int i = 0; i + 1 < n; ++i)
+    this->Entries.assign(F * static_cast<std::size_t>(n - 1) + F, 0.f); // + F: room to align
+    float* table = this->Entries.data();
+    table += (F - (reinterpret_cast<std::uintptr_t>(table) / sizeof(float)) % F) % F;
+    auto fields = [](const MediumSample& m, float out[4]) {
+      out[0] = M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction;
+      for (int c = 0; c < 3; ++c)
       {
-        base[i] = field(this->Tf.Entry(i), f);
-        delta[i] = field(this->Tf.Entry(i + 1), f) - base[i];
+        out[1 + c] = m.Color[c];
       }
-      this->View.Base[f] = base;
-      this->View.Delta[f] = delta;
+    };
+    for (int i = 0; i + 1 < n; ++i)
+    {
+      float a[4], b[4];
+      fields(this->Tf.Entry(i), a);
+      fields(this->Tf.Entry(i + 1), b);
+      for (int f = 0; f < 4; ++f)
+      {
+        table[F * i + f] = a[f];
+        table[F * i + 4 + f] = b[f] - a[f];
+      }
     }
+    this->View.Entries = table;
     const int* dims = this->Volume.Dimensions();
     this->View.Values = this->Volume.Data();
     for (int a = 0; a < 3; ++a)
@@ -400,7 +408,7 @@ private:
   const TransferFunctionTable& Tf;
   std::vector<int> Nonzero;
   bool Simd = false;
-  std::vector<float> Fields;
+  std::vector<float> Entries;
   TransferFunctionView View;
 };
 

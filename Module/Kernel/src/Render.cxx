@@ -168,11 +168,9 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
       OccupiedIntervals<typename Medium::Grid> occupied(occupancy, o, d, t0, t1);
 
       Compositor<Medium::Model, O> acc;
-      auto position = [&](double t, float p[3]) {
-        p[0] = static_cast<float>(o.x + t * d.x);
-        p[1] = static_cast<float>(o.y + t * d.y);
-        p[2] = static_cast<float>(o.z + t * d.z);
-      };
+      batch.Origin = o;
+      batch.Direction = d;
+      auto position = [&](double t, float p[3]) { RayPoint(o, d, t, p); };
       // Trapezoid: consecutive pieces share an end, so keep the last two ends' media.
       double endT[2] = { nan, nan };
       MediumSample endMedium[2];
@@ -190,7 +188,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         return endMedium[0];
       };
       bool terminated = false;
-      auto flush = [&] {
+      auto flush = [&]() VO_INLINE_LAMBDA {
         medium.Pieces(batch, optics);
         for (int k = 0; k < batch.Count && !terminated; ++k)
         {
@@ -223,13 +221,8 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         {
           // One-sample rules: pieces are evaluated a batch at a time, then composited in
           // ray order (flush counts those before a termination).
-          const double t = R == Quadrature::Riemann ? a : 0.5 * (a + b);
-          float p[3];
-          position(t, p);
           const int k = batch.Count++;
-          batch.X[k] = p[0];
-          batch.Y[k] = p[1];
-          batch.Z[k] = p[2];
+          batch.T[k] = R == Quadrature::Riemann ? a : 0.5 * (a + b);
           batch.Length[k] = b - a;
           return !batch.Full() || flush();
         }
