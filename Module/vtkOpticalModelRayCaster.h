@@ -97,6 +97,17 @@ public:
 
   ///@{
   /**
+   * Evaluate samples eight at a time with AVX2 where the CPU has it (default on). The
+   * image is bit-for-bit the same either way; off gives the portable scalar path, for
+   * comparison. PrintSelf reports whether this CPU and build have the vector path.
+   */
+  vtkSetMacro(UseSimd, bool);
+  vtkGetMacro(UseSimd, bool);
+  vtkBooleanMacro(UseSimd, bool);
+  ///@}
+
+  ///@{
+  /**
    * Brightest background the output will be composited over; early termination keeps
    * the composited pixel within EarlyTerminationError for backgrounds up to it (default 1).
    */
@@ -132,6 +143,7 @@ protected:
   int Quadrature = 1;
   bool Jitter = false;
   int JitterSeed = 0;
+  bool UseSimd = true;
   double BackgroundRadianceBound = 1.0;
   vtkIdType LastNumberOfSamples = 0;
 

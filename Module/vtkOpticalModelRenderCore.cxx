@@ -335,6 +335,7 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 3));
   s.Jitter = params.Jitter;
   s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
+  s.Simd = params.UseSimd;
 
   double step = params.SampleDistance;
   if (!(step > 0) || !std::isfinite(step))
@@ -381,6 +382,8 @@ void vtkOpticalModelRenderCore::PrintParameters(
   os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 3)] << "\n";
   os << indent << "SampleDistance: " << p.SampleDistance << "\n";
   os << indent << "Jitter: " << (p.Jitter ? "On" : "Off") << " (seed " << p.JitterSeed << ")\n";
+  os << indent << "UseSimd: " << (p.UseSimd ? "On" : "Off")
+     << (vo::SimdAvailable() ? " (AVX2 available)" : " (no AVX2 on this CPU or build)") << "\n";
   os << indent << "EarlyTerminationError: " << p.EarlyTerminationError << "\n";
   os << indent << "NumberOfThreads: " << p.NumberOfThreads << "\n";
 }

@@ -42,6 +42,7 @@ struct vtkOpticalModelParameters
   int Quadrature = 1; ///< vtkOpticalModelVolumeMapper::MIDPOINT
   bool Jitter = false;
   int JitterSeed = 0;
+  bool UseSimd = true;
 
   /// The parameters of a mapper or ray caster: both have the same settings.
   template <class Renderer>
@@ -57,6 +58,7 @@ struct vtkOpticalModelParameters
     p.Quadrature = r->GetQuadrature();
     p.Jitter = r->GetJitter();
     p.JitterSeed = r->GetJitterSeed();
+    p.UseSimd = r->GetUseSimd();
     return p;
   }
 };

@@ -165,6 +165,11 @@ void vtkOpticalModelVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   this->Display->Release(window);
 }
 
+bool vtkOpticalModelVolumeMapper::IsSimdAvailable()
+{
+  return vo::SimdAvailable();
+}
+
 void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

@@ -143,6 +143,19 @@ public:
   ///@}
 
   ///@{
+  /**
+   * Evaluate samples eight at a time with AVX2 where the CPU has it (default on). The
+   * image is bit-for-bit the same either way; off gives the portable scalar path, for
+   * comparison. PrintSelf reports whether this CPU and build have the vector path.
+   */
+  vtkSetMacro(UseSimd, bool);
+  vtkGetMacro(UseSimd, bool);
+  vtkBooleanMacro(UseSimd, bool);
+  /** Whether UseSimd takes effect here: this build has the AVX2 path and this CPU runs it. */
+  static bool IsSimdAvailable();
+  ///@}
+
+  ///@{
   /** Number of threads (0: all cores). The image does not depend on it. */
   vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
   vtkGetMacro(NumberOfThreads, int);
@@ -167,6 +180,7 @@ protected:
   int Quadrature = MIDPOINT;
   bool Jitter = false;
   int JitterSeed = 0;
+  bool UseSimd = true;
   vtkIdType LastNumberOfSamples = 0;
 
 private:

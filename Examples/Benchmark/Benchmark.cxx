@@ -49,6 +49,8 @@ void Usage()
        "  --no-reference-check    skip the convergence check of the reference (F/2 vs F)\n"
        "  --threads N         threads for both mappers (default 0: all cores)\n"
        "  --error E           EarlyTerminationError of vtkOpticalModelVolumeMapper (default 1e-3)\n"
+       "  --no-simd           vtkOpticalModelVolumeMapper with UseSimd off (the portable\n"
+       "                      scalar path a CPU without AVX2 runs; same image)\n"
        "  --fp-lock           turn the fixed-point mapper's LockSampleDistanceToInputSpacing on\n"
        "                      (it then ignores the requested sample distance)\n"
        "  --csv FILE          also write the results as CSV\n"
@@ -102,14 +104,14 @@ std::string Fmt(const char* format, double v)
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "no-reference-check", "fp-lock", "onscreen", "help" });
+  voex::Options opt(argc, argv, { "no-reference-check", "fp-lock", "no-simd", "onscreen", "help" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
   if (!opt.CheckKnown({ "data", "distances", "frames", "warmup", "reference-fraction",
-        "no-reference-check", "threads", "error", "fp-lock", "csv", "images", "onscreen" }) ||
+        "no-reference-check", "threads", "error", "fp-lock", "no-simd", "csv", "images", "onscreen" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -170,6 +172,7 @@ int main(int argc, char* argv[])
   omMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   omMapper->SetEarlyTerminationError(terminationError);
   omMapper->SetNumberOfThreads(threads);
+  omMapper->SetUseSimd(!opt.Has("no-simd"));
 
   vtkNew<vtkFixedPointVolumeRayCastMapper> fpMapper;
   fpMapper->SetInputData(volume);
@@ -226,7 +229,9 @@ int main(int argc, char* argv[])
             << voex::CTHeadOpacityUnitDistance() << " mm\n"
             << "- vtkOpticalModelVolumeMapper: EarlyTerminationError " << terminationError
             << ", front-to-back, Traversal " << omMapper->GetTraversal() << ", Quadrature "
-            << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults)\n"
+            << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults), UseSimd "
+            << (omMapper->GetUseSimd() ? "on" : "off") << " (AVX2 "
+            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available") << " here)\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
                "= 1), LockSampleDistanceToInputSpacing "
@@ -310,8 +315,9 @@ int main(int argc, char* argv[])
     for (int kind = 0; kind < 2; ++kind)
     {
       r[kind].SampleDistance = d;
-      r[kind].Mapper =
-        kind == 0 ? "vtkOpticalModelVolumeMapper" : "vtkFixedPointVolumeRayCastMapper";
+      r[kind].Mapper = kind == 1 ? "vtkFixedPointVolumeRayCastMapper"
+        : omMapper->GetUseSimd() ? "vtkOpticalModelVolumeMapper"
+                                 : "vtkOpticalModelVolumeMapper (UseSimd off)";
       r[kind].Threads = kind == 0
         ? (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
         : fpMapper->GetNumberOfThreads();

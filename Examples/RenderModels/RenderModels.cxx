@@ -67,6 +67,7 @@ void Usage()
        "  --step MM        sample distance in mm (default 0.5)\n"
        "  --error E        EarlyTerminationError (default 1e-3)\n"
        "  --threads N      threads (default 0: all cores)\n"
+       "  --no-simd        UseSimd off: the portable scalar path (same images)\n"
        "  --no-window      only the window-free ray caster\n"
        "  --onscreen       map the render window (default: offscreen, still needs X)\n";
 }
@@ -74,14 +75,14 @@ void Usage()
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "no-window", "onscreen", "help" });
+  voex::Options opt(argc, argv, { "no-simd", "no-window", "onscreen", "help" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
   if (!opt.CheckKnown(
-        { "data", "output", "runs", "step", "error", "threads", "no-window", "onscreen" }) ||
+        { "data", "output", "runs", "step", "error", "threads", "no-simd", "no-window", "onscreen" }) ||
     opt.Positional().size() > 2)
   {
     Usage();
@@ -133,7 +134,10 @@ int main(int argc, char* argv[])
             << "- " << size << "x" << size << ", sample distance " << step
             << " mm, EarlyTerminationError " << error << ", trilinear, "
             << "ScalarOpacityUnitDistance " << voex::CTHeadOpacityUnitDistance() << " mm, "
-            << "threads " << threads << " (0 = all), median of " << runs
+            << "threads " << threads << " (0 = all), UseSimd "
+            << (opt.Has("no-simd") ? "off" : "on") << " (AVX2 "
+            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available")
+            << " here), median of " << runs
             << " runs after 1 warm-up\n\n";
 
   std::vector<Row> rows;
@@ -148,6 +152,7 @@ int main(int argc, char* argv[])
   caster->SetSampleDistance(step);
   caster->SetEarlyTerminationError(error);
   caster->SetNumberOfThreads(threads);
+  caster->SetUseSimd(!opt.Has("no-simd"));
   for (const Model& m : Models)
   {
     caster->SetOpticalModel(m.Id);
@@ -192,6 +197,7 @@ int main(int argc, char* argv[])
     mapper->SetSampleDistance(step);
     mapper->SetEarlyTerminationError(error);
     mapper->SetNumberOfThreads(threads);
+    mapper->SetUseSimd(!opt.Has("no-simd"));
     vtkNew<vtkVolume> actor;
     actor->SetMapper(mapper);
     actor->SetProperty(property);

@@ -250,9 +250,13 @@ TEST(RayCaster, OutputsFiniteRadianceAndTransmittance)
   rc->Print(s);
   EXPECT_NE(s.str().find("OpticalModel: EmissionAbsorption"), std::string::npos);
   EXPECT_NE(s.str().find("EarlyTerminationError"), std::string::npos);
+  EXPECT_NE(s.str().find("UseSimd: On"), std::string::npos);
 }
 
-TEST(RayCaster, ImagesIdenticalForAnyThreadCount)
+// Pixels are independent and computed in a fixed order, so the image is the same bits
+// for any thread count, and with or without the AVX2 path (UseSimd), which repeats the
+// scalar arithmetic.
+TEST(RayCaster, ImagesIdenticalForAnyThreadCountAndUseSimd)
 {
   const int n[3] = { 20, 20, 20 };
   const double sp[3] = { 1, 1, 1 };
@@ -262,14 +266,17 @@ TEST(RayCaster, ImagesIdenticalForAnyThreadCount)
   cam->SetFocalPoint(10, 10, 10);
   cam->SetPosition(30, 25, 60);
   std::vector<float> first;
-  for (int threads : { 1, 2, 3, 0 })
+  for (int run = 0; run < 8; ++run)
   {
+    const int threads = (run % 4 == 3) ? 0 : 1 + run % 4;
+    const bool simd = run < 4;
     auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
     rc->SetInputData(img);
     rc->SetVolumeProperty(p);
     rc->SetCamera(cam);
     rc->SetOutputSize(64, 48);
     rc->SetNumberOfThreads(threads);
+    rc->SetUseSimd(simd);
     const Output o = Execute(rc);
     if (first.empty())
     {
@@ -279,7 +286,7 @@ TEST(RayCaster, ImagesIdenticalForAnyThreadCount)
     {
       ASSERT_EQ(first.size(), o.Rgba.size());
       EXPECT_EQ(0, std::memcmp(first.data(), o.Rgba.data(), first.size() * sizeof(float)))
-        << threads << " threads";
+        << threads << " threads, UseSimd " << simd;
     }
   }
 }
