@@ -218,18 +218,6 @@ struct Compositor
   }
 };
 
-/// Medium::Piece for each piece of a batch, one after the other.
-template <class Medium>
-void PiecesOneByOne(const Medium& medium, const PieceBatch& in, BatchOptics& out)
-{
-  for (int k = 0; k < in.Count; ++k)
-  {
-    float p[3];
-    in.Position(k, p);
-    out.Set(k, medium.Piece(p, in.Length[k]));
-  }
-}
-
 /// A scalar volume seen through a transfer function (post-classification: interpolate
 /// the field, then classify the sample).
 template <OpticalModel M, Interpolation I>
@@ -238,6 +226,8 @@ class TransferFunctionMedium
 public:
   using Grid = ScalarVolume;
   static constexpr OpticalModel Model = M;
+  /// One-sample pieces go through Pieces(), a batch at a time.
+  static constexpr bool Batched = true;
 
   /// simd: evaluate batches with AVX2 if the CPU has it (same bits either way).
   TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false)
@@ -270,7 +260,12 @@ public:
       return;
     }
 #endif
-    PiecesOneByOne(*this, in, out);
+    for (int k = 0; k < in.Count; ++k)
+    {
+      float p[3];
+      in.Position(k, p);
+      out.Set(k, this->Piece(p, in.Length[k]));
+    }
   }
 
   VO_INLINE MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
@@ -421,6 +416,9 @@ class ClassifiedMedium
 public:
   using Grid = ClassifiedVolume;
   static constexpr OpticalModel Model = M;
+  /// No batch evaluator (log1p and exp per sample have no bit-identical vector form
+  /// here), and batching alone made this medium 15-20% slower: piece by piece.
+  static constexpr bool Batched = false;
 
   ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour)
     : Volume(v)
@@ -457,7 +455,6 @@ public:
   {
     return this->Optics(p, length / this->Unit);
   }
-  void Pieces(const PieceBatch& in, BatchOptics& out) const { PiecesOneByOne(*this, in, out); }
   /// Opacity-weighted colours interpolate linearly, but sigma = -ln(1 - alpha) / u does
   /// not: no exact piece integral exists here, so the analytic rule falls back to the
   /// trapezoid rule (documented on Quadrature::Analytic).

@@ -188,14 +188,17 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         return endMedium[0];
       };
       bool terminated = false;
-      auto flush = [&]() VO_INLINE_LAMBDA {
-        medium.Pieces(batch, optics);
-        for (int k = 0; k < batch.Count && !terminated; ++k)
+      auto flush = [&]() VO_INLINE_LAMBDA { // evaluates and composites the batch
+        if constexpr (Medium::Batched)
         {
-          ++segments;
-          terminated = !acc.Add(optics[k], cutoff);
+          medium.Pieces(batch, optics);
+          for (int k = 0; k < batch.Count && !terminated; ++k)
+          {
+            ++segments;
+            terminated = !acc.Add(optics[k], cutoff);
+          }
+          batch.Count = 0;
         }
-        batch.Count = 0;
         return !terminated;
       };
       // Inlined into every traversal: this is the per-sample path.
@@ -216,6 +219,13 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
           position(a, pa);
           position(b, pb);
           return acc.Add(medium.Analytic(pa, pb, b - a), cutoff);
+        }
+        else if constexpr (!Medium::Batched)
+        {
+          ++segments;
+          float p[3];
+          position(R == Quadrature::Riemann ? a : 0.5 * (a + b), p);
+          return acc.Add(medium.Piece(p, b - a), cutoff);
         }
         else
         {
