@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <random>
@@ -156,6 +157,15 @@ inline vo::ParallelFor ThreadedFor(int threads, std::int64_t block = 3)
       th.join();
     }
   };
+}
+
+/// Whether two images hold the same bits, radiance and transmittance.
+inline bool SameBits(const vo::Image& a, const vo::Image& b)
+{
+  return a.Width == b.Width && a.Height == b.Height && a.Radiance.size() == b.Radiance.size() &&
+    a.Transmittance.size() == b.Transmittance.size() &&
+    std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)) == 0 &&
+    std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)) == 0;
 }
 
 inline vo::Image RenderImage(const vo::Scene& scene, const vo::RenderSettings& s,

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 
 using namespace vo_test;
 
@@ -145,7 +144,7 @@ TEST(Classified, NaNVoxelsAreEmptyAndSkippingIsExact)
     const vo::Image a = RenderImage(scene, s, vo::SerialFor, &all);
     s.SkipEmptySpace = true;
     const vo::Image b = RenderImage(scene, s, vo::SerialFor, &skipped);
-    EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
+    EXPECT_TRUE(SameBits(a, b));
     EXPECT_LT(skipped.Segments, all.Segments);
     for (float v : b.Radiance)
     {

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 
 using namespace vo_test;
 
@@ -119,11 +118,7 @@ TEST(Compositing, ImagesIdenticalForAnyThreadCount)
     for (int threads : { 2, 3, 8 })
     {
       const auto parallel = RenderImage(scene->View, s, ThreadedFor(threads, threads));
-      ASSERT_EQ(serial.Radiance.size(), parallel.Radiance.size());
-      EXPECT_EQ(0, std::memcmp(serial.Radiance.data(), parallel.Radiance.data(),
-                     serial.Radiance.size() * sizeof(float)));
-      EXPECT_EQ(0, std::memcmp(serial.Transmittance.data(), parallel.Transmittance.data(),
-                     serial.Transmittance.size() * sizeof(float)));
+      EXPECT_TRUE(SameBits(serial, parallel)) << threads << " threads";
     }
   }
 }
@@ -156,8 +151,7 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
       const auto a = RenderImage(sparse.View, s, vo::SerialFor, &all);
       s.SkipEmptySpace = true;
       const auto b = RenderImage(sparse.View, s, vo::SerialFor, &skipped);
-      EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
-      EXPECT_EQ(0, std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)));
+      EXPECT_TRUE(SameBits(a, b));
       EXPECT_LT(skipped.Segments, all.Segments) << "the scene must have empty space to skip";
     }
   }
@@ -213,9 +207,7 @@ TEST(Compositing, SimdChangesNoBit)
             const auto a = RenderImage(mixed.View, s, vo::SerialFor, &scalarStats);
             s.Simd = true;
             const auto b = RenderImage(mixed.View, s, vo::SerialFor, &simdStats);
-            EXPECT_EQ(0, std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)));
-            EXPECT_EQ(0,
-              std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)));
+            EXPECT_TRUE(SameBits(a, b));
             EXPECT_EQ(scalarStats.Segments, simdStats.Segments);
             ++compared;
           }
