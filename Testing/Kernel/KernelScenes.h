@@ -180,4 +180,21 @@ inline vo::Image RenderImage(const vo::Scene& scene, const vo::RenderSettings& s
   return img;
 }
 
+/// Renders with a switch of the settings off, then on: for switches that must not change
+/// a bit (empty-space skipping, SIMD).
+struct Toggled
+{
+  bool SameBits = false;
+  std::int64_t SegmentsOff = 0, SegmentsOn = 0;
+};
+inline Toggled RenderToggled(const vo::Scene& scene, vo::RenderSettings s, bool vo::RenderSettings::*flag)
+{
+  vo::RenderStats off, on;
+  s.*flag = false;
+  const vo::Image a = RenderImage(scene, s, vo::SerialFor, &off);
+  s.*flag = true;
+  const vo::Image b = RenderImage(scene, s, vo::SerialFor, &on);
+  return { SameBits(a, b), off.Segments, on.Segments };
+}
+
 } // namespace vo_test

@@ -139,13 +139,10 @@ TEST(Classified, NaNVoxelsAreEmptyAndSkippingIsExact)
   {
     auto s = Exact(vo::OpticalModel::EmissionAbsorption, 0.01);
     s.Order = order;
-    s.SkipEmptySpace = false;
-    vo::RenderStats all, skipped;
-    const vo::Image a = RenderImage(scene, s, vo::SerialFor, &all);
-    s.SkipEmptySpace = true;
-    const vo::Image b = RenderImage(scene, s, vo::SerialFor, &skipped);
-    EXPECT_TRUE(SameBits(a, b));
-    EXPECT_LT(skipped.Segments, all.Segments);
+    const Toggled t = RenderToggled(scene, s, &vo::RenderSettings::SkipEmptySpace);
+    EXPECT_TRUE(t.SameBits);
+    EXPECT_LT(t.SegmentsOn, t.SegmentsOff);
+    const vo::Image b = RenderImage(scene, s);
     for (float v : b.Radiance)
     {
       ASSERT_TRUE(std::isfinite(v));

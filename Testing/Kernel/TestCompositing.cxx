@@ -146,13 +146,9 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
       auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
       s.Interp = interp;
       s.SampleDistance = 0.003;
-      s.SkipEmptySpace = false;
-      vo::RenderStats all, skipped;
-      const auto a = RenderImage(sparse.View, s, vo::SerialFor, &all);
-      s.SkipEmptySpace = true;
-      const auto b = RenderImage(sparse.View, s, vo::SerialFor, &skipped);
-      EXPECT_TRUE(SameBits(a, b));
-      EXPECT_LT(skipped.Segments, all.Segments) << "the scene must have empty space to skip";
+      const Toggled t = RenderToggled(sparse.View, s, &vo::RenderSettings::SkipEmptySpace);
+      EXPECT_TRUE(t.SameBits);
+      EXPECT_LT(t.SegmentsOn, t.SegmentsOff) << "the scene must have empty space to skip";
     }
   }
 }
@@ -202,13 +198,9 @@ TEST(Compositing, SimdChangesNoBit)
             s.Rule = rule;
             s.Walk = walk;
             s.SampleDistance = 0.007;
-            s.Simd = false;
-            vo::RenderStats scalarStats, simdStats;
-            const auto a = RenderImage(mixed.View, s, vo::SerialFor, &scalarStats);
-            s.Simd = true;
-            const auto b = RenderImage(mixed.View, s, vo::SerialFor, &simdStats);
-            EXPECT_TRUE(SameBits(a, b));
-            EXPECT_EQ(scalarStats.Segments, simdStats.Segments);
+            const Toggled t = RenderToggled(mixed.View, s, &vo::RenderSettings::Simd);
+            EXPECT_TRUE(t.SameBits);
+            EXPECT_EQ(t.SegmentsOff, t.SegmentsOn);
             ++compared;
           }
         }
