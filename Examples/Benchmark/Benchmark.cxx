@@ -21,7 +21,6 @@
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
-#include "vtkVersion.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -214,7 +213,7 @@ int main(int argc, char* argv[])
             << ", emission + absorption\n\n"
             << "## Machine and build\n\n"
             << "- CPU: " << voex::CpuModel() << "; nproc " << nproc << "\n"
-            << "- VTK " << vtkVersion::GetVTKVersionFull() << " (the VTK this program is linked "
+            << "- VTK " << voex::VtkVersion() << " (the VTK this program is linked "
             << "to; both mappers come from it)\n"
             << "- OpenGL renderer: " << voex::GLRendererName(renWin) << "\n"
             << "- vtkSMPTools backend " << vtkSMPTools::GetBackend() << ", "
@@ -447,7 +446,7 @@ int main(int argc, char* argv[])
           << (r.Samples >= 0 ? std::to_string(r.Samples) : "") << ","
           << (r.Samples > 0 ? std::to_string(r.MedianMs * 1e6 / r.Samples) : "") << ","
           << r.Error.Rmse << "," << r.Error.MaxAbs << "," << r.Error.FractionAbove2 << ",\""
-          << vtkVersion::GetVTKVersionFull() << "\",\"" << voex::CpuModel() << "\"," << nproc
+          << voex::VtkVersion() << "\",\"" << voex::CpuModel() << "\"," << nproc
           << "\n";
     }
     if (!out)

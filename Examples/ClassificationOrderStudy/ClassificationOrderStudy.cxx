@@ -46,7 +46,6 @@
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
-#include "vtkVersion.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -1385,7 +1384,7 @@ int main(int argc, char* argv[])
   std::cout
     << "# Classification order study (classify-then-interpolate vs interpolate-then-classify)\n\n"
     << "- CPU: " << voex::CpuModel() << "; nproc " << voex::LogicalCpuCount() << "\n"
-    << "- VTK " << vtkVersion::GetVTKVersionFull() << "\n"
+    << "- VTK " << voex::VtkVersion() << "\n"
     << "- vtkSMPTools backend " << vtkSMPTools::GetBackend() << ", "
     << vtkSMPTools::GetEstimatedNumberOfThreads() << " threads (NumberOfThreads " << set.Threads
     << (set.Threads == 0 ? " = all" : "") << ")\n"

@@ -12,6 +12,7 @@
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkUnsignedCharArray.h"
+#include "vtkVersion.h"
 #include "vtkVolumeProperty.h"
 #include "vtkWindowToImageFilter.h"
 
@@ -389,6 +390,12 @@ bool MakeDirectories(const std::string& path)
     }
   }
   return true;
+}
+
+std::string VtkVersion()
+{
+  const std::string full = vtkVersion::GetVTKVersionFull();
+  return full.empty() ? std::string(vtkVersion::GetVTKVersion()) : full;
 }
 
 std::string CpuModel()

@@ -98,6 +98,9 @@ Rgb8Image ErrorMap(const Rgb8Image& image, const FloatImage& reference, double g
 /// Makes a directory and its parents; false (and a message) on failure.
 bool MakeDirectories(const std::string& path);
 
+/// The full VTK version (e.g. 9.2.20230111); the plain one where the build gives no full
+/// string (Debian's VTK 9.1 prints an empty one).
+std::string VtkVersion();
 /// The "model name" of /proc/cpuinfo, and the number of online CPUs.
 std::string CpuModel();
 int LogicalCpuCount();

@@ -42,7 +42,6 @@
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
-#include "vtkVersion.h"
 
 #include <algorithm>
 #include <chrono>
@@ -530,7 +529,7 @@ int main(int argc, char* argv[])
 
   std::cout << "\nMachine: " << ReadFirst("/proc/cpuinfo", "model name") << ", "
             << std::thread::hardware_concurrency() << " logical CPUs; VTK "
-            << vtkVersion::GetVTKVersion() << "; load average before " << loadBefore
+            << voex::VtkVersion() << "; load average before " << loadBefore
             << ", after " << loadAfter << "\n";
   std::cout << o.Repeats << " timed rounds after one warm-up round, methods interleaved; "
                "Mvoxel/s from the median.\n\n";

@@ -18,7 +18,6 @@
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
-#include "vtkVersion.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -127,7 +126,7 @@ int main(int argc, char* argv[])
 
   std::cout << "# VolumeOptics: the CT head under three optical models\n\n"
             << "- data: " << dataDir << "/" << voex::CTHeadFile << "; images: " << outDir << "\n"
-            << "- VTK " << vtkVersion::GetVTKVersionFull() << ", SMP backend "
+            << "- VTK " << voex::VtkVersion() << ", SMP backend "
             << vtkSMPTools::GetBackend() << " (" << vtkSMPTools::GetEstimatedNumberOfThreads()
             << " threads); CPU: " << voex::CpuModel() << ", nproc " << voex::LogicalCpuCount()
             << "; load average " << voex::LoadAverage() << "\n"

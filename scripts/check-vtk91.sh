@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Builds the module, its tests and its examples against Debian 12's own VTK 9.1
+# (libvtk9-dev, plugin off) and runs the test suite; with --benchmark it also runs
+# volumeoptics-benchmark there, so both mappers come from Debian's release VTK build.
+#
+# libvtk9-dev cannot be installed beside paraview-dev, so this happens in a Debian 12
+# chroot made with debootstrap from this machine's own apt sources (root needed; about
+# 2 GB and 5 minutes the first time, kept for the next run). The committed tree (HEAD)
+# is what gets built. Not part of .ci/run.
+#
+#   scripts/check-vtk91.sh [--benchmark]      chroot in $VOLUMEOPTICS_VTK91_ROOT
+#                                              (default /var/tmp/volumeoptics-vtk91)
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+root="${VOLUMEOPTICS_VTK91_ROOT:-/var/tmp/volumeoptics-vtk91}"
+benchmark=0
+[ "${1:-}" = "--benchmark" ] && benchmark=1
+[ "$(id -u)" -eq 0 ] || { echo "check-vtk91: needs root (debootstrap, chroot)" >&2; exit 1; }
+
+packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
+
+if [ ! -x "$root/usr/bin/cmake" ]; then
+  command -v debootstrap > /dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q debootstrap
+  # The first Debian archive this machine's apt uses (deb822 or one-line sources).
+  mirror="$(awk '/^URIs:/ { print $2; exit }' /etc/apt/sources.list.d/*.sources 2> /dev/null || true)"
+  [ -n "$mirror" ] || mirror="$(awk '$1 == "deb" { print $2; exit }' /etc/apt/sources.list)"
+  debootstrap --variant=minbase bookworm "$root" "$mirror"
+fi
+
+mounted=()
+cleanup() {
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -R "${mounted[i]}" 2> /dev/null || true; done
+}
+trap cleanup EXIT
+for m in proc sys dev; do
+  if ! mountpoint -q "$root/$m"; then
+    case $m in
+      proc) mount -t proc proc "$root/proc" ;;
+      sys) mount -t sysfs sys "$root/sys" ;;
+      dev) mount --rbind /dev "$root/dev" ;;
+    esac
+    mounted+=("$root/$m")
+  fi
+done
+cp /etc/resolv.conf "$root/etc/resolv.conf"
+in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HOME=/root bash -c "$1"; }
+
+# shellcheck disable=SC2086
+in_root "dpkg-query -W $packages > /dev/null 2>&1 || { apt-get update -q &&
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $packages; }"
+
+rm -rf "$root/src"
+mkdir -p "$root/src"
+git -C "$repo" archive HEAD | tar -x -C "$root/src"
+if [ -d "$repo/data" ]; then
+  cp -r "$repo/data" "$root/src/data"
+fi
+
+in_root "cmake -S /src -B /src/build -DCMAKE_BUILD_TYPE=Release -DVOLUMEOPTICS_BUILD_PLUGIN=OFF \
+  -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build /src/build -j\$(nproc)"
+in_root "cd /src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
+if [ "$benchmark" -eq 1 ]; then
+  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-benchmark \
+    --frames 21 --data /src/data"
+fi
