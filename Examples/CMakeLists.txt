@@ -20,7 +20,8 @@ target_include_directories(VolumeOpticsExamplesCommon PUBLIC
   "${CMAKE_CURRENT_SOURCE_DIR}/Common")
 target_compile_definitions(VolumeOpticsExamplesCommon PRIVATE
   "VOLUMEOPTICS_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
-target_link_libraries(VolumeOpticsExamplesCommon PUBLIC ${volumeoptics_examples_vtk_modules})
+target_link_libraries(VolumeOpticsExamplesCommon PUBLIC ${volumeoptics_examples_vtk_modules}
+  VolumeOptics::VolumeOptics)
 
 add_executable(volumeoptics-render-models RenderModels/RenderModels.cxx)
 target_link_libraries(volumeoptics-render-models PRIVATE

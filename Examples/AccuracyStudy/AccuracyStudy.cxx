@@ -311,23 +311,9 @@ struct FrameTimer
 voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step, int threads,
   double& ms, long long& samples)
 {
-  vtkNew<vtkOpticalModelRayCaster> caster;
-  caster->SetInputData(scene.Volume);
   scene.Property->SetInterpolationTypeToLinear();
-  caster->SetVolumeProperty(scene.Property);
-  caster->SetCamera(scene.Camera);
-  caster->SetOutputSize(size, size);
-  caster->SetOpticalModel(vtkOM::EMISSION_ABSORPTION);
-  caster->SetTraversal(vtkOM::EQUIDISTANT);
-  caster->SetQuadrature(vtkOM::MIDPOINT);
-  caster->SetSampleDistance(step);
-  caster->SetEarlyTerminationError(0.0);
-  caster->SetNumberOfThreads(threads);
-  const double t0 = voex::NowMs();
-  caster->Update();
-  ms = voex::NowMs() - t0;
-  samples = static_cast<long long>(caster->GetLastNumberOfSamples());
-  return voex::FromRayCasterOutput(caster->GetOutput());
+  return voex::RenderReference(scene.Volume, scene.Property, scene.Camera, size, step, threads,
+    true, ms, samples);
 }
 
 /// The ray caster's configurations. Pruned: the early-termination sweep only where it is

@@ -16,7 +16,6 @@
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkOpenGLRenderWindow.h"
-#include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -241,23 +240,9 @@ int main(int argc, char* argv[])
                "(two vtkVolumes, one visible); errors from the read-back at the standard camera\n";
 
   // The converged reference.
-  auto renderReference = [&](double step, double& ms, long long& samples)
-  {
-    vtkNew<vtkOpticalModelRayCaster> caster;
-    caster->SetInputData(volume);
-    caster->SetVolumeProperty(property);
-    caster->SetCamera(refCamera);
-    caster->ResetClippingRangeOff(); // the renderer's own clipping range
-    caster->SetOutputSize(size, size);
-    caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
-    caster->SetSampleDistance(step);
-    caster->SetEarlyTerminationError(0.0);
-    caster->SetNumberOfThreads(threads);
-    const double t0 = voex::NowMs();
-    caster->Update();
-    ms = voex::NowMs() - t0;
-    samples = static_cast<long long>(caster->GetLastNumberOfSamples());
-    return voex::FromRayCasterOutput(caster->GetOutput());
+  auto renderReference = [&](double step, double& ms, long long& samples) {
+    // The renderer's own clipping range (copied with its camera).
+    return voex::RenderReference(volume, property, refCamera, size, step, threads, false, ms, samples);
   };
   const double refStep = smallestSpacing / fraction;
   double refMs = 0;

@@ -7,6 +7,8 @@
 #include "vtkImageData.h"
 #include "vtkImageReader2.h"
 #include "vtkNew.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPNGWriter.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
@@ -173,6 +175,26 @@ double Median(std::vector<double> values)
   std::sort(values.begin(), values.end());
   const std::size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vtkCamera* camera,
+  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples)
+{
+  vtkNew<vtkOpticalModelRayCaster> caster;
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(camera);
+  caster->SetResetClippingRange(resetClippingRange);
+  caster->SetOutputSize(size, size);
+  caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  caster->SetSampleDistance(step);
+  caster->SetEarlyTerminationError(0.0);
+  caster->SetNumberOfThreads(threads);
+  const double t0 = NowMs();
+  caster->Update();
+  ms = NowMs() - t0;
+  samples = static_cast<long long>(caster->GetLastNumberOfSamples());
+  return FromRayCasterOutput(caster->GetOutput());
 }
 
 FloatImage FromRayCasterOutput(vtkImageData* output)

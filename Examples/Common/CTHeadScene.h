@@ -62,6 +62,12 @@ struct FloatImage
 };
 /// Copies the "Radiance" and "Transmittance" arrays of vtkOpticalModelRayCaster's output.
 FloatImage FromRayCasterOutput(vtkImageData* output);
+/// A timed window-free render of the kind the benchmark and the study take as reference:
+/// vtkOpticalModelRayCaster, emission + absorption with its default traversal and rule
+/// (equidistant, midpoint), no early termination, size x size. resetClippingRange false
+/// keeps the camera's own clipping range (a renderer's). ms and samples of the Update().
+FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vtkCamera* camera,
+  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples);
 
 /// An 8-bit RGB image, from the bottom row up (OpenGL/VTK order).
 struct Rgb8Image
