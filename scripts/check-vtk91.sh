@@ -29,7 +29,10 @@ fi
 
 mounted=()
 cleanup() {
-  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -R "${mounted[i]}" 2> /dev/null || true; done
+  # A process of the chroot may still hold /dev for a moment: detach lazily then.
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
+    umount -R "${mounted[i]}" 2> /dev/null || umount -R -l "${mounted[i]}" 2> /dev/null || true
+  done
 }
 trap cleanup EXIT
 for m in proc sys dev; do
