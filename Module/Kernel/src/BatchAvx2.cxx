@@ -214,7 +214,7 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     // TransferFunctionTable::Coordinate, then SplitTableCoordinate (NaN: empty space).
     const __m256 s = Scalar8<I>(v, p);
     __m256 x = _mm256_mul_ps(_mm256_sub_ps(s, _mm256_set1_ps(v.Lo)), _mm256_set1_ps(v.InvDelta));
-    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.LastIndex);
+    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(static_cast<float>(v.Size - 1));
     x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
     x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
     const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);

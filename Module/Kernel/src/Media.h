@@ -396,7 +396,6 @@ private:
     this->View.StrideZ = dims[0] * dims[1];
     this->View.Lo = this->Tf.CoordinateOrigin();
     this->View.InvDelta = this->Tf.CoordinateScale();
-    this->View.LastIndex = static_cast<float>(n - 1);
     this->View.Size = n;
   }
 
