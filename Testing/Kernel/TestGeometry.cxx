@@ -183,3 +183,41 @@ TEST(TransferFunctionTable, AttenuationIsAccurateEverywhere)
     EXPECT_NEAR(t, static_cast<double>(wantT), 4 * DoubleEps * static_cast<double>(wantT) + 1e-300) << x;
   }
 }
+
+TEST(GridVolume, ReadsFiniteValuesInPlaceAndCopiesOnlyToSanitise)
+{
+  const vo::Mat4 w2i; // identity
+  std::vector<float> finite = { 0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f };
+  const vo::ScalarVolume view(2, 2, 2, finite.data(), w2i);
+  EXPECT_TRUE(view.ReadsInPlace());
+  EXPECT_EQ(view.Data(), finite.data());
+  EXPECT_EQ(view.RangeMin(), 0.0);
+  EXPECT_EQ(view.RangeMax(), 7.0);
+  EXPECT_EQ(view.NonFiniteCount(), 0);
+
+  std::vector<float> bad = finite;
+  bad[3] = std::numeric_limits<float>::infinity();
+  const vo::ScalarVolume copy(2, 2, 2, bad.data(), w2i);
+  EXPECT_FALSE(copy.ReadsInPlace());
+  EXPECT_NE(copy.Data(), bad.data());
+  EXPECT_TRUE(std::isinf(bad[3])) << "the caller's buffer is never written";
+  EXPECT_TRUE(std::isnan(copy.Value(1, 1, 0)));
+  EXPECT_EQ(copy.NonFiniteCount(), 1);
+  EXPECT_EQ(copy.RangeMax(), 7.0);
+}
+
+TEST(GridVolume, SetWorldToIndexMovesTheVolumeWithoutTouchingItsValues)
+{
+  std::vector<float> values(27);
+  for (int i = 0; i < 27; ++i)
+  {
+    values[i] = static_cast<float>(i);
+  }
+  vo::ScalarVolume volume(3, 3, 3, values.data(), vo::Mat4());
+  vo::Mat4 shifted;
+  shifted(0, 3) = -5.0; // world x = 5 is index 0
+  volume.SetWorldToIndex(shifted);
+  EXPECT_EQ(volume.WorldToIndex()(0, 3), -5.0);
+  EXPECT_EQ(volume.Data(), values.data());
+  EXPECT_EQ(volume.BlockMax(0), 26.f);
+}

@@ -8,17 +8,68 @@ namespace vo
 {
 
 template <int C>
-GridVolume<C>::GridVolume(
-  int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex)
-  : Values(std::move(values))
-  , W2I(worldToIndex)
+void GridVolume<C>::SetDimensions(int nx, int ny, int nz)
 {
   this->Dims[0] = nx;
   this->Dims[1] = ny;
   this->Dims[2] = nz;
   this->Stride[1] = nx;
   this->Stride[2] = static_cast<std::int64_t>(nx) * ny;
+}
 
+template <int C>
+GridVolume<C>::GridVolume(
+  int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex)
+  : Values(std::move(values))
+  , W2I(worldToIndex)
+{
+  this->SetDimensions(nx, ny, nz);
+  this->Ptr = this->Values.empty() ? nullptr : this->Values.data();
+  this->SanitiseOwnedValues();
+  this->ComputeBlockRanges();
+}
+
+template <int C>
+GridVolume<C>::GridVolume(int nx, int ny, int nz, const float* values, const Mat4& worldToIndex)
+  : W2I(worldToIndex)
+{
+  this->SetDimensions(nx, ny, nz);
+  const std::size_t n = static_cast<std::size_t>(C) * nx * ny * nz;
+  if (!values || n == 0)
+  {
+    this->ComputeBlockRanges();
+    return;
+  }
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  bool allFinite = true;
+  for (std::size_t i = 0; i < n && allFinite; ++i)
+  {
+    allFinite = std::isfinite(values[i]);
+  }
+  if (allFinite)
+  {
+    this->Ptr = values;
+    for (std::size_t p = C - 1; p < n; p += C)
+    {
+      lo = values[p] < lo ? values[p] : lo;
+      hi = values[p] > hi ? values[p] : hi;
+    }
+    this->Min = lo;
+    this->Max = hi;
+  }
+  else
+  {
+    this->Values.assign(values, values + n);
+    this->Ptr = this->Values.data();
+    this->SanitiseOwnedValues();
+  }
+  this->ComputeBlockRanges();
+}
+
+template <int C>
+void GridVolume<C>::SanitiseOwnedValues()
+{
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
   const std::size_t points = this->Values.size() / C;
@@ -46,7 +97,6 @@ GridVolume<C>::GridVolume(
     this->Min = lo;
     this->Max = hi;
   }
-  this->ComputeBlockRanges();
 }
 
 template <int C>
@@ -59,7 +109,7 @@ void GridVolume<C>::ComputeBlockRanges()
   }
   const std::int64_t nb = static_cast<std::int64_t>(this->Blocks[0]) * this->Blocks[1] * this->Blocks[2];
   this->BlockRange.assign(2 * nb, 0.f);
-  if (this->Values.empty())
+  if (!this->Ptr)
   {
     return;
   }

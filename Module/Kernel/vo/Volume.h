@@ -41,12 +41,27 @@ public:
   static constexpr int Components = C;
 
   GridVolume() = default;
+  /// Owns `values` (C per point, x fastest).
   GridVolume(int nx, int ny, int nz, std::vector<float> values, const Mat4& worldToIndex);
+  /// Reads `values` in place: the caller keeps them alive and unchanged while this volume
+  /// (or a copy of it) is used. If any point is non-finite, the volume keeps a sanitised
+  /// copy instead (see the class comment), so bad voxels never reach an interpolant.
+  GridVolume(int nx, int ny, int nz, const float* values, const Mat4& worldToIndex);
+  GridVolume(const GridVolume&) = delete; // a copy would point into the original's storage
+  GridVolume& operator=(const GridVolume&) = delete;
+  GridVolume(GridVolume&&) = default; // a moved vector keeps its buffer: the view stays valid
+  GridVolume& operator=(GridVolume&&) = default;
+
+  /// Places the same values elsewhere in the world (a moved vtkVolume): nothing is copied
+  /// and the block ranges stay, since they do not depend on the placement.
+  void SetWorldToIndex(const Mat4& worldToIndex) { this->W2I = worldToIndex; }
+  /// Whether the values are read from the caller's buffer (no copy was made).
+  bool ReadsInPlace() const { return this->Values.empty() && this->Ptr; }
 
   const int* Dimensions() const { return this->Dims; }
   const Mat4& WorldToIndex() const { return this->W2I; }
-  const float* Data() const { return this->Values.data(); }
-  bool Empty() const { return this->Values.empty(); }
+  const float* Data() const { return this->Ptr; }
+  bool Empty() const { return !this->Ptr; }
 
   /// Range of the last component (the scalar, or the opacity) over finite points;
   /// {0, 0} if there are none.
@@ -66,7 +81,7 @@ public:
   /// The closed box [0, N-1]^3 of index space in which the point values are defined.
   Vec3 IndexBoxMax() const { return { this->Dims[0] - 1.0, this->Dims[1] - 1.0, this->Dims[2] - 1.0 }; }
 
-  const float* Point(int i, int j, int k) const { return this->Values.data() + C * this->Offset(i, j, k); }
+  const float* Point(int i, int j, int k) const { return this->Ptr + C * this->Offset(i, j, k); }
   float Value(int i, int j, int k) const { return this->Point(i, j, k)[C - 1]; }
 
   /// Nearest point at continuous index p; p is clamped into the box.
@@ -144,12 +159,16 @@ private:
   {
     return i + this->Stride[1] * j + this->Stride[2] * k;
   }
+  void SetDimensions(int nx, int ny, int nz);
+  /// Replaces non-finite points of the owned values by NaN, counts them, finds the range.
+  void SanitiseOwnedValues();
   void ComputeBlockRanges();
 
   int Dims[3] = { 0, 0, 0 };
   std::int64_t Stride[3] = { 1, 0, 0 };
   int Blocks[3] = { 0, 0, 0 };
-  std::vector<float> Values;
+  std::vector<float> Values; // owned storage; empty when reading the caller's buffer
+  const float* Ptr = nullptr; // the values read: Values.data() or the caller's buffer
   std::vector<float> BlockRange; // min, max per block, x fastest
   Mat4 W2I;
   double Min = 0, Max = 0;
