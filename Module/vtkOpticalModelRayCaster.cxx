@@ -4,7 +4,7 @@
 
 #include "vtkOpticalModelRenderCore.h"
 
-#include "vtkAbstractMapper.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkCamera.h"
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
@@ -28,8 +28,9 @@ vtkCxxSetObjectMacro(vtkOpticalModelRayCaster, VolumeMatrix, vtkMatrix4x4);
 
 namespace
 {
-/// Near and far distances that enclose the box `bounds` as seen by `camera`.
-void EnclosingClippingRange(vtkCamera* camera, const double bounds[6], double range[2])
+/// Near and far distances that enclose the box `bounds` as seen by `camera`; false if the
+/// box lies entirely behind the eye (nothing of it can be seen).
+bool EnclosingClippingRange(vtkCamera* camera, const double bounds[6], double range[2])
 {
   const double* eye = camera->GetPosition();
   const double* dop = camera->GetDirectionOfProjection();
@@ -44,9 +45,14 @@ void EnclosingClippingRange(vtkCamera* camera, const double bounds[6], double ra
   }
   // A margin so that faces lying on the box are inside; the near plane stays in front of
   // the eye (a 1e-3 ratio, vtkRenderer's default for 24-bit depth).
+  if (!(hi > 0))
+  {
+    return false;
+  }
   const double margin = 1e-3 * std::max(hi - lo, 1e-300);
   range[1] = std::max(hi + margin, 1e-300);
   range[0] = std::max(lo - margin, 1e-3 * range[1]);
+  return true;
 }
 }
 
@@ -55,6 +61,20 @@ vtkOpticalModelRayCaster::vtkOpticalModelRayCaster()
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
+  // Input array 0 is the scalars rendered: by default the active point scalars, else the
+  // active cell scalars (vtkAbstractMapper's default scalar mode).
+  this->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS,
+    vtkDataSetAttributes::SCALARS);
+}
+
+vtkIdType vtkOpticalModelRayCaster::GetNumberOfVolumeBuilds() const
+{
+  return static_cast<vtkIdType>(this->Core->GetVolumeBuildCount());
+}
+
+bool vtkOpticalModelRayCaster::GetReadsInputInPlace() const
+{
+  return this->Core->ReadsInputInPlace();
 }
 
 vtkOpticalModelRayCaster::~vtkOpticalModelRayCaster()
@@ -89,7 +109,8 @@ int vtkOpticalModelRayCaster::RequestInformation(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const int w = std::max(this->OutputSize[0], 1), h = std::max(this->OutputSize[1], 1);
+  const bool sized = this->OutputSize[0] >= 1 && this->OutputSize[1] >= 1;
+  const int w = sized ? this->OutputSize[0] : 1, h = sized ? this->OutputSize[1] : 1;
   int extent[6] = { 0, w - 1, 0, h - 1, 0, 0 };
   outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
   const double spacing[3] = { 1, 1, 1 }, origin[3] = { 0, 0, 0 };
@@ -115,12 +136,13 @@ int vtkOpticalModelRayCaster::RequestData(
   vtkImageData* output = vtkImageData::GetData(outputVector);
   this->LastNumberOfSamples = 0;
 
-  if (this->OutputSize[0] < 1 || this->OutputSize[1] < 1)
+  const bool sized = this->OutputSize[0] >= 1 && this->OutputSize[1] >= 1;
+  if (!sized)
   {
     vtkErrorMacro(<< "OutputSize " << this->OutputSize[0] << " x " << this->OutputSize[1]
                   << " is not positive; producing a 1 x 1 transparent image.");
   }
-  const int w = std::max(this->OutputSize[0], 1), h = std::max(this->OutputSize[1], 1);
+  const int w = sized ? this->OutputSize[0] : 1, h = sized ? this->OutputSize[1] : 1;
   output->SetExtent(0, w - 1, 0, h - 1, 0, 0);
   output->SetSpacing(1, 1, 1);
   output->SetOrigin(0, 0, 0);
@@ -137,30 +159,44 @@ int vtkOpticalModelRayCaster::RequestData(
   vo::Image image;
   image.Resize(w, h);
   image.Clear(); // transparent: the defined result of every failure below
-  int cellFlag = 0;
-  vtkDataArray* scalars = input ? vtkAbstractMapper::GetScalars(input, VTK_SCALAR_MODE_DEFAULT,
-                                    VTK_GET_ARRAY_BY_ID, 0, nullptr, cellFlag)
-                                : nullptr;
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* scalars = input ? this->GetInputArrayToProcess(0, inputVector, association) : nullptr;
   vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = this->BackgroundRadianceBound;
-  if (!this->Camera)
+  vtkNew<vtkCamera> camera;
+  vo::PixelRays rays;
+  bool visible = false;
+  if (!sized)
+  {
+    // the transparent 1 x 1 image the error announced
+  }
+  else if (!this->Camera)
   {
     vtkErrorMacro(<< "No camera is set; producing a transparent image.");
   }
-  else if (this->Core->Prepare(input, scalars, cellFlag == 1, this->VolumeMatrix,
+  else if (this->Core->Prepare(input, scalars,
+             association == vtkDataObject::FIELD_ASSOCIATION_CELLS, this->VolumeMatrix,
              this->VolumeProperty, params))
   {
-    vtkNew<vtkCamera> camera;
     camera->DeepCopy(this->Camera);
+    visible = true;
     if (this->ResetClippingRange)
     {
       double bounds[6], range[2];
       this->Core->GetWorldBounds(bounds);
-      EnclosingClippingRange(camera, bounds, range);
-      camera->SetClippingRange(range);
+      visible = EnclosingClippingRange(camera, bounds, range);
+      if (visible)
+      {
+        camera->SetClippingRange(range);
+      }
     }
-    const vo::PixelRays rays = vtkOpticalModelRenderCore::RaysFromCamera(
-      camera, static_cast<double>(w) / h, w, h);
+    // A volume behind the eye is simply not in view: a transparent image, no message.
+    visible = visible && !this->Core->VolumeBehindEye(camera) &&
+      this->Core->RaysFromCamera(
+        camera, static_cast<double>(w) / h, w, h, this->ResetClippingRange, rays);
+  }
+  if (visible)
+  {
     vo::RenderControl control;
     control.Abort = [this]() { return this->GetAbortExecute() != 0; };
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };

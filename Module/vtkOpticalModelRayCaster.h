@@ -13,8 +13,17 @@
  *   volume. Over a background of radiance B the displayed pixel is RGB + T * B.
  *
  * With ResetClippingRange on (default) the camera's clipping range is replaced, on a
- * copy, by one that encloses the volume, as vtkRenderer::ResetCameraClippingRange does;
- * the samples are anchored at the eye, so this does not move them.
+ * copy, by one that encloses the volume, as vtkRenderer::ResetCameraClippingRange does,
+ * and rays start at the eye (perspective) or the eye's plane (parallel), not at the near
+ * plane: with no depth buffer to protect, an eye inside the volume sees the medium up to
+ * itself. With ResetClippingRange off the camera's near and far planes clip the rays. The
+ * samples are anchored at the eye, so neither moves them. A volume entirely behind the
+ * eye renders as nothing (a transparent image, no message); a camera whose projection
+ * cannot be inverted (view-up parallel to the view direction) is an error, with a
+ * transparent image.
+ *
+ * The scalars are input array 0 (SetInputArrayToProcess; default: the active point
+ * scalars), point or cell data.
  *
  * @sa vtkOpticalModelVolumeMapper
  */
@@ -78,8 +87,12 @@ public:
   vtkGetMacro(OpticalModel, int);
   vtkSetClampMacro(CompositingOrder, int, 0, 1);
   vtkGetMacro(CompositingOrder, int);
-  vtkSetMacro(SampleDistance, double);
+  vtkSetMacro(SampleDistance, double); ///< <= 0 (default -1): automatic, as the mapper's
   vtkGetMacro(SampleDistance, double);
+  vtkSetClampMacro(VectorMode, int, -1, 1);
+  vtkGetMacro(VectorMode, int);
+  vtkSetMacro(VectorComponent, int);
+  vtkGetMacro(VectorComponent, int);
   vtkSetClampMacro(EarlyTerminationError, double, 0.0, 1.0);
   vtkGetMacro(EarlyTerminationError, double);
   vtkSetClampMacro(NumberOfThreads, int, 0, 4096);
@@ -118,6 +131,10 @@ public:
   /** Ray segments integrated in the last execution. */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
+  /** For tests and profiling, as vtkOpticalModelVolumeMapper's. */
+  vtkIdType GetNumberOfVolumeBuilds() const;
+  bool GetReadsInputInPlace() const;
+
   vtkMTimeType GetMTime() override;
 
 protected:
@@ -136,9 +153,11 @@ protected:
   bool ResetClippingRange = true;
   int OpticalModel = 2;
   int CompositingOrder = 0;
-  double SampleDistance = 1.0;
+  double SampleDistance = -1.0;
   double EarlyTerminationError = 1.0e-3;
   int NumberOfThreads = 0;
+  int VectorMode = -1;
+  int VectorComponent = 0;
   int Traversal = 0;
   int Quadrature = 1;
   bool Jitter = false;

@@ -4,6 +4,7 @@
 #include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
+#include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
@@ -13,7 +14,11 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstring>
+#include <functional>
+#include <limits>
 #include <sstream>
 #include <utility>
 
@@ -43,6 +48,151 @@ std::string Describe(double v)
   s << v;
   return s.str();
 }
+
+// Cache keys: what a cached object was built from, as a list of words (pointers, times,
+// sizes, the bits of doubles), compared as a whole.
+std::uint64_t Word(const void* p)
+{
+  return static_cast<std::uint64_t>(reinterpret_cast<std::uintptr_t>(p));
+}
+std::uint64_t Word(double v)
+{
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return bits;
+}
+std::uint64_t Word(vtkObject* o)
+{
+  return o ? static_cast<std::uint64_t>(o->GetMTime()) : 0;
+}
+
+// ---- the transfer functions' own domain ---------------------------------------------
+//
+// Tables cover the scalar interval spanned by the TF nodes (not the data), so that data
+// outliers change nothing and every piece of a distributed volume gets the same table.
+// Resolution rule: at least EntriesPerNodeInterval entries per smallest interval between
+// two nodes of one function, at least the requested table size, at most MaxTableEntries.
+// A kink of a piecewise-linear TF between two entries is then misplaced by at most 1/16
+// of the smallest node interval (the table is exact at entries); a finer table costs
+// memory and cache misses for no visible gain.
+constexpr double EntriesPerNodeInterval = 16;
+constexpr int MaxTableEntries = 1 << 16;
+
+struct NodeRange
+{
+  double Lo = std::numeric_limits<double>::infinity();
+  double Hi = -std::numeric_limits<double>::infinity();
+  double SmallestSpacing = std::numeric_limits<double>::infinity();
+  bool ZeroOutside = false; ///< some function is not clamped: 0 beyond its end nodes
+
+  void Add(int count, const std::function<double(int)>& x, bool clamped)
+  {
+    for (int i = 0; i < count; ++i)
+    {
+      const double xi = x(i);
+      if (!std::isfinite(xi))
+      {
+        continue;
+      }
+      this->Lo = std::min(this->Lo, xi);
+      this->Hi = std::max(this->Hi, xi);
+      if (i > 0 && xi > x(i - 1))
+      {
+        this->SmallestSpacing = std::min(this->SmallestSpacing, xi - x(i - 1));
+      }
+    }
+    this->ZeroOutside = this->ZeroOutside || (count > 0 && !clamped);
+  }
+  void Add(vtkPiecewiseFunction* f)
+  {
+    if (f)
+    {
+      this->Add(f->GetSize(),
+        [f](int i) {
+          double node[4];
+          f->GetNodeValue(i, node);
+          return node[0];
+        },
+        f->GetClamping() != 0);
+    }
+  }
+  void Add(vtkColorTransferFunction* f)
+  {
+    if (f)
+    {
+      // Colours given for out-of-range scalars differ from the end nodes: keep a guard.
+      const bool ends = f->GetUseBelowRangeColor() || f->GetUseAboveRangeColor();
+      this->Add(f->GetSize(),
+        [f](int i) {
+          double node[6];
+          f->GetNodeValue(i, node);
+          return node[0];
+        },
+        f->GetClamping() != 0 && !ends);
+    }
+  }
+};
+
+/// The scalar interval [Lo, Hi] and entry count of a table of functions with these nodes.
+struct TableDomain
+{
+  double Lo = 0, Hi = 1;
+  int Size = 2;
+};
+
+TableDomain DomainOf(const NodeRange& nodes, int requestedSize)
+{
+  TableDomain d;
+  if (!(nodes.Lo <= nodes.Hi))
+  {
+    return d; // no node anywhere: VTK's functions are 0 everywhere, any domain will do
+  }
+  double lo = nodes.Lo, hi = nodes.Hi;
+  // The kernel looks scalars up in float as (s - lo) * (n - 1) / (hi - lo): the interval
+  // must be resolvable in float around its ends (2^-20 relative) and keep the scale far
+  // from overflow (1e-30 per entry). A narrower TF (a single node, or nodes at 0 and
+  // 1e-36) is tabulated over that minimal interval centred on its nodes.
+  const double minSpan =
+    std::max(std::max(std::fabs(lo), std::fabs(hi)) * 0x1p-20, 1e-30 * MaxTableEntries);
+  if (!(hi - lo >= minSpan))
+  {
+    const double centre = 0.5 * lo + 0.5 * hi;
+    lo = centre - 0.5 * minSpan;
+    hi = centre + 0.5 * minSpan;
+  }
+  const double span = hi - lo;
+  const double wanted = EntriesPerNodeInterval * span / std::min(nodes.SmallestSpacing, span) + 1;
+  const int n = static_cast<int>(std::clamp(std::ceil(wanted),
+    static_cast<double>(std::clamp(requestedSize, 2, MaxTableEntries)),
+    static_cast<double>(MaxTableEntries)));
+  d.Lo = lo;
+  d.Hi = hi;
+  d.Size = n;
+  if (nodes.ZeroOutside)
+  {
+    // One guard entry beyond each end, on the same lattice, holding the functions' value
+    // outside their nodes (0 for an unclamped function): the kernel clamps lookups to the
+    // end entries, so every scalar beyond the guards gets exactly VTK's outside value,
+    // and only scalars within one entry of an end node see the ramp to it.
+    const double delta = span / (n - 1);
+    d.Lo = lo - delta;
+    d.Hi = hi + delta;
+    d.Size = n + 2;
+  }
+  return d;
+}
+
+/// Coordinates in [0, n - 1] of a table over `d`, clamped as the kernel clamps; NaN for a
+/// non-finite scalar (empty space).
+double TableCoordinate(const TableDomain& d, double s)
+{
+  if (!std::isfinite(s))
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const double x = (s - d.Lo) / (d.Hi - d.Lo) * (d.Size - 1);
+  return std::clamp(x, 0.0, d.Size - 1.0);
+}
 }
 
 vtkOpticalModelRenderCore::vtkOpticalModelRenderCore(vtkObject* owner)
@@ -62,6 +212,18 @@ void vtkOpticalModelRenderCore::Report(Severity severity, const std::string& mes
   }
 }
 
+void vtkOpticalModelRenderCore::ReportOnce(
+  const std::string& topic, Severity severity, const std::string& message)
+{
+  auto it = this->Reported.find(topic);
+  if (it != this->Reported.end() && it->second == message)
+  {
+    return;
+  }
+  this->Reported[topic] = message;
+  this->Report(severity, message);
+}
+
 bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scalars,
   bool cellScalars, vtkMatrix4x4* placement, vtkVolumeProperty* property,
   const vtkOpticalModelParameters& params)
@@ -73,14 +235,7 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   }
   if (!scalars)
   {
-    this->Report(Severity::Error, "The input has no point scalars to render.");
-    return false;
-  }
-  if (cellScalars)
-  {
-    this->Report(Severity::Error,
-      "Cell scalars are not supported: convert them to point scalars first "
-      "(vtkCellDataToPointData), which defines the field between cell centres.");
+    this->Report(Severity::Error, "The input has no point scalars to render (nor cell scalars): nothing is rendered.");
     return false;
   }
   if (!property)
@@ -88,27 +243,146 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
     this->Report(Severity::Error, "No volume property is set.");
     return false;
   }
+  if (!this->PrepareScalars(image, scalars, cellScalars, property, params))
+  {
+    return false;
+  }
+  vtkDataArray* rendered = this->Derived ? this->Derived.Get() : scalars;
+  if (!this->PrepareGeometry(image, rendered, placement))
+  {
+    return false;
+  }
+  this->WarnIgnoredSettings(property);
+  this->PrepareUnitDistance(property);
+  const bool ready = this->UseClassified
+    ? this->PrepareClassifiedVolume(rendered, property, params.TransferFunctionTableSize)
+    : this->PrepareScalarVolume(rendered, params) &&
+      this->PrepareTransferFunction(property, params.TransferFunctionTableSize);
+  return ready && this->PrepareSettings(property, params);
+}
+
+bool vtkOpticalModelRenderCore::PrepareScalars(vtkImageData* image, vtkDataArray* scalars,
+  bool cellScalars, vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
+{
   const int components = scalars->GetNumberOfComponents();
   this->UseClassified = components == 4 && !property->GetIndependentComponents();
-  if (components != 1 && !this->UseClassified)
+  const bool vector = components != 1 && !this->UseClassified;
+  constexpr int Magnitude = 0, Component = 1; // vtkOpticalModelVolumeMapper::VectorModes
+  if (vector && params.VectorMode != Magnitude && params.VectorMode != Component)
   {
     this->Report(Severity::Error,
       "Scalars with " + std::to_string(components) +
-        " components have no supported meaning: give one component (classified by the "
-        "transfer functions), or four with IndependentComponents off (pre-classified RGB + "
-        "opacity, VTK's dependent-components convention).");
+        " components have no meaning with VectorMode DISABLED: give one component "
+        "(classified by the transfer functions), set VectorMode to MAGNITUDE or COMPONENT, or "
+        "give four with IndependentComponents off (pre-classified RGB + opacity, VTK's "
+        "dependent-components convention). Nothing is rendered.");
     return false;
   }
-  if (!this->PrepareGeometry(image, scalars, placement))
+  if (vector && params.VectorMode == Component &&
+    (params.VectorComponent < 0 || params.VectorComponent >= components))
   {
+    this->Report(Severity::Error,
+      "VectorComponent " + std::to_string(params.VectorComponent) + " is not a component of " +
+        "the " + std::to_string(components) + "-component scalars. Nothing is rendered.");
     return false;
   }
-  this->PrepareUnitDistance(property);
-  const bool ready = this->UseClassified
-    ? this->PrepareClassifiedVolume(scalars, property, params.TransferFunctionTableSize)
-    : this->PrepareScalarVolume(scalars) &&
-      this->PrepareTransferFunction(property, params.TransferFunctionTableSize);
-  return ready && this->PrepareSettings(property, params);
+  if (!vector && !cellScalars)
+  {
+    this->Derived = nullptr;
+    return true;
+  }
+
+  // Cell data: point values as vtkCellDataToPointData gives them, the mean of the (up to
+  // 8) cells around each point. Vectors: their magnitude or one component, per tuple.
+  int dims[3];
+  image->GetDimensions(dims);
+  int cells[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    cells[a] = std::max(dims[a] - 1, 1);
+  }
+  if (cellScalars &&
+    scalars->GetNumberOfTuples() != static_cast<vtkIdType>(cells[0]) * cells[1] * cells[2])
+  {
+    this->Report(Severity::Error,
+      "The cell scalar array has " + std::to_string(scalars->GetNumberOfTuples()) +
+        " tuples but the image has " + std::to_string(image->GetNumberOfCells()) +
+        " cells. Nothing is rendered.");
+    return false;
+  }
+  const int outComponents = vector ? 1 : components;
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
+    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    static_cast<std::uint64_t>(cellScalars), static_cast<std::uint64_t>(vector ? params.VectorMode : -1),
+    static_cast<std::uint64_t>(vector ? params.VectorComponent : -1),
+    static_cast<std::uint64_t>(dims[0]), static_cast<std::uint64_t>(dims[1]),
+    static_cast<std::uint64_t>(dims[2]) };
+  if (this->Derived && key == this->DerivedKey)
+  {
+    return true;
+  }
+  auto valueOf = [&](vtkIdType tuple, int c) {
+    if (!vector)
+    {
+      return scalars->GetComponent(tuple, c);
+    }
+    if (params.VectorMode == Component)
+    {
+      return scalars->GetComponent(tuple, params.VectorComponent);
+    }
+    double sum = 0;
+    for (int k = 0; k < components; ++k)
+    {
+      const double v = scalars->GetComponent(tuple, k);
+      sum += v * v;
+    }
+    return std::sqrt(sum);
+  };
+  vtkNew<vtkFloatArray> derived;
+  derived->SetNumberOfComponents(outComponents);
+  const vtkIdType points = image->GetNumberOfPoints();
+  derived->SetNumberOfTuples(points);
+  float* out = derived->GetPointer(0);
+  vtkSMPTools::For(0, points, 4096, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      if (!cellScalars)
+      {
+        for (int c = 0; c < outComponents; ++c)
+        {
+          out[outComponents * p + c] = static_cast<float>(valueOf(p, c));
+        }
+        continue;
+      }
+      const int ijk[3] = { static_cast<int>(p % dims[0]),
+        static_cast<int>((p / dims[0]) % dims[1]), static_cast<int>(p / (static_cast<vtkIdType>(dims[0]) * dims[1])) };
+      int lo[3], hi[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::max(ijk[a] - 1, 0);
+        hi[a] = std::min(ijk[a], cells[a] - 1);
+      }
+      for (int c = 0; c < outComponents; ++c)
+      {
+        double sum = 0;
+        int count = 0;
+        for (int k = lo[2]; k <= hi[2]; ++k)
+        {
+          for (int j = lo[1]; j <= hi[1]; ++j)
+          {
+            for (int i = lo[0]; i <= hi[0]; ++i, ++count)
+            {
+              sum += valueOf(i + static_cast<vtkIdType>(cells[0]) * (j + static_cast<vtkIdType>(cells[1]) * k), c);
+            }
+          }
+        }
+        out[outComponents * p + c] = static_cast<float>(sum / count);
+      }
+    }
+  });
+  this->Derived = derived;
+  this->DerivedKey = key;
+  return true;
 }
 
 bool vtkOpticalModelRenderCore::PrepareGeometry(
@@ -174,8 +448,6 @@ bool vtkOpticalModelRenderCore::PrepareGeometry(
   this->WorldDiagonal = vo::Length({ hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] });
 
   std::copy(dims, dims + 3, this->Dims);
-  this->GeometryTime = std::max({ image->GetMTime(), scalars->GetMTime(),
-    placement ? placement->GetMTime() : vtkMTimeType(0) });
   return true;
 }
 
@@ -206,23 +478,47 @@ void vtkOpticalModelRenderCore::ReportNonFinite(std::int64_t count)
   }
 }
 
-bool vtkOpticalModelRenderCore::PrepareScalarVolume(vtkDataArray* scalars)
+bool vtkOpticalModelRenderCore::ScalarsReadInPlace(vtkDataArray* scalars) const
 {
-  if (this->VolumeSource == scalars && this->VolumeTime == this->GeometryTime &&
-    !this->Volume.Empty())
+  return scalars->GetDataType() == VTK_FLOAT && scalars->GetNumberOfComponents() == 1 &&
+    scalars->HasStandardMemoryLayout();
+}
+
+bool vtkOpticalModelRenderCore::ReadsInputInPlace() const
+{
+  return this->UseClassified ? this->Classified.ReadsInPlace() : this->Volume.ReadsInPlace();
+}
+
+bool vtkOpticalModelRenderCore::PrepareScalarVolume(
+  vtkDataArray* scalars, const vtkOpticalModelParameters&)
+{
+  // A float array is read in place, so its storage (pointer) is part of the key.
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
+    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    static_cast<std::uint64_t>(scalars->GetDataType()), static_cast<std::uint64_t>(this->Dims[0]),
+    static_cast<std::uint64_t>(this->Dims[1]), static_cast<std::uint64_t>(this->Dims[2]) };
+  if (key == this->VolumeKey && !this->Volume.Empty())
   {
+    this->Volume.SetWorldToIndex(this->WorldToIndex); // a moved volume: nothing rebuilt
     return true;
   }
-  std::vector<float> values;
-  if (!this->ConvertScalars(scalars, values, 1.0))
+  if (this->ScalarsReadInPlace(scalars))
   {
-    return false;
+    this->Volume = vo::ScalarVolume(this->Dims[0], this->Dims[1], this->Dims[2],
+      static_cast<const float*>(scalars->GetVoidPointer(0)), this->WorldToIndex);
   }
-  this->Volume = vo::ScalarVolume(this->Dims[0], this->Dims[1], this->Dims[2], std::move(values),
-    this->WorldToIndex);
-  this->VolumeSource = scalars;
-  this->VolumeTime = this->GeometryTime;
-  this->TableTime = 0; // the table spans the data range: rebuild it
+  else
+  {
+    std::vector<float> values;
+    if (!this->ConvertScalars(scalars, values, 1.0))
+    {
+      return false;
+    }
+    this->Volume = vo::ScalarVolume(this->Dims[0], this->Dims[1], this->Dims[2],
+      std::move(values), this->WorldToIndex);
+  }
+  ++this->VolumeBuilds;
+  this->VolumeKey = key;
   this->ReportNonFinite(this->Volume.NonFiniteCount());
   return true;
 }
@@ -230,34 +526,42 @@ bool vtkOpticalModelRenderCore::PrepareScalarVolume(vtkDataArray* scalars)
 bool vtkOpticalModelRenderCore::PrepareClassifiedVolume(
   vtkDataArray* scalars, vtkVolumeProperty* property, int tableSize)
 {
-  const vtkMTimeType t = std::max(this->GeometryTime, property->GetMTime());
-  if (this->ClassifiedSource == scalars && this->ClassifiedTime == t && !this->Classified.Empty())
+  vtkPiecewiseFunction* opacityFunction = property->GetScalarOpacity(0);
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
+    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    static_cast<std::uint64_t>(scalars->GetDataType()), Word(static_cast<const void*>(opacityFunction)),
+    Word(opacityFunction), static_cast<std::uint64_t>(tableSize),
+    static_cast<std::uint64_t>(this->Dims[0]), static_cast<std::uint64_t>(this->Dims[1]),
+    static_cast<std::uint64_t>(this->Dims[2]) };
+  if (key == this->ClassifiedKey && !this->Classified.Empty())
   {
+    this->Classified.SetWorldToIndex(this->WorldToIndex);
     return true;
   }
   // VTK's dependent-components convention: components 0-2 are the colour (unsigned char
-  // scaled to [0, 1]), component 3 goes through the scalar opacity function.
+  // scaled to [0, 1]), component 3 goes through the scalar opacity function, tabulated
+  // over its own nodes as the scalar path's table is (data outliers change nothing).
   std::vector<float> values;
   const double scale = scalars->GetDataType() == VTK_UNSIGNED_CHAR ? 1.0 / 255.0 : 1.0;
   if (!this->ConvertScalars(scalars, values, 1.0))
   {
     return false;
   }
-  double range[2];
-  scalars->GetRange(range, 3);
-  const int n = std::max(tableSize, 2);
+  NodeRange nodes;
+  nodes.Add(opacityFunction);
+  const TableDomain domain = DomainOf(nodes, tableSize);
+  const int n = domain.Size;
   std::vector<double> opacity(n);
-  property->GetScalarOpacity(0)->GetTable(range[0], range[1], n, opacity.data());
-  const double toIndex = range[1] > range[0] ? (n - 1) / (range[1] - range[0]) : 0.0;
+  opacityFunction->GetTable(domain.Lo, domain.Hi, n, opacity.data());
   for (std::size_t p = 0; p < values.size(); p += 4)
   {
-    const double x = (values[p + 3] - range[0]) * toIndex;
+    const double x = TableCoordinate(domain, values[p + 3]);
     if (!std::isfinite(x))
     {
       values[p + 3] = std::numeric_limits<float>::quiet_NaN(); // the kernel reads NaN as empty
       continue;
     }
-    const int i = std::clamp(static_cast<int>(x), 0, n - 2);
+    const int i = std::min(static_cast<int>(x), n - 2);
     const double w = std::clamp(x - i, 0.0, 1.0);
     const double alpha = std::clamp(opacity[i] + w * (opacity[i + 1] - opacity[i]), 0.0, 1.0);
     for (int c = 0; c < 3; ++c)
@@ -270,55 +574,96 @@ bool vtkOpticalModelRenderCore::PrepareClassifiedVolume(
   this->Classified = vo::ClassifiedVolume(this->Dims[0], this->Dims[1], this->Dims[2],
     std::move(values), this->WorldToIndex);
   this->ClassifiedMaxColour = vo::MaxUnweightedColour(this->Classified);
-  this->ClassifiedSource = scalars;
-  this->ClassifiedTime = t;
+  ++this->VolumeBuilds;
+  this->ClassifiedKey = key;
   this->ReportNonFinite(this->Classified.NonFiniteCount());
   return true;
 }
 
 bool vtkOpticalModelRenderCore::PrepareTransferFunction(vtkVolumeProperty* property, int tableSize)
 {
-  const double lo = this->Volume.RangeMin(), hi = this->Volume.RangeMax();
-  if (this->TableTime == property->GetMTime() && this->TableSizeBuilt == tableSize &&
-    this->TableRange[0] == lo && this->TableRange[1] == hi)
+  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
+  const bool rgb3 = property->GetColorChannels(0) == 3;
+  vtkColorTransferFunction* colour = rgb3 ? property->GetRGBTransferFunction(0) : nullptr;
+  vtkPiecewiseFunction* grey = rgb3 ? nullptr : property->GetGrayTransferFunction(0);
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(opacity)), Word(opacity),
+    Word(static_cast<const void*>(colour)), Word(colour), Word(static_cast<const void*>(grey)),
+    Word(grey), Word(this->UnitDistance), static_cast<std::uint64_t>(tableSize) };
+  if (key == this->TableKey && this->Table.Size() > 0)
   {
     return true;
   }
-  vtkPiecewiseFunction* opacity = property->GetScalarOpacity(0);
-  const int n = std::max(tableSize, 2);
+  NodeRange nodes;
+  nodes.Add(opacity);
+  nodes.Add(colour);
+  nodes.Add(grey);
+  const TableDomain domain = DomainOf(nodes, tableSize);
+  const double lo = domain.Lo, hi = domain.Hi;
+  const int n = domain.Size;
   std::vector<double> alpha(n), rgb(3 * n);
   opacity->GetTable(lo, hi, n, alpha.data());
-  if (property->GetColorChannels(0) == 3)
+  if (colour)
   {
-    property->GetRGBTransferFunction(0)->GetTable(lo, hi, n, rgb.data());
+    colour->GetTable(lo, hi, n, rgb.data());
   }
   else
   {
-    std::vector<double> grey(n);
-    property->GetGrayTransferFunction(0)->GetTable(lo, hi, n, grey.data());
+    std::vector<double> g(n);
+    grey->GetTable(lo, hi, n, g.data());
     for (int i = 0; i < n; ++i)
     {
-      rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = grey[i];
+      rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = g[i];
     }
   }
   this->Table = vo::TransferFunctionTable(lo, hi, alpha, rgb, this->UnitDistance);
-  this->TableTime = property->GetMTime();
-  this->TableSizeBuilt = tableSize;
-  this->TableRange[0] = lo;
-  this->TableRange[1] = hi;
+  this->TableKey = key;
   return true;
 }
-
 void vtkOpticalModelRenderCore::PrepareUnitDistance(vtkVolumeProperty* property)
 {
   const double unit = property->GetScalarOpacityUnitDistance(0);
   this->UnitDistance = unit;
   if (!(unit > 0) || !std::isfinite(unit))
   {
-    this->Report(Severity::Error,
+    this->ReportOnce("ScalarOpacityUnitDistance", Severity::Error,
       "ScalarOpacityUnitDistance " + Describe(unit) + " is not finite and positive; using 1.");
     this->UnitDistance = 1.0;
   }
+  else
+  {
+    this->ClearReport("ScalarOpacityUnitDistance");
+  }
+}
+
+void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property)
+{
+  // Each warning names the setting and what is rendered instead, once per change.
+  auto warnIf = [this](bool condition, const std::string& topic, const std::string& message) {
+    if (condition)
+    {
+      this->ReportOnce(topic, Severity::Warning, message);
+    }
+    else
+    {
+      this->ClearReport(topic);
+    }
+  };
+  warnIf(property->GetShade(0) != 0, "Shade",
+    "Shade is on, but shading is not implemented yet (it comes with the scattering models): "
+    "the volume is rendered unshaded.");
+  warnIf(vtkVolumeOpticsInternals::UsesGradientOpacity(property), "GradientOpacity",
+    "A gradient opacity function is set, but gradient opacity is not implemented: the "
+    "volume is rendered with the scalar opacity alone (as if DisableGradientOpacity were on).");
+  warnIf(property->GetTransferFunctionMode() != vtkVolumeProperty::TF_1D, "TransferFunctionMode",
+    "TransferFunctionMode is 2D, but 2-D transfer functions are not implemented: the volume "
+    "is rendered with the 1-D colour and scalar opacity functions.");
+  warnIf(vtkVolumeOpticsInternals::NumberOfLabels(property) > 0, "LabelMaps",
+    "Label-map transfer functions are set (SetLabelColor / SetLabelScalarOpacity), but label "
+    "maps are not implemented: the volume is rendered with the component-0 functions, as if "
+    "there were no label map.");
+  warnIf(vtkVolumeOpticsInternals::IsCubicInterpolation(property), "InterpolationType",
+    "InterpolationType is cubic, which is not implemented: the volume is rendered with "
+    "trilinear interpolation.");
 }
 
 bool vtkOpticalModelRenderCore::PrepareSettings(
@@ -337,29 +682,52 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
   s.Simd = params.UseSimd;
 
+  // SampleDistance <= 0 asks for the automatic distance (the default); only a value the
+  // API cannot mean (NaN, infinity) is an error, reported once per value.
   double step = params.SampleDistance;
-  if (!(step > 0) || !std::isfinite(step))
+  std::string stepName = "SampleDistance " + Describe(step);
+  if (!std::isfinite(step))
   {
-    step = 0.5 * this->SmallestWorldSpacing;
-    this->Report(Severity::Error,
+    step = this->AutomaticSampleDistance();
+    stepName = "The automatic sample distance " + Describe(step);
+    this->ReportOnce("SampleDistance", Severity::Error,
       "SampleDistance " + Describe(params.SampleDistance) +
-        " is not finite and positive; using half the smallest voxel spacing, " + Describe(step) +
-        ".");
+        " is not finite; using the automatic sample distance, half the smallest voxel "
+        "spacing, " + Describe(step) + ".");
+  }
+  else
+  {
+    this->ClearReport("SampleDistance");
+    if (step <= 0)
+    {
+      step = this->AutomaticSampleDistance();
+      stepName = "The automatic sample distance " + Describe(step);
+    }
   }
   if (this->WorldDiagonal / step > MaxStepsPerRay)
   {
     step = this->WorldDiagonal / MaxStepsPerRay;
-    this->Report(Severity::Warning,
-      "SampleDistance " + Describe(params.SampleDistance) +
-        " would take more than 2^20 steps across the volume; using " + Describe(step) + ".");
+    this->ReportOnce("SampleDistanceSteps", Severity::Warning,
+      stepName + " would take more than 2^20 steps across the volume; using " + Describe(step) +
+        ".");
+  }
+  else
+  {
+    this->ClearReport("SampleDistanceSteps");
   }
   s.SampleDistance = step;
 
   s.EarlyTerminationError = params.EarlyTerminationError;
   if (!(s.EarlyTerminationError >= 0))
   {
-    this->Report(Severity::Error, "EarlyTerminationError must be >= 0; using 1e-3.");
+    this->ReportOnce("EarlyTerminationError", Severity::Error,
+      "EarlyTerminationError " + Describe(params.EarlyTerminationError) +
+        " is not >= 0; using 1e-3.");
     s.EarlyTerminationError = 1.0e-3;
+  }
+  else
+  {
+    this->ClearReport("EarlyTerminationError");
   }
   s.BackgroundRadianceBound =
     std::isfinite(params.BackgroundRadianceBound) && params.BackgroundRadianceBound >= 0
@@ -380,7 +748,11 @@ void vtkOpticalModelRenderCore::PrintParameters(
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
   os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 3)] << "\n";
-  os << indent << "SampleDistance: " << p.SampleDistance << "\n";
+  os << indent << "SampleDistance: " << p.SampleDistance
+     << (p.SampleDistance <= 0 ? " (automatic: half the smallest voxel spacing)" : "") << "\n";
+  static const char* vectorModes[] = { "Disabled", "Magnitude", "Component" };
+  os << indent << "VectorMode: " << vectorModes[std::clamp(p.VectorMode, -1, 1) + 1]
+     << " (component " << p.VectorComponent << ")\n";
   os << indent << "Jitter: " << (p.Jitter ? "On" : "Off") << " (seed " << p.JitterSeed << ")\n";
   os << indent << "UseSimd: " << (p.UseSimd ? "On" : "Off")
      << (vo::SimdAvailable() ? " (AVX2 available)" : " (no AVX2 on this CPU or build)") << "\n";
@@ -388,14 +760,55 @@ void vtkOpticalModelRenderCore::PrintParameters(
   os << indent << "NumberOfThreads: " << p.NumberOfThreads << "\n";
 }
 
-vo::PixelRays vtkOpticalModelRenderCore::RaysFromCamera(
-  vtkCamera* camera, double aspect, int width, int height)
+bool vtkOpticalModelRenderCore::RaysFromCamera(
+  vtkCamera* camera, double aspect, int width, int height, bool fromEye, vo::PixelRays& rays)
 {
   vtkMatrix4x4* worldToClip = camera->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
   vo::Mat4 clipToWorld;
-  vo::Invert(ToMat4(worldToClip), clipToWorld);
   const double* eye = camera->GetPosition();
-  return vo::PixelRays(clipToWorld, { eye[0], eye[1], eye[2] }, width, height);
+  bool valid = vo::Invert(ToMat4(worldToClip), clipToWorld);
+  if (valid)
+  {
+    rays = vo::PixelRays(clipToWorld, { eye[0], eye[1], eye[2] }, width, height, fromEye);
+    // The corner rays span all the others: if they are finite and not empty, all are.
+    for (int corner = 0; corner < 4 && valid; ++corner)
+    {
+      const vo::Ray r = rays.Generate((corner & 1) ? width - 1 : 0, (corner & 2) ? height - 1 : 0);
+      valid = vo::IsFinite(r.Origin) && vo::IsFinite(r.Direction) && std::isfinite(r.TMax) &&
+        r.TMax > 0 && std::isfinite(r.EyeDistance);
+    }
+  }
+  if (!valid)
+  {
+    rays = vo::PixelRays();
+    this->ReportOnce("Camera", Severity::Error,
+      "The camera's projection cannot be inverted (view-up parallel to the direction of "
+      "projection, a zero view angle or parallel scale, or equal near and far clipping "
+      "planes): nothing is rendered (a transparent image).");
+    return false;
+  }
+  this->ClearReport("Camera");
+  return true;
+}
+
+bool vtkOpticalModelRenderCore::VolumeBehindEye(vtkCamera* camera) const
+{
+  if (camera->GetParallelProjection())
+  {
+    return false; // the near plane may lie behind the position: the clipping range decides
+  }
+  const double* eye = camera->GetPosition();
+  const double* dop = camera->GetDirectionOfProjection();
+  const double* b = this->WorldBounds;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const double p[3] = { b[(corner & 1) ? 1 : 0], b[(corner & 2) ? 3 : 2], b[(corner & 4) ? 5 : 4] };
+    if ((p[0] - eye[0]) * dop[0] + (p[1] - eye[1]) * dop[1] + (p[2] - eye[2]) * dop[2] > 0)
+    {
+      return false;
+    }
+  }
+  return true;
 }
 
 void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const

@@ -14,15 +14,17 @@
 #define vtkOpticalModelRenderCore_h
 
 #include "vo/Render.h"
+#include "vtkDataArray.h" // for vtkSmartPointer<vtkDataArray>
 #include "vtkIndent.h"
+#include "vtkSmartPointer.h"
 #include "vtkType.h"
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
 class vtkCamera;
-class vtkDataArray;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkObject;
@@ -33,7 +35,7 @@ struct vtkOpticalModelParameters
 {
   int OpticalModel = 2; ///< vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION
   int CompositingOrder = 0;
-  double SampleDistance = 1.0;
+  double SampleDistance = -1.0; ///< world units; <= 0: automatic (AutomaticSampleDistance)
   double EarlyTerminationError = 1.0e-3;
   double BackgroundRadianceBound = 1.0;
   int NumberOfThreads = 0; ///< 0: all cores
@@ -43,6 +45,8 @@ struct vtkOpticalModelParameters
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
+  int VectorMode = -1; ///< vtkOpticalModelVolumeMapper::DISABLED, MAGNITUDE or COMPONENT
+  int VectorComponent = 0;
 
   /// The parameters of a mapper or ray caster: both have the same settings.
   template <class Renderer>
@@ -59,6 +63,8 @@ struct vtkOpticalModelParameters
     p.Jitter = r->GetJitter();
     p.JitterSeed = r->GetJitterSeed();
     p.UseSimd = r->GetUseSimd();
+    p.VectorMode = r->GetVectorMode();
+    p.VectorComponent = r->GetVectorComponent();
     return p;
   }
 };
@@ -80,8 +86,28 @@ public:
   /// Prints the settings shared by the mapper and the ray caster.
   static void PrintParameters(const vtkOpticalModelParameters& p, ostream& os, vtkIndent indent);
 
-  /// Rays of `camera` over a width x height grid with the given aspect ratio.
-  static vo::PixelRays RaysFromCamera(vtkCamera* camera, double aspect, int width, int height);
+  /**
+   * Rays of `camera` over a width x height grid with the given aspect ratio. `fromEye`:
+   * rays start at the eye (perspective) or the eye's plane (parallel) instead of the near
+   * plane. Returns false, after an error naming the cause, for a camera whose projection
+   * cannot be inverted (view-up parallel to the view direction, zero view angle or
+   * parallel scale, equal clipping planes).
+   */
+  bool RaysFromCamera(
+    vtkCamera* camera, double aspect, int width, int height, bool fromEye, vo::PixelRays& rays);
+
+  /// Whether the prepared volume lies entirely behind the eye of a perspective `camera`
+  /// (then nothing of it can be seen).
+  bool VolumeBehindEye(vtkCamera* camera) const;
+
+  /// The sample distance, in world units, that a SampleDistance <= 0 means: half the
+  /// smallest voxel spacing in the world (after Prepare succeeded).
+  double AutomaticSampleDistance() const { return 0.5 * this->SmallestWorldSpacing; }
+
+  /// For tests and profiling: how many times the kernel volume was built from the input
+  /// (converted, copied or viewed), and whether the current one reads the input in place.
+  std::int64_t GetVolumeBuildCount() const { return this->VolumeBuilds; }
+  bool ReadsInputInPlace() const;
 
   /// World-space bounds of the prepared volume (after Prepare succeeded).
   void GetWorldBounds(double bounds[6]) const;
@@ -96,8 +122,10 @@ private:
   void PrepareUnitDistance(vtkVolumeProperty* property);
   bool ConvertScalars(vtkDataArray* scalars, std::vector<float>& values, double scale);
   void ReportNonFinite(std::int64_t count);
-  bool PrepareScalarVolume(vtkDataArray* scalars);
+  bool PrepareScalarVolume(vtkDataArray* scalars, const vtkOpticalModelParameters& params);
   bool PrepareClassifiedVolume(vtkDataArray* scalars, vtkVolumeProperty* property, int tableSize);
+  bool PrepareScalars(vtkImageData* image, vtkDataArray* scalars, bool cellScalars,
+    vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
   bool PrepareTransferFunction(vtkVolumeProperty* property, int tableSize);
   bool PrepareSettings(vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
 
@@ -107,12 +135,26 @@ private:
     Error
   };
   void Report(Severity severity, const std::string& message) const;
+  /// Reports `message` under `topic` unless it is the message last reported there: a
+  /// setting's warning appears once per change of the setting, not once per render.
+  void ReportOnce(const std::string& topic, Severity severity, const std::string& message);
+  /// The condition of `topic` is gone: its next message is reported again.
+  void ClearReport(const std::string& topic) { this->Reported.erase(topic); }
+  void WarnIgnoredSettings(vtkVolumeProperty* property);
+  /// Whether the scalars need a kernel-owned copy (anything but one-component float point
+  /// data in VTK's standard layout is converted).
+  bool ScalarsReadInPlace(vtkDataArray* scalars) const;
+  bool BuildScalarValues(vtkDataArray* scalars, std::vector<float>& values);
 
   vtkObject* Owner;
+  std::map<std::string, std::string> Reported; // topic -> last message reported
+  // The scalars rendered: the input's array, or a point array converted from cell data or
+  // from a vector array (magnitude or one component), owned here.
+  vtkSmartPointer<vtkDataArray> Derived;
+  std::vector<std::uint64_t> DerivedKey;
   // The input's grid.
   int Dims[3] = { 0, 0, 0 };
   vo::Mat4 WorldToIndex;
-  vtkMTimeType GeometryTime = 0;
   double UnitDistance = 1.0;
 
   // One-component input: scalars and a transfer-function table.
@@ -122,20 +164,19 @@ private:
   bool UseClassified = false;
   vo::ClassifiedVolume Classified;
   double ClassifiedMaxColour = 1.0;
-  const void* ClassifiedSource = nullptr;
-  vtkMTimeType ClassifiedTime = 0;
   vo::RenderSettings Settings;
   int NumberOfThreads = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
   double SmallestWorldSpacing = 1.0;
   double WorldDiagonal = 0.0;
 
-  // What the cached volume and table were built from.
-  vtkMTimeType VolumeTime = 0;
-  const void* VolumeSource = nullptr;
-  vtkMTimeType TableTime = 0;
-  int TableSizeBuilt = 0;
-  double TableRange[2] = { 0, 0 };
+  // What the cached volumes and the table were built from (see the Key structs in the
+  // .cxx): the source objects' identities and modification times, sizes and settings.
+  // The placement is not part of any key: it is set on the cached volume every render.
+  std::vector<std::uint64_t> VolumeKey;
+  std::vector<std::uint64_t> ClassifiedKey;
+  std::vector<std::uint64_t> TableKey;
+  std::int64_t VolumeBuilds = 0;
 };
 
 #endif

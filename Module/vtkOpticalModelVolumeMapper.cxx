@@ -111,8 +111,18 @@ vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
 
 void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 {
-  vtkNew<vtkTimerLog> timer;
-  timer->StartTimer();
+  // TimeToDraw is this call's time on every path, early returns and aborts included.
+  struct DrawTimer
+  {
+    vtkOpticalModelVolumeMapper* Mapper;
+    vtkNew<vtkTimerLog> Timer;
+    ~DrawTimer()
+    {
+      this->Timer->StopTimer();
+      this->Mapper->TimeToDraw = this->Timer->GetElapsedTime();
+    }
+  } drawTimer{ this, {} };
+  drawTimer.Timer->StartTimer();
   this->LastNumberOfSamples = 0;
 
   vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
@@ -130,12 +140,16 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 
   int width, height, x0, y0;
   ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
-  if (width <= 0 || height <= 0)
+  vtkCamera* camera = ren->GetActiveCamera();
+  if (width <= 0 || height <= 0 || this->Core->VolumeBehindEye(camera))
+  {
+    return; // nothing of the volume can be seen
+  }
+  vo::PixelRays rays;
+  if (!this->Core->RaysFromCamera(camera, ren->GetTiledAspectRatio(), width, height, false, rays))
   {
     return;
   }
-  const vo::PixelRays rays = vtkOpticalModelRenderCore::RaysFromCamera(
-    ren->GetActiveCamera(), ren->GetTiledAspectRatio(), width, height);
 
   // Opaque geometry has been drawn already; its depth ends the rays.
   this->Depth.resize(static_cast<std::size_t>(width) * height);
@@ -155,9 +169,16 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return; // the window discards this frame
   }
   this->Display->Draw(ren, *this->Frame);
+}
 
-  timer->StopTimer();
-  this->TimeToDraw = timer->GetElapsedTime();
+vtkIdType vtkOpticalModelVolumeMapper::GetNumberOfVolumeBuilds() const
+{
+  return static_cast<vtkIdType>(this->Core->GetVolumeBuildCount());
+}
+
+bool vtkOpticalModelVolumeMapper::GetReadsInputInPlace() const
+{
+  return this->Core->ReadsInputInPlace();
 }
 
 void vtkOpticalModelVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)

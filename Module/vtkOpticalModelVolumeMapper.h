@@ -19,10 +19,12 @@
  *   EarlyTerminationError, the largest error it may add to any pixel channel.
  * - Both compositing orders are available (SetCompositingOrder); they agree to rounding.
  *
- * Limitations: shading, gradient opacity, blend modes other than composite, cropping
- * and clipping planes are not implemented yet (a property with Shade on renders
- * unshaded). The sampling lattice is anchored at the eye, so images do not change
- * when clipping planes move.
+ * Limitations: shading, gradient opacity, 2-D transfer functions and label maps are not
+ * implemented; each is warned about once per change and rendered without it (Shade on
+ * renders unshaded). Cell scalars are rendered as point scalars averaged from the cells
+ * around each point (as vtkCellDataToPointData). docs/settings.md lists what is done
+ * with every VTK volume setting. The sampling lattice is anchored at the eye, so images
+ * do not change when clipping planes move.
  *
  * @sa vtkOpticalModelRayCaster vtkFixedPointVolumeRayCastMapper
  */
@@ -100,12 +102,32 @@ public:
 
   ///@{
   /**
-   * Distance between samples along a ray, in world units (default 1, as in
-   * vtkFixedPointVolumeRayCastMapper). A value that is not finite and positive is
-   * reported and replaced by half the smallest voxel spacing.
+   * Distance between samples along a ray, in world units. A value <= 0 (the default, -1)
+   * means automatic: half the smallest voxel spacing in the world (after the volume's
+   * matrix), so data in any unit gets about two samples per voxel. A positive value is
+   * used as given; NaN or infinity is reported once and replaced by the automatic value.
    */
   vtkSetMacro(SampleDistance, double);
   vtkGetMacro(SampleDistance, double);
+  ///@}
+
+  /// How multi-component scalars (IndependentComponents on, or not 4 components) are
+  /// reduced to the one scalar the transfer functions classify (as vtkSmartVolumeMapper).
+  enum VectorModes
+  {
+    DISABLED = -1, ///< such scalars are an error (default)
+    MAGNITUDE = 0, ///< the Euclidean norm of each tuple
+    COMPONENT = 1  ///< component VectorComponent of each tuple
+  };
+  ///@{
+  /** The vector mode (default DISABLED) and the component COMPONENT selects (default 0). */
+  vtkSetClampMacro(VectorMode, int, DISABLED, COMPONENT);
+  vtkGetMacro(VectorMode, int);
+  void SetVectorModeToMagnitude() { this->SetVectorMode(MAGNITUDE); }
+  void SetVectorModeToComponent() { this->SetVectorMode(COMPONENT); }
+  void SetVectorModeToDisabled() { this->SetVectorMode(DISABLED); }
+  vtkSetMacro(VectorComponent, int);
+  vtkGetMacro(VectorComponent, int);
   ///@}
 
   ///@{
@@ -164,6 +186,14 @@ public:
   /** Ray segments integrated in the last render (for ns/sample measurements). */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
+  /**
+   * For tests and profiling: how many times the kernel volume has been built from the
+   * input (a camera or volume move builds nothing), and whether the current one reads
+   * the input's float array in place (no copy).
+   */
+  vtkIdType GetNumberOfVolumeBuilds() const;
+  bool GetReadsInputInPlace() const;
+
   void Render(vtkRenderer* ren, vtkVolume* vol) override;
   void ReleaseGraphicsResources(vtkWindow*) override;
 
@@ -173,9 +203,11 @@ protected:
 
   int OpticalModel = EMISSION_ABSORPTION;
   int CompositingOrder = FRONT_TO_BACK;
-  double SampleDistance = 1.0;
+  double SampleDistance = -1.0;
   double EarlyTerminationError = 1.0e-3;
   int NumberOfThreads = 0;
+  int VectorMode = DISABLED;
+  int VectorComponent = 0;
   int Traversal = EQUIDISTANT;
   int Quadrature = MIDPOINT;
   bool Jitter = false;

@@ -109,6 +109,66 @@ bool ShouldAbort(A* algorithm)
   }
 }
 
+// vtkVolumeProperty settings whose API differs between VTK 9.1 and later: detected, not
+// assumed, so the module builds against every VTK it supports. Unknown API: not set.
+template <class P, class = void>
+struct HasGradientOpacityQuery : std::false_type
+{
+};
+template <class P>
+struct HasGradientOpacityQuery<P, std::void_t<decltype(std::declval<P&>().HasGradientOpacity(0))>>
+  : std::true_type
+{
+};
+/// Whether the property asks for gradient opacity (a function set and not disabled).
+template <class P>
+bool UsesGradientOpacity(P* property)
+{
+  if constexpr (HasGradientOpacityQuery<P>::value)
+  {
+    return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
+  }
+  else
+  {
+    return false;
+  }
+}
+
+template <class P, class = void>
+struct HasLabelMaps : std::false_type
+{
+};
+template <class P>
+struct HasLabelMaps<P, std::void_t<decltype(std::declval<P&>().GetNumberOfLabels())>>
+  : std::true_type
+{
+};
+/// Number of label-map transfer functions of the property (0 before label maps existed).
+template <class P>
+std::size_t NumberOfLabels(P* property)
+{
+  if constexpr (HasLabelMaps<P>::value)
+  {
+    return property->GetNumberOfLabels();
+  }
+  else
+  {
+    return 0;
+  }
+}
+
+/// Whether the property asks for cubic interpolation (VTK_CUBIC_INTERPOLATION, VTK 9.3+).
+template <class P>
+bool IsCubicInterpolation(P* property)
+{
+#ifdef VTK_CUBIC_INTERPOLATION
+  return property->GetInterpolationType() == VTK_CUBIC_INTERPOLATION;
+#else
+  (void)property;
+  return false;
+#endif
+}
+
 /// RequestUpdateExtent for an algorithm that needs its whole input image whatever part of
 /// the output is requested.
 inline void RequestWholeInputExtent(vtkInformationVector** inputVector)

@@ -21,10 +21,12 @@ gtest_discover_tests(volumeoptics-kernel-tests
 add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
-  Vtk/TestRayCaster.cxx)
+  Vtk/TestRayCaster.cxx
+  Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
   VolumeOptics::VolumeOptics
   VTK::CommonTransforms
+  VTK::FiltersCore
   VTK::FiltersSources
   VTK::RenderingOpenGL2
   VTK::RenderingVolumeOpenGL2

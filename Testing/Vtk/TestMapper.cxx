@@ -320,7 +320,7 @@ TEST(Mapper, BadInputRendersNothingAndSaysWhy)
     bool Visible;
   };
   for (const Case& c : { Case{ nan, 0.2, "NaN", true }, Case{ flat, 0.2, "one point thick", false },
-         Case{ Blob(), -1.0, "SampleDistance", true }, Case{ Blob(), std::nan(""), "SampleDistance", true } })
+         Case{ Blob(), std::nan(""), "SampleDistance", true } })
   {
     Window win;
     vtkNew<vtkOpticalModelVolumeMapper> mapper;

@@ -28,45 +28,6 @@ const int SlabDims[3] = { 3, 3, 5 };
 const double SlabSpacing[3] = { 1.0, 1.0, 0.5 }; // 2 world units thick along z
 const double Zero[3] = { 0, 0, 0 };
 
-vtkSmartPointer<vtkCamera> TopDown(double cx, double cy, double top)
-{
-  auto cam = vtkSmartPointer<vtkCamera>::New();
-  cam->ParallelProjectionOn();
-  cam->SetParallelScale(0.5);
-  cam->SetFocalPoint(cx, cy, 0);
-  cam->SetPosition(cx, cy, top + 10);
-  cam->SetViewUp(0, 1, 0);
-  return cam;
-}
-
-struct Output
-{
-  std::vector<float> Rgba, T;
-  int W = 0, H = 0;
-};
-
-Output Execute(vtkOpticalModelRayCaster* rc)
-{
-  rc->Update();
-  vtkImageData* out = rc->GetOutput();
-  Output o;
-  int dims[3];
-  out->GetDimensions(dims);
-  o.W = dims[0];
-  o.H = dims[1];
-  auto* rad = vtkFloatArray::SafeDownCast(out->GetPointData()->GetArray("Radiance"));
-  auto* tr = vtkFloatArray::SafeDownCast(out->GetPointData()->GetArray("Transmittance"));
-  EXPECT_NE(rad, nullptr);
-  EXPECT_NE(tr, nullptr);
-  if (rad && tr)
-  {
-    EXPECT_EQ(rad->GetNumberOfComponents(), 4);
-    o.Rgba.assign(rad->GetPointer(0), rad->GetPointer(0) + 4 * rad->GetNumberOfTuples());
-    o.T.assign(tr->GetPointer(0), tr->GetPointer(0) + tr->GetNumberOfTuples());
-  }
-  return o;
-}
-
 vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
   auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
@@ -79,43 +40,6 @@ vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolum
   return rc;
 }
 
-bool AllFinite(const Output& o)
-{
-  for (float v : o.Rgba)
-  {
-    if (!std::isfinite(v))
-    {
-      return false;
-    }
-  }
-  for (float v : o.T)
-  {
-    if (!std::isfinite(v))
-    {
-      return false;
-    }
-  }
-  return true;
-}
-
-bool Transparent(const Output& o)
-{
-  for (float v : o.Rgba)
-  {
-    if (v != 0.f)
-    {
-      return false;
-    }
-  }
-  for (float v : o.T)
-  {
-    if (v != 1.f)
-    {
-      return false;
-    }
-  }
-  return !o.T.empty();
-}
 }
 
 // VTK's opacity alpha is per ScalarOpacityUnitDistance u: a slab of thickness D has
@@ -378,14 +302,6 @@ TEST(RayCasterBadInput, EmptyThinOrScalarlessVolumes)
   four->Fill(0.5);
   independent->GetPointData()->SetScalars(four);
   cases.push_back({ "four independent components", independent, "4 components" });
-  auto cells = vtkSmartPointer<vtkImageData>::New();
-  cells->SetDimensions(4, 4, 4);
-  vtkNew<vtkFloatArray> cellValues;
-  cellValues->SetNumberOfTuples(cells->GetNumberOfCells());
-  cellValues->Fill(1.0);
-  cells->GetCellData()->SetScalars(cellValues);
-  cases.push_back({ "cell scalars", cells, "Cell scalars" });
-
   for (const Case& c : cases)
   {
     auto rc = SlabCaster(c.Image, p);
@@ -401,7 +317,8 @@ TEST(RayCasterBadInput, AbsurdParameters)
   auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 5.0; });
   auto p = MakeProperty({ { 0, 0.3 }, { 10, 0.3 } }, { { 0, { 1, 1, 1 } }, { 10, { 1, 1, 1 } } }, 1.0);
 
-  // A bad sample distance falls back to half the smallest spacing, bit for bit.
+  // A sample distance <= 0 is the automatic one, half the smallest spacing, silently; a
+  // non-finite one falls back to it with an error. Both bit for bit.
   auto reference = SlabCaster(img, p);
   reference->SetSampleDistance(0.25);
   const Output ref = Execute(reference);
@@ -411,7 +328,7 @@ TEST(RayCasterBadInput, AbsurdParameters)
     rc->SetSampleDistance(step);
     MessageLog log(rc);
     const Output o = Execute(rc);
-    EXPECT_TRUE(log.Has("SampleDistance")) << step;
+    EXPECT_EQ(log.Has("SampleDistance"), !std::isfinite(step)) << step << log.All();
     ASSERT_TRUE(AllFinite(o));
     EXPECT_EQ(0, std::memcmp(o.Rgba.data(), ref.Rgba.data(), ref.Rgba.size() * sizeof(float))) << step;
   }
@@ -453,5 +370,6 @@ TEST(RayCasterBadInput, AbsurdParameters)
   const Output z = Execute(zero);
   EXPECT_EQ(z.W, 1);
   EXPECT_EQ(z.H, 1);
+  EXPECT_TRUE(Transparent(z));
   EXPECT_TRUE(sizeLog.Has("OutputSize"));
 }

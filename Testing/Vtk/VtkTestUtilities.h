@@ -1,7 +1,10 @@
 // Helpers for the VTK-level tests: synthetic volumes, properties, error capture.
 #pragma once
 
+#include "vtkOpticalModelRayCaster.h"
+
 #include "vtkCallbackCommand.h"
+#include "vtkCamera.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
@@ -13,6 +16,9 @@
 #include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 
+#include <gtest/gtest.h>
+
+#include <array>
 #include <cmath>
 #include <functional>
 #include <string>
@@ -44,6 +50,16 @@ public:
     return false;
   }
   std::size_t Count() const { return this->Messages.size(); }
+  /// Number of messages that contain `fragment`.
+  std::size_t Count(const std::string& fragment) const
+  {
+    std::size_t n = 0;
+    for (const auto& m : this->Messages)
+    {
+      n += m.find(fragment) != std::string::npos ? 1 : 0;
+    }
+    return n;
+  }
   std::string All() const
   {
     std::string s;
@@ -116,6 +132,87 @@ inline vtkSmartPointer<vtkVolumeProperty> MakeProperty(
   p->SetInterpolationType(linear ? VTK_LINEAR_INTERPOLATION : VTK_NEAREST_INTERPOLATION);
   p->ShadeOff();
   return p;
+}
+
+/// A parallel camera looking down -z at (cx, cy), 10 above `top`, half height 0.5.
+inline vtkSmartPointer<vtkCamera> TopDown(double cx, double cy, double top)
+{
+  auto cam = vtkSmartPointer<vtkCamera>::New();
+  cam->ParallelProjectionOn();
+  cam->SetParallelScale(0.5);
+  cam->SetFocalPoint(cx, cy, 0);
+  cam->SetPosition(cx, cy, top + 10);
+  cam->SetViewUp(0, 1, 0);
+  return cam;
+}
+
+/// The ray caster's output: premultiplied RGBA and transmittance per pixel.
+struct Output
+{
+  std::vector<float> Rgba, T;
+  int W = 0, H = 0;
+};
+
+/// Updates the caster and copies its two output arrays.
+inline Output Execute(vtkOpticalModelRayCaster* rc)
+{
+  rc->Update();
+  vtkImageData* out = rc->GetOutput();
+  Output o;
+  int dims[3];
+  out->GetDimensions(dims);
+  o.W = dims[0];
+  o.H = dims[1];
+  auto* rad = vtkFloatArray::SafeDownCast(out->GetPointData()->GetArray("Radiance"));
+  auto* tr = vtkFloatArray::SafeDownCast(out->GetPointData()->GetArray("Transmittance"));
+  EXPECT_NE(rad, nullptr);
+  EXPECT_NE(tr, nullptr);
+  if (rad && tr)
+  {
+    EXPECT_EQ(rad->GetNumberOfComponents(), 4);
+    o.Rgba.assign(rad->GetPointer(0), rad->GetPointer(0) + 4 * rad->GetNumberOfTuples());
+    o.T.assign(tr->GetPointer(0), tr->GetPointer(0) + tr->GetNumberOfTuples());
+  }
+  return o;
+}
+
+inline bool AllFinite(const Output& o)
+{
+  for (float v : o.Rgba)
+  {
+    if (!std::isfinite(v))
+    {
+      return false;
+    }
+  }
+  for (float v : o.T)
+  {
+    if (!std::isfinite(v))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// Radiance 0 and transmittance 1 everywhere (and not empty).
+inline bool Transparent(const Output& o)
+{
+  for (float v : o.Rgba)
+  {
+    if (v != 0.f)
+    {
+      return false;
+    }
+  }
+  for (float v : o.T)
+  {
+    if (v != 1.f)
+    {
+      return false;
+    }
+  }
+  return !o.T.empty();
 }
 
 } // namespace vo_vtk_test

@@ -6,11 +6,12 @@
 namespace vo
 {
 
-PixelRays::PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height)
+PixelRays::PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height, bool fromEye)
   : ClipToWorld(clipToWorld)
   , Eye(eye)
   , W(width)
   , H(height)
+  , FromEye(fromEye)
 {
 }
 
@@ -85,6 +86,10 @@ Ray PixelRays::Generate(int px, int py) const
   r.TMin = 0.0;
   r.TMax = len;
   r.EyeDistance = Dot(nearPt - this->Eye, r.Direction);
+  if (this->FromEye && r.EyeDistance > 0)
+  {
+    r.TMin = -r.EyeDistance;
+  }
   return r;
 }
 

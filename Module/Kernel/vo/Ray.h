@@ -27,11 +27,16 @@ struct Ray
 /// projection-view matrix), so perspective and parallel projections, off-axis
 /// frusta and tiled viewports all go through one path. Rays start on the near plane
 /// and end on the far plane, as VTK's own mappers clip them; `eye` is the camera position.
+/// With `fromEye`, rays whose near point lies in front of the eye start at the eye
+/// (perspective) or at the eye's plane (parallel) instead: a renderer without a depth
+/// buffer has no reason to lose the medium between the eye and the near plane. Ray
+/// origins stay on the near plane (TMin becomes -EyeDistance), so the samples and the
+/// depth-buffer distances do not move.
 class PixelRays
 {
 public:
   PixelRays() = default;
-  PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height);
+  PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height, bool fromEye = false);
 
   /// A camera from look-at parameters; viewAngleDeg is the full vertical angle
   /// (vtkCamera::ViewAngle), parallelScale the half height (vtkCamera::ParallelScale).
@@ -55,6 +60,7 @@ private:
   Vec3 Eye;
   int W = 0;
   int H = 0;
+  bool FromEye = false;
 };
 
 /// The part [t0, t1] of a ray's parameter range that lies in the closed box
