@@ -179,6 +179,11 @@ int vtkOpticalModelRayCaster::RequestData(
              this->VolumeProperty, params))
   {
     camera->DeepCopy(this->Camera);
+    // vtkCamera::DeepCopy leaves out an explicit projection: keep the user's.
+    camera->SetExplicitProjectionTransformMatrix(
+      this->Camera->GetExplicitProjectionTransformMatrix());
+    camera->SetUseExplicitProjectionTransformMatrix(
+      this->Camera->GetUseExplicitProjectionTransformMatrix());
     visible = true;
     if (this->ResetClippingRange)
     {

@@ -10,6 +10,7 @@
 #include "vtkLevoyClassifier.h"
 #include "vtkLevoyShader.h"
 #include "vtkCamera.h"
+#include "vtkCullerCollection.h"
 #include "vtkFixedPointVolumeRayCastMapper.h"
 #include "vtkFloatArray.h"
 #include "vtkPlaneSource.h"
@@ -346,4 +347,96 @@ TEST(Mapper, BadInputRendersNothingAndSaysWhy)
   m->Print(s);
   EXPECT_NE(s.str().find("CompositingOrder: BackToFront"), std::string::npos);
   EXPECT_NE(s.str().find("OpticalModel: AbsorptionOnly"), std::string::npos);
+}
+
+/// The sum of the frame's RGB (the background is black: 0 means nothing was drawn).
+double Brightness(const std::vector<float>& px)
+{
+  double sum = 0;
+  for (float v : px)
+  {
+    EXPECT_TRUE(std::isfinite(v));
+    sum += v;
+  }
+  return sum;
+}
+
+// A camera whose projection cannot be inverted is refused with an error that says so, and
+// nothing is drawn. A volume behind the eye is simply not drawn.
+TEST(Mapper, SingularCameraIsRefusedAndAVolumeBehindTheEyeIsNothing)
+{
+  {
+    Window win;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(Blob());
+    MessageLog log(mapper);
+    win.Show(mapper, BlobProperty());
+    ASSERT_GT(Brightness(win.Pixels()), 100.0) << "the volume is in view";
+    // A parallel camera of zero height: its projection has no inverse.
+    vtkCamera* cam = win.Ren->GetActiveCamera();
+    cam->ParallelProjectionOn();
+    cam->SetParallelScale(0);
+    // The renderer's frustum culler would drop the volume before the mapper sees the
+    // camera; without it the mapper is asked to render, and must refuse.
+    win.Ren->GetCullers()->RemoveAllItems();
+    EXPECT_EQ(Brightness(win.Pixels()), 0.0);
+    EXPECT_TRUE(log.Has("camera's projection cannot be inverted")) << log.All();
+  }
+  {
+    Window win;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(Blob());
+    MessageLog log(mapper);
+    win.Show(mapper, BlobProperty());
+    vtkCamera* cam = win.Ren->GetActiveCamera();
+    cam->SetPosition(5.8, 5.7, 30);
+    cam->SetFocalPoint(5.8, 5.7, 40); // looking away
+    win.Ren->ResetCameraClippingRange();
+    EXPECT_EQ(Brightness(win.Pixels()), 0.0);
+    EXPECT_EQ(log.Count(), 0u) << log.All();
+  }
+}
+
+// TimeToDraw is the time of the last Render call on every path: an early return (a thin
+// volume) takes microseconds, not the previous frame's milliseconds.
+TEST(Mapper, TimeToDrawIsSetOnEveryPath)
+{
+  Window win;
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  mapper->SetInputData(Blob());
+  mapper->SetSampleDistance(0.01); // a slow frame
+  MessageLog log(mapper);
+  win.Show(mapper, BlobProperty());
+  win.Pixels();
+  const double full = mapper->GetTimeToDraw();
+  ASSERT_GT(full, 0.0);
+  const int thin[3] = { 6, 6, 1 };
+  const double sp[3] = { 1, 1, 1 };
+  mapper->SetInputData(MakeImage(thin, sp, Zero, [](double, double, double) { return 50; }));
+  win.Pixels();
+  EXPECT_TRUE(log.Has("one point thick"));
+  EXPECT_LT(mapper->GetTimeToDraw(), full);
+}
+
+// The mapper shares the ray caster's adapter: an unimplemented setting is warned once per
+// change over several renders, and the default sample distance is automatic.
+TEST(Mapper, IgnoredSettingsAreWarnedOncePerChange)
+{
+  Window win;
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  EXPECT_LE(mapper->GetSampleDistance(), 0.0) << "automatic by default";
+  mapper->SetInputData(Blob());
+  MessageLog log(mapper);
+  auto prop = BlobProperty();
+  prop->ShadeOn();
+  win.Show(mapper, prop);
+  win.Pixels();
+  win.Pixels();
+  EXPECT_EQ(log.Count("Shade is on"), 1u) << log.All();
+  prop->ShadeOff();
+  win.Pixels();
+  prop->ShadeOn();
+  win.Pixels();
+  EXPECT_EQ(log.Count("Shade is on"), 2u) << log.All();
+  EXPECT_EQ(log.Count(), 2u) << log.All();
 }

@@ -404,12 +404,22 @@ TEST(VtkAdapter, SingularCameraIsRefusedAndAVolumeBehindTheEyeIsNothing)
     rc->GetCamera()->SetParallelScale(8);
     ASSERT_FALSE(Transparent(Execute(rc))) << "the volume is in view";
 
-    // View-up parallel to the direction of projection.
+    // A projection with no inverse: zero height (parallel), an explicit zero matrix
+    // (perspective). (A view-up parallel to the view direction is not one in VTK 9.2:
+    // vtkCamera then picks another up vector.)
     auto singular = ObliqueCaster(img, BlobProperty());
     singular->GetCamera()->SetParallelProjection(parallel);
-    singular->GetCamera()->SetPosition(5, 5, 30);
-    singular->GetCamera()->SetFocalPoint(5, 5, 5);
-    singular->GetCamera()->SetViewUp(0, 0, 1);
+    vtkNew<vtkMatrix4x4> zero;
+    zero->Zero();
+    if (parallel)
+    {
+      singular->GetCamera()->SetParallelScale(0);
+    }
+    else
+    {
+      singular->GetCamera()->SetExplicitProjectionTransformMatrix(zero);
+      singular->GetCamera()->UseExplicitProjectionTransformMatrixOn();
+    }
     MessageLog log(singular);
     EXPECT_TRUE(Transparent(Execute(singular))) << parallel;
     EXPECT_TRUE(log.Has("camera's projection cannot be inverted")) << log.All();
