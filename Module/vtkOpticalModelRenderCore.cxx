@@ -704,6 +704,11 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
       stepName = "The automatic sample distance " + Describe(step);
     }
   }
+  if (params.SampleDistanceScale > 1 && std::isfinite(params.SampleDistanceScale))
+  {
+    step *= params.SampleDistanceScale;
+    stepName = "The interactive sample distance " + Describe(step);
+  }
   if (this->WorldDiagonal / step > MaxStepsPerRay)
   {
     step = this->WorldDiagonal / MaxStepsPerRay;

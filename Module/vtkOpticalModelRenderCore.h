@@ -45,6 +45,9 @@ struct vtkOpticalModelParameters
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
+  /// Factor on the sample distance (resolved, automatic or given): > 1 for interactive
+  /// renders of a mapper with AutoAdjustSampleDistances on.
+  double SampleDistanceScale = 1.0;
   int VectorMode = -1; ///< vtkOpticalModelVolumeMapper::DISABLED, MAGNITUDE or COMPONENT
   int VectorComponent = 0;
 
@@ -103,6 +106,8 @@ public:
   /// The sample distance, in world units, that a SampleDistance <= 0 means: half the
   /// smallest voxel spacing in the world (after Prepare succeeded).
   double AutomaticSampleDistance() const { return 0.5 * this->SmallestWorldSpacing; }
+  /// The sample distance the prepared render uses, in world units.
+  double SampleDistanceInUse() const { return this->Settings.SampleDistance; }
 
   /// For tests and profiling: how many times the kernel volume was built from the input
   /// (converted, copied or viewed), and whether the current one reads the input in place.

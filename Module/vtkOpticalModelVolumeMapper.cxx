@@ -124,6 +124,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   } drawTimer{ this, {} };
   drawTimer.Timer->StartTimer();
   this->LastNumberOfSamples = 0;
+  this->LastSampleDistance = 0;
 
   vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
   int cellFlag = 0;
@@ -132,11 +133,17 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
                                 : nullptr;
   vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = 1.0; // an 8-bit framebuffer holds radiance <= 1
+  const bool interactive = vol->GetAllocatedRenderTime() < 1.0;
+  if (this->AutoAdjustSampleDistances && interactive)
+  {
+    params.SampleDistanceScale = this->InteractiveSampleDistanceFactor;
+  }
   if (!this->Core->Prepare(
         input, scalars, cellFlag == 1, vol->GetMatrix(), vol->GetProperty(), params))
   {
     return;
   }
+  this->LastSampleDistance = this->Core->SampleDistanceInUse();
 
   int width, height, x0, y0;
   ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
@@ -195,5 +202,8 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
+  os << indent << "AutoAdjustSampleDistances: " << (this->AutoAdjustSampleDistances ? "On" : "Off")
+     << " (interactive factor " << this->InteractiveSampleDistanceFactor << ")\n";
+  os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

@@ -111,6 +111,25 @@ public:
   vtkGetMacro(SampleDistance, double);
   ///@}
 
+  ///@{
+  /**
+   * Coarser sampling while the render window asks for speed (default on, as in VTK's
+   * ray-cast mappers): when the time the renderer allocates to the volume is below one
+   * second (an interactor sets the window's DesiredUpdateRate to its interactive rate,
+   * 15 frames/s by default, during interaction), the sample distance is multiplied by
+   * InteractiveSampleDistanceFactor (default 2). Still renders (DesiredUpdateRate at its
+   * still value) are not affected, so images do not depend on this setting.
+   */
+  vtkSetMacro(AutoAdjustSampleDistances, bool);
+  vtkGetMacro(AutoAdjustSampleDistances, bool);
+  vtkBooleanMacro(AutoAdjustSampleDistances, bool);
+  vtkSetClampMacro(InteractiveSampleDistanceFactor, double, 1.0, 64.0);
+  vtkGetMacro(InteractiveSampleDistanceFactor, double);
+  ///@}
+
+  /** The sample distance the last render used, in world units (0 if none). */
+  vtkGetMacro(LastSampleDistance, double);
+
   /// How multi-component scalars (IndependentComponents on, or not 4 components) are
   /// reduced to the one scalar the transfer functions classify (as vtkSmartVolumeMapper).
   enum VectorModes
@@ -208,6 +227,9 @@ protected:
   int NumberOfThreads = 0;
   int VectorMode = DISABLED;
   int VectorComponent = 0;
+  bool AutoAdjustSampleDistances = true;
+  double InteractiveSampleDistanceFactor = 2.0;
+  double LastSampleDistance = 0.0;
   int Traversal = EQUIDISTANT;
   int Quadrature = MIDPOINT;
   bool Jitter = false;

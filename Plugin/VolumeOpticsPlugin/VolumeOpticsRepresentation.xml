@@ -57,12 +57,12 @@
                             label="Sample Distance"
                             command="SetSampleDistance"
                             number_of_elements="1"
-                            default_values="1.0">
-        <DoubleRangeDomain name="range" min="1e-6" />
+                            default_values="-1">
+        <DoubleRangeDomain name="range" min="-1" />
         <Documentation>
           Distance between samples along a ray, in world units. Smaller values are more
-          accurate and slower. A value that is not positive is replaced by half of the
-          smallest voxel spacing.
+          accurate and slower. A value of 0 or less (the default, -1) is automatic: half
+          of the smallest voxel spacing, whatever unit the data is in.
         </Documentation>
       </DoubleVectorProperty>
 

@@ -108,6 +108,44 @@ TEST(PixelRays, PerspectiveAndParallelMatchTheCamera)
   EXPECT_NEAR(persp.DepthToDistance(32, 24, 1.0), persp.Generate(32, 24).TMax, 1e-9);
 }
 
+// fromEye: a ray starts at the eye (perspective) or the eye's plane (parallel), with its
+// origin, direction, far end and eye distance unchanged (the samples do not move).
+TEST(PixelRays, FromEyeStartsAtTheEyeWithoutMovingTheRay)
+{
+  const vo::Vec3 eye{ 1, 2, 10 }, focal{ 3, 1, 0 };
+  for (bool parallel : { false, true })
+  {
+    const auto near = vo::PixelRays::LookAt(eye, focal, { 0, 1, 0 }, 40.0, parallel, 2.0, 0.5, 50, 9, 7);
+    const auto full = vo::PixelRays::LookAt(eye, focal, { 0, 1, 0 }, 40.0, parallel, 2.0, 0.5, 50, 9, 7, true);
+    const vo::Vec3 back = (1.0 / vo::Length(focal - eye)) * (focal - eye);
+    for (int px : { 0, 4, 8 })
+    {
+      for (int py : { 0, 6 })
+      {
+        const vo::Ray a = near.Generate(px, py), b = full.Generate(px, py);
+        EXPECT_EQ(a.TMin, 0.0);
+        EXPECT_EQ(b.TMin, -a.EyeDistance);
+        EXPECT_EQ(a.TMax, b.TMax);
+        EXPECT_EQ(a.EyeDistance, b.EyeDistance);
+        for (int k = 0; k < 3; ++k)
+        {
+          EXPECT_EQ(a.Origin[k], b.Origin[k]);
+          EXPECT_EQ(a.Direction[k], b.Direction[k]);
+        }
+        const vo::Vec3 start = b.Origin + b.TMin * b.Direction;
+        if (parallel)
+        {
+          EXPECT_NEAR(vo::Dot(start - eye, back), 0.0, 1e-12) << "on the eye's plane";
+        }
+        else
+        {
+          EXPECT_NEAR(vo::Length(start - eye), 0.0, 1e-12) << "at the eye";
+        }
+      }
+    }
+  }
+}
+
 TEST(Interpolation, TrilinearIsExactOnLinearFields)
 {
   // f = 2x - 3y + 0.5z + 1 on an anisotropic grid.

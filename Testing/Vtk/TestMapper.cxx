@@ -440,3 +440,22 @@ TEST(Mapper, IgnoredSettingsAreWarnedOncePerChange)
   EXPECT_EQ(log.Count("Shade is on"), 2u) << log.All();
   EXPECT_EQ(log.Count(), 2u) << log.All();
 }
+
+// AutoAdjustSampleDistances: while the window asks for interactive frame rates the sample
+// distance is InteractiveSampleDistanceFactor times coarser; still renders (and the
+// setting off) use the automatic distance, half the smallest spacing (0.25 here).
+TEST(Mapper, AutoAdjustSampleDistancesCoarsensInteractiveRenders)
+{
+  Window win;
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  mapper->SetInputData(Blob());
+  win.Show(mapper, BlobProperty());
+  const std::vector<float> still = win.Pixels();
+  EXPECT_EQ(mapper->GetLastSampleDistance(), 0.25);
+  win.RenWin->SetDesiredUpdateRate(15); // what vtkRenderWindowInteractor sets while interacting
+  win.Pixels();
+  EXPECT_EQ(mapper->GetLastSampleDistance(), 0.5);
+  mapper->AutoAdjustSampleDistancesOff();
+  EXPECT_EQ(win.Pixels(), still);
+  EXPECT_EQ(mapper->GetLastSampleDistance(), 0.25);
+}

@@ -16,7 +16,8 @@ PixelRays::PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height, b
 }
 
 PixelRays PixelRays::LookAt(Vec3 eye, Vec3 focalPoint, Vec3 viewUp, double viewAngleDeg,
-  bool parallel, double parallelScale, double nearDist, double farDist, int width, int height)
+  bool parallel, double parallelScale, double nearDist, double farDist, int width, int height,
+  bool fromEye)
 {
   // World-to-view (camera looks down -z), then the OpenGL projection VTK uses.
   const Vec3 f = focalPoint - eye;
@@ -58,7 +59,7 @@ PixelRays PixelRays::LookAt(Vec3 eye, Vec3 focalPoint, Vec3 viewUp, double viewA
   }
   Mat4 clipToWorld;
   Invert(proj * view, clipToWorld);
-  return PixelRays(clipToWorld, eye, width, height);
+  return PixelRays(clipToWorld, eye, width, height, fromEye);
 }
 
 void PixelRays::PixelToNdc(int px, int py, double& x, double& y) const

@@ -41,7 +41,8 @@ public:
   /// A camera from look-at parameters; viewAngleDeg is the full vertical angle
   /// (vtkCamera::ViewAngle), parallelScale the half height (vtkCamera::ParallelScale).
   static PixelRays LookAt(Vec3 eye, Vec3 focalPoint, Vec3 viewUp, double viewAngleDeg,
-    bool parallel, double parallelScale, double nearDist, double farDist, int width, int height);
+    bool parallel, double parallelScale, double nearDist, double farDist, int width, int height,
+    bool fromEye = false);
 
   int Width() const { return this->W; }
   int Height() const { return this->H; }
