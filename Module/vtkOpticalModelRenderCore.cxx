@@ -240,7 +240,7 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   }
   if (!property)
   {
-    this->Report(Severity::Error, "No volume property is set.");
+    this->Report(Severity::Error, "No volume property is set: nothing is rendered.");
     return false;
   }
   if (!this->PrepareScalars(image, scalars, cellScalars, property, params))
@@ -395,7 +395,7 @@ bool vtkOpticalModelRenderCore::PrepareGeometry(
   {
     this->Report(Severity::Error,
       "The scalar array has " + std::to_string(scalars->GetNumberOfTuples()) +
-        " tuples but the image has " + std::to_string(numPoints) + " points.");
+        " tuples but the image has " + std::to_string(numPoints) + " points: nothing is rendered.");
     return false;
   }
   for (int a = 0; a < 3; ++a)
@@ -420,7 +420,7 @@ bool vtkOpticalModelRenderCore::PrepareGeometry(
   {
     this->Report(Severity::Error,
       "The volume's placement (spacing, direction and volume matrix) is singular, "
-      "non-affine or not finite.");
+      "non-affine or not finite: nothing is rendered.");
     return false;
   }
 
@@ -462,7 +462,8 @@ bool vtkOpticalModelRenderCore::ConvertScalars(
       static_cast<const VTK_TT*>(scalars->GetVoidPointer(0)), n, scale, values.data()));
     default:
       this->Report(Severity::Error,
-        std::string("Scalars of type ") + scalars->GetDataTypeAsString() + " are not supported.");
+        std::string("Scalars of type ") + scalars->GetDataTypeAsString() +
+          " are not supported: nothing is rendered.");
       return false;
   }
   return true;

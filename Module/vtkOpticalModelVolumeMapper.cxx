@@ -127,6 +127,12 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastSampleDistance = 0;
 
   vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
+  if (!input && this->GetInput())
+  {
+    vtkErrorMacro(<< "The input is a " << this->GetInput()->GetClassName()
+                  << "; only vtkImageData is rendered: nothing is drawn.");
+    return;
+  }
   int cellFlag = 0;
   vtkDataArray* scalars = input ? this->GetScalars(input, this->ScalarMode, this->ArrayAccessMode,
                                     this->ArrayId, this->ArrayName, cellFlag)
