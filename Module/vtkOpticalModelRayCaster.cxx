@@ -179,11 +179,7 @@ int vtkOpticalModelRayCaster::RequestData(
              this->VolumeProperty, params))
   {
     camera->DeepCopy(this->Camera);
-    // vtkCamera::DeepCopy leaves out an explicit projection: keep the user's.
-    camera->SetExplicitProjectionTransformMatrix(
-      this->Camera->GetExplicitProjectionTransformMatrix());
-    camera->SetUseExplicitProjectionTransformMatrix(
-      this->Camera->GetUseExplicitProjectionTransformMatrix());
+    vtkVolumeOpticsInternals::CopyExplicitProjection(this->Camera, camera.Get());
     visible = true;
     if (this->ResetClippingRange)
     {

@@ -169,6 +169,28 @@ bool IsCubicInterpolation(P* property)
 #endif
 }
 
+template <class C, class = void>
+struct HasExplicitProjection : std::false_type
+{
+};
+template <class C>
+struct HasExplicitProjection<C,
+  std::void_t<decltype(std::declval<C&>().GetUseExplicitProjectionTransformMatrix())>>
+  : std::true_type
+{
+};
+/// Copies a camera's explicit projection matrix and its use flag, which
+/// vtkCamera::DeepCopy leaves out (where the VTK version has them).
+template <class C>
+void CopyExplicitProjection(C* from, C* to)
+{
+  if constexpr (HasExplicitProjection<C>::value)
+  {
+    to->SetExplicitProjectionTransformMatrix(from->GetExplicitProjectionTransformMatrix());
+    to->SetUseExplicitProjectionTransformMatrix(from->GetUseExplicitProjectionTransformMatrix());
+  }
+}
+
 /// RequestUpdateExtent for an algorithm that needs its whole input image whatever part of
 /// the output is requested.
 inline void RequestWholeInputExtent(vtkInformationVector** inputVector)
