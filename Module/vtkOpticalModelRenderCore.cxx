@@ -256,7 +256,7 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   this->PrepareUnitDistance(property);
   const bool ready = this->UseClassified
     ? this->PrepareClassifiedVolume(rendered, property, params.TransferFunctionTableSize)
-    : this->PrepareScalarVolume(rendered, params) &&
+    : this->PrepareScalarVolume(rendered) &&
       this->PrepareTransferFunction(property, params.TransferFunctionTableSize);
   return ready && this->PrepareSettings(property, params);
 }
@@ -490,8 +490,7 @@ bool vtkOpticalModelRenderCore::ReadsInputInPlace() const
   return this->UseClassified ? this->Classified.ReadsInPlace() : this->Volume.ReadsInPlace();
 }
 
-bool vtkOpticalModelRenderCore::PrepareScalarVolume(
-  vtkDataArray* scalars, const vtkOpticalModelParameters&)
+bool vtkOpticalModelRenderCore::PrepareScalarVolume(vtkDataArray* scalars)
 {
   // A float array is read in place, so its storage (pointer) is part of the key.
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),

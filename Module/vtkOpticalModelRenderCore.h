@@ -5,9 +5,12 @@
  * The one adapter between VTK and the VTK-free kernel, shared by
  * vtkOpticalModelVolumeMapper and vtkOpticalModelRayCaster so that both run the same
  * path and give the same pixels for the same scene. It converts the input scalars to
- * the kernel's float volume (cached by modification time), samples the volume
- * property's transfer functions into a table in physical units, builds the viewing rays
- * from a vtkCamera, checks every parameter, and runs the kernel on vtkSMPTools.
+ * the kernel's float volume (a float input is read in place; cached on the array's
+ * identity, storage and MTime, never on the placement, which is set per render), samples
+ * the volume property's transfer functions over their own domain into a table in
+ * physical units (cached on the functions' identities and MTimes, the unit distance and
+ * the table size), builds the viewing rays from a vtkCamera, checks every parameter, and
+ * runs the kernel on vtkSMPTools.
  * Problems are raised as vtkErrorMacro / vtkWarningMacro of the owning VTK object.
  */
 #ifndef vtkOpticalModelRenderCore_h
@@ -127,7 +130,7 @@ private:
   void PrepareUnitDistance(vtkVolumeProperty* property);
   bool ConvertScalars(vtkDataArray* scalars, std::vector<float>& values, double scale);
   void ReportNonFinite(std::int64_t count);
-  bool PrepareScalarVolume(vtkDataArray* scalars, const vtkOpticalModelParameters& params);
+  bool PrepareScalarVolume(vtkDataArray* scalars);
   bool PrepareClassifiedVolume(vtkDataArray* scalars, vtkVolumeProperty* property, int tableSize);
   bool PrepareScalars(vtkImageData* image, vtkDataArray* scalars, bool cellScalars,
     vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
@@ -146,10 +149,9 @@ private:
   /// The condition of `topic` is gone: its next message is reported again.
   void ClearReport(const std::string& topic) { this->Reported.erase(topic); }
   void WarnIgnoredSettings(vtkVolumeProperty* property);
-  /// Whether the scalars need a kernel-owned copy (anything but one-component float point
-  /// data in VTK's standard layout is converted).
+  /// Whether the scalars can be read in place (one-component float in VTK's standard
+  /// layout); anything else is converted to a kernel-owned copy.
   bool ScalarsReadInPlace(vtkDataArray* scalars) const;
-  bool BuildScalarValues(vtkDataArray* scalars, std::vector<float>& values);
 
   vtkObject* Owner;
   std::map<std::string, std::string> Reported; // topic -> last message reported

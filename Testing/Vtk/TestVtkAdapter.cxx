@@ -534,6 +534,17 @@ TEST(VtkAdapter, IgnoredSettingsAreWarnedOncePerChange)
         p->SetGradientOpacity(gradient);
         p->SetDisableGradientOpacity(!on);
       } },
+    { "Label-map transfer functions are set",
+      [&](vtkVolumeProperty* p, bool on) {
+        if (on)
+        {
+          p->SetLabelScalarOpacity(1, gradient);
+        }
+        else
+        {
+          p->SetLabelScalarOpacity(1, nullptr);
+        }
+      } },
     { "TransferFunctionMode is 2D",
       [](vtkVolumeProperty* p, bool on) {
         p->SetTransferFunctionMode(on ? vtkVolumeProperty::TF_2D : vtkVolumeProperty::TF_1D);
