@@ -61,7 +61,14 @@ std::uint64_t Word(double v)
   std::memcpy(&bits, &v, sizeof bits);
   return bits;
 }
-std::uint64_t Word(vtkObject* o)
+/// The storage an array is read from (an array in VTK's standard layout; other layouts
+/// would build a copy just to answer, so they are keyed on identity and MTime alone).
+std::uint64_t StorageWord(vtkDataArray* a)
+{
+  return a->HasStandardMemoryLayout() ? Word(a->GetVoidPointer(0)) : 0;
+}
+/// The modification time of an object (0 for none), as a key word.
+std::uint64_t MTimeWord(vtkObject* o)
 {
   return o ? static_cast<std::uint64_t>(o->GetMTime()) : 0;
 }
@@ -83,7 +90,9 @@ struct NodeRange
   double Lo = std::numeric_limits<double>::infinity();
   double Hi = -std::numeric_limits<double>::infinity();
   double SmallestSpacing = std::numeric_limits<double>::infinity();
-  bool ZeroOutside = false; ///< some function is not clamped: 0 beyond its end nodes
+  /// Some function is not clamped (0 beyond its end nodes) or has out-of-range colours:
+  /// its value outside the nodes is not its end nodes' value.
+  bool ZeroOutside = false;
 
   void Add(int count, const std::function<double(int)>& x, bool clamped)
   {
@@ -312,7 +321,7 @@ bool vtkOpticalModelRenderCore::PrepareScalars(vtkImageData* image, vtkDataArray
   }
   const int outComponents = vector ? 1 : components;
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
-    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    scalars->GetMTime(), StorageWord(scalars),
     static_cast<std::uint64_t>(cellScalars), static_cast<std::uint64_t>(vector ? params.VectorMode : -1),
     static_cast<std::uint64_t>(vector ? params.VectorComponent : -1),
     static_cast<std::uint64_t>(dims[0]), static_cast<std::uint64_t>(dims[1]),
@@ -494,7 +503,7 @@ bool vtkOpticalModelRenderCore::PrepareScalarVolume(vtkDataArray* scalars)
 {
   // A float array is read in place, so its storage (pointer) is part of the key.
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
-    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    scalars->GetMTime(), StorageWord(scalars),
     static_cast<std::uint64_t>(scalars->GetDataType()), static_cast<std::uint64_t>(this->Dims[0]),
     static_cast<std::uint64_t>(this->Dims[1]), static_cast<std::uint64_t>(this->Dims[2]) };
   if (key == this->VolumeKey && !this->Volume.Empty())
@@ -528,9 +537,9 @@ bool vtkOpticalModelRenderCore::PrepareClassifiedVolume(
 {
   vtkPiecewiseFunction* opacityFunction = property->GetScalarOpacity(0);
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
-    scalars->GetMTime(), Word(scalars->GetVoidPointer(0)),
+    scalars->GetMTime(), StorageWord(scalars),
     static_cast<std::uint64_t>(scalars->GetDataType()), Word(static_cast<const void*>(opacityFunction)),
-    Word(opacityFunction), static_cast<std::uint64_t>(tableSize),
+    MTimeWord(opacityFunction), static_cast<std::uint64_t>(tableSize),
     static_cast<std::uint64_t>(this->Dims[0]), static_cast<std::uint64_t>(this->Dims[1]),
     static_cast<std::uint64_t>(this->Dims[2]) };
   if (key == this->ClassifiedKey && !this->Classified.Empty())
@@ -586,9 +595,9 @@ bool vtkOpticalModelRenderCore::PrepareTransferFunction(vtkVolumeProperty* prope
   const bool rgb3 = property->GetColorChannels(0) == 3;
   vtkColorTransferFunction* colour = rgb3 ? property->GetRGBTransferFunction(0) : nullptr;
   vtkPiecewiseFunction* grey = rgb3 ? nullptr : property->GetGrayTransferFunction(0);
-  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(opacity)), Word(opacity),
-    Word(static_cast<const void*>(colour)), Word(colour), Word(static_cast<const void*>(grey)),
-    Word(grey), Word(this->UnitDistance), static_cast<std::uint64_t>(tableSize) };
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(opacity)), MTimeWord(opacity),
+    Word(static_cast<const void*>(colour)), MTimeWord(colour), Word(static_cast<const void*>(grey)),
+    MTimeWord(grey), Word(this->UnitDistance), static_cast<std::uint64_t>(tableSize) };
   if (key == this->TableKey && this->Table.Size() > 0)
   {
     return true;
