@@ -165,16 +165,12 @@ int vtkOpticalModelRayCaster::RequestData(
   params.BackgroundRadianceBound = this->BackgroundRadianceBound;
   vtkNew<vtkCamera> camera;
   vo::PixelRays rays;
-  bool visible = false;
-  if (!sized)
-  {
-    // the transparent 1 x 1 image the error announced
-  }
-  else if (!this->Camera)
+  bool visible = false; // an unsized output stays the transparent 1 x 1 image announced
+  if (sized && !this->Camera)
   {
     vtkErrorMacro(<< "No camera is set; producing a transparent image.");
   }
-  else if (this->Core->Prepare(input, scalars,
+  else if (sized && this->Core->Prepare(input, scalars,
              association == vtkDataObject::FIELD_ASSOCIATION_CELLS, this->VolumeMatrix,
              this->VolumeProperty, params))
   {
