@@ -160,7 +160,8 @@ int vtkOpticalModelRayCaster::RequestData(
   image.Resize(w, h);
   image.Clear(); // transparent: the defined result of every failure below
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-  vtkDataArray* scalars = input ? this->GetInputArrayToProcess(0, inputVector, association) : nullptr;
+  vtkDataArray* scalars =
+    input ? this->GetInputArrayToProcess(0, inputVector, association) : nullptr;
   vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = this->BackgroundRadianceBound;
   vtkNew<vtkCamera> camera;

@@ -244,7 +244,8 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   }
   if (!scalars)
   {
-    this->Report(Severity::Error, "The input has no point scalars to render (nor cell scalars): nothing is rendered.");
+    this->Report(Severity::Error,
+      "The input has no point scalars to render (nor cell scalars): nothing is rendered.");
     return false;
   }
   if (!property)
@@ -322,7 +323,8 @@ bool vtkOpticalModelRenderCore::PrepareScalars(vtkImageData* image, vtkDataArray
   const int outComponents = vector ? 1 : components;
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
     scalars->GetMTime(), StorageWord(scalars),
-    static_cast<std::uint64_t>(cellScalars), static_cast<std::uint64_t>(vector ? params.VectorMode : -1),
+    static_cast<std::uint64_t>(cellScalars),
+    static_cast<std::uint64_t>(vector ? params.VectorMode : -1),
     static_cast<std::uint64_t>(vector ? params.VectorComponent : -1),
     static_cast<std::uint64_t>(dims[0]), static_cast<std::uint64_t>(dims[1]),
     static_cast<std::uint64_t>(dims[2]) };
@@ -363,8 +365,9 @@ bool vtkOpticalModelRenderCore::PrepareScalars(vtkImageData* image, vtkDataArray
         }
         continue;
       }
-      const int ijk[3] = { static_cast<int>(p % dims[0]),
-        static_cast<int>((p / dims[0]) % dims[1]), static_cast<int>(p / (static_cast<vtkIdType>(dims[0]) * dims[1])) };
+      const vtkIdType slice = static_cast<vtkIdType>(dims[0]) * dims[1];
+      const int ijk[3] = { static_cast<int>(p % dims[0]), static_cast<int>((p / dims[0]) % dims[1]),
+        static_cast<int>(p / slice) };
       int lo[3], hi[3];
       for (int a = 0; a < 3; ++a)
       {
@@ -381,7 +384,9 @@ bool vtkOpticalModelRenderCore::PrepareScalars(vtkImageData* image, vtkDataArray
           {
             for (int i = lo[0]; i <= hi[0]; ++i, ++count)
             {
-              sum += valueOf(i + static_cast<vtkIdType>(cells[0]) * (j + static_cast<vtkIdType>(cells[1]) * k), c);
+              const vtkIdType cell =
+                i + static_cast<vtkIdType>(cells[0]) * (j + static_cast<vtkIdType>(cells[1]) * k);
+              sum += valueOf(cell, c);
             }
           }
         }
@@ -538,7 +543,8 @@ bool vtkOpticalModelRenderCore::PrepareClassifiedVolume(
   vtkPiecewiseFunction* opacityFunction = property->GetScalarOpacity(0);
   const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(scalars)),
     scalars->GetMTime(), StorageWord(scalars),
-    static_cast<std::uint64_t>(scalars->GetDataType()), Word(static_cast<const void*>(opacityFunction)),
+    static_cast<std::uint64_t>(scalars->GetDataType()),
+    Word(static_cast<const void*>(opacityFunction)),
     MTimeWord(opacityFunction), static_cast<std::uint64_t>(tableSize),
     static_cast<std::uint64_t>(this->Dims[0]), static_cast<std::uint64_t>(this->Dims[1]),
     static_cast<std::uint64_t>(this->Dims[2]) };
@@ -595,7 +601,8 @@ bool vtkOpticalModelRenderCore::PrepareTransferFunction(vtkVolumeProperty* prope
   const bool rgb3 = property->GetColorChannels(0) == 3;
   vtkColorTransferFunction* colour = rgb3 ? property->GetRGBTransferFunction(0) : nullptr;
   vtkPiecewiseFunction* grey = rgb3 ? nullptr : property->GetGrayTransferFunction(0);
-  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(opacity)), MTimeWord(opacity),
+  const std::vector<std::uint64_t> key = { Word(static_cast<const void*>(opacity)),
+    MTimeWord(opacity),
     Word(static_cast<const void*>(colour)), MTimeWord(colour), Word(static_cast<const void*>(grey)),
     MTimeWord(grey), Word(this->UnitDistance), static_cast<std::uint64_t>(tableSize) };
   if (key == this->TableKey && this->Table.Size() > 0)
@@ -816,7 +823,8 @@ bool vtkOpticalModelRenderCore::VolumeBehindEye(vtkCamera* camera) const
   const double* b = this->WorldBounds;
   for (int corner = 0; corner < 8; ++corner)
   {
-    const double p[3] = { b[(corner & 1) ? 1 : 0], b[(corner & 2) ? 3 : 2], b[(corner & 4) ? 5 : 4] };
+    const double p[3] = { b[(corner & 1) ? 1 : 0], b[(corner & 2) ? 3 : 2],
+      b[(corner & 4) ? 5 : 4] };
     if ((p[0] - eye[0]) * dop[0] + (p[1] - eye[1]) * dop[1] + (p[2] - eye[2]) * dop[2] > 0)
     {
       return false;
