@@ -20,6 +20,22 @@ option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(VOLUMEOPTICS_BUILD_TESTING "Build the test suite" ON)
 option(VOLUMEOPTICS_BUILD_EXAMPLES "Build the examples and benchmarks" ON)
 option(VOLUMEOPTICS_BUILD_PLUGIN "Build the ParaView plugin (needs ParaView's VTK)" ON)
+option(VOLUMEOPTICS_SANITIZE
+  "Build this project's targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if (VOLUMEOPTICS_SANITIZE)
+  if (NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    message(FATAL_ERROR "VOLUMEOPTICS_SANITIZE needs GCC or Clang")
+  endif ()
+  # Directory-scoped, so only the targets defined below (module, kernel, tests, examples,
+  # plugin) are instrumented; VTK and ParaView are imported, not rebuilt. GCC's
+  # -fsanitize=undefined leaves out float-cast-overflow (a NaN or out-of-range float
+  # converted to int, e.g. a table index): named here. No recovery: any report fails.
+  set(volumeoptics_sanitize_flags
+    -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+    -fno-omit-frame-pointer)
+  add_compile_options(${volumeoptics_sanitize_flags})
+  add_link_options(${volumeoptics_sanitize_flags})
+endif ()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")

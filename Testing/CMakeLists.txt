@@ -8,9 +8,18 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
+  Kernel/TestRandomScenes.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
+# VOLUMEOPTICS_TEST_SIMD=0 runs the suite on the scalar path (Kernel/ScalarPathSwitch.cxx):
+# the tests' calls of vo::Render and vo::SimdAvailable are redirected with GNU ld's --wrap.
+if (CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_sources(volumeoptics-kernel-tests PRIVATE Kernel/ScalarPathSwitch.cxx)
+  target_link_options(volumeoptics-kernel-tests PRIVATE
+    "LINKER:--wrap=_ZN2vo6RenderERKNS_5SceneERKNS_14RenderSettingsERNS_5ImageERKSt8functionIFvlRKS8_IFvllEEEERKNS_13RenderControlE"
+    "LINKER:--wrap=_ZN2vo13SimdAvailableEv")
+endif ()
 gtest_discover_tests(volumeoptics-kernel-tests
   TEST_PREFIX "kernel."
   PROPERTIES LABELS kernel
