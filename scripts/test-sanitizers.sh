@@ -16,7 +16,8 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLUMEOPTICS_SA
 # Only the two test binaries (not the plugin, the Python tests or the install test).
 cmake --build "$build" -j "$(nproc)" --target volumeoptics-kernel-tests volumeoptics-vtk-tests
 export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# abort_on_error: UBSan then raises SIGABRT, on which the random-scene test prints its scene.
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
 # Small enough to keep the run to minutes under the sanitizers' slowdown, large enough
 # to reach every generator branch (see Testing/Kernel/TestRandomScenes.cxx).
 export VOLUMEOPTICS_RANDOM_SCENES="${VOLUMEOPTICS_RANDOM_SCENES:-400}"

@@ -34,11 +34,11 @@
 #define VO_TEST_SANITIZED 1
 #endif
 #endif
+#include <csignal>
+#include <cstring>
+#include <unistd.h>
 #if VO_TEST_SANITIZED
 #include <sanitizer/common_interface_defs.h>
-#else
-#include <csignal>
-#include <unistd.h>
 #endif
 
 using namespace vo_test;
@@ -56,36 +56,33 @@ char CurrentScene[4096] = "";
 void PrintCurrentScene()
 {
   const char head[] = "\nRandomScenes: crashed while rendering this scene:\n";
-#if VO_TEST_SANITIZED
-  std::fputs(head, stderr);
-  std::fputs(CurrentScene, stderr);
-  std::fputs("\n", stderr);
-#else
   (void)!write(2, head, sizeof(head) - 1);
   (void)!write(2, CurrentScene, strnlen(CurrentScene, sizeof(CurrentScene)));
   (void)!write(2, "\n", 1);
-#endif
 }
 
-#if !VO_TEST_SANITIZED
 extern "C" void OnFatalSignal(int sig)
 {
   PrintCurrentScene();
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
-#endif
 
+/// Prints the current scene on a crash. Under ASan its death callback does it (ASan
+/// handles SIGSEGV itself). UBSan lives in its own runtime with GCC, which ignores that
+/// callback: scripts/test-sanitizers.sh sets UBSAN_OPTIONS=abort_on_error=1, and SIGABRT
+/// is caught here.
 void InstallCrashReport()
 {
 #if VO_TEST_SANITIZED
   __sanitizer_set_death_callback(PrintCurrentScene);
+  for (int sig : { SIGABRT })
 #else
   for (int sig : { SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT })
+#endif
   {
     std::signal(sig, OnFatalSignal);
   }
-#endif
 }
 
 long EnvLong(const char* name, long fallback)
@@ -302,7 +299,7 @@ vo::TransferFunctionTable RandomTable(Draw& r, double dataLo, double dataHi, dou
     alpha[i] = kind == 0 ? 0.0
       : kind == 1        ? 1.0
       : kind == 2        ? (r.P(0.15) ? r.Pick({ 0.999, 1.0 }) : 0.3 * r.U())
-      : kind == 3        ? (i % 2 ? 0.0 : r.U()) // transparent entries between absorbing ones
+      : kind == 3        ? (i % 2 ? 0.0 : r.P(0.5) ? 1.0 - r.LogU(1e-6, 1e-2) : r.U()) // transparent between absorbing
                          : r.U();
     for (int c = 0; c < 3; ++c)
     {
@@ -637,33 +634,33 @@ void CheckScene(RandomCase& c, Failures& fail, Coverage& cover)
     const double n2 = static_cast<double>(std::max<std::int64_t>(std::max(stats.Segments, otherStats.Segments), 1));
     for (int p = 0; p < pixels; ++p)
     {
-      const float b = static_cast<float>(s.BackgroundRadianceBound);
-      float a5[5], b5[5]; // RGB, A, T ... and the composited red channel below
-      for (int k = 0; k < 4; ++k)
+      const double bg = s.BackgroundRadianceBound;
+      // Channels R, G, B, A, T, then R, G, B composited over the brightest background.
+      auto channel = [&](const vo::Image& im, int k) {
+        const float* rgba = &im.Radiance[4 * p];
+        return k < 4 ? static_cast<double>(rgba[k])
+          : k == 4   ? static_cast<double>(im.Transmittance[p])
+                     : rgba[k - 5] + static_cast<double>(im.Transmittance[p]) * bg;
+      };
+      for (int k = 0; k < 8; ++k)
       {
-        a5[k] = img.Radiance[4 * p + k];
-        b5[k] = swapped.Radiance[4 * p + k];
-      }
-      a5[4] = img.Transmittance[p];
-      b5[4] = swapped.Transmittance[p];
-      for (int k = 0; k < 6; ++k)
-      {
-        // k == 5: the red channel composited over the brightest background.
-        const double x = k < 5 ? a5[k] : a5[0] + static_cast<double>(a5[4]) * b;
-        const double y = k < 5 ? b5[k] : b5[0] + static_cast<double>(b5[4]) * b;
+        const double x = channel(img, k), y = channel(swapped, k);
         if (!std::isfinite(x) || !std::isfinite(y))
         {
           continue; // reported above (or below for the swapped image)
         }
-        const double roundoff = FloatEps * (std::abs(x) + std::abs(y)) * (k == 5 ? 2 : 1) +
+        // Over the background, R + T B carries the roundings of R and T, each at most
+        // eps_f relative: at most eps_f (R + T B) together.
+        const double roundoff = FloatEps * (std::abs(x) + std::abs(y)) +
           4 * n2 * DoubleEps * std::max(std::abs(x), std::abs(y)) + 3e-45;
         const double tol = roundoff + s.EarlyTerminationError;
         if (!(std::abs(x - y) <= tol))
         {
-          static const char* channel[6] = { "R", "G", "B", "A", "T", "R over background" };
+          static const char* names[8] = { "R", "G", "B", "A", "T", "R over background",
+            "G over background", "B over background" };
           std::ostringstream d;
           d.precision(9);
-          d << channel[k] << ": " << Name(s.Order) << " " << x << " vs " << Name(other.Order) << " " << y
+          d << names[k] << ": " << Name(s.Order) << " " << x << " vs " << Name(other.Order) << " " << y
             << ", difference " << std::abs(x - y) << " > tolerance " << tol << "; "
             << PixelText(img, p);
           fail.Add(s.EarlyTerminationError > 0 ? "F2B == B2F within EarlyTerminationError"
