@@ -23,7 +23,10 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
 export VOLUMEOPTICS_RANDOM_SCENES="${VOLUMEOPTICS_RANDOM_SCENES:-400}"
 cd "$build"
 window_free='^(kernel\.|vtk\.(RayCaster|RayCasterBadInput|LevoyClassifier|LevoyFilters|LevoyShader)\.)'
+# Both runs always run; the exit status is the first failure's.
+status=0
 echo "test-sanitizers: kernel suite on the scalar path (VOLUMEOPTICS_TEST_SIMD=0)"
-VOLUMEOPTICS_TEST_SIMD=0 ctest --output-on-failure -j "$(nproc)" -L kernel
+VOLUMEOPTICS_TEST_SIMD=0 ctest --output-on-failure -j "$(nproc)" -L kernel || status=$?
 echo "test-sanitizers: kernel suite and window-free VTK suites"
-ctest --output-on-failure -j "$(nproc)" -R "$window_free"
+ctest --output-on-failure -j "$(nproc)" -R "$window_free" || { [ "$status" -ne 0 ] || status=$?; }
+exit "$status"
