@@ -15,6 +15,8 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLUMEOPTICS_SA
   -DVOLUMEOPTICS_BUILD_EXAMPLES=OFF -DPython3_EXECUTABLE=/usr/bin/python3 "$@"
 # Only the two test binaries (not the plugin, the Python tests or the install test).
 cmake --build "$build" -j "$(nproc)" --target volumeoptics-kernel-tests volumeoptics-vtk-tests
+# Leak detection stays on (ASan's default): the window-free VTK tests leak nothing, so
+# detect_leaks=0 is not needed. No X display is needed either.
 export ASAN_OPTIONS="abort_on_error=0:halt_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 # abort_on_error: UBSan then raises SIGABRT, on which the random-scene test prints its scene.
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
