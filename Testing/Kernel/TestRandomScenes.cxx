@@ -13,8 +13,8 @@
 //     transparent image.
 // Environment: VOLUMEOPTICS_RANDOM_SCENES = number of scenes (default 3000; the sanitizer
 // run uses fewer), VOLUMEOPTICS_RANDOM_SEED = run only this scene (prints it).
-// A failure prints the scene's seed and parameters; a crash under the sanitizers prints
-// the scene being rendered (death callback).
+// A failure prints the scene's seed and parameters; a crash (a signal, or a sanitizer
+// report) prints the scene being rendered.
 #include "KernelScenes.h"
 
 #include <gtest/gtest.h>
