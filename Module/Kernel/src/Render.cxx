@@ -1,6 +1,7 @@
 #include "vo/Render.h"
 
 #include "Media.h"
+#include "Projection.h"
 #include "Traversal.h"
 
 #include <algorithm>
@@ -9,7 +10,6 @@
 #include <limits>
 #include <memory>
 #include <sstream>
-#include <thread>
 
 namespace vo
 {
@@ -93,6 +93,37 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
     why << "the sample distance " << settings.SampleDistance << " is not finite and positive";
     return why.str();
   }
+  if (settings.Blend != BlendMode::Composite && scene.Classified)
+  {
+    return "the non-composite blend modes project a scalar: pre-classified voxels have none";
+  }
+  if (settings.Blend == BlendMode::AverageIntensity &&
+    !(settings.AverageIntensityRange[0] <= settings.AverageIntensityRange[1]))
+  {
+    why << "the average-intensity range [" << settings.AverageIntensityRange[0] << ", "
+        << settings.AverageIntensityRange[1] << "] is empty";
+    return why.str();
+  }
+  for (const ClipPlane& plane : scene.Clip.Planes)
+  {
+    if (!IsFinite(plane.Origin) || !IsFinite(plane.Normal) || !(Length(plane.Normal) > 0))
+    {
+      return "a clipping plane has a non-finite origin or a zero or non-finite normal";
+    }
+  }
+  if (scene.Clip.Cropping.Enabled)
+  {
+    const double* p = scene.Clip.Cropping.Planes;
+    for (int a = 0; a < 3; ++a)
+    {
+      if (!std::isfinite(p[2 * a]) || !std::isfinite(p[2 * a + 1]) || !(p[2 * a] <= p[2 * a + 1]))
+      {
+        why << "the cropping planes of axis " << a << ", " << p[2 * a] << " and " << p[2 * a + 1]
+            << ", are not finite and ordered";
+        return why.str();
+      }
+    }
+  }
   for (int a = 0; a < 3; ++a)
   {
     if (dims[a] < 2)
@@ -123,20 +154,89 @@ double JitterFraction(int px, int py, std::uint32_t seed)
   return h * (1.0 / 4294967296.0);
 }
 
+/// Per-row scratch space of the traversals (reused across rays: no allocation per ray).
+struct TraversalScratch
+{
+  std::vector<Interval> Visible, Intervals;
+  std::vector<double> Cuts;
+};
+
+/// The ray of pixel (px, py) in world and index space and its visible parts (in the
+/// volume's box, before the opaque geometry's depth, not clipped or cropped away) into
+/// scratch.Visible; false if nothing of it is visible.
+bool PixelRay(const Scene& scene, const Mat4& w2i, Vec3 boxHi, int px, int py, Ray& ray, Vec3& o,
+  Vec3& d, TraversalScratch& scratch)
+{
+  ray = scene.Rays.Generate(px, py);
+  double t0 = ray.TMin;
+  double t1 = ray.TMax;
+  const std::size_t pixel = static_cast<std::size_t>(py) * scene.Rays.Width() + px;
+  if (scene.Depth && scene.Depth[pixel] < 1.0f)
+  {
+    t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
+  }
+  o = TransformPoint(w2i, ray.Origin);
+  d = TransformVector(w2i, ray.Direction);
+  if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, { 0, 0, 0 }, boxHi, t0, t1))
+  {
+    return false;
+  }
+  if (!scene.Clip.Active())
+  {
+    scratch.Visible.assign(1, { t0, t1 }); // the same bits as without clipping support
+    return true;
+  }
+  VisibleRanges(scene.Clip, ray.Origin, ray.Direction, o, d, t0, t1, scratch.Visible);
+  return !scratch.Visible.empty();
+}
+
+/// Cuts each visible range of a ray (o + t d, index space) into pieces with the chosen
+/// traversal, in compositing order O, and hands them to visit(a, b) until it returns
+/// false. Every range is cut on the same eye-anchored lattice (equidistant) or the same
+/// grid planes (walks), so clipping moves no sample: the pieces at a plane are partial.
+template <CompositingOrder O, class Grid, class Visit>
+void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* occupancy,
+  const Ray& ray, int px, int py, Vec3 o, Vec3 d, TraversalScratch& scratch, Visit&& visit)
+{
+  bool live = true;
+  auto visitLive = [&](double a, double b) VO_INLINE_LAMBDA { return live = visit(a, b); };
+  const std::size_t n = scratch.Visible.size();
+  for (std::size_t r = 0; r < n && live; ++r)
+  {
+    const Interval range = scratch.Visible[O == CompositingOrder::FrontToBack ? r : n - 1 - r];
+    OccupiedIntervals<Grid> occupied(occupancy, o, d, range.T0, range.T1);
+    if (settings.Walk == Traversal::Equidistant)
+    {
+      const double step = settings.SampleDistance;
+      const double eye = ray.EyeDistance +
+        (settings.Jitter ? step * JitterFraction(px, py, settings.JitterSeed) : 0.0);
+      ForEachEquidistantSegment<O>(range.T0, range.T1, eye, step, occupied, scratch.Intervals, visitLive);
+    }
+    else
+    {
+      scratch.Intervals.clear();
+      for (Interval i; occupied.Next(i);)
+      {
+        scratch.Intervals.push_back(i);
+      }
+      GridPlaneCrossings(o, d, range.T0, range.T1,
+        settings.Walk == Traversal::VoxelWalk ? 0.5 : 0.0, scratch.Cuts);
+      ForEachGridPiece<O>(range.T0, range.T1, scratch.Cuts, scratch.Intervals, visitLive);
+    }
+  }
+}
+
 template <class Medium, CompositingOrder O, Quadrature R>
 std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
   const Occupancy<typename Medium::Grid>* occupancy, double cutoff, Image& out,
   std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
 {
   const auto& volume = medium.Volume;
-  const double step = settings.SampleDistance;
   const Mat4& w2i = volume.WorldToIndex();
-  const Vec3 boxLo{ 0, 0, 0 };
   const Vec3 boxHi = volume.IndexBoxMax();
   const int width = scene.Rays.Width();
   std::int64_t segments = 0;
-  std::vector<Interval> intervals;
-  std::vector<double> cuts;
+  TraversalScratch scratch;
   PieceBatch batch;
   BatchOptics optics;
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -145,27 +245,20 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
   // follow each other, so the voxels one ray loads are still in cache for the next.
   for (int px = 0; px < width; ++px)
   {
-    for (std::int64_t py = rowBegin; py < rowEnd; ++py)
+    for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
+      const int py = static_cast<int>(row);
       const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      const Ray ray = scene.Rays.Generate(px, static_cast<int>(py));
-      double t0 = ray.TMin;
-      double t1 = ray.TMax;
-      if (scene.Depth && scene.Depth[pixel] < 1.0f)
-      {
-        t1 = std::min(t1, scene.Rays.DepthToDistance(px, static_cast<int>(py), scene.Depth[pixel]));
-      }
-      const Vec3 o = TransformPoint(w2i, ray.Origin);
-      const Vec3 d = TransformVector(w2i, ray.Direction);
       float* rgba = &out.Radiance[4 * pixel];
-      if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, boxLo, boxHi, t0, t1))
+      Ray ray;
+      Vec3 o, d;
+      if (!PixelRay(scene, w2i, boxHi, px, py, ray, o, d, scratch))
       {
         std::fill(rgba, rgba + 4, 0.f);
         out.Transmittance[pixel] = 1.f;
         continue;
       }
       ++raysHit;
-      OccupiedIntervals<typename Medium::Grid> occupied(occupancy, o, d, t0, t1);
 
       Compositor<Medium::Model, O> acc;
       batch.Origin = o;
@@ -237,22 +330,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
           return !batch.Full() || flush();
         }
       };
-      if (settings.Walk == Traversal::Equidistant)
-      {
-        const double eye = ray.EyeDistance +
-          (settings.Jitter ? step * JitterFraction(px, static_cast<int>(py), settings.JitterSeed) : 0.0);
-        ForEachEquidistantSegment<O>(t0, t1, eye, step, occupied, intervals, visit);
-      }
-      else
-      {
-        intervals.clear();
-        for (Interval i; occupied.Next(i);)
-        {
-          intervals.push_back(i);
-        }
-        GridPlaneCrossings(o, d, t0, t1, settings.Walk == Traversal::VoxelWalk ? 0.5 : 0.0, cuts);
-        ForEachGridPiece<O>(t0, t1, cuts, intervals, visit);
-      }
+      ForEachVisiblePiece<O>(settings, occupancy, ray, px, py, o, d, scratch, visit);
       if (batch.Count > 0)
       {
         flush();
@@ -267,6 +345,100 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
     }
   }
   return segments;
+}
+
+/// The non-compositing blend modes: the scalar at every piece end of the visible ray
+/// (no empty-space skipping and no termination: a transparent scalar can be the extreme).
+template <BlendMode B, Interpolation I>
+std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Image& out,
+  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+{
+  const ScalarVolume& volume = *scene.Volume;
+  const Mat4& w2i = volume.WorldToIndex();
+  const Vec3 boxHi = volume.IndexBoxMax();
+  const int width = scene.Rays.Width();
+  std::int64_t segments = 0;
+  TraversalScratch scratch;
+  for (int px = 0; px < width; ++px)
+  {
+    for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+    {
+      const int py = static_cast<int>(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      ProjectionAccumulator<B> acc(
+        *scene.TransferFunction, settings, volume.RangeMin(), volume.RangeMax());
+      Ray ray;
+      Vec3 o, d;
+      if (PixelRay(scene, w2i, boxHi, px, py, ray, o, d, scratch))
+      {
+        ++raysHit;
+        // Consecutive pieces share an end: read each end once.
+        double lastT = std::numeric_limits<double>::quiet_NaN();
+        float lastS = 0;
+        auto scalarAt = [&](double t) {
+          if (t != lastT)
+          {
+            float p[3];
+            RayPoint(o, d, t, p);
+            lastT = t;
+            lastS = volume.template Scalar<I>(p);
+          }
+          return lastS;
+        };
+        auto visit = [&](double a, double b) {
+          if (b > a)
+          {
+            ++segments;
+            const float sa = scalarAt(a);
+            acc.Add(sa, scalarAt(b), b - a);
+          }
+          return true;
+        };
+        ForEachVisiblePiece<CompositingOrder::FrontToBack, ScalarVolume>(
+          settings, nullptr, ray, px, py, o, d, scratch, visit);
+      }
+      acc.Write(&out.Radiance[4 * pixel], out.Transmittance[pixel]);
+    }
+  }
+  return segments;
+}
+
+/// Renders rows [begin, end) into the image, counting the rays that met the volume;
+/// returns the pieces integrated.
+using RowRenderer = std::function<std::int64_t(std::int64_t, std::int64_t, std::int64_t&)>;
+
+/// Runs `rows` over the image in RenderChunks chunks, each one parallelFor; between
+/// chunks, on the calling thread, reports progress and polls abort (see RenderControl).
+/// Pixels are independent, so the chunking changes no bit.
+RenderStats RenderInChunks(
+  Image& image, const ParallelFor& parallelFor, const RenderControl& control, const RowRenderer& rows)
+{
+  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
+  RenderStats stats;
+  const std::int64_t height = image.Height;
+  const std::int64_t chunks = std::min<std::int64_t>(RenderChunks, height);
+  for (std::int64_t c = 0; c < chunks && !stats.Aborted; ++c)
+  {
+    const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
+    parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
+      std::int64_t hit = 0;
+      segments += rows(first + begin, first + end, hit);
+      rays += hit;
+    });
+    if (control.Progress)
+    {
+      control.Progress(static_cast<double>(last) / height);
+    }
+    // After the last chunk the image is complete: an abort then changes nothing.
+    stats.Aborted = c + 1 < chunks && control.Abort && control.Abort();
+  }
+  stats.Segments = segments;
+  stats.Rays = rays;
+  if (stats.Aborted)
+  {
+    image.Clear(); // rows that were skipped hold nothing defined
+  }
+  return stats;
 }
 
 /// Renders with one medium and one compositing order over all rows.
@@ -285,43 +457,24 @@ RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const
     : settings.Rule == Quadrature::Trapezoid           ? &RenderRows<Medium, O, Quadrature::Trapezoid>
     : settings.Rule == Quadrature::Analytic            ? &RenderRows<Medium, O, Quadrature::Analytic>
                                                        : &RenderRows<Medium, O, Quadrature::Midpoint>;
-  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 }, rowsDone{ 0 };
-  std::atomic<bool> aborted{ false };
-  const std::thread::id caller = std::this_thread::get_id();
-  parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
-    if (aborted)
-    {
-      return;
-    }
-    std::int64_t hit = 0;
-    segments += rows(scene, settings, medium, occupancy.get(), cutoff, image, begin, end, hit);
-    rays += hit;
-    const std::int64_t done = rowsDone += end - begin;
-    if (std::this_thread::get_id() == caller)
-    {
-      if (control.Abort && control.Abort())
-      {
-        aborted = true;
-      }
-      if (control.Progress)
-      {
-        control.Progress(static_cast<double>(done) / image.Height);
-      }
-    }
-  });
-  RenderStats stats;
-  stats.Segments = segments;
-  stats.Rays = rays;
-  stats.Aborted = aborted;
-  if (stats.Aborted)
-  {
-    image.Clear(); // rows that were skipped hold nothing defined
-  }
-  else if (control.Progress)
-  {
-    control.Progress(1.0); // the last block may have finished on another thread
-  }
-  return stats;
+  return RenderInChunks(image, parallelFor, control,
+    [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return rows(scene, settings, medium, occupancy.get(), cutoff, image, begin, end, hit);
+    });
+}
+
+template <Interpolation I>
+RenderStats RenderProjection(const Scene& scene, const RenderSettings& s, Image& image,
+  const ParallelFor& pf, const RenderControl& control)
+{
+  const auto rows = s.Blend == BlendMode::MaximumIntensity ? &ProjectRows<BlendMode::MaximumIntensity, I>
+    : s.Blend == BlendMode::MinimumIntensity               ? &ProjectRows<BlendMode::MinimumIntensity, I>
+    : s.Blend == BlendMode::AverageIntensity               ? &ProjectRows<BlendMode::AverageIntensity, I>
+                                                           : &ProjectRows<BlendMode::Additive, I>;
+  return RenderInChunks(image, pf, control,
+    [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return rows(scene, s, image, begin, end, hit);
+    });
 }
 
 /// The one place where run-time settings become a compile-time specialised integrator.
@@ -362,6 +515,12 @@ RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& im
   {
     image.Clear();
     return {};
+  }
+  if (settings.Blend != BlendMode::Composite)
+  {
+    return settings.Interp == Interpolation::Nearest
+      ? RenderProjection<Interpolation::Nearest>(scene, settings, image, parallelFor, control)
+      : RenderProjection<Interpolation::Trilinear>(scene, settings, image, parallelFor, control);
   }
   switch (settings.Model)
   {

@@ -2,6 +2,7 @@
 // the occupied intervals of empty-space skipping.
 #pragma once
 
+#include "vo/Clipping.h"
 #include "vo/Render.h"
 
 #include <algorithm>
@@ -300,6 +301,96 @@ void ForEachGridPiece(double t0, double t1, const std::vector<double>& cuts,
       {
         visit(a, b);
       }
+    }
+  }
+}
+
+/// The visible parts of the ray range [t0, t1], in ray order, into `out` (cleared): the
+/// range cut by the clipping half-spaces (on the world ray wo + t wd) and by the cropping
+/// regions (on the same ray in index space, o + t d: the parameter t is shared). Entry and
+/// exit points are the exact plane crossings. With nothing active, out = { [t0, t1] }.
+inline void VisibleRanges(const Clipping& clip, Vec3 wo, Vec3 wd, Vec3 o, Vec3 d, double t0,
+  double t1, std::vector<Interval>& out)
+{
+  out.clear();
+  for (const ClipPlane& plane : clip.Planes)
+  {
+    // Normal . (x(t) - Origin) = f0 + t fd >= 0 is kept.
+    const double f0 = Dot(plane.Normal, wo - plane.Origin), fd = Dot(plane.Normal, wd);
+    if (fd == 0)
+    {
+      if (!(f0 >= 0))
+      {
+        return; // parallel and outside
+      }
+      continue;
+    }
+    const double t = -f0 / fd;
+    if (fd > 0)
+    {
+      t0 = std::max(t0, t);
+    }
+    else
+    {
+      t1 = std::min(t1, t);
+    }
+  }
+  if (!(t1 > t0))
+  {
+    return;
+  }
+  const CroppingRegions& crop = clip.Cropping;
+  if (!crop.Enabled)
+  {
+    out.push_back({ t0, t1 });
+    return;
+  }
+  // Cut at the six cropping planes; within a cut piece the region is constant, so its
+  // middle decides whether the piece is visible.
+  double cuts[8];
+  int n = 0;
+  cuts[n++] = t0;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int side = 0; side < 2; ++side)
+    {
+      if (d[a] != 0)
+      {
+        const double t = (crop.Planes[2 * a + side] - o[a]) / d[a];
+        if (t > t0 && t < t1)
+        {
+          cuts[n++] = t;
+        }
+      }
+    }
+  }
+  std::sort(cuts + 1, cuts + n);
+  cuts[n++] = t1;
+  for (int k = 0; k + 1 < n; ++k)
+  {
+    const double a = cuts[k], b = cuts[k + 1];
+    if (!(b > a))
+    {
+      continue;
+    }
+    const double m = 0.5 * (a + b);
+    int region = 0, weight = 1;
+    for (int axis = 0; axis < 3; ++axis, weight *= 3)
+    {
+      const double x = o[axis] + m * d[axis];
+      region += weight * (x < crop.Planes[2 * axis] ? 0 : x <= crop.Planes[2 * axis + 1] ? 1 : 2);
+    }
+    if (!(crop.Flags >> region & 1))
+    {
+      continue;
+    }
+    if (!out.empty() && out.back().T1 == a)
+    {
+      out.back().T1 = b; // adjacent visible regions form one range
+    }
+    else
+    {
+      out.push_back({ a, b });
     }
   }
 }

@@ -7,6 +7,7 @@
 // bit-for-bit the same for any thread count and any ParallelFor.
 #pragma once
 
+#include "vo/Clipping.h"
 #include "vo/Ray.h"
 #include "vo/TransferFunction.h"
 #include "vo/Volume.h"
@@ -55,6 +56,26 @@ enum class Quadrature
              ///< pre-classified voxels (no exact form) it is the trapezoid rule
 };
 
+/// What a ray makes of the medium (vtkVolumeMapper's blend modes). Composite integrates the
+/// optical model; the others project the interpolated scalar s along the visible ray as
+/// VTK's GPU mapper defines them, with alpha(s) the opacity TF value (alpha = Glow * u of
+/// the table) and colour(s) the colour TF value:
+enum class BlendMode
+{
+  Composite,        ///< the optical model, integrated (OpticalModel, Quadrature apply)
+  MaximumIntensity, ///< s_max = the largest s on the ray; RGB = colour(s_max) alpha(s_max), A = alpha(s_max)
+  MinimumIntensity, ///< the same with the smallest s
+  /// the mean of alpha(s) n(s) over the parts of the ray where s is within
+  /// AverageIntensityRange, n(s) = (s - min) / (max - min) the scalar normalised to the
+  /// volume's range; grey, opaque (RGB = mean clamped to [0, 1], A = 1); transparent where
+  /// no part of the ray is in range
+  AverageIntensity,
+  /// (1 / u) times the integral of alpha(s) n(s) along the ray (u the unit distance): the
+  /// sum VTK's GPU mapper takes over samples u apart, independent of the step; grey,
+  /// opaque, clamped to [0, 1]
+  Additive
+};
+
 struct RenderSettings
 {
   OpticalModel Model = OpticalModel::EmissionAbsorption;
@@ -81,6 +102,9 @@ struct RenderSettings
   /// Evaluate one-sample pieces (Riemann, midpoint) eight at a time with AVX2 when the
   /// CPU has it. Exact: the image is bit-for-bit the same either way, only faster.
   bool Simd = true;
+  BlendMode Blend = BlendMode::Composite;
+  /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
+  double AverageIntensityRange[2] = { -1.0e300, 1.0e300 };
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
@@ -103,6 +127,9 @@ struct Scene
   /// Optional window depth ([0, 1], OpenGL convention) of opaque geometry per pixel,
   /// Width x Height, row by row from the bottom; rays stop there.
   const float* Depth = nullptr;
+  /// Clipping planes and cropping regions: rays integrate only their visible parts, cut
+  /// exactly at the planes.
+  Clipping Clip;
 };
 
 /// A float image: Radiance holds premultiplied linear RGBA (RGB = light the volume sends
@@ -126,10 +153,15 @@ struct RenderStats
   bool Aborted = false;      ///< the render was stopped; the image is transparent
 };
 
+/// The number of chunks the rows of a render are cut into (one per row if fewer rows).
+constexpr int RenderChunks = 16;
+
 /// Optional hooks, called only on the thread that called Render() (VTK's progress and
-/// abort machinery is not thread-safe): Progress(fraction of rows done) and Abort(),
-/// polled between blocks of rows; once Abort() returns true the remaining rows are
-/// skipped.
+/// abort machinery is not thread-safe, and a thread pool may never run work on the
+/// caller): the rows are rendered in RenderChunks chunks, each one ParallelFor over its
+/// rows; after each chunk Progress(fraction of rows done) is called, then Abort() polled.
+/// Once Abort() returns true the remaining chunks are skipped and the image is
+/// transparent.
 struct RenderControl
 {
   std::function<void(double)> Progress;
