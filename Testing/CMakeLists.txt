@@ -8,7 +8,10 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
-  Kernel/TestTraversals.cxx)
+  Kernel/TestTraversals.cxx
+  Kernel/TestBlendModes.cxx
+  Kernel/TestClipping.cxx
+  Kernel/TestRenderControl.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
 gtest_discover_tests(volumeoptics-kernel-tests
