@@ -1,4 +1,5 @@
 #include "vtkOpticalModelRenderCore.h"
+#include "vtkOpticalModelSceneOptions.h"
 #include "vtkVolumeOpticsInternals.h"
 
 #include "vtkCamera.h"
@@ -420,6 +421,11 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   }
   scene.Rays = rays;
   scene.Depth = depth;
+  vo::RenderSettings settings = this->Settings;
+  if (this->SceneOptions)
+  {
+    this->SceneOptions->Apply(scene, settings);
+  }
 
   const vo::ParallelFor smpFor = [](std::int64_t n,
                                    const std::function<void(std::int64_t, std::int64_t)>& body) {
@@ -431,6 +437,6 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
   vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
-    [&]() { stats = vo::Render(scene, this->Settings, image, smpFor, control); });
+    [&]() { stats = vo::Render(scene, settings, image, smpFor, control); });
   return stats;
 }

@@ -26,6 +26,7 @@ class vtkDataArray;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkObject;
+class vtkOpticalModelSceneOptions;
 class vtkVolumeProperty;
 
 /// The user-facing rendering parameters, as the VTK classes store them.
@@ -91,6 +92,9 @@ public:
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
     const vo::RenderControl& control = {});
 
+  /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
+  void SetSceneOptions(vtkOpticalModelSceneOptions* options) { this->SceneOptions = options; }
+
 private:
   bool PrepareGeometry(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);
   void PrepareUnitDistance(vtkVolumeProperty* property);
@@ -109,6 +113,7 @@ private:
   void Report(Severity severity, const std::string& message) const;
 
   vtkObject* Owner;
+  vtkOpticalModelSceneOptions* SceneOptions = nullptr;
   // The input's grid.
   int Dims[3] = { 0, 0, 0 };
   vo::Mat4 WorldToIndex;

@@ -1,6 +1,7 @@
 #include "vtkOpticalModelVolumeMapper.h"
 
 #include "vtkOpticalModelRenderCore.h"
+#include "vtkOpticalModelSceneOptions.h"
 
 #include "vtkCamera.h"
 #include "vtkCommand.h"
@@ -102,6 +103,7 @@ vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 
 vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
   : Core(new vtkOpticalModelRenderCore(this))
+  , SceneOptions(new vtkOpticalModelSceneOptions(this))
   , Display(new vtkOpticalModelImageDisplay)
   , Frame(new vo::Image)
 {
@@ -148,6 +150,8 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   control.Progress = [this](double fraction) {
     this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
   };
+  this->SceneOptions->Update(this, input);
+  this->Core->SetSceneOptions(this->SceneOptions.get());
   const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
   this->LastNumberOfSamples = stats.Segments;
   if (stats.Aborted)

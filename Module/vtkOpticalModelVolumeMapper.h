@@ -36,6 +36,7 @@
 #include <vector> // for std::vector
 
 class vtkOpticalModelRenderCore;
+class vtkOpticalModelSceneOptions;
 namespace vo
 {
 struct Image;
@@ -188,6 +189,7 @@ private:
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
 
   std::unique_ptr<vtkOpticalModelRenderCore> Core;
+  std::unique_ptr<vtkOpticalModelSceneOptions> SceneOptions; ///< blend mode, clipping, cropping
   std::unique_ptr<vtkOpticalModelImageDisplay> Display;
   std::unique_ptr<vo::Image> Frame;        // reused between renders
   std::vector<float> Depth;                // the window's depth under the viewport

@@ -24,7 +24,9 @@ gtest_discover_tests(volumeoptics-kernel-tests
 add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
-  Vtk/TestRayCaster.cxx)
+  Vtk/TestRayCaster.cxx
+  Vtk/TestBlendClipCrop.cxx
+  Vtk/TestProgressAbort.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
   VolumeOptics::VolumeOptics
   VTK::CommonTransforms

@@ -165,7 +165,7 @@ TEST(Clipping, TwoPlanesKeepTheirIntersection)
 // VTK's presets (vtkVolumeMapper.h) and their inverses, and irregular flag sets.
 TEST(Clipping, CroppingRegionsAgainstARegionByRegionComputation)
 {
-  const int subVolume = 0x0002000, fence = 0x3ef7bdf, cross = 0x0417410;
+  const int subVolume = 0x0002000, fence = 0x2ebfeba, cross = 0x0417410; // VTK_CROP_*
   const int all = (1 << 27) - 1;
   for (int flags : { subVolume, fence, cross, all & ~subVolume, all & ~fence, all & ~cross,
          0x1234567, 0x5a5a5a5 & all })
@@ -179,7 +179,7 @@ TEST(Clipping, CroppingRegionsAgainstARegionByRegionComputation)
 TEST(Clipping, PlanesAndCroppingTogether)
 {
   vo::Clipping clip;
-  clip.Cropping = Crop(0x3ef7bdf);
+  clip.Cropping = Crop(0x2ebfeba); // VTK_CROP_FENCE
   clip.Planes.push_back({ { 0.5, 0.4, 0.55 }, { 0.3, -0.5, 1.0 } });
   ExpectClosedForm(clip, "planes and cropping");
 }
