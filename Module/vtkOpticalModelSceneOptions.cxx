@@ -4,7 +4,9 @@
 #include "vtkObject.h"
 #include "vtkPlane.h"
 #include "vtkPlaneCollection.h"
+#include "vtkContourValues.h"
 #include "vtkVolumeMapper.h"
+#include "vtkVolumeProperty.h"
 
 #include <cmath>
 #include <sstream>
@@ -34,7 +36,8 @@ void vtkOpticalModelSceneOptions::WarnOnChange(std::string& last, const std::str
   last = message;
 }
 
-void vtkOpticalModelSceneOptions::Update(vtkVolumeMapper* mapper, vtkImageData* image)
+void vtkOpticalModelSceneOptions::Update(
+  vtkVolumeMapper* mapper, vtkImageData* image, vtkVolumeProperty* property)
 {
   // Blend mode.
   const int mode = mapper->GetBlendMode();
@@ -54,6 +57,9 @@ void vtkOpticalModelSceneOptions::Update(vtkVolumeMapper* mapper, vtkImageData* 
     case vtkVolumeMapper::ADDITIVE_BLEND:
       this->Blend = vo::BlendMode::Additive;
       break;
+    case vtkVolumeMapper::ISOSURFACE_BLEND:
+      this->Blend = vo::BlendMode::IsoSurface;
+      break;
     case vtkVolumeMapper::COMPOSITE_BLEND:
       this->Blend = vo::BlendMode::Composite;
       break;
@@ -68,6 +74,37 @@ void vtkOpticalModelSceneOptions::Update(vtkVolumeMapper* mapper, vtkImageData* 
           "instead.";
   }
   this->WarnOnChange(this->BlendWarning, blendWarning);
+
+  // Iso-surface values: the finite ones; without any, nothing is rendered (as VTK's GPU
+  // mapper renders nothing without contours).
+  this->IsoValues.clear();
+  std::string isoWarning;
+  if (this->Blend == vo::BlendMode::IsoSurface)
+  {
+    vtkContourValues* values = property ? property->GetIsoSurfaceValues() : nullptr;
+    int dropped = 0;
+    for (int i = 0; values && i < values->GetNumberOfContours(); ++i)
+    {
+      const double v = values->GetValue(i);
+      (std::isfinite(v) ? (this->IsoValues.push_back(v), 0) : ++dropped);
+    }
+    if (this->IsoValues.empty())
+    {
+      isoWarning = "BlendMode ISOSURFACE_BLEND with no finite iso-surface value in the volume "
+                   "property (vtkVolumeProperty::GetIsoSurfaceValues): nothing is rendered.";
+    }
+    else if (dropped > 0)
+    {
+      isoWarning = std::to_string(dropped) + " iso-surface values are not finite and are ignored.";
+    }
+    if (property && property->GetShade())
+    {
+      isoWarning += std::string(isoWarning.empty() ? "" : " ") +
+        "Shade is not implemented for ISOSURFACE_BLEND: the surfaces are rendered unshaded, "
+        "in the colour and opacity of the transfer functions at their values.";
+    }
+  }
+  this->WarnOnChange(this->IsoWarning, isoWarning);
 
   const double* range = mapper->GetAverageIPScalarRange();
   std::string rangeWarning;
@@ -167,6 +204,7 @@ void vtkOpticalModelSceneOptions::Apply(vo::Scene& scene, vo::RenderSettings& se
   settings.Blend = this->Blend;
   settings.AverageIntensityRange[0] = this->AverageRange[0];
   settings.AverageIntensityRange[1] = this->AverageRange[1];
+  settings.IsoValues = this->IsoValues;
   std::string classifiedWarning;
   if (scene.Classified && this->Blend != vo::BlendMode::Composite)
   {

@@ -10,9 +10,9 @@
  *   * structured index along each of the image's axes, as VTK defines them) and
  *   CroppingRegionFlags (the 27 regions, VTK's bit order and presets).
  * - BlendMode: COMPOSITE (the optical model), MAXIMUM_INTENSITY, MINIMUM_INTENSITY,
- *   AVERAGE_INTENSITY (with AverageIPScalarRange) and ADDITIVE as vo::BlendMode defines
- *   them. ISOSURFACE and SLICE are not implemented: they are rendered as COMPOSITE, with a
- *   warning naming them.
+ *   AVERAGE_INTENSITY (with AverageIPScalarRange), ADDITIVE and ISOSURFACE (the volume
+ *   property's iso-surface values, unshaded) as vo::BlendMode defines them. SLICE is not
+ *   implemented: it is rendered as COMPOSITE, with a warning naming it.
  * Every setting that cannot be honoured is warned about by name, once per change, saying
  * what is rendered instead.
  */
@@ -22,18 +22,21 @@
 #include "vo/Render.h"
 
 #include <string>
+#include <vector>
 
 class vtkImageData;
 class vtkObject;
 class vtkVolumeMapper;
+class vtkVolumeProperty;
 
 class vtkOpticalModelSceneOptions
 {
 public:
   explicit vtkOpticalModelSceneOptions(vtkObject* owner);
 
-  /// Reads the mapper's settings for its input `image` (may be null: nothing is cropped).
-  void Update(vtkVolumeMapper* mapper, vtkImageData* image);
+  /// Reads the mapper's settings for its input `image` (may be null: nothing is cropped)
+  /// and the iso-surface values of `property` (may be null: none).
+  void Update(vtkVolumeMapper* mapper, vtkImageData* image, vtkVolumeProperty* property);
 
   /// Puts them into the scene and settings about to be rendered. A non-composite blend
   /// mode on pre-classified voxels (no scalar to project) falls back to composite.
@@ -48,8 +51,9 @@ private:
   vo::BlendMode Blend = vo::BlendMode::Composite;
   int VtkBlendMode = 0;  ///< the vtkVolumeMapper::BlendModes value read
   double AverageRange[2] = { -1.0e300, 1.0e300 };
+  std::vector<double> IsoValues;
   // The last warning given per setting, so that each is said once per change.
-  std::string BlendWarning, ClassifiedWarning, PlaneWarning, CroppingWarning, RangeWarning;
+  std::string BlendWarning, IsoWarning, ClassifiedWarning, PlaneWarning, CroppingWarning, RangeWarning;
 };
 
 #endif

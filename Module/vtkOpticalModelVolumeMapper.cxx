@@ -150,7 +150,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   control.Progress = [this](double fraction) {
     this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
   };
-  this->SceneOptions->Update(this, input);
+  this->SceneOptions->Update(this, input, vol->GetProperty());
   this->Core->SetSceneOptions(this->SceneOptions.get());
   const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
   this->LastNumberOfSamples = stats.Segments;

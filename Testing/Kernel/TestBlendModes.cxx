@@ -237,3 +237,80 @@ TEST(BlendModes, BadSettingsAreRejected)
   s.Blend = vo::BlendMode::MaximumIntensity;
   EXPECT_NE(vo::Validate(pre, s).find("pre-classified"), std::string::npos);
 }
+
+// Iso-surfaces of s = z seen from above: the ray meets 0.7 first, then 0.3, each
+// composited with the TF at its value; clipped below z = h it meets only those below h.
+TEST(BlendModes, IsoSurfacesAreCompositedInRayOrder)
+{
+  auto scene = RampScene();
+  auto over = [](const std::vector<double>& values, double rgb[3], double& t) {
+    t = 1;
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[c] = 0;
+    }
+    for (double v : values) // in ray order
+    {
+      const double alpha = A0 + (A1 - A0) * v;
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[c] += t * (C0[c] + (C1[c] - C0[c]) * v) * alpha;
+      }
+      t *= 1 - alpha;
+    }
+  };
+  for (bool clipped : { false, true })
+  {
+    scene->View.Clip = {};
+    if (clipped)
+    {
+      scene->View.Clip.Planes.push_back({ { 0.5, 0.5, 0.6 }, { Slope, 0, -1 } }); // below
+    }
+    ForEachTraversal([&](vo::RenderSettings s) {
+      s.Blend = vo::BlendMode::IsoSurface;
+      s.IsoValues = { 0.7, 0.3, 0.7 }; // any order, duplicates once
+      const vo::Image img = RenderImage(scene->View, s);
+      for (int py = 0; py < H; ++py)
+      {
+        for (int px = 0; px < W; ++px)
+        {
+          const double top = clipped ? PlaneHeight(PixelX(*scene, px, py), Slope) : 2.0;
+          std::vector<double> met;
+          for (double v : { 0.7, 0.3 })
+          {
+            if (v < top)
+            {
+              met.push_back(v);
+            }
+          }
+          double rgb[3], t;
+          over(met, rgb, t);
+          const std::size_t p = static_cast<std::size_t>(py) * W + px;
+          const std::string what = std::string(clipped ? "clipped" : "whole") + ", walk " +
+            std::to_string(int(s.Walk)) + ", pixel " + std::to_string(px);
+          for (int c = 0; c < 3; ++c)
+          {
+            EXPECT_NEAR(img.Radiance[4 * p + c], rgb[c], Tol) << what;
+          }
+          EXPECT_NEAR(img.Transmittance[p], t, Tol) << what;
+          EXPECT_NEAR(img.Radiance[4 * p + 3], 1 - t, Tol) << what;
+        }
+      }
+    });
+  }
+}
+
+// A tent (0 -> 1 -> 0 along the ray) crosses 0.5 twice: two surfaces, whatever the step.
+TEST(BlendModes, IsoSurfaceOfATentIsMetTwice)
+{
+  OwnedScene scene(
+    MakeVolume(2, 2, 3, Size, [](double, double, double z) { return static_cast<float>(1 - std::abs(2 * z - 1)); }),
+    vo::TransferFunctionTable(0.0, 1.0, { 0.5, 0.5 }, { 1, 1, 1, 1, 1, 1 }, Unit), TopDownCamera(Size, 1, 1));
+  ForEachTraversal([&](vo::RenderSettings s) {
+    s.Blend = vo::BlendMode::IsoSurface;
+    s.IsoValues = { 0.5 };
+    const vo::Image img = RenderImage(scene.View, s);
+    EXPECT_NEAR(img.Transmittance[0], 0.25, Tol) << "walk " << int(s.Walk);
+    EXPECT_NEAR(img.Radiance[0], 0.75, Tol) << "walk " << int(s.Walk);
+  });
+}

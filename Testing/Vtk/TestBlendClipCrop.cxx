@@ -4,6 +4,7 @@
 #include "vtkOpticalModelVolumeMapper.h"
 
 #include "vtkCamera.h"
+#include "vtkContourValues.h"
 #include "vtkPlane.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
@@ -194,27 +195,71 @@ TEST(BlendClipCrop, CroppingRegionsAgainstTheVisibleLengthPerPixel)
   }
 }
 
+// Iso-surfaces 0.3 and 0.7 of s = z from above, clipped below z = 0.5 + 0.2 (x - 2): the
+// ray meets those below the plane, the higher first, each composited with the TF there.
+TEST(BlendClipCrop, IsoSurfacesWithAClippingPlane)
+{
+  auto prop = LinearTf();
+  prop->GetIsoSurfaceValues()->SetValue(0, 0.3);
+  prop->GetIsoSurfaceValues()->SetValue(1, 0.7);
+  Scene scene(prop);
+  vtkNew<vtkPlane> plane;
+  plane->SetOrigin(2, 1.5, 0.5);
+  plane->SetNormal(0.2, 0, -1);
+  scene.Mapper->AddClippingPlane(plane);
+  scene.Mapper->SetBlendModeToIsoSurface();
+  scene.Expect(
+    [](int px, int) {
+      const double top = 0.5 + 0.2 * (PixelX(px) - 2);
+      std::array<double, 3> rgb{ 0, 0, 0 };
+      double t = 1;
+      for (double v : { 0.7, 0.3 })
+      {
+        if (v < top)
+        {
+          const std::array<double, 3> surface = ColourTimesOpacity(v);
+          for (int c = 0; c < 3; ++c)
+          {
+            rgb[c] += t * surface[c];
+          }
+          t *= 1 - (A0 + (A1 - A0) * v);
+        }
+      }
+      return rgb;
+    },
+    "iso-surfaces clipped");
+}
+
 // A blend mode that is not implemented is named once per change, with what is rendered.
 TEST(BlendClipCrop, UnimplementedSettingsWarnOncePerChange)
 {
   auto prop = LinearTf();
   Scene scene(prop);
   MessageLog log(scene.Mapper);
-  scene.Mapper->SetBlendModeToIsoSurface();
+  scene.Mapper->SetBlendModeToSlice();
   scene.RenWin->Render();
   scene.Ren->GetActiveCamera()->Azimuth(1);
   scene.RenWin->Render();
-  EXPECT_EQ(Count(log, "ISOSURFACE_BLEND"), 1u) << log.All();
-  EXPECT_TRUE(log.Has("rendering COMPOSITE_BLEND")) << log.All();
-  scene.Mapper->SetBlendModeToSlice();
-  scene.RenWin->Render();
-  scene.RenWin->Render();
   EXPECT_EQ(Count(log, "SLICE_BLEND"), 1u) << log.All();
+  EXPECT_TRUE(log.Has("rendering COMPOSITE_BLEND")) << log.All();
   scene.Mapper->SetBlendModeToComposite();
   scene.RenWin->Render();
+  scene.Mapper->SetBlendModeToSlice();
+  scene.RenWin->Render();
+  EXPECT_EQ(Count(log, "SLICE_BLEND"), 2u) << "a new change warns again\n" << log.All();
+
+  // Iso-surfaces without values render nothing, and say so once; Shade is not implemented.
+  prop->GetIsoSurfaceValues()->SetNumberOfContours(0);
   scene.Mapper->SetBlendModeToIsoSurface();
   scene.RenWin->Render();
-  EXPECT_EQ(Count(log, "ISOSURFACE_BLEND"), 2u) << "a new change warns again\n" << log.All();
+  scene.RenWin->Render();
+  EXPECT_EQ(Count(log, "no finite iso-surface value"), 1u) << log.All();
+  prop->GetIsoSurfaceValues()->SetValue(0, 0.5);
+  prop->ShadeOn();
+  scene.RenWin->Render();
+  scene.RenWin->Render();
+  EXPECT_EQ(Count(log, "Shade is not implemented for ISOSURFACE_BLEND"), 1u) << log.All();
+  prop->ShadeOff();
 
   scene.Mapper->SetBlendModeToAverageIntensity();
   scene.Mapper->SetAverageIPScalarRange(1, 0);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace vo
 {
@@ -27,13 +28,42 @@ public:
     , InvRange(hi > lo ? 1.0 / (hi - lo) : 0.0)
     , InLo(s.AverageIntensityRange[0])
     , InHi(s.AverageIntensityRange[1])
+    , IsoValues(&s.IsoValues)
   {
   }
 
   /// The piece from scalar sa to scalar sb, `length` world units long. NaN is empty space.
   void Add(float sa, float sb, double length)
   {
-    if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
+    if constexpr (B == BlendMode::IsoSurface)
+    {
+      (void)length;
+      if (!(sa == sa) || !(sb == sb) || sa == sb)
+      {
+        return;
+      }
+      // The values v with min < v <= max change sides between the ends; along the piece
+      // they are met in the order s runs (exact for s linear along the piece).
+      const std::vector<double>& v = *this->IsoValues;
+      const double lo = std::min(sa, sb), hi = std::max(sa, sb);
+      const auto first = std::upper_bound(v.begin(), v.end(), lo);
+      const auto last = std::upper_bound(first, v.end(), hi);
+      if (sa < sb)
+      {
+        for (auto i = first; i != last; ++i)
+        {
+          this->Surface(*i);
+        }
+      }
+      else
+      {
+        for (auto i = last; i != first;)
+        {
+          this->Surface(*--i);
+        }
+      }
+    }
+    else if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
     {
       (void)length;
       for (const float s : { sa, sb })
@@ -70,7 +100,15 @@ public:
   void Write(float* rgba, float& transmittance) const
   {
     double rgb[3] = { 0, 0, 0 }, alpha = 0;
-    if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
+    if constexpr (B == BlendMode::IsoSurface)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[c] = this->SurfaceL[c];
+      }
+      alpha = 1.0 - this->SurfaceT;
+    }
+    else if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
     {
       if (this->Seen)
       {
@@ -112,6 +150,17 @@ public:
   }
 
 private:
+  /// Composites the surface of value v behind what the ray has met so far.
+  void Surface(double v)
+  {
+    const MediumSample m = this->Tf.Lookup(static_cast<float>(v));
+    const double alpha = this->Opacity(m);
+    for (int c = 0; c < 3; ++c)
+    {
+      this->SurfaceL[c] += this->SurfaceT * m.Color[c] * alpha;
+    }
+    this->SurfaceT *= 1.0 - alpha;
+  }
   /// The opacity TF value: the table stores the glow alpha / u.
   double Opacity(const MediumSample& m) const
   {
@@ -146,6 +195,8 @@ private:
 
   const TransferFunctionTable& Tf;
   double Lo, InvRange, InLo, InHi;
+  const std::vector<double>* IsoValues; ///< sorted, unique
+  double SurfaceL[3] = { 0, 0, 0 }, SurfaceT = 1.0;
   bool Seen = false;
   float Extreme = 0;
   double Sum = 0, Length = 0;

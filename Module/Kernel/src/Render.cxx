@@ -104,6 +104,14 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
         << settings.AverageIntensityRange[1] << "] is empty";
     return why.str();
   }
+  for (double v : settings.IsoValues)
+  {
+    if (settings.Blend == BlendMode::IsoSurface && !std::isfinite(v))
+    {
+      why << "the iso-surface value " << v << " is not finite";
+      return why.str();
+    }
+  }
   for (const ClipPlane& plane : scene.Clip.Planes)
   {
     if (!IsFinite(plane.Origin) || !IsFinite(plane.Normal) || !(Length(plane.Normal) > 0))
@@ -470,10 +478,14 @@ RenderStats RenderProjection(const Scene& scene, const RenderSettings& s, Image&
   const auto rows = s.Blend == BlendMode::MaximumIntensity ? &ProjectRows<BlendMode::MaximumIntensity, I>
     : s.Blend == BlendMode::MinimumIntensity               ? &ProjectRows<BlendMode::MinimumIntensity, I>
     : s.Blend == BlendMode::AverageIntensity               ? &ProjectRows<BlendMode::AverageIntensity, I>
+    : s.Blend == BlendMode::IsoSurface                     ? &ProjectRows<BlendMode::IsoSurface, I>
                                                            : &ProjectRows<BlendMode::Additive, I>;
+  RenderSettings sorted = s; // iso values sorted and unique, for the crossing search
+  std::sort(sorted.IsoValues.begin(), sorted.IsoValues.end());
+  sorted.IsoValues.erase(std::unique(sorted.IsoValues.begin(), sorted.IsoValues.end()), sorted.IsoValues.end());
   return RenderInChunks(image, pf, control,
     [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
-      return rows(scene, s, image, begin, end, hit);
+      return rows(scene, sorted, image, begin, end, hit);
     });
 }
 

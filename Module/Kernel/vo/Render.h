@@ -73,7 +73,12 @@ enum class BlendMode
   /// (1 / u) times the integral of alpha(s) n(s) along the ray (u the unit distance): the
   /// sum VTK's GPU mapper takes over samples u apart, independent of the step; grey,
   /// opaque, clamped to [0, 1]
-  Additive
+  Additive,
+  /// surfaces where s crosses one of IsoValues: every crossing of the visible ray, in ray
+  /// order, composited front to back with RGB = colour(v) alpha(v), A = alpha(v) for the
+  /// value v crossed (a surface has no thickness: alpha is not corrected for a length).
+  /// A crossing is where s changes sides of v (s >= v or not) between two piece ends.
+  IsoSurface
 };
 
 struct RenderSettings
@@ -105,6 +110,8 @@ struct RenderSettings
   BlendMode Blend = BlendMode::Composite;
   /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
   double AverageIntensityRange[2] = { -1.0e300, 1.0e300 };
+  /// The iso-surface blend's values (scalar units, finite; any order, duplicates count once).
+  std::vector<double> IsoValues;
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
