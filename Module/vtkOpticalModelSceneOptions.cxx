@@ -60,6 +60,28 @@ void vtkOpticalModelSceneOptions::Update(
     case vtkVolumeMapper::ISOSURFACE_BLEND:
       this->Blend = vo::BlendMode::IsoSurface;
       break;
+    case vtkVolumeMapper::SLICE_BLEND:
+    {
+      vtkPlane* plane = property ? vtkPlane::SafeDownCast(property->GetSliceFunction()) : nullptr;
+      const double* o = plane ? plane->GetOrigin() : nullptr;
+      const double* n = plane ? plane->GetNormal() : nullptr;
+      const vo::ClipPlane slice = plane
+        ? vo::ClipPlane{ { o[0], o[1], o[2] }, { n[0], n[1], n[2] } }
+        : vo::ClipPlane{ { 0, 0, 0 }, { 0, 0, 0 } };
+      if (vo::IsFinite(slice.Origin) && vo::IsFinite(slice.Normal) && vo::Length(slice.Normal) > 0)
+      {
+        this->Blend = vo::BlendMode::Slice;
+        this->SlicePlane = slice;
+      }
+      else
+      {
+        this->Blend = vo::BlendMode::Composite;
+        blendWarning = "BlendMode SLICE_BLEND needs a vtkPlane with a finite origin and a nonzero "
+                       "finite normal as the volume property's SliceFunction; rendering "
+                       "COMPOSITE_BLEND (the optical model) instead.";
+      }
+      break;
+    }
     case vtkVolumeMapper::COMPOSITE_BLEND:
       this->Blend = vo::BlendMode::Composite;
       break;
@@ -205,6 +227,7 @@ void vtkOpticalModelSceneOptions::Apply(vo::Scene& scene, vo::RenderSettings& se
   settings.AverageIntensityRange[0] = this->AverageRange[0];
   settings.AverageIntensityRange[1] = this->AverageRange[1];
   settings.IsoValues = this->IsoValues;
+  settings.SlicePlane = this->SlicePlane;
   std::string classifiedWarning;
   if (scene.Classified && this->Blend != vo::BlendMode::Composite)
   {

@@ -10,9 +10,10 @@
  *   * structured index along each of the image's axes, as VTK defines them) and
  *   CroppingRegionFlags (the 27 regions, VTK's bit order and presets).
  * - BlendMode: COMPOSITE (the optical model), MAXIMUM_INTENSITY, MINIMUM_INTENSITY,
- *   AVERAGE_INTENSITY (with AverageIPScalarRange), ADDITIVE and ISOSURFACE (the volume
- *   property's iso-surface values, unshaded) as vo::BlendMode defines them. SLICE is not
- *   implemented: it is rendered as COMPOSITE, with a warning naming it.
+ *   AVERAGE_INTENSITY (with AverageIPScalarRange), ADDITIVE, ISOSURFACE (the volume
+ *   property's iso-surface values, unshaded) and SLICE (the property's SliceFunction, a
+ *   vtkPlane) as vo::BlendMode defines them. A SLICE without a usable plane, or an unknown
+ *   mode, is rendered as COMPOSITE, with a warning naming it.
  * Every setting that cannot be honoured is warned about by name, once per change, saying
  * what is rendered instead.
  */
@@ -52,6 +53,7 @@ private:
   int VtkBlendMode = 0;  ///< the vtkVolumeMapper::BlendModes value read
   double AverageRange[2] = { -1.0e300, 1.0e300 };
   std::vector<double> IsoValues;
+  vo::ClipPlane SlicePlane{ { 0, 0, 0 }, { 0, 0, 1 } };
   // The last warning given per setting, so that each is said once per change.
   std::string BlendWarning, IsoWarning, ClassifiedWarning, PlaneWarning, CroppingWarning, RangeWarning;
 };

@@ -314,3 +314,42 @@ TEST(BlendModes, IsoSurfaceOfATentIsMetTwice)
     EXPECT_NEAR(img.Radiance[0], 0.75, Tol) << "walk " << int(s.Walk);
   });
 }
+
+// The slice of s = z by the plane z = 0.6 - 0.5 (x - 0.5) is the TF at the plane's
+// height; where a clipping plane removes that point the pixel is transparent.
+TEST(BlendModes, SliceIsTheTransferFunctionOnThePlane)
+{
+  auto scene = RampScene();
+  for (bool clipped : { false, true })
+  {
+    scene->View.Clip = {};
+    if (clipped)
+    {
+      scene->View.Clip.Planes.push_back({ { 0.52, 0.5, 0.5 }, { -1, 0, 0 } }); // keeps x <= 0.52
+    }
+    ForEachTraversal([&](vo::RenderSettings s) {
+      s.Blend = vo::BlendMode::Slice;
+      s.SlicePlane = { { 0.5, 0.5, 0.6 }, { 0.5, 0, 1 } };
+      const vo::Image img = RenderImage(scene->View, s);
+      for (int py = 0; py < H; ++py)
+      {
+        for (int px = 0; px < W; ++px)
+        {
+          const double x = PixelX(*scene, px, py);
+          const std::size_t p = static_cast<std::size_t>(py) * W + px;
+          if (clipped && x > 0.52)
+          {
+            EXPECT_EQ(img.Transmittance[p], 1.f);
+            EXPECT_EQ(img.Radiance[4 * p + 3], 0.f);
+            continue;
+          }
+          ExpectColourOf(img, p, (0.6 - 0.5 * (x - 0.5)) / Depth, clipped ? "slice clipped" : "slice");
+        }
+      }
+    });
+  }
+  vo::RenderSettings s;
+  s.Blend = vo::BlendMode::Slice;
+  s.SlicePlane.Normal = { 0, 0, 0 };
+  EXPECT_NE(vo::Validate(scene->View, s).find("slice plane"), std::string::npos);
+}

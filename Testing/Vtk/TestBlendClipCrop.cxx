@@ -230,7 +230,20 @@ TEST(BlendClipCrop, IsoSurfacesWithAClippingPlane)
     "iso-surfaces clipped");
 }
 
-// A blend mode that is not implemented is named once per change, with what is rendered.
+// The slice of s = z by the property's plane z = 0.6 - 0.25 (x - 2) is the TF there.
+TEST(BlendClipCrop, SliceByThePropertysPlane)
+{
+  auto prop = LinearTf();
+  vtkNew<vtkPlane> plane;
+  plane->SetOrigin(2, 1.5, 0.6);
+  plane->SetNormal(0.25, 0, 1);
+  prop->SetSliceFunction(plane);
+  Scene scene(prop);
+  scene.Mapper->SetBlendModeToSlice();
+  scene.Expect([](int px, int) { return ColourTimesOpacity(0.6 - 0.25 * (PixelX(px) - 2)); }, "slice");
+}
+
+// A blend mode that cannot be rendered is named once per change, with what is rendered.
 TEST(BlendClipCrop, UnimplementedSettingsWarnOncePerChange)
 {
   auto prop = LinearTf();
@@ -240,13 +253,16 @@ TEST(BlendClipCrop, UnimplementedSettingsWarnOncePerChange)
   scene.RenWin->Render();
   scene.Ren->GetActiveCamera()->Azimuth(1);
   scene.RenWin->Render();
-  EXPECT_EQ(Count(log, "SLICE_BLEND"), 1u) << log.All();
+  EXPECT_EQ(Count(log, "SLICE_BLEND needs a vtkPlane"), 1u) << "no SliceFunction\n" << log.All();
   EXPECT_TRUE(log.Has("rendering COMPOSITE_BLEND")) << log.All();
   scene.Mapper->SetBlendModeToComposite();
   scene.RenWin->Render();
   scene.Mapper->SetBlendModeToSlice();
   scene.RenWin->Render();
-  EXPECT_EQ(Count(log, "SLICE_BLEND"), 2u) << "a new change warns again\n" << log.All();
+  EXPECT_EQ(Count(log, "SLICE_BLEND needs a vtkPlane"), 2u) << "a new change warns again\n" << log.All();
+  scene.Mapper->SetBlendMode(42);
+  scene.RenWin->Render();
+  EXPECT_TRUE(log.Has("BlendMode 42 is not a vtkVolumeMapper blend mode")) << log.All();
 
   // Iso-surfaces without values render nothing, and say so once; Shade is not implemented.
   prop->GetIsoSurfaceValues()->SetNumberOfContours(0);

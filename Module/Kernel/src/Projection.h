@@ -63,6 +63,13 @@ public:
         }
       }
     }
+    else if constexpr (B == BlendMode::Slice)
+    {
+      (void)sb;
+      (void)length;
+      this->Extreme = sa; // the scalar on the plane (sa = sb, length 0)
+      this->Seen = sa == sa;
+    }
     else if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
     {
       (void)length;
@@ -108,7 +115,8 @@ public:
       }
       alpha = 1.0 - this->SurfaceT;
     }
-    else if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity)
+    else if constexpr (B == BlendMode::MaximumIntensity || B == BlendMode::MinimumIntensity ||
+      B == BlendMode::Slice)
     {
       if (this->Seen)
       {

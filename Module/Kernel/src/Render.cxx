@@ -112,6 +112,12 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
       return why.str();
     }
   }
+  const ClipPlane& slice = settings.SlicePlane;
+  if (settings.Blend == BlendMode::Slice &&
+    (!IsFinite(slice.Origin) || !IsFinite(slice.Normal) || !(Length(slice.Normal) > 0)))
+  {
+    return "the slice plane has a non-finite origin or a zero or non-finite normal";
+  }
   for (const ClipPlane& plane : scene.Clip.Planes)
   {
     if (!IsFinite(plane.Origin) || !IsFinite(plane.Normal) || !(Length(plane.Normal) > 0))
@@ -402,8 +408,28 @@ std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Ima
           }
           return true;
         };
-        ForEachVisiblePiece<CompositingOrder::FrontToBack, ScalarVolume>(
-          settings, nullptr, ray, px, py, o, d, scratch, visit);
+        if constexpr (B == BlendMode::Slice)
+        {
+          // Where the ray meets the plane, if that point is in a visible range.
+          const ClipPlane& plane = settings.SlicePlane;
+          const double nd = Dot(plane.Normal, ray.Direction);
+          const double t = Dot(plane.Normal, plane.Origin - ray.Origin) / nd;
+          for (const Interval& r : scratch.Visible)
+          {
+            if (t >= r.T0 && t <= r.T1) // false for nd = 0 (t infinite or NaN)
+            {
+              ++segments;
+              const float s = scalarAt(t);
+              acc.Add(s, s, 0.0);
+              break;
+            }
+          }
+        }
+        else
+        {
+          ForEachVisiblePiece<CompositingOrder::FrontToBack, ScalarVolume>(
+            settings, nullptr, ray, px, py, o, d, scratch, visit);
+        }
       }
       acc.Write(&out.Radiance[4 * pixel], out.Transmittance[pixel]);
     }
@@ -479,6 +505,7 @@ RenderStats RenderProjection(const Scene& scene, const RenderSettings& s, Image&
     : s.Blend == BlendMode::MinimumIntensity               ? &ProjectRows<BlendMode::MinimumIntensity, I>
     : s.Blend == BlendMode::AverageIntensity               ? &ProjectRows<BlendMode::AverageIntensity, I>
     : s.Blend == BlendMode::IsoSurface                     ? &ProjectRows<BlendMode::IsoSurface, I>
+    : s.Blend == BlendMode::Slice                          ? &ProjectRows<BlendMode::Slice, I>
                                                            : &ProjectRows<BlendMode::Additive, I>;
   RenderSettings sorted = s; // iso values sorted and unique, for the crossing search
   std::sort(sorted.IsoValues.begin(), sorted.IsoValues.end());

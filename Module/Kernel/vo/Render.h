@@ -78,7 +78,10 @@ enum class BlendMode
   /// order, composited front to back with RGB = colour(v) alpha(v), A = alpha(v) for the
   /// value v crossed (a surface has no thickness: alpha is not corrected for a length).
   /// A crossing is where s changes sides of v (s >= v or not) between two piece ends.
-  IsoSurface
+  IsoSurface,
+  /// the scalar s where the ray meets SlicePlane, if that point is visible: RGB =
+  /// colour(s) alpha(s), A = alpha(s); transparent elsewhere
+  Slice
 };
 
 struct RenderSettings
@@ -112,6 +115,8 @@ struct RenderSettings
   double AverageIntensityRange[2] = { -1.0e300, 1.0e300 };
   /// The iso-surface blend's values (scalar units, finite; any order, duplicates count once).
   std::vector<double> IsoValues;
+  /// The slice blend's plane (world; finite origin, nonzero finite normal).
+  ClipPlane SlicePlane{ { 0, 0, 0 }, { 0, 0, 1 } };
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
