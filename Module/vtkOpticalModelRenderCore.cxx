@@ -429,8 +429,9 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
 
   const vo::ParallelFor smpFor = [](std::int64_t n,
                                    const std::function<void(std::int64_t, std::int64_t)>& body) {
-    // A few rows per task: enough tasks to balance rays of very different cost.
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 8,
+    // Two rows per task: a call covers one chunk, 1/vo::RenderChunks of the rows, and still
+    // needs enough tasks to balance rays of very different cost.
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 2,
       [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
   };
 
