@@ -197,6 +197,7 @@ void vtkOpticalModelSceneOptions::Update(
       for (int side = 0; side < 2; ++side)
       {
         crop.Planes[2 * a + side] = (planes[2 * a + side] - origin[a]) / spacing[a] - extent[2 * a];
+        valid = valid && std::isfinite(crop.Planes[2 * a + side]); // e.g. 1e300 / 1e-300
       }
       if (spacing[a] < 0)
       {
@@ -213,7 +214,8 @@ void vtkOpticalModelSceneOptions::Update(
       std::ostringstream why;
       why << "CroppingRegionPlanes (" << planes[0] << ", " << planes[1] << ", " << planes[2]
           << ", " << planes[3] << ", " << planes[4] << ", " << planes[5]
-          << ") are not finite with min <= max per axis; rendering without cropping.";
+          << ") are not finite with min <= max per axis (or not finite in voxels); rendering "
+             "without cropping.";
       croppingWarning = why.str();
     }
   }

@@ -289,4 +289,10 @@ TEST(BlendClipCrop, UnimplementedSettingsWarnOncePerChange)
   scene.RenWin->Render();
   scene.RenWin->Render();
   EXPECT_EQ(Count(log, "ClippingPlanes: plane 0"), 1u) << log.All();
+
+  scene.Mapper->CroppingOn();
+  scene.Mapper->SetCroppingRegionPlanes(1, 0, 0, 3, 0, 1); // x min > x max
+  scene.RenWin->Render();
+  scene.RenWin->Render();
+  EXPECT_EQ(Count(log, "rendering without cropping"), 1u) << log.All();
 }

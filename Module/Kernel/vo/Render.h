@@ -59,7 +59,10 @@ enum class Quadrature
 /// What a ray makes of the medium (vtkVolumeMapper's blend modes). Composite integrates the
 /// optical model; the others project the interpolated scalar s along the visible ray as
 /// VTK's GPU mapper defines them, with alpha(s) the opacity TF value (alpha = Glow * u of
-/// the table) and colour(s) the colour TF value:
+/// the table) and colour(s) the colour TF value. They read s at every piece end of the
+/// traversal (so at every entry and exit of the visible ray), need a scalar volume (not
+/// pre-classified voxels), and ignore Model, Order, Rule, SkipEmptySpace, Simd and early
+/// termination (a transparent scalar can still be the extreme):
 enum class BlendMode
 {
   Composite,        ///< the optical model, integrated (OpticalModel, Quadrature apply)
@@ -171,9 +174,9 @@ constexpr int RenderChunks = 16;
 /// Optional hooks, called only on the thread that called Render() (VTK's progress and
 /// abort machinery is not thread-safe, and a thread pool may never run work on the
 /// caller): the rows are rendered in RenderChunks chunks, each one ParallelFor over its
-/// rows; after each chunk Progress(fraction of rows done) is called, then Abort() polled.
-/// Once Abort() returns true the remaining chunks are skipped and the image is
-/// transparent.
+/// rows; after each chunk Progress(fraction of rows done) is called, then Abort() polled
+/// (except after the last: the image is complete). Once Abort() returns true the
+/// remaining chunks are skipped and the image is transparent.
 struct RenderControl
 {
   std::function<void(double)> Progress;
