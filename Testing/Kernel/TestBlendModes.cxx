@@ -353,3 +353,17 @@ TEST(BlendModes, SliceIsTheTransferFunctionOnThePlane)
   s.SlicePlane.Normal = { 0, 0, 0 };
   EXPECT_NE(vo::Validate(scene->View, s).find("slice plane"), std::string::npos);
 }
+
+// Iso values beyond float's range are never crossed by float scalars: nothing is drawn.
+TEST(BlendModes, HugeIsoValuesAreNeverCrossed)
+{
+  auto scene = RampScene();
+  vo::RenderSettings s;
+  s.Blend = vo::BlendMode::IsoSurface;
+  s.IsoValues = { -1e300, 1e300 };
+  const vo::Image img = RenderImage(scene->View, s);
+  for (float t : img.Transmittance)
+  {
+    EXPECT_EQ(t, 1.f);
+  }
+}

@@ -161,6 +161,7 @@ private:
   /// Composites the surface of value v behind what the ray has met so far.
   void Surface(double v)
   {
+    // v lies between two float scalars (it was crossed), so it converts to float safely.
     const MediumSample m = this->Tf.Lookup(static_cast<float>(v));
     const double alpha = this->Opacity(m);
     for (int c = 0; c < 3; ++c)
