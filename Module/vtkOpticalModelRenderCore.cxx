@@ -1,4 +1,5 @@
 #include "vtkOpticalModelRenderCore.h"
+#include "vtkOpticalModelSceneOptions.h"
 #include "vtkVolumeOpticsInternals.h"
 
 #include "vtkCamera.h"
@@ -855,17 +856,23 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   }
   scene.Rays = rays;
   scene.Depth = depth;
+  vo::RenderSettings settings = this->Settings;
+  if (this->SceneOptions)
+  {
+    this->SceneOptions->Apply(scene, settings);
+  }
 
   const vo::ParallelFor smpFor = [](std::int64_t n,
                                    const std::function<void(std::int64_t, std::int64_t)>& body) {
-    // A few rows per task: enough tasks to balance rays of very different cost.
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 8,
+    // Two rows per task: a call covers one chunk, 1/vo::RenderChunks of the rows, and still
+    // needs enough tasks to balance rays of very different cost.
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 2,
       [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
   };
 
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
   vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
-    [&]() { stats = vo::Render(scene, this->Settings, image, smpFor, control); });
+    [&]() { stats = vo::Render(scene, settings, image, smpFor, control); });
   return stats;
 }

@@ -31,6 +31,7 @@ class vtkCamera;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkObject;
+class vtkOpticalModelSceneOptions;
 class vtkVolumeProperty;
 
 /// The user-facing rendering parameters, as the VTK classes store them.
@@ -125,6 +126,9 @@ public:
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
     const vo::RenderControl& control = {});
 
+  /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
+  void SetSceneOptions(vtkOpticalModelSceneOptions* options) { this->SceneOptions = options; }
+
 private:
   bool PrepareGeometry(vtkImageData* image, vtkDataArray* scalars, vtkMatrix4x4* placement);
   void PrepareUnitDistance(vtkVolumeProperty* property);
@@ -159,6 +163,7 @@ private:
   // from a vector array (magnitude or one component), owned here.
   vtkSmartPointer<vtkDataArray> Derived;
   std::vector<std::uint64_t> DerivedKey;
+  vtkOpticalModelSceneOptions* SceneOptions = nullptr;
   // The input's grid.
   int Dims[3] = { 0, 0, 0 };
   vo::Mat4 WorldToIndex;

@@ -38,6 +38,7 @@
 #include <vector> // for std::vector
 
 class vtkOpticalModelRenderCore;
+class vtkOpticalModelSceneOptions;
 namespace vo
 {
 struct Image;
@@ -242,6 +243,7 @@ private:
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
 
   std::unique_ptr<vtkOpticalModelRenderCore> Core;
+  std::unique_ptr<vtkOpticalModelSceneOptions> SceneOptions; ///< blend mode, clipping, cropping
   std::unique_ptr<vtkOpticalModelImageDisplay> Display;
   std::unique_ptr<vo::Image> Frame;        // reused between renders
   std::vector<float> Depth;                // the window's depth under the viewport

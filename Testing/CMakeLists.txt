@@ -8,7 +8,10 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
+  Kernel/TestBlendModes.cxx
+  Kernel/TestClipping.cxx
   Kernel/TestRandomScenes.cxx
+  Kernel/TestRenderControl.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
@@ -31,6 +34,8 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
+  Vtk/TestBlendClipCrop.cxx
+  Vtk/TestProgressAbort.cxx
   Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
   VolumeOptics::VolumeOptics
