@@ -88,10 +88,10 @@ bool vtkLevoyClassifier::GetTissue(int index, double tissue[2]) const
 }
 
 int vtkLevoyClassifier::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // Every point needs its neighbours: ask for the whole input, produce all of it.
-  vtkVolumeOpticsInternals::RequestWholeInputExtent(inputVector);
+  // Every point needs its neighbours: one ghost layer around the requested extent.
+  vtkLevoyInternals::RequestGhostLayer(inputVector, outputVector);
   return 1;
 }
 
@@ -102,7 +102,8 @@ int vtkLevoyClassifier::RequestData(
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   this->LastNumberOfBadStencils = 0;
-  if (!vi::PassInput(this, input, output))
+  vi::Piece piece;
+  if (!vi::PassInput(this, inputVector, outputVector, input, output, piece))
   {
     return 1;
   }
@@ -124,6 +125,11 @@ int vtkLevoyClassifier::RequestData(
     output->GetPointData()->SetNormals(normals);
   }
 
+  if (n == 0 && !piece.WholeIsEmpty)
+  {
+    this->UpdateProgress(1.0);
+    return 1; // an empty piece of a non-empty volume: nothing to compute
+  }
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
   vi::RunThreaded(this->NumberOfThreads, [&]() {
@@ -159,8 +165,8 @@ int vtkLevoyClassifier::RequestData(
     out.Opacity = opacity->GetPointer(0);
     out.GradientMagnitude = magnitude ? magnitude->GetPointer(0) : nullptr;
     out.Normals = normals ? normals->GetPointer(0) : nullptr;
-    const vo::LevoyStats stats = vo::Classify(
-      field.View, settings, out, vi::SMPFor(field.View.Dims[0]), vi::Progress(this));
+    const vo::LevoyStats stats = vo::Classify(field.View, piece.Kernel, settings, out,
+      vi::SMPFor(field.View.Dims[0]), vi::Progress(this));
     this->LastNumberOfBadStencils = stats.BadStencils;
   });
   this->UpdateProgress(1.0);

@@ -19,6 +19,7 @@
 #include "vtkPointData.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkVersionMacros.h"
 
 #include <algorithm>
@@ -54,18 +55,147 @@ struct Field
   bool Integral = false;      ///< the input type is an integer type
 };
 
-/// The filters' output starts as the input with its point and cell data passed through;
-/// false (after an error on `owner`) if there is no input.
-inline bool PassInput(vtkObject* owner, vtkImageData* input, vtkImageData* output)
+/// Whether an extent holds no point.
+inline bool IsEmptyExtent(const int extent[6])
 {
+  return extent[1] < extent[0] || extent[3] < extent[2] || extent[5] < extent[4];
+}
+
+/**
+ * RequestUpdateExtent of both filters: the output's update extent grown by one layer on
+ * every side and clamped to the whole extent (as vtkImageGradient does), so that every
+ * point produced has the neighbours its central differences use, and a piece's
+ * gradients are those of the whole volume. An empty request stays empty.
+ */
+inline void RequestGhostLayer(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  using SDDP = vtkStreamingDemandDrivenPipeline;
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (!inInfo || !inInfo->Has(SDDP::WHOLE_EXTENT()))
+  {
+    return;
+  }
+  int whole[6], extent[6];
+  inInfo->Get(SDDP::WHOLE_EXTENT(), whole);
+  if (outInfo && outInfo->Has(SDDP::UPDATE_EXTENT()))
+  {
+    outInfo->Get(SDDP::UPDATE_EXTENT(), extent);
+  }
+  else
+  {
+    std::copy(whole, whole + 6, extent);
+  }
+  if (!IsEmptyExtent(extent))
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      extent[2 * a] = std::max(extent[2 * a] - 1, whole[2 * a]);
+      extent[2 * a + 1] = std::min(extent[2 * a + 1] + 1, whole[2 * a + 1]);
+    }
+  }
+  inInfo->Set(SDDP::UPDATE_EXTENT(), extent, 6);
+}
+
+/// What one execution computes: the kernel's piece (the output box within the input,
+/// which carries the ghost layer, and the whole extent), and whether the whole volume
+/// is empty (then the input is reported as empty; an empty piece of a non-empty volume
+/// is produced silently).
+struct Piece
+{
+  vo::LevoyPiece Kernel;
+  bool WholeIsEmpty = false;
+};
+
+/**
+ * The filters' output: exactly the requested update extent (the input's extent if none
+ * is requested; within the input's extent), with the input's point and cell data
+ * passed through over it: shared as is when the input has that extent, else cropped.
+ * False (after an error on `owner`) if there is no input. `piece` gets what to compute.
+ */
+inline bool PassInput(vtkObject* owner, vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector, vtkImageData* input, vtkImageData* output, Piece& piece)
+{
+  using SDDP = vtkStreamingDemandDrivenPipeline;
   if (!input || !output)
   {
     vtkErrorWithObjectMacro(owner, << "No input image.");
     return false;
   }
-  output->CopyStructure(input);
-  output->GetPointData()->PassData(input->GetPointData());
-  output->GetCellData()->PassData(input->GetCellData());
+  int inExtent[6], whole[6], extent[6];
+  input->GetExtent(inExtent);
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (inInfo && inInfo->Has(SDDP::WHOLE_EXTENT()))
+  {
+    inInfo->Get(SDDP::WHOLE_EXTENT(), whole);
+  }
+  else
+  {
+    std::copy(inExtent, inExtent + 6, whole);
+  }
+  if (outInfo && outInfo->Has(SDDP::UPDATE_EXTENT()))
+  {
+    outInfo->Get(SDDP::UPDATE_EXTENT(), extent);
+  }
+  else
+  {
+    std::copy(inExtent, inExtent + 6, extent);
+  }
+  if (!IsEmptyExtent(extent))
+  {
+    bool inside = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      inside = inside && extent[2 * a] >= inExtent[2 * a] && extent[2 * a + 1] <= inExtent[2 * a + 1];
+    }
+    if (!inside)
+    {
+      vtkErrorWithObjectMacro(owner,
+        << "The input's extent (" << inExtent[0] << " " << inExtent[1] << " " << inExtent[2] << " "
+        << inExtent[3] << " " << inExtent[4] << " " << inExtent[5]
+        << ") does not contain the requested update extent (" << extent[0] << " " << extent[1]
+        << " " << extent[2] << " " << extent[3] << " " << extent[4] << " " << extent[5]
+        << "); the output is their intersection.");
+      for (int a = 0; a < 3; ++a)
+      {
+        extent[2 * a] = std::max(extent[2 * a], inExtent[2 * a]);
+        extent[2 * a + 1] = std::min(extent[2 * a + 1], inExtent[2 * a + 1]);
+      }
+    }
+  }
+
+  piece.WholeIsEmpty = IsEmptyExtent(whole);
+  for (int a = 0; a < 3; ++a)
+  {
+    piece.Kernel.OutputMin[a] = extent[2 * a] - inExtent[2 * a];
+    piece.Kernel.OutputMax[a] = extent[2 * a + 1] - inExtent[2 * a];
+    piece.Kernel.WholeMin[a] = whole[2 * a] - inExtent[2 * a];
+    piece.Kernel.WholeMax[a] = whole[2 * a + 1] - inExtent[2 * a];
+  }
+  if (std::equal(extent, extent + 6, inExtent))
+  {
+    output->CopyStructure(input);
+    output->GetPointData()->PassData(input->GetPointData());
+    output->GetCellData()->PassData(input->GetCellData());
+    return true;
+  }
+  // The ghost layer is not part of the output: pass through a cropped copy.
+  vtkNew<vtkImageData> cropped;
+  cropped->ShallowCopy(input);
+  if (IsEmptyExtent(extent))
+  {
+    cropped->Initialize();
+    cropped->CopyStructure(input);
+    cropped->SetExtent(extent);
+  }
+  else
+  {
+    cropped->Crop(extent);
+  }
+  output->CopyStructure(cropped);
+  output->GetPointData()->PassData(cropped->GetPointData());
+  output->GetCellData()->PassData(cropped->GetCellData());
   return true;
 }
 

@@ -130,10 +130,10 @@ int vtkLevoyShader::RequestInformation(
 }
 
 int vtkLevoyShader::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // Every point needs its neighbours: ask for the whole input, produce all of it.
-  vtkVolumeOpticsInternals::RequestWholeInputExtent(inputVector);
+  // Every point needs its neighbours: one ghost layer around the requested extent.
+  vtkLevoyInternals::RequestGhostLayer(inputVector, outputVector);
   return 1;
 }
 
@@ -144,7 +144,8 @@ int vtkLevoyShader::RequestData(
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
   vtkImageData* output = vtkImageData::GetData(outputVector);
   this->LastNumberOfBadStencils = 0;
-  if (!vi::PassInput(this, input, output))
+  vi::Piece piece;
+  if (!vi::PassInput(this, inputVector, outputVector, input, output, piece))
   {
     return 1;
   }
@@ -155,6 +156,11 @@ int vtkLevoyShader::RequestData(
   output->GetPointData()->AddArray(rgba);
   output->GetPointData()->SetActiveScalars(vi::RGBAName);
 
+  if (n == 0 && !piece.WholeIsEmpty)
+  {
+    this->UpdateProgress(1.0);
+    return 1; // an empty piece of a non-empty volume: nothing to compute
+  }
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
   vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
   vi::RunThreaded(this->NumberOfThreads, [&]() {
@@ -189,7 +195,8 @@ int vtkLevoyShader::RequestData(
     this->ColorTransferFunction->GetTable(lo, hi, entries, table.data());
     const vo::ColourTable colours(lo, hi, std::vector<float>(table.begin(), table.end()));
 
-    // The opacity: copied, or 1 if there is none.
+    // The opacity, one per input point (ghost layer included): copied, or 1 if there is none.
+    const vtkIdType inputPoints = input->GetNumberOfPoints();
     std::vector<float> alphaStore;
     const float* alpha = nullptr;
     vtkDataArray* opacity = this->OpacityArrayName
@@ -201,13 +208,13 @@ int vtkLevoyShader::RequestData(
                       << (this->OpacityArrayName ? this->OpacityArrayName : "")
                       << "\" (run vtkLevoyClassifier first); every voxel gets opacity 1.");
     }
-    else if (opacity->GetNumberOfComponents() != 1 || opacity->GetNumberOfTuples() != n)
+    else if (opacity->GetNumberOfComponents() != 1 || opacity->GetNumberOfTuples() != inputPoints)
     {
       vtkErrorMacro(<< "The opacity array \"" << this->OpacityArrayName << "\" has "
                     << opacity->GetNumberOfComponents() << " components and "
                     << opacity->GetNumberOfTuples() << " tuples; one per point is needed. "
                     << "Every voxel gets opacity 0.");
-      alphaStore.assign(static_cast<std::size_t>(n), 0.0f);
+      alphaStore.assign(static_cast<std::size_t>(inputPoints), 0.0f);
       alpha = alphaStore.data();
     }
     else
@@ -218,15 +225,15 @@ int vtkLevoyShader::RequestData(
       }
       else
       {
-        alphaStore.resize(static_cast<std::size_t>(n));
-        for (vtkIdType i = 0; i < n; ++i)
+        alphaStore.resize(static_cast<std::size_t>(inputPoints));
+        for (vtkIdType i = 0; i < inputPoints; ++i)
         {
           alphaStore[i] = static_cast<float>(opacity->GetComponent(i, 0));
         }
         alpha = alphaStore.data();
       }
       vtkIdType outside = 0;
-      for (vtkIdType i = 0; i < n; ++i)
+      for (vtkIdType i = 0; i < inputPoints; ++i)
       {
         outside += !(alpha[i] >= 0.0f && alpha[i] <= 1.0f);
       }
@@ -304,8 +311,8 @@ int vtkLevoyShader::RequestData(
     s = vo::Sanitize(s, &messages);
     vi::Report(this, messages);
 
-    const vo::LevoyStats stats = vo::Shade(field.View, colours, s, alpha, rgba->GetPointer(0),
-      vi::SMPFor(field.View.Dims[0]), vi::Progress(this));
+    const vo::LevoyStats stats = vo::Shade(field.View, piece.Kernel, colours, s, alpha,
+      rgba->GetPointer(0), vi::SMPFor(field.View.Dims[0]), vi::Progress(this));
     this->LastNumberOfBadStencils = stats.BadStencils;
   });
   this->UpdateProgress(1.0);

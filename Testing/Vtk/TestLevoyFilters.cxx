@@ -9,13 +9,19 @@
 #include "vtkCellData.h"
 #include "vtkCommand.h"
 #include "vtkDoubleArray.h"
+#include "vtkImageAlgorithm.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
 #include "vtkLight.h"
 #include "vtkMatrix3x3.h"
+#include "vtkObjectFactory.h"
 #include "vtkShortArray.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTransform.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cfloat>
 #include <cmath>
@@ -881,6 +887,224 @@ TEST(LevoyFilters, KeptOutputArraysAreNotOverwritten)
   c->AddIsoValue(2.0, 1.0, 1.0);
   c->Update();
   EXPECT_EQ(Array(c->GetOutput(), "Opacity", 1), before);
+}
+
+// ---------------------------------------------------------------------------------------
+// Pieces (streaming, MPI): a ghost layer, exactly the requested extent
+
+namespace
+{
+/// A source that produces exactly the requested update extent of a smooth non-linear
+/// field f (sin, cos and a quadratic term, so one-sided and central differences differ),
+/// as a reader of a distributed volume does; it records the extents asked of it.
+class PieceSource : public vtkImageAlgorithm
+{
+public:
+  static PieceSource* New();
+  vtkTypeMacro(PieceSource, vtkImageAlgorithm);
+  int Whole[6] = { -3, 14, 0, 10, 2, 13 };
+  double Spacing[3] = { 0.5, 0.75, 1.25 };
+  double Origin[3] = { 1.5, -2.0, 0.25 };
+  int ScalarType = VTK_FLOAT;
+  std::vector<std::array<int, 6>> Requests;
+
+protected:
+  PieceSource() { this->SetNumberOfInputPorts(0); }
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    vtkInformation* info = out->GetInformationObject(0);
+    info->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), this->Whole, 6);
+    info->Set(vtkDataObject::SPACING(), this->Spacing, 3);
+    info->Set(vtkDataObject::ORIGIN(), this->Origin, 3);
+    vtkDataObject::SetPointDataActiveScalarInfo(info, this->ScalarType, 1);
+    return 1;
+  }
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    vtkInformation* info = out->GetInformationObject(0);
+    vtkImageData* img = vtkImageData::GetData(info);
+    std::array<int, 6> e;
+    info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), e.data());
+    this->Requests.push_back(e);
+    img->SetExtent(e.data());
+    img->SetSpacing(this->Spacing);
+    img->SetOrigin(this->Origin);
+    img->AllocateScalars(this->ScalarType, 1);
+    vtkDataArray* s = img->GetPointData()->GetScalars();
+    s->SetName("f");
+    vtkIdType id = 0;
+    for (int k = e[4]; k <= e[5]; ++k)
+    {
+      for (int j = e[2]; j <= e[3]; ++j)
+      {
+        for (int i = e[0]; i <= e[1]; ++i, ++id)
+        {
+          double x[3];
+          img->TransformIndexToPhysicalPoint(i, j, k, x);
+          s->SetComponent(id, 0,
+            this->ScalarType == VTK_SHORT
+              ? std::round(300 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 4 * x[2] * x[2])
+              : 30 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 0.4 * x[2] * x[2]);
+        }
+      }
+    }
+    return 1;
+  }
+};
+vtkStandardNewMacro(PieceSource);
+
+/// The pieces of `whole` split into `count` slabs along `axis` (as vtkExtentTranslator's
+/// block mode splits along one axis).
+std::vector<std::array<int, 6>> Slabs(const int whole[6], int axis, int count)
+{
+  std::vector<std::array<int, 6>> pieces;
+  const int lo = whole[2 * axis], n = whole[2 * axis + 1] - lo + 1;
+  for (int p = 0; p < count; ++p)
+  {
+    std::array<int, 6> e;
+    std::copy(whole, whole + 6, e.begin());
+    e[2 * axis] = lo + n * p / count;
+    e[2 * axis + 1] = lo + n * (p + 1) / count - 1;
+    pieces.push_back(e);
+  }
+  return pieces;
+}
+
+/// Runs `filter` for the whole extent, then piece by piece, and checks that each piece
+/// has exactly the requested extent and, on every one of its points, the whole run's
+/// values bit for bit in each of `arrays` (name, components). Every algorithm of
+/// `chain` (the source first) re-executes for each piece, as on the ranks of an MPI run
+/// (a data object that already covers a request is otherwise reused).
+void ExpectPiecesEqualWhole(vtkAlgorithm* filter, PieceSource* source,
+  const std::vector<vtkAlgorithm*>& chain, const std::vector<std::pair<const char*, int>>& arrays)
+{
+  filter->UpdateWholeExtent();
+  vtkNew<vtkImageData> whole;
+  whole->DeepCopy(vtkImageData::SafeDownCast(filter->GetOutputDataObject(0)));
+  ASSERT_EQ(whole->GetNumberOfPoints(), 18 * 11 * 12);
+  for (const auto& a : arrays)
+  {
+    Array(whole, a.first, a.second); // present, float, one tuple per point
+  }
+  for (int axis : { 0, 2 })
+  {
+    for (int count : { 2, 3, 4 })
+    {
+      for (const auto& e : Slabs(source->Whole, axis, count))
+      {
+        source->Requests.clear();
+        for (vtkAlgorithm* a : chain)
+        {
+          a->Modified();
+        }
+        filter->UpdateExtent(e.data());
+        vtkImageData* piece = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+        std::array<int, 6> got;
+        piece->GetExtent(got.data());
+        const std::string where = "axis " + std::to_string(axis) + ", " + std::to_string(count) +
+          " pieces, piece z " + std::to_string(e[4]) + ".." + std::to_string(e[5]) + ", x " +
+          std::to_string(e[0]) + ".." + std::to_string(e[1]);
+        ASSERT_EQ(got, e) << where; // exactly the requested extent, not the enlarged one
+        // The source was asked for the piece grown by one layer, clamped to the whole.
+        ASSERT_FALSE(source->Requests.empty()) << where;
+        for (int s = 0; s < 6; s += 2)
+        {
+          EXPECT_LE(source->Requests.front()[s], std::max(e[s] - 1, source->Whole[s])) << where;
+          EXPECT_GE(source->Requests.front()[s + 1], std::min(e[s + 1] + 1, source->Whole[s + 1]))
+            << where;
+        }
+        for (const auto& a : arrays)
+        {
+          auto* pa = vtkFloatArray::SafeDownCast(piece->GetPointData()->GetArray(a.first));
+          auto* wa = vtkFloatArray::SafeDownCast(whole->GetPointData()->GetArray(a.first));
+          ASSERT_NE(pa, nullptr) << where << " " << a.first;
+          ASSERT_EQ(pa->GetNumberOfTuples(), piece->GetNumberOfPoints()) << where << " " << a.first;
+          std::size_t differing = 0;
+          for (int k = e[4]; k <= e[5]; ++k)
+          {
+            for (int j = e[2]; j <= e[3]; ++j)
+            {
+              for (int i = e[0]; i <= e[1]; ++i)
+              {
+                int ijk[3] = { i, j, k };
+                const vtkIdType pp = piece->ComputePointId(ijk), wp = whole->ComputePointId(ijk);
+                differing += std::memcmp(pa->GetPointer(a.second * pp),
+                               wa->GetPointer(a.second * wp), a.second * sizeof(float)) != 0;
+              }
+            }
+          }
+          EXPECT_EQ(differing, 0u) << where << " " << a.first;
+        }
+      }
+    }
+  }
+}
+}
+
+// The defect: a piece's gradients at its faces were one-sided (no neighbour
+// layer was requested), and the output was not the requested extent.
+TEST(LevoyFilters, PiecesEqualTheWholeExtentBitForBit)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->AddIsoValue(20.0, 0.5, 1.0);
+  c->ComputeGradientMagnitudeOn();
+  c->ComputeNormalsOn();
+  ExpectPiecesEqualWhole(
+    c, source, { source, c }, { { "Opacity", 1 }, { "GradientMagnitude", 1 }, { "Normals", 3 } });
+  // Not trivially equal: the contours are visible on the piece faces.
+  c->UpdateWholeExtent();
+  const auto o = Array(c->GetOutput(), "Opacity", 1);
+  EXPECT_GT(std::count_if(o.begin(), o.end(), [](float a) { return a > 0.1f; }), 100);
+
+  c->SetClassificationModeToRegionBoundaries();
+  c->AddTissue(-10, 0.2);
+  c->AddTissue(10, 0.9);
+  c->AddTissue(40, 0.5);
+  c->SetGradientScale(0.05);
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 } });
+
+  // The shader after the classifier: each filter asks for its own ghost layer. The
+  // colour table spans the finite data range of the input, so with float scalars only a
+  // constant colour is piece-independent (see docs/levoy.md); integer scalars are
+  // tabulated per value (exact), and there a ramp is tested too.
+  auto constant = vtkSmartPointer<vtkColorTransferFunction>::New();
+  constant->AddRGBPoint(-100, 0.3, 0.6, 0.9);
+  constant->AddRGBPoint(100, 0.3, 0.6, 0.9);
+  c->SetClassificationModeToIsoValueContours();
+  vtkNew<vtkLevoyShader> sh;
+  sh->SetInputConnection(c->GetOutputPort());
+  sh->SetColorTransferFunction(constant);
+  sh->AddLightDirection(1, -1, -1, 0.8);
+  sh->AddLightDirection(-0.3, 0.2, -1, 0.5);
+  sh->SetViewDirection(0.4, -0.7, -1); // every corner of the volume has a different depth
+  sh->DepthCueingOn();
+  sh->SetDepthCueSlope(0.15);
+  ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 } });
+
+  source->ScalarType = VTK_SHORT;
+  source->Modified();
+  sh->SetColorTransferFunction(Ramp(-400, 500));
+  c->RemoveAllIsoValues();
+  c->AddIsoValue(50.0, 0.8, 2.0);
+  ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 }, { "Opacity", 1 } });
+}
+
+// An empty piece of a non-empty volume (more pieces than slabs) is an empty output,
+// without a message.
+TEST(LevoyFilters, EmptyPieceIsEmptyAndSilent)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  MessageLog log(c);
+  const int empty[6] = { 0, -1, 0, -1, 0, -1 };
+  c->UpdateExtent(empty);
+  EXPECT_EQ(c->GetOutput()->GetNumberOfPoints(), 0);
+  EXPECT_EQ(log.Count(), 0u) << log.All();
 }
 
 // ---------------------------------------------------------------------------------------

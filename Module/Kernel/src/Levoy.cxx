@@ -62,17 +62,26 @@ bool Normalized(const Vec3& v, Vec3& unit)
   return true;
 }
 
-/// Calls rowFn(j, k), which returns its number of bad stencils, for every row of x of the
-/// field, rows dealt out through `parallelFor` in chunks between which `progress` is
-/// called. If progress says stop, zeroRows(firstRow, endRow) clears the rows not done.
+/// Points along each axis of the output box of `piece` (0 for an empty axis).
+std::int64_t BoxSize(const LevoyPiece& piece, int axis)
+{
+  return std::max<std::int64_t>(
+    0, static_cast<std::int64_t>(piece.OutputMax[axis]) - piece.OutputMin[axis] + 1);
+}
+
+/// Calls rowFn(j, k, q), which returns its number of bad stencils, for every row of x of
+/// the output box of `piece` (j, k: field indices; q: the output index of the row's first
+/// point), rows dealt out through `parallelFor` in chunks between which `progress` is
+/// called. If progress says stop, zeroRows(firstRow, endRow) clears the rows not done
+/// (rows of the box).
 template <class RowFn, class ZeroFn>
-LevoyStats ForEachRow(const GridField& field, const ParallelFor& parallelFor,
+LevoyStats ForEachRow(const LevoyPiece& piece, const ParallelFor& parallelFor,
   const ProgressCallback& progress, const RowFn& rowFn, const ZeroFn& zeroRows)
 {
   LevoyStats stats;
-  const std::int64_t ny = field.Dims[1];
-  const std::int64_t rows = ny * field.Dims[2];
-  if (rows <= 0 || field.Dims[0] <= 0)
+  const std::int64_t nx = BoxSize(piece, 0), ny = BoxSize(piece, 1);
+  const std::int64_t rows = ny * BoxSize(piece, 2);
+  if (rows <= 0 || nx <= 0)
   {
     return stats;
   }
@@ -86,7 +95,8 @@ LevoyStats ForEachRow(const GridField& field, const ParallelFor& parallelFor,
       std::int64_t local = 0;
       for (std::int64_t r = begin + b; r < begin + e; ++r)
       {
-        local += rowFn(static_cast<int>(r % ny), static_cast<int>(r / ny));
+        local += rowFn(piece.OutputMin[1] + static_cast<int>(r % ny),
+          piece.OutputMin[2] + static_cast<int>(r / ny), r * nx);
       }
       bad += local;
     });
@@ -98,7 +108,7 @@ LevoyStats ForEachRow(const GridField& field, const ParallelFor& parallelFor,
       break;
     }
   }
-  stats.Voxels = done * field.Dims[0];
+  stats.Voxels = done * nx;
   stats.BadStencils = bad.load();
   return stats;
 }
@@ -110,15 +120,63 @@ bool IsInteriorRow(const GridField& field, int j, int k)
   return j > 0 && k > 0 && j < field.Dims[1] - 1 && k < field.Dims[2] - 1 && field.Dims[0] > 2;
 }
 
-/// Sets n values per point of rows [firstRow, endRow) to 0.
-void ZeroRows(float* data, int n, const GridField& field, std::int64_t firstRow, std::int64_t endRow)
+/// Sets n values per point of the box rows [firstRow, endRow) to 0.
+void ZeroRows(
+  float* data, int n, const LevoyPiece& piece, std::int64_t firstRow, std::int64_t endRow)
 {
   if (data)
   {
-    const std::int64_t perRow = static_cast<std::int64_t>(n) * field.Dims[0];
+    const std::int64_t perRow = static_cast<std::int64_t>(n) * BoxSize(piece, 0);
     std::fill(data + firstRow * perRow, data + endRow * perRow, 0.0f);
   }
 }
+
+/// Rows of the output box of `piece`.
+std::int64_t BoxRows(const LevoyPiece& piece)
+{
+  return BoxSize(piece, 1) * BoxSize(piece, 2);
+}
+
+/// The stats of a pass that wrote nothing because the piece does not fit its field.
+LevoyStats NothingWritten()
+{
+  LevoyStats stats;
+  stats.Completed = false;
+  return stats;
+}
+}
+
+std::int64_t LevoyPiece::NumberOfOutputPoints() const
+{
+  return BoxSize(*this, 0) * BoxSize(*this, 1) * BoxSize(*this, 2);
+}
+
+bool LevoyPiece::FitsIn(const GridField& field) const
+{
+  if (this->NumberOfOutputPoints() == 0)
+  {
+    return true;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (this->OutputMin[a] < 0 || this->OutputMax[a] >= field.Dims[a] ||
+      this->OutputMin[a] < this->WholeMin[a] || this->OutputMax[a] > this->WholeMax[a])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+LevoyPiece WholeField(const GridField& field)
+{
+  LevoyPiece piece;
+  for (int a = 0; a < 3; ++a)
+  {
+    piece.OutputMin[a] = piece.WholeMin[a] = 0;
+    piece.OutputMax[a] = piece.WholeMax[a] = field.Dims[a] - 1;
+  }
+  return piece;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -274,18 +332,29 @@ ClassifierSettings Sanitize(const ClassifierSettings& in, Diagnostics* messages)
 LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
   const ClassifierOutputs& out, const ParallelFor& parallelFor, const ProgressCallback& progress)
 {
+  return Classify(field, WholeField(field), settings, out, parallelFor, progress);
+}
+
+LevoyStats Classify(const GridField& field, const LevoyPiece& piece,
+  const ClassifierSettings& settings, const ClassifierOutputs& out, const ParallelFor& parallelFor,
+  const ProgressCallback& progress)
+{
+  if (!piece.FitsIn(field))
+  {
+    return NothingWritten();
+  }
   const ClassifierSettings s = Sanitize(settings, nullptr);
   const GradientOperator op(field);
   auto zeroRows = [&](std::int64_t first, std::int64_t end) {
-    ZeroRows(out.Opacity, 1, field, first, end);
-    ZeroRows(out.GradientMagnitude, 1, field, first, end);
-    ZeroRows(out.Normals, 3, field, first, end);
+    ZeroRows(out.Opacity, 1, piece, first, end);
+    ZeroRows(out.GradientMagnitude, 1, piece, first, end);
+    ZeroRows(out.Normals, 3, piece, first, end);
   };
   if (!op.Valid())
   {
-    zeroRows(0, static_cast<std::int64_t>(field.Dims[1]) * field.Dims[2]);
+    zeroRows(0, BoxRows(piece));
     LevoyStats stats;
-    stats.Voxels = field.NumberOfPoints();
+    stats.Voxels = piece.NumberOfOutputPoints();
     stats.BadStencils = stats.Voxels;
     return stats;
   }
@@ -294,13 +363,15 @@ LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
   const IsoValueContour* contours = s.IsoValues.data();
   const std::size_t numContours = s.IsoValues.size();
   const int nx = field.Dims[0];
-  auto row = [&](int j, int k) -> std::int64_t {
+  const int iBegin = piece.OutputMin[0], iEnd = piece.OutputMax[0] + 1;
+  auto row = [&](int j, int k, std::int64_t rowStart) -> std::int64_t {
     std::int64_t bad = 0;
     const std::int64_t base = op.Offset(0, j, k);
+    const std::int64_t outBase = rowStart - iBegin; // output index of point i: outBase + i
     const bool interiorRow = IsInteriorRow(field, j, k);
-    for (int i = 0; i < nx; ++i)
+    for (int i = iBegin; i < iEnd; ++i)
     {
-      const std::int64_t p = base + i;
+      const std::int64_t p = base + i, q = outBase + i;
       double g[3];
       double m = 0.0, alpha = 0.0;
       if (interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g))
@@ -316,15 +387,15 @@ LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
       }
       if (out.Opacity)
       {
-        out.Opacity[p] = static_cast<float>(alpha);
+        out.Opacity[q] = static_cast<float>(alpha);
       }
       if (out.GradientMagnitude)
       {
-        out.GradientMagnitude[p] = Saturate(m);
+        out.GradientMagnitude[q] = Saturate(m);
       }
       if (out.Normals)
       {
-        float* nrm = out.Normals + 3 * p;
+        float* nrm = out.Normals + 3 * q;
         const double inv = m > 0.0 ? 1.0 / m : 0.0;
         for (int c = 0; c < 3; ++c)
         {
@@ -335,7 +406,7 @@ LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
     }
     return bad;
   };
-  return ForEachRow(field, parallelFor, progress, row, zeroRows);
+  return ForEachRow(piece, parallelFor, progress, row, zeroRows);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -432,14 +503,25 @@ PhongSettings Sanitize(const PhongSettings& in, Diagnostics* messages)
 LevoyStats Shade(const GridField& field, const ColourTable& colours, const PhongSettings& settings,
   const float* opacity, float* rgba, const ParallelFor& parallelFor, const ProgressCallback& progress)
 {
+  return Shade(field, WholeField(field), colours, settings, opacity, rgba, parallelFor, progress);
+}
+
+LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTable& colours,
+  const PhongSettings& settings, const float* opacity, float* rgba, const ParallelFor& parallelFor,
+  const ProgressCallback& progress)
+{
+  if (!piece.FitsIn(field))
+  {
+    return NothingWritten();
+  }
   const PhongSettings s = Sanitize(settings, nullptr);
   const GradientOperator op(field);
-  auto zeroRows = [&](std::int64_t first, std::int64_t end) { ZeroRows(rgba, 4, field, first, end); };
+  auto zeroRows = [&](std::int64_t first, std::int64_t end) { ZeroRows(rgba, 4, piece, first, end); };
   if (!op.Valid() || !rgba)
   {
-    zeroRows(0, static_cast<std::int64_t>(field.Dims[1]) * field.Dims[2]);
+    zeroRows(0, BoxRows(piece));
     LevoyStats stats;
-    stats.Voxels = field.NumberOfPoints();
+    stats.Voxels = piece.NumberOfOutputPoints();
     stats.BadStencils = stats.Voxels;
     return stats;
   }
@@ -471,27 +553,34 @@ LevoyStats Shade(const GridField& field, const ColourTable& colours, const Phong
     lights.push_back(x);
   }
 
-  // Depth along the view direction, affine in the index: d = d0 + di i + dj j + dk k,
-  // shifted so that the grid corner nearest the eye is at 0.
+  // Depth along the view direction, affine in the whole volume's index (i, j, k are
+  // counted from its first point, so every piece computes the same d):
+  // d = d0 + di i + dj j + dk k, shifted so that the whole volume's corner nearest the
+  // eye is at 0.
   const Mat4& m = field.IndexToWorld;
   const double di = Dot(forward, { m(0, 0), m(1, 0), m(2, 0) });
   const double dj = Dot(forward, { m(0, 1), m(1, 1), m(2, 1) });
   const double dk = Dot(forward, { m(0, 2), m(1, 2), m(2, 2) });
-  const double ni = field.Dims[0] - 1.0, nj = field.Dims[1] - 1.0, nk = field.Dims[2] - 1.0;
+  const double ni = piece.WholeMax[0] - static_cast<double>(piece.WholeMin[0]);
+  const double nj = piece.WholeMax[1] - static_cast<double>(piece.WholeMin[1]);
+  const double nk = piece.WholeMax[2] - static_cast<double>(piece.WholeMin[2]);
   const double d0 = -(std::fmin(0.0, di * ni) + std::fmin(0.0, dj * nj) + std::fmin(0.0, dk * nk));
 
   const double ka = s.Ambient, kd = s.Diffuse, ks = s.Specular, power = s.SpecularPower;
   const bool cueing = s.DepthCueing;
   const double k1 = s.DepthCueConstant, k2 = s.DepthCueSlope;
   const int nx = field.Dims[0];
-  auto row = [&](int j, int k) -> std::int64_t {
+  const int iBegin = piece.OutputMin[0], iEnd = piece.OutputMax[0] + 1;
+  auto row = [&](int j, int k, std::int64_t rowStart) -> std::int64_t {
     std::int64_t bad = 0;
     const std::int64_t base = op.Offset(0, j, k);
+    const std::int64_t outBase = rowStart - iBegin; // output index of point i: outBase + i
+    const int jw = j - piece.WholeMin[1], kw = k - piece.WholeMin[2];
     const bool interiorRow = IsInteriorRow(field, j, k);
-    for (int i = 0; i < nx; ++i)
+    for (int i = iBegin; i < iEnd; ++i)
     {
       const std::int64_t p = base + i;
-      float* out = rgba + 4 * p;
+      float* out = rgba + 4 * (outBase + i);
       double g[3];
       if (!(interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g)))
       {
@@ -528,8 +617,9 @@ LevoyStats Shade(const GridField& field, const ColourTable& colours, const Phong
             specular[ch] += l.I[ch] * spec;
           }
         }
+        const int iw = i - piece.WholeMin[0];
         const double cue =
-          cueing ? 1.0 / (k1 + k2 * (d0 + di * i + dj * j + dk * k)) : 1.0;
+          cueing ? 1.0 / (k1 + k2 * (d0 + di * iw + dj * jw + dk * kw)) : 1.0;
         for (int ch = 0; ch < 3; ++ch)
         {
           rgb[ch] += cue * (diffuse[ch] * c[ch] + specular[ch]);
@@ -544,7 +634,7 @@ LevoyStats Shade(const GridField& field, const ColourTable& colours, const Phong
     }
     return bad;
   };
-  return ForEachRow(field, parallelFor, progress, row, zeroRows);
+  return ForEachRow(piece, parallelFor, progress, row, zeroRows);
 }
 
 } // namespace vo

@@ -37,6 +37,29 @@ using Diagnostics = std::vector<Diagnostic>;
 /// false to stop (the rest of the output is then set to the defined zero value).
 using ProgressCallback = std::function<bool(double fraction)>;
 
+/// Which points of a field a pass computes, for a field that is a piece of a larger
+/// volume (streaming, MPI). Index bounds are inclusive and in the field's index space
+/// (the field's first point is 0). The field must hold one layer of neighbours around
+/// the output box wherever the box is not at the whole volume's border (a ghost layer):
+/// the gradient is then the same as if the whole volume were given, bit for bit.
+struct LevoyPiece
+{
+  int OutputMin[3] = { 0, 0, 0 };    ///< first point computed along each axis
+  int OutputMax[3] = { -1, -1, -1 }; ///< last point computed (less than OutputMin: none)
+  /// The whole volume's bounds in the same index space (may reach beyond the field);
+  /// depth cueing measures from its front, so that every piece agrees.
+  int WholeMin[3] = { 0, 0, 0 };
+  int WholeMax[3] = { -1, -1, -1 };
+
+  /// Points in the output box (0 if it is empty).
+  std::int64_t NumberOfOutputPoints() const;
+  /// The output box lies within `field` (or is empty) and within the whole volume.
+  bool FitsIn(const GridField& field) const;
+};
+
+/// The piece that is the whole field: every point is computed.
+LevoyPiece WholeField(const GridField& field);
+
 // ---------------------------------------------------------------------------------------
 // Classification
 
@@ -115,7 +138,7 @@ struct ClassifierSettings
 ClassifierSettings Sanitize(const ClassifierSettings& settings, Diagnostics* messages);
 
 /// Where Classify writes; null pointers are not written. One value per point (three for
-/// Normals), in the field's point order.
+/// Normals), in the point order of the output box (the field's, for the whole field).
 struct ClassifierOutputs
 {
   float* Opacity = nullptr;
@@ -137,6 +160,13 @@ struct LevoyStats
 LevoyStats Classify(const GridField& field, const ClassifierSettings& settings,
   const ClassifierOutputs& outputs, const ParallelFor& parallelFor = SerialFor,
   const ProgressCallback& progress = {});
+
+/// Classify for the output box of `piece` only (outputs hold its points, x fastest);
+/// the field is the piece with its ghost layer. A piece that does not fit the field
+/// (LevoyPiece::FitsIn) writes nothing and returns Completed = false.
+LevoyStats Classify(const GridField& field, const LevoyPiece& piece,
+  const ClassifierSettings& settings, const ClassifierOutputs& outputs,
+  const ParallelFor& parallelFor = SerialFor, const ProgressCallback& progress = {});
 
 // ---------------------------------------------------------------------------------------
 // Shading
@@ -234,5 +264,13 @@ PhongSettings Sanitize(const PhongSettings& settings, Diagnostics* messages);
 LevoyStats Shade(const GridField& field, const ColourTable& colours, const PhongSettings& settings,
   const float* opacity, float* rgba, const ParallelFor& parallelFor = SerialFor,
   const ProgressCallback& progress = {});
+
+/// Shade for the output box of `piece` only: `rgba` holds its points (x fastest),
+/// `opacity` (may be null) one value per point of the field, ghost layer included; d(x)
+/// is measured from the front of the piece's whole volume. A piece that does not fit
+/// the field writes nothing and returns Completed = false.
+LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTable& colours,
+  const PhongSettings& settings, const float* opacity, float* rgba,
+  const ParallelFor& parallelFor = SerialFor, const ProgressCallback& progress = {});
 
 } // namespace vo
