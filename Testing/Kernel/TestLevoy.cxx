@@ -886,6 +886,251 @@ TEST(LevoyShading, BadParametersAreReported)
 }
 
 // ---------------------------------------------------------------------------------------
+// Finite inputs at the ends of the double range: outputs finite, >= 0, and the limit
+
+namespace
+{
+bool AllFiniteNonNegative(const std::vector<float>& v)
+{
+  for (float x : v)
+  {
+    if (!(std::isfinite(x) && x >= 0.0f))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+}
+
+// Depth cueing C = ka c + (kd c N.L) / (k1 + k2 d). As k1 -> 0 with k2 > 0 the limit is
+// ka c + kd c N.L / (k2 d) where d > 0, and +inf (saturated: FLT_MAX) at d = 0 where the
+// voxel is lit and c > 0; a colour channel c = 0 stays 0 (no inf * 0). The volume and
+// view are chosen so that the rounding of the old d = d0 + di i + dj j + dk k is
+// negative at the front corner (asserted below), which with a tiny k1 gave a negative
+// denominator and huge negative colours; k1 = 4.9e-324 gave 1/k1 = inf and NaN.
+TEST(LevoyShading, TinyDepthCueConstantGivesTheLimit)
+{
+  const int n[3] = { 5, 5, 3 };
+  const double h[3] = { 0.1, 1.1, 0.3 };
+  Grid grid(n[0], n[1], n[2], Diagonal(h[0], h[1], h[2]),
+    [&](int i, int j, int k) { return h[0] * i + 2 * h[1] * j + 3 * h[2] * k; });
+  vo::PhongSettings phong;
+  phong.Ambient = 0.0; // C is then the cued diffuse term alone
+  phong.Diffuse = 0.7;
+  phong.Specular = 0.0;
+  phong.ViewDirection = { -7, -5, -7 };
+  phong.Lights = { { { -7, -5, -7 }, { 1, 1, 1 } } }; // a headlight: N.L > 0 (two-sided)
+  const vo::ColourTable colour(0, 1, { 1.f, 0.5f, 0.f });
+
+  // The old depth at the front corner (every d_a < 0, so the corner is (n - 1)): negative.
+  const double norm = std::sqrt(49.0 + 25.0 + 49.0);
+  const double da[3] = { -7 / norm * h[0], -5 / norm * h[1], -7 / norm * h[2] };
+  const double ni = n[0] - 1.0, nj = n[1] - 1.0, nk = n[2] - 1.0;
+  const double d0 = -(std::fmin(0.0, da[0] * ni) + std::fmin(0.0, da[1] * nj) + std::fmin(0.0, da[2] * nk));
+  ASSERT_LT(d0 + da[0] * ni + da[1] * nj + da[2] * nk, 0.0) << "not the adversarial case";
+
+  std::vector<float> uncued(4 * grid.Values.size());
+  vo::Shade(grid.Field, colour, phong, nullptr, uncued.data());
+  const double k2 = 0.25;
+  // 1e-50: the plain double path; 1e-300 and 4.9e-324: wide exponents.
+  for (double k1 : { 1e-50, 1e-300, 4.9e-324 })
+  {
+    phong.DepthCueing = true;
+    phong.DepthCueConstant = k1;
+    phong.DepthCueSlope = k2;
+    vo::Diagnostics messages;
+    vo::Sanitize(phong, &messages);
+    EXPECT_TRUE(messages.empty()) << "k1 " << k1 << " is valid";
+    std::vector<float> rgba(4 * grid.Values.size());
+    vo::Shade(grid.Field, colour, phong, nullptr, rgba.data());
+    EXPECT_TRUE(AllFiniteNonNegative(rgba)) << k1;
+    for (int k = 0; k < n[2]; ++k)
+    {
+      for (int j = 0; j < n[1]; ++j)
+      {
+        for (int i = 0; i < n[0]; ++i)
+        {
+          const std::size_t p = grid.Index(i, j, k);
+          // Exact depth from the front corner (n - 1): a sum of non-negative terms.
+          const double d = -da[0] * (n[0] - 1 - i) - da[1] * (n[1] - 1 - j) - da[2] * (n[2] - 1 - k);
+          EXPECT_EQ(rgba[4 * p + 2], 0.f) << "c = 0 stays 0, k1 " << k1;
+          for (int ch = 0; ch < 2; ++ch)
+          {
+            if (d == 0.0)
+            {
+              EXPECT_EQ(rgba[4 * p + ch], FLT_MAX) << "the front corner saturates, k1 " << k1;
+              continue;
+            }
+            // The limit from the uncued colour U = kd c N.L (rounded to float once,
+            // u_f): U / (k2 d), with k1 <= 1e-50 below k2 d u_d (d >= 0.03 here); the
+            // kernel rounds once more to float (u_f), plus a few u_d of double work.
+            const double want = uncued[4 * p + ch] / (k2 * d);
+            EXPECT_NEAR(rgba[4 * p + ch], want, (2 * FloatEps + 16 * DoubleEps) * want)
+              << "k1 " << k1 << " at " << i << " " << j << " " << k;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Two lights whose finite intensities add past DBL_MAX (kd = 1): the sum of I_l kd c N.L is
+// beyond float, so the lit channels saturate at FLT_MAX; a channel with c = 0 is 0 (it
+// was inf * 0 = NaN). Divided by a depth cue constant of 1e300 the true value is finite
+// again, ka c + 2e8 kd c N.L, and must come out (not inf / inf, not 0).
+TEST(LevoyShading, IntensitiesAddingPastTheDoubleRange)
+{
+  Grid grid(6, 2, 2, Diagonal(0.5, 1, 1), [](int, int j, int) { return 0.5 * j; }); // grad +y
+  vo::PhongSettings phong;
+  phong.Ambient = 0.1;
+  phong.Diffuse = 1.0;
+  phong.Specular = 0.0;
+  phong.ViewDirection = { -1, 0, 0 };
+  phong.Lights = { { { 0, -1, 0 }, { 1e308, 1e308, 1e308 } },
+    { { 0, -1, 0 }, { 1e308, 1e308, 1e308 } } }; // travelling along -y: N.L = 1
+  const vo::ColourTable colour(0, 1, { 1.f, 0.5f, 0.f });
+  std::vector<float> rgba(4 * grid.Values.size());
+  vo::Shade(grid.Field, colour, phong, nullptr, rgba.data());
+  EXPECT_TRUE(AllFiniteNonNegative(rgba));
+  for (std::size_t p = 0; p < grid.Values.size(); ++p)
+  {
+    EXPECT_EQ(rgba[4 * p + 0], FLT_MAX) << p;
+    EXPECT_EQ(rgba[4 * p + 1], FLT_MAX) << p;
+    EXPECT_EQ(rgba[4 * p + 2], 0.f) << p;
+  }
+  phong.DepthCueing = true;
+  phong.DepthCueConstant = 1e300;
+  phong.DepthCueSlope = 0.0;
+  vo::Shade(grid.Field, colour, phong, nullptr, rgba.data());
+  for (std::size_t p = 0; p < grid.Values.size(); ++p)
+  {
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      const double c = ch == 0 ? 1.0 : (ch == 1 ? 0.5 : 0.0);
+      // 2 (1e308 / 1e300) is exact to u_d; the kernel's few wide operations add a few
+      // u_d, the final rounding to float u_f.
+      const double want = 0.1 * c + 2 * (1e308 / 1e300) * c;
+      EXPECT_NEAR(rgba[4 * p + ch], want, (FloatEps + 16 * DoubleEps) * want) << p << " " << ch;
+    }
+  }
+}
+
+// A spacing of 1e308 along the view: d = 1e308 (n - 1 - i) overflowed in the old
+// d0 + di i, which made the cue 1 / inf = 0 where the true denominator
+// k1 + 1e-300 d = 1 + 1e8 (n - 1 - i) is finite. (The placement is valid: the
+// determinant 1e308 x 1e-308 x 1 is finite and non-zero.)
+TEST(LevoyShading, HugeSpacingAlongTheViewKeepsTheDepthCue)
+{
+  const int nx = 5;
+  Grid grid(nx, 2, 2, Diagonal(1e308, 1e-308, 1), [](int, int j, int) { return 0.5 * j; });
+  vo::PhongSettings phong;
+  phong.Ambient = 0.0;
+  phong.Diffuse = 0.7;
+  phong.Specular = 0.0;
+  phong.ViewDirection = { -1, 0, 0 };
+  phong.Lights = { { { 0, -1, 0 }, { 1, 1, 1 } } }; // N.L = 1 (grad along +y)
+  phong.DepthCueing = true;
+  phong.DepthCueConstant = 1.0;
+  phong.DepthCueSlope = 1e-300;
+  const vo::ColourTable white(0, 1, { 1.f, 1.f, 1.f });
+  std::vector<float> rgba(4 * grid.Values.size());
+  const vo::LevoyStats stats = vo::Shade(grid.Field, white, phong, nullptr, rgba.data());
+  EXPECT_EQ(stats.BadStencils, 0);
+  EXPECT_TRUE(AllFiniteNonNegative(rgba));
+  for (int i = 0; i < nx; ++i)
+  {
+    // 1e-300 x 1e308 = 1e8 to u_d; a few u_d of wide work, the float rounding u_f.
+    const double want = 0.7 / (1.0 + 1e-300 * 1e308 * (nx - 1 - i));
+    EXPECT_NEAR(rgba[4 * grid.Index(i, 1, 0)], want, (FloatEps + 16 * DoubleEps) * want) << i;
+  }
+}
+
+// The wide path computes what the plain path does: intensities and both depth cue
+// constants scaled by 1e100 (past the plain path's bounds) leave every colour the same
+// up to the rounding of each to float (u_f each) and a few u_d of double work.
+TEST(LevoyShading, WidePathAgreesWithThePlainPath)
+{
+  const double s[3] = { 0.7, 1.3, 0.9 };
+  Grid grid(7, 6, 5, RotatedAnisotropic(s, { 0.3, -1, 2 }), [](int i, int j, int k) {
+    return std::sin(0.5 * i) * std::cos(0.3 * j) + 0.1 * k * k;
+  });
+  vo::PhongSettings phong;
+  phong.Specular = 0.4;
+  phong.SpecularPower = 12;
+  phong.ViewDirection = { 0.2, -0.5, -1 };
+  phong.Lights = { { { 1, -1, -1 }, { 0.8, 0.7, 0.6 } }, { { -0.3, 0.2, -1 }, { 0.5, 0.5, 0.9 } } };
+  phong.DepthCueing = true;
+  phong.DepthCueConstant = 0.75;
+  phong.DepthCueSlope = 0.2;
+  const vo::ColourTable colours = RampColours(-1.5, 3.0, 64);
+  std::vector<float> plain(4 * grid.Values.size()), wide(plain.size());
+  vo::Shade(grid.Field, colours, phong, nullptr, plain.data());
+  for (auto& l : phong.Lights)
+  {
+    for (double& c : l.Intensity)
+    {
+      c *= 1e100;
+    }
+  }
+  phong.DepthCueConstant *= 1e100;
+  phong.DepthCueSlope *= 1e100;
+  vo::Shade(grid.Field, colours, phong, nullptr, wide.data());
+  std::size_t lit = 0;
+  for (std::size_t v = 0; v < plain.size(); ++v)
+  {
+    lit += v % 4 != 3 && plain[v] > 0.2f;
+    EXPECT_NEAR(wide[v], plain[v], (2 * FloatEps + 32 * DoubleEps) * plain[v]) << v;
+  }
+  EXPECT_GT(lit, plain.size() / 8); // the comparison covers lit voxels
+}
+
+// Region boundaries with tissue values +-1e308: f_vN - f_v1 overflowed, and the blend
+// became inf / inf (opacity 0) where it is alpha_v1 + (f - f_v1) / (f_vN - f_v1)
+// (alpha_vN - alpha_v1); and s |grad f| overflowing next to a tiny blend gave inf,
+// clamped to 1, where s |grad f| blend is tiny.
+TEST(LevoyRegions, HugeValuesAndScalesKeepTheProfile)
+{
+  const double a = 0.5;
+  Grid grid(5, 2, 2, Diagonal(1, 1, 1), [&](int i, int, int) { return a * i; }); // |grad f| = a
+  const std::vector<vo::TissueValue> t = { { -1e308, 0.4 }, { 1e308, 0.8 } };
+  Outputs out(grid.Values.size());
+  vo::Classify(grid.Field, Regions(t, 1.0), out.View());
+  for (int i = 0; i < 5; ++i)
+  {
+    // blend = 0.6 + 0.2 f / 1e308 = 0.6 to u_d for f <= 2; times |grad f| = 0.5.
+    EXPECT_NEAR(out.Opacity[grid.Index(i, 0, 0)], 0.3, FloatEps * 0.3 + 8 * DoubleEps) << i;
+  }
+  // s |grad f| = 1e308 x 100 overflows; blend = 1e-315 (subnormal).
+  Grid steep(5, 2, 2, Diagonal(1, 1, 1), [](int i, int, int) { return 100.0 * i; });
+  const std::vector<vo::TissueValue> faint = { { -1, 1e-315 }, { 1000, 1e-315 } };
+  Outputs out2(steep.Values.size());
+  vo::Classify(steep.Field, Regions(faint, 1e308), out2.View());
+  for (int i = 0; i < 5; ++i)
+  {
+    // 1e308 x 100 x 1e-315 = 1e-5: the blend's few operations on subnormals each round
+    // to a multiple of 2^-1074 (relative 5e-9 at 1e-315), then u_f for the output.
+    const double want = 1e308 * 1e-315 * 100;
+    EXPECT_NEAR(out2.Opacity[steep.Index(i, 0, 0)], want, (FloatEps + 2e-8) * want) << i;
+  }
+}
+
+// An isovalue beyond the float range with r |grad f| beyond double: the opacity is
+// alpha_v (1 - |f - f_v| / (r |grad f|)), not alpha_v (the ratio was 0 for r g = inf).
+TEST(LevoyIsoValue, HugeThicknessTimesGradientKeepsTheRatio)
+{
+  Grid grid(5, 2, 2, Diagonal(1, 1, 1), [](int i, int, int) { return 100.0 * i; }); // g = 100
+  Outputs out(grid.Values.size());
+  vo::Classify(grid.Field, Iso({ { 1e308, 0.8, 1e307 } }), out.View());
+  for (int i = 0; i < 5; ++i)
+  {
+    // r g = 1e309 > DBL_MAX; the ratio (1e308 - 100 i) / 1e309 = 0.1 to u_d.
+    const double want = 0.8 * (1.0 - 0.1);
+    EXPECT_NEAR(out.Opacity[grid.Index(i, 0, 0)], want, FloatEps * want + 8 * DoubleEps) << i;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Threads and progress
 
 // Every voxel depends on its own stencil only: identical bits for any thread count,

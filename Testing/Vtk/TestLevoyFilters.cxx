@@ -730,6 +730,68 @@ TEST(LevoyShader, IntegerScalarsLookUpTheTransferFunctionExactly)
 // switched-off lights are ignored; positional lights warn; a headlight follows the view
 // direction; a camera light needs a camera, and with one, a camera light at (0, 0, 1)
 // looking at the origin is a headlight.
+// Issue 8, item 11: a tiny but valid DepthCueConstant (4.9e-324, 1e-300) gave NaN or
+// huge negative colours, two lights whose finite intensities add past DBL_MAX gave NaN.
+// Every output is finite and >= 0; the front of the volume (d = 0), where 1/k1 exceeds
+// float, saturates at FLT_MAX; a colour channel that is 0 stays 0.
+TEST(LevoyShader, ExtremeFiniteSettingsGiveFiniteNonNegativeColours)
+{
+  Geometry g;
+  g.Dims[0] = 6;
+  g.Spacing[0] = 0.5;
+  auto img = MakeField(g, [](const double* x) { return 0.25 * x[1]; }); // grad f along +y
+  auto colour = vtkSmartPointer<vtkColorTransferFunction>::New();
+  colour->AddRGBPoint(0, 1.0, 0.5, 0.0);
+  colour->AddRGBPoint(10, 1.0, 0.5, 0.0);
+  struct Case
+  {
+    double K1, Intensity;
+  };
+  for (const Case& t : { Case{ 4.9e-324, 1.0 }, Case{ 1e-300, 1.0 }, Case{ 1.0, 1e308 } })
+  {
+    vtkNew<vtkLevoyShader> sh;
+    sh->SetInputData(img);
+    sh->SetColorTransferFunction(colour);
+    sh->SetDiffuse(1.0);
+    sh->SetSpecular(0.0);
+    sh->SetViewDirection(-1, 0, 0);          // the front is the face i = 5
+    sh->AddLightDirection(0, -1, 0, t.Intensity); // travelling along -y: N.L = 1
+    sh->AddLightDirection(0, -1, 0, t.Intensity);
+    sh->DepthCueingOn();
+    sh->SetDepthCueConstant(t.K1);
+    sh->SetDepthCueSlope(0.25);
+    MessageLog log(sh);
+    sh->Update();
+    EXPECT_EQ(log.Count(), 1u) << log.All(); // only the "no opacity array" warning
+    EXPECT_EQ(sh->GetDepthCueConstant(), t.K1);
+    const auto rgba = Array(sh->GetOutput(), "RGBA", 4);
+    for (std::size_t p = 0; p < rgba.size() / 4; ++p)
+    {
+      const int i = static_cast<int>(p % 6);
+      for (int ch = 0; ch < 4; ++ch)
+      {
+        EXPECT_TRUE(std::isfinite(rgba[4 * p + ch]) && rgba[4 * p + ch] >= 0.f)
+          << "k1 " << t.K1 << " I " << t.Intensity << " point " << p << " " << rgba[4 * p + ch];
+      }
+      EXPECT_EQ(rgba[4 * p + 2], 0.f) << "blue is 0 in the transfer function";
+      if (t.Intensity > 1.0 || i == 5)
+      {
+        // 2e308 / (1 + 0.25 d) > FLT_MAX everywhere; 2 / k1 > FLT_MAX at d = 0.
+        EXPECT_EQ(rgba[4 * p + 0], FLT_MAX) << p;
+        EXPECT_EQ(rgba[4 * p + 1], FLT_MAX) << p;
+      }
+      else
+      {
+        // The k1 -> 0 limit: ka c + 2 kd c / (k2 d), d = 0.5 (5 - i); k1 is below
+        // k2 d u_d. Float rounding of the output (u_f) and a few u_d of double work.
+        const double d = 0.5 * (5 - i);
+        const double want = 0.1 + 2.0 / (0.25 * d);
+        EXPECT_NEAR(rgba[4 * p + 0], want, (FloatEps + 16 * DoubleEps) * want) << p;
+      }
+    }
+  }
+}
+
 TEST(LevoyShader, LightsFromVtkLights)
 {
   Geometry g;

@@ -45,6 +45,85 @@ float Saturate(double v)
   return static_cast<float>(v > big ? big : (v < -big ? -big : v));
 }
 
+/// A non-negative number M 2^E, M in [0.5, 1) or 0, with an exponent far wider than
+/// double's: products, quotients and sums of finite doubles neither overflow nor
+/// underflow, and round like double arithmetic (one rounding per operation).
+struct Wide
+{
+  double M = 0.0;
+  std::int64_t E = 0;
+};
+
+Wide Normalise(double m, std::int64_t e)
+{
+  int x = 0;
+  const double mantissa = std::frexp(m, &x); // 0 stays 0
+  return { mantissa, e + x };
+}
+
+/// v >= 0, finite.
+Wide ToWide(double v)
+{
+  return Normalise(v, 0);
+}
+
+Wide operator*(const Wide& a, const Wide& b)
+{
+  return Normalise(a.M * b.M, a.E + b.E); // a.M b.M in [0.25, 1): exact exponent
+}
+
+/// b must not be 0.
+Wide operator/(const Wide& a, const Wide& b)
+{
+  return Normalise(a.M / b.M, a.E - b.E);
+}
+
+Wide operator+(const Wide& a, const Wide& b)
+{
+  if (a.M == 0.0 || b.M == 0.0)
+  {
+    return a.M == 0.0 ? b : a;
+  }
+  const Wide& big = a.E >= b.E ? a : b;
+  const Wide& small = a.E >= b.E ? b : a;
+  const std::int64_t shift = big.E - small.E;
+  if (shift > 60)
+  {
+    return big; // small is below half an ulp of big
+  }
+  return Normalise(big.M + std::ldexp(small.M, -static_cast<int>(shift)), big.E);
+}
+
+/// The double value, clamped to 2^200: anything beyond FLT_MAX saturates the stored
+/// float anyway, and a sum of such terms stays finite.
+double ToSaturatedDouble(const Wide& w)
+{
+  if (w.M == 0.0 || w.E < -1100)
+  {
+    return 0.0;
+  }
+  return w.E > 200 ? 0x1p200 : std::ldexp(w.M, static_cast<int>(w.E));
+}
+
+/// x^p for x in (0, 1] and p >= 0 as a wide number: where std::pow underflows (below
+/// 2^-1022) the power is taken as 2^(p log2 x), whose relative error |p log2 x| u_d is
+/// below 1e-11 for every result that can still be visible (exponents above -1e5).
+Wide WidePow(double x, double p)
+{
+  const double r = std::pow(x, p);
+  if (r >= DBL_MIN)
+  {
+    return ToWide(r);
+  }
+  const double t = p * std::log2(x); // <= 0
+  if (!(t > -1e5))
+  {
+    return {}; // 2^-1e5: zero next to any product of a few doubles
+  }
+  const double e = std::floor(t);
+  return Normalise(std::exp2(t - e), static_cast<std::int64_t>(e));
+}
+
 /// Unit vector along v, computed without overflow; false for a zero or non-finite v.
 bool Normalized(const Vec3& v, Vec3& unit)
 {
@@ -194,8 +273,13 @@ double IsoValueOpacity(const IsoValueContour& contour, double f, double gradient
   const double halfWidth = contour.Thickness * gradientMagnitude;
   if (gradientMagnitude > 0.0 && distance <= halfWidth)
   {
-    // halfWidth >= distance > 0, so the ratio is in (0, 1] (0 if halfWidth is inf).
-    return contour.Opacity * (1.0 - distance / halfWidth);
+    // halfWidth >= distance > 0, so the ratio is in (0, 1]. Where r g overflows, the
+    // ratio is taken with a wide exponent (distance can be up to DBL_MAX for f_v
+    // beyond the float range).
+    const double ratio = std::isfinite(halfWidth)
+      ? distance / halfWidth
+      : ToSaturatedDouble(ToWide(distance) / (ToWide(contour.Thickness) * ToWide(gradientMagnitude)));
+    return contour.Opacity * (1.0 - ratio);
   }
   return 0.0;
 }
@@ -227,13 +311,25 @@ double RegionBoundaryOpacity(const RegionBoundaries& regions, double f, double g
   }
   const TissueValue& a = t[hi - 1];
   const TissueValue& b = t[hi];
-  const double blend =
-    (b.Opacity * (f - a.Value) + a.Opacity * (b.Value - f)) / (b.Value - a.Value);
+  double blend = (b.Opacity * (f - a.Value) + a.Opacity * (b.Value - f)) / (b.Value - a.Value);
+  if (!std::isfinite(b.Value - a.Value))
+  {
+    // Tissue values spanning more than DBL_MAX: the same quotient with every difference
+    // halved (exact scaling), which cannot overflow.
+    blend = (b.Opacity * (0.5 * f - 0.5 * a.Value) + a.Opacity * (0.5 * b.Value - 0.5 * f)) /
+      (0.5 * b.Value - 0.5 * a.Value);
+  }
   if (!(blend > 0.0))
   {
     return 0.0; // also keeps inf * 0 out below
   }
-  const double alpha = regions.GradientScale * gradientMagnitude * blend;
+  double alpha = regions.GradientScale * gradientMagnitude * blend;
+  if (!std::isfinite(alpha))
+  {
+    // s |grad f| overflowed; the product with blend (<= 1) may still be below 1.
+    alpha = ToSaturatedDouble(
+      ToWide(regions.GradientScale) * ToWide(gradientMagnitude) * ToWide(blend));
+  }
   return alpha < 1.0 ? alpha : 1.0;
 }
 
@@ -569,6 +665,38 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
   const double ka = s.Ambient, kd = s.Diffuse, ks = s.Specular, power = s.SpecularPower;
   const bool cueing = s.DepthCueing;
   const double k1 = s.DepthCueConstant, k2 = s.DepthCueSlope;
+
+  // Double arithmetic in the plain order is exact to rounding when every factor is
+  // within [1e-60, 1e60] of 1 (coefficients, summed intensities, 1 / (k1 + k2 d)): a
+  // colour of at most 1e60 x 1e60 x 1e60 x FLT_MAX cannot overflow, and an intermediate
+  // that underflowed (absolute error below 2^-1074) stays below 1e218 x 2^-1074, far
+  // under the least float, after the later factors. Every setting through VTK
+  // (coefficients in [0, 1]) with ordinary intensities and depth cue constants is so;
+  // the others are computed with wide exponents (WideColour), saturating where the true
+  // value exceeds float.
+  const double depthSpan = std::fabs(di) * ni + std::fabs(dj) * nj + std::fabs(dk) * nk;
+  constexpr double tameBound = 1e60;
+  bool tame = ka <= tameBound && kd <= tameBound && ks <= tameBound;
+  for (int ch = 0; ch < 3; ++ch)
+  {
+    double sum = 0.0;
+    for (const Light& l : lights)
+    {
+      sum += l.I[ch];
+    }
+    tame = tame && sum <= tameBound;
+  }
+  if (cueing)
+  {
+    tame = tame && k1 >= 1.0 / tameBound && k1 + k2 * depthSpan <= tameBound;
+  }
+  // The wide path's depth: d = sum_a |d_a| (d_a >= 0 ? i_a : n_a - i_a), a sum of
+  // non-negative terms (the same as d0 + di i + dj j + dk k, without its cancellation).
+  const Wide wideK1 = ToWide(k1), wideK2 = ToWide(k2), wideKa = ToWide(ka), wideKd = ToWide(kd),
+             wideKs = ToWide(ks);
+  auto wideDepthTerm = [](double da, double n, int index) {
+    return ToWide(std::fabs(da)) * ToWide(da >= 0.0 ? index : n - index);
+  };
   const int nx = field.Dims[0];
   const int iBegin = piece.OutputMin[0], iEnd = piece.OutputMax[0] + 1;
   auto row = [&](int j, int k, std::int64_t rowStart) -> std::int64_t {
@@ -590,44 +718,91 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
       }
       double c[3];
       colours.Lookup(field.Values[p], c);
-      double rgb[3] = { ka * c[0], ka * c[1], ka * c[2] };
       const double mag = Magnitude(g);
+      Vec3 n{ 0, 0, 0 };
       if (mag > 0.0)
       {
         double sign = s.TwoSided ? 1.0 : -1.0;
-        Vec3 n{ g[0] / mag, g[1] / mag, g[2] / mag };
+        n = { g[0] / mag, g[1] / mag, g[2] / mag };
         if (s.TwoSided && Dot(n, toEye) < 0.0)
         {
           sign = -1.0;
         }
         n = sign * n;
-        double diffuse[3] = { 0, 0, 0 }, specular[3] = { 0, 0, 0 };
+      }
+      const int iw = i - piece.WholeMin[0];
+      if (tame)
+      {
+        double rgb[3] = { ka * c[0], ka * c[1], ka * c[2] };
+        if (mag > 0.0)
+        {
+          double diffuse[3] = { 0, 0, 0 }, specular[3] = { 0, 0, 0 };
+          for (const Light& l : lights)
+          {
+            const double nl = Dot(n, l.ToLight);
+            if (nl <= 0.0)
+            {
+              continue;
+            }
+            const double nh = l.HasHalf ? Dot(n, l.Half) : 0.0;
+            const double spec = nh > 0.0 && ks > 0.0 ? ks * std::pow(nh, power) : 0.0;
+            for (int ch = 0; ch < 3; ++ch)
+            {
+              diffuse[ch] += l.I[ch] * kd * nl;
+              specular[ch] += l.I[ch] * spec;
+            }
+          }
+          // d >= 0 exactly; its rounding can fall below 0, and k1 + k2 d must stay >= k1.
+          const double d = std::fmax(0.0, d0 + di * iw + dj * jw + dk * kw);
+          const double cue = cueing ? 1.0 / (k1 + k2 * d) : 1.0;
+          for (int ch = 0; ch < 3; ++ch)
+          {
+            rgb[ch] += cue * (diffuse[ch] * c[ch] + specular[ch]);
+          }
+        }
+        for (int ch = 0; ch < 3; ++ch)
+        {
+          out[ch] = Saturate(rgb[ch]);
+        }
+      }
+      else
+      {
+        // C = ka c + sum_l (I_l / D) (kd c N.L_l + ks (N.H_l)^n), D = k1 + k2 d, each
+        // term a product of wide numbers, then summed saturated.
+        Wide denominator = ToWide(1.0);
+        if (cueing)
+        {
+          const Wide d = wideDepthTerm(di, ni, iw) + wideDepthTerm(dj, nj, jw) +
+            wideDepthTerm(dk, nk, kw);
+          denominator = wideK1 + wideK2 * d;
+        }
+        double rgb[3];
+        Wide colour[3];
+        for (int ch = 0; ch < 3; ++ch)
+        {
+          colour[ch] = ToWide(c[ch]);
+          rgb[ch] = ToSaturatedDouble(wideKa * colour[ch]);
+        }
         for (const Light& l : lights)
         {
-          const double nl = Dot(n, l.ToLight);
+          const double nl = mag > 0.0 ? Dot(n, l.ToLight) : 0.0;
           if (nl <= 0.0)
           {
             continue;
           }
           const double nh = l.HasHalf ? Dot(n, l.Half) : 0.0;
-          const double spec = nh > 0.0 && ks > 0.0 ? ks * std::pow(nh, power) : 0.0;
+          const Wide spec = nh > 0.0 && ks > 0.0 ? wideKs * WidePow(nh, power) : Wide{};
+          const Wide diffuse = wideKd * ToWide(nl);
           for (int ch = 0; ch < 3; ++ch)
           {
-            diffuse[ch] += l.I[ch] * kd * nl;
-            specular[ch] += l.I[ch] * spec;
+            const Wide w = ToWide(l.I[ch]) / denominator;
+            rgb[ch] += ToSaturatedDouble(w * diffuse * colour[ch]) + ToSaturatedDouble(w * spec);
           }
         }
-        const int iw = i - piece.WholeMin[0];
-        const double cue =
-          cueing ? 1.0 / (k1 + k2 * (d0 + di * iw + dj * jw + dk * kw)) : 1.0;
         for (int ch = 0; ch < 3; ++ch)
         {
-          rgb[ch] += cue * (diffuse[ch] * c[ch] + specular[ch]);
+          out[ch] = Saturate(rgb[ch]);
         }
-      }
-      for (int ch = 0; ch < 3; ++ch)
-      {
-        out[ch] = Saturate(rgb[ch]);
       }
       float a = opacity ? opacity[p] : 1.0f;
       out[3] = a > 0.0f ? (a < 1.0f ? a : 1.0f) : 0.0f; // NaN -> 0
