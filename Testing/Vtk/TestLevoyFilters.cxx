@@ -968,6 +968,7 @@ public:
   double Spacing[3] = { 0.5, 0.75, 1.25 };
   double Origin[3] = { 1.5, -2.0, 0.25 };
   int ScalarType = VTK_FLOAT;
+  bool WithNaN = false; ///< a NaN at (6, 5, 8), on a face of the 2-piece splits along x and z
   std::vector<std::array<int, 6>> Requests;
 
 protected:
@@ -1003,8 +1004,10 @@ protected:
         {
           double x[3];
           img->TransformIndexToPhysicalPoint(i, j, k, x);
+          const bool nan = this->WithNaN && i == 6 && j == 5 && k == 8;
           s->SetComponent(id, 0,
-            this->ScalarType == VTK_SHORT
+            nan ? std::numeric_limits<double>::quiet_NaN()
+            : this->ScalarType == VTK_SHORT
               ? std::round(300 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 4 * x[2] * x[2])
               : 30 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 0.4 * x[2] * x[2]);
         }
@@ -1043,7 +1046,8 @@ void ExpectPiecesEqualWhole(vtkAlgorithm* filter, PieceSource* source,
   filter->UpdateWholeExtent();
   vtkNew<vtkImageData> whole;
   whole->DeepCopy(vtkImageData::SafeDownCast(filter->GetOutputDataObject(0)));
-  ASSERT_EQ(whole->GetNumberOfPoints(), 18 * 11 * 12);
+  const int* w = source->Whole;
+  ASSERT_EQ(whole->GetNumberOfPoints(), (w[1] - w[0] + 1) * (w[3] - w[2] + 1) * (w[5] - w[4] + 1));
   for (const auto& a : arrays)
   {
     Array(whole, a.first, a.second); // present, float, one tuple per point
@@ -1152,6 +1156,76 @@ TEST(LevoyFilters, PiecesEqualTheWholeExtentBitForBit)
   c->RemoveAllIsoValues();
   c->AddIsoValue(50.0, 0.8, 2.0);
   ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 }, { "Opacity", 1 } });
+}
+
+// Bad input in pieces: a NaN voxel on a piece face zeroes the same stencils as in the
+// whole run (it sits in the neighbouring piece's ghost layer), and a volume one point
+// thick along y stays one point thick (no ghost layer beyond the whole extent).
+TEST(LevoyFilters, PiecesWithBadInputEqualTheWholeExtent)
+{
+  vtkNew<PieceSource> source;
+  source->WithNaN = true;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->ComputeNormalsOn();
+  vtkNew<vtkCallbackCommand> noop; // the NaN warning, once per execution
+  c->AddObserver(vtkCommand::WarningEvent, noop);
+  c->UpdateWholeExtent();
+  EXPECT_EQ(c->GetLastNumberOfBadStencils(), 7); // the NaN and its six neighbours
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 }, { "Normals", 3 } });
+
+  source->WithNaN = false;
+  source->Whole[2] = source->Whole[3] = 4;
+  source->Modified();
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 }, { "Normals", 3 } });
+}
+
+// Progress and abort for a piece, for both filters: progress rises to 1 over the piece's
+// own rows, and an abort from an observer stops the work after the first chunk.
+TEST(LevoyFilters, ProgressAndAbortForAPiece)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  vtkNew<vtkLevoyShader> sh;
+  sh->SetInputConnection(c->GetOutputPort());
+  sh->SetColorTransferFunction(Ramp(-100, 100));
+  const int piece[6] = { -3, 14, 0, 10, 8, 13 }; // 6 slices x 11 rows = 66 rows
+  for (vtkAlgorithm* filter : { static_cast<vtkAlgorithm*>(c), static_cast<vtkAlgorithm*>(sh) })
+  {
+    std::vector<double> progress;
+    vtkNew<vtkCallbackCommand> cb;
+    cb->SetClientData(&progress);
+    cb->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+      static_cast<std::vector<double>*>(data)->push_back(
+        static_cast<vtkAlgorithm*>(caller)->GetProgress());
+    });
+    const unsigned long tag = filter->AddObserver(vtkCommand::ProgressEvent, cb);
+    source->Modified();
+    filter->UpdateExtent(piece);
+    filter->RemoveObserver(tag);
+    ASSERT_GE(progress.size(), 20u) << filter->GetClassName(); // one per kernel chunk, and 1
+    EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end())) << filter->GetClassName();
+    EXPECT_EQ(progress.back(), 1.0) << filter->GetClassName();
+
+    int calls = 0;
+    vtkNew<vtkCallbackCommand> stop;
+    stop->SetClientData(&calls);
+    stop->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+      ++*static_cast<int*>(data);
+      static_cast<vtkAlgorithm*>(caller)->SetAbortExecute(1);
+    });
+    const unsigned long stopTag = filter->AddObserver(vtkCommand::ProgressEvent, stop);
+    filter->Modified();
+    filter->UpdateExtent(piece);
+    filter->RemoveObserver(stopTag);
+    filter->SetAbortExecute(0);
+    // The kernel stopped after its first chunk: the executive's 0 and 1, that chunk's
+    // event and the filter's final 1 (a full run has 20 chunks).
+    EXPECT_LE(calls, 4) << filter->GetClassName();
+  }
 }
 
 // An empty piece of a non-empty volume (more pieces than slabs) is an empty output,
