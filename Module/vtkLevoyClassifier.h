@@ -45,8 +45,13 @@
  *
  * The work is multithreaded with vtkSMPTools (NumberOfThreads, 0 = all cores; the
  * STDThread backend unless VTK_SMP_BACKEND_IN_USE selects one). Each point depends on its
- * own stencil only, so the output is bit-for-bit the same for any thread count. The
- * whole input extent is requested (gradients need the neighbours).
+ * own stencil only, so the output is bit-for-bit the same for any thread count.
+ *
+ * Pieces (streaming, MPI): the input is asked for the requested update extent grown by
+ * one layer on every side, clamped to the whole extent (as vtkImageGradient does), so
+ * that the central differences at a piece's faces have their neighbours. The output is
+ * exactly the requested extent (the input's arrays passed through are cropped to it),
+ * and equals the whole-extent output on its points bit for bit.
  *
  * @sa vtkLevoyShader (colours by Phong shading; takes this filter's output)
  */

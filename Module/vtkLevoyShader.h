@@ -20,7 +20,8 @@
  * normalised). With TwoSidedLighting on (default) N = +-grad f / |grad f| facing the eye;
  * off, N = -grad f / |grad f| (out of dense objects, VTK's convention). Depth cueing
  * (Levoy's 1 / (k1 + k2 d)) divides the diffuse and specular terms, d being the distance
- * along the view direction from the front of the volume's bounding box. The view is
+ * along the view direction from the front of the bounding box of the whole extent (the
+ * same for every piece). The view is
  * parallel: one view direction for all points (the Camera's direction of projection if
  * a camera is set, else ViewDirection). Gradients are those of vtkLevoyClassifier (world
  * units, spacing and direction matrix honoured, one-sided at the borders).
@@ -45,9 +46,12 @@
  * times DiffuseColor is a light's RGB intensity. With no light at all, one white
  * headlight of intensity 1 is used, as vtkRenderer does.
  *
- * The colour transfer function is sampled over the finite data range: one entry per
- * integer value for integer scalars spanning at most 2^20 values (exact), otherwise
- * ColorTableSize entries interpolated linearly.
+ * The colour transfer function is sampled over the finite data range of the input: one
+ * entry per integer value for integer scalars spanning at most 2^20 values (exact),
+ * otherwise ColorTableSize entries interpolated linearly. In the latter case a piece's
+ * range is its own, so pieces of float data can differ from the whole-extent output by
+ * the table's interpolation error (a transfer function linear between its nodes: by
+ * rounding only).
  *
  * Bad input has a defined output. A NaN or infinite voxel changes only the points whose
  * stencil (the point and its axis neighbours) contains it; those get (0, 0, 0, 0).
@@ -56,10 +60,16 @@
  * opacity array: a warning and alpha = 1 everywhere. An opacity array of the wrong
  * shape: an error and alpha = 0. Non-finite parameters: an error and the documented
  * substitute (vtkVolumeProperty's defaults; a (0, 0, -1) view direction; bad lights are
- * dropped). Every output value is finite.
+ * dropped). Every output value is finite and >= 0 for every finite setting: a colour
+ * whose true value exceeds the float range (a tiny DepthCueConstant at the front of the
+ * volume, intensities near DBL_MAX) is stored as FLT_MAX; settings beyond 1e+-60 of
+ * the ordinary range are computed with wide exponents, so that no intermediate overflow
+ * or underflow changes the result.
  *
  * Multithreaded with vtkSMPTools like vtkLevoyClassifier; bit-for-bit the same output
- * for any thread count. The whole input extent is requested.
+ * for any thread count. Pieces as vtkLevoyClassifier: one ghost layer is requested and
+ * exactly the requested extent produced; the opacity array is read on the input's
+ * extent, ghost layer included.
  *
  * @sa vtkLevoyClassifier
  */

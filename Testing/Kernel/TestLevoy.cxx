@@ -903,6 +903,43 @@ bool AllFiniteNonNegative(const std::vector<float>& v)
 }
 }
 
+// |grad f| beyond 1.8e19 (its square overflows float) and beyond FLT_MAX: gradients are
+// taken in double, the stored magnitude saturates at FLT_MAX where the true value
+// exceeds it, normals stay unit vectors, opacity and colour finite and >= 0.
+TEST(LevoyGradient, HugeGradientsSaturateTheStoredMagnitude)
+{
+  // f = 1e38 (i + j + k) / 8 rounded to float: every axis difference about 1.25e37 in
+  // the interior, 1e38 x 3 / 8 = 3.75e37 at most; |grad f| = sqrt(3) x 1.25e37 < FLT_MAX.
+  // With spacing 1e-3 the gradient is 1e3 times larger, beyond FLT_MAX.
+  for (double h : { 1.0, 1e-3 })
+  {
+    Grid grid(4, 4, 4, Diagonal(h, h, h), [](int i, int j, int k) { return 1.25e37 * (i + j + k); });
+    Outputs out(grid.Values.size());
+    vo::Classify(grid.Field, Iso({ { 1e38, 0.5, 1.0 } }), out.View());
+    for (std::size_t p = 0; p < grid.Values.size(); ++p)
+    {
+      // Each float difference is 1.25e37 to u_f; the magnitude sqrt(3) 1.25e37 / h.
+      const double want = std::sqrt(3.0) * 1.25e37 / h;
+      if (want > FLT_MAX)
+      {
+        EXPECT_EQ(out.Magnitude[p], FLT_MAX) << p;
+      }
+      else
+      {
+        EXPECT_NEAR(out.Magnitude[p], want, 4 * FloatEps * want) << p;
+      }
+      const double len = std::sqrt(std::pow(out.Normals[3 * p], 2) +
+        std::pow(out.Normals[3 * p + 1], 2) + std::pow(out.Normals[3 * p + 2], 2));
+      EXPECT_NEAR(len, 1.0, 4 * FloatEps) << p;
+      EXPECT_TRUE(std::isfinite(out.Opacity[p]) && out.Opacity[p] >= 0.f) << p;
+    }
+    vo::PhongSettings phong;
+    std::vector<float> rgba(4 * grid.Values.size());
+    vo::Shade(grid.Field, RampColours(0, 1.25e38, 8), phong, nullptr, rgba.data());
+    EXPECT_TRUE(AllFiniteNonNegative(rgba));
+  }
+}
+
 // Depth cueing C = ka c + (kd c N.L) / (k1 + k2 d). As k1 -> 0 with k2 > 0 the limit is
 // ka c + kd c N.L / (k2 d) where d > 0, and +inf (saturated: FLT_MAX) at d = 0 where the
 // voxel is lit and c > 0; a colour channel c = 0 stays 0 (no inf * 0). The volume and

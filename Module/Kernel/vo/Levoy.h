@@ -228,9 +228,13 @@ struct DirectionalLight
 /// where the specular term is taken only where N.L_l > 0 (and not at all for a light
 /// straight behind the volume, L_l = -V, where H_l does not exist). Where grad f = 0 there
 /// is no normal: C = ka c, ambient only, and no zero vector is ever normalised.
-/// cue(x) = 1 / (k1 + k2 d(x)) with depth cueing on, d(x) the distance along the view
-/// direction from the front of the grid's bounding box (its corner nearest the eye);
-/// 1 with depth cueing off. The view is parallel (one view direction for all voxels).
+/// cue(x) = 1 / (k1 + k2 d(x)) with depth cueing on, d(x) >= 0 the distance along the
+/// view direction from the front of the grid's bounding box (its corner nearest the eye;
+/// the whole volume's, for a LevoyPiece); 1 with depth cueing off. The view is parallel
+/// (one view direction for all voxels). Colours are finite and >= 0 for every finite
+/// setting: where the true value exceeds float it is stored as FLT_MAX. Settings within
+/// 1e+-60 of the ordinary range (coefficients, summed intensities, k1, k1 + k2 d) take
+/// plain double arithmetic; beyond it every term is computed with a wide exponent.
 struct PhongSettings
 {
   // vtkVolumeProperty's defaults.
