@@ -312,7 +312,8 @@ TEST(LevoyGradient, MagnitudeNeitherOverflowsNorUnderflows)
 // Singular or non-finite placements have no gradient: every output is the defined zero.
 TEST(LevoyGradient, InvalidGeometryGivesZeros)
 {
-  for (const vo::Mat4& m : { Diagonal(1, 0, 1), Diagonal(1, NaN, 1), Diagonal(1e-200, 1e-200, 1e-200) })
+  // 1e-310: 1 / spacing is beyond the double range.
+  for (const vo::Mat4& m : { Diagonal(1, 0, 1), Diagonal(1, NaN, 1), Diagonal(1e-310, 1, 1) })
   {
     Grid grid(3, 3, 3, m, [](int i, int, int) { return i; });
     EXPECT_FALSE(vo::GradientOperator(grid.Field).Valid());
@@ -329,6 +330,38 @@ TEST(LevoyGradient, InvalidGeometryGivesZeros)
     for (float v : rgba)
     {
       EXPECT_EQ(v, 0.f);
+    }
+  }
+}
+
+// Spacings of 1e-200 and 1e200 are valid placements (A^-T is 1e200 or 1e-200 per axis):
+// the determinant, 1e-600 or 1e600, is outside the double range, which made them
+// "singular". In world units the contour (f_v = 1, r = 1 / |grad f|) has the profile
+// alpha_v (1 - |i - 1|) along x, whatever the scale.
+TEST(LevoyGradient, TinyAndHugeSpacingsAreValid)
+{
+  for (double h : { 1e-200, 1e200 })
+  {
+    Grid grid(3, 3, 3, Diagonal(h, h, h), [](int i, int, int) { return i; });
+    const vo::GradientOperator op(grid.Field);
+    ASSERT_TRUE(op.Valid()) << h;
+    double g[3];
+    ASSERT_TRUE(op.At(1, 1, 1, g));
+    // A^-T = cof / det of the scaled matrix: three roundings (u_d each); the difference is 1.
+    EXPECT_NEAR(g[0], 1.0 / h, 4 * DoubleEps / h);
+    EXPECT_EQ(g[1], 0.0);
+    EXPECT_EQ(g[2], 0.0);
+    Outputs out(grid.Values.size());
+    const auto st = vo::Classify(grid.Field, Iso({ { 1.0, 0.6, h } }), out.View());
+    EXPECT_EQ(st.BadStencils, 0);
+    for (int i = 0; i < 3; ++i)
+    {
+      const std::size_t p = grid.Index(i, 1, 1);
+      // At f = f_v exactly alpha_v; one r away 0, or alpha_v (1 - 1 / (r g)) with
+      // r g = 1 to 4 u_d, at most 0.6 x 4 u_d.
+      EXPECT_NEAR(out.Opacity[p], i == 1 ? 0.6f : 0.0f, i == 1 ? 0.0 : 2.4 * DoubleEps) << h << " " << i;
+      EXPECT_EQ(out.Magnitude[p], h < 1 ? FLT_MAX : static_cast<float>(1.0 / h)) << h;
+      EXPECT_EQ(out.Normals[3 * p], 1.f) << h;
     }
   }
 }

@@ -1,6 +1,7 @@
 #include "vo/Gradient.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vo
 {
@@ -27,7 +28,23 @@ GradientOperator::GradientOperator(const GridField& field)
       }
     }
   }
-  // A^-T is the cofactor matrix divided by the determinant (A^-1 = adj(A) / det and
+  // Each column (an axis' spacing times its direction) is scaled by a power of 2 to a
+  // largest entry in [0.5, 1), A' = A D^-1, so that the determinant neither overflows
+  // nor underflows for any finite spacing (1e-200 cubed is below the double range);
+  // then A^-T = A'^-T D^-1. Power-of-2 scalings are exact, so where nothing left the
+  // double range unscaled, the result is bit for bit the unscaled formula's.
+  int columnExponent[3];
+  for (int c = 0; c < 3; ++c)
+  {
+    const double largest =
+      std::fmax(std::fabs(a[c]), std::fmax(std::fabs(a[3 + c]), std::fabs(a[6 + c])));
+    std::frexp(largest, &columnExponent[c]); // 0 for a zero column (singular anyway)
+    for (int r = 0; r < 3; ++r)
+    {
+      a[3 * r + c] = std::ldexp(a[3 * r + c], -columnExponent[c]);
+    }
+  }
+  // A'^-T is the cofactor matrix divided by the determinant (A^-1 = adj(A) / det and
   // adj(A) is the transposed cofactor matrix).
   const double cof[9] = {
     a[4] * a[8] - a[5] * a[7], a[5] * a[6] - a[3] * a[8], a[3] * a[7] - a[4] * a[6], //
@@ -41,7 +58,8 @@ GradientOperator::GradientOperator(const GridField& field)
   }
   for (int e = 0; e < 9; ++e)
   {
-    this->InvT[e] = cof[e] / det;
+    // Element (r, c) of A'^-T D^-1 is that of A'^-T times 2^-(exponent of column c).
+    this->InvT[e] = std::ldexp(cof[e] / det, -columnExponent[e % 3]);
     if (!std::isfinite(this->InvT[e]))
     {
       std::fill(this->InvT, this->InvT + 9, 0.0);

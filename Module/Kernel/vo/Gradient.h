@@ -45,7 +45,9 @@ class GradientOperator
 public:
   GradientOperator() = default;
   /// An operator for `field`; Valid() is false if the linear part of IndexToWorld is
-  /// singular, not affine or not finite, or if its inverse is not finite.
+  /// singular, not affine or not finite, or if its inverse is not finite. Any finite
+  /// spacing whose inverse is finite is valid (the determinant may lie outside the
+  /// double range: each axis is scaled by a power of 2 first).
   explicit GradientOperator(const GridField& field);
 
   bool Valid() const { return this->IsValid; }
