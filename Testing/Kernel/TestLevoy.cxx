@@ -936,6 +936,47 @@ bool AllFiniteNonNegative(const std::vector<float>& v)
 }
 }
 
+// A gradient beyond the double range from finite values (f = 1e10 i on a spacing of
+// 1e-300: |grad f| = 1e310) was called a bad stencil and zeroed. Its stored magnitude
+// saturates at FLT_MAX, the normal is +x, the opacity follows Levoy's profile with
+// r |grad f| = 2e-300 x 1e310 = 2e10, and the colour is that of the same normal at an
+// ordinary scale.
+TEST(LevoyGradient, BeyondTheDoubleRangeKeepsItsDirectionAndProfile)
+{
+  Grid grid(3, 3, 3, Diagonal(1e-300, 1, 1), [](int i, int, int) { return 1e10 * i; });
+  Outputs out(grid.Values.size());
+  const auto st = vo::Classify(grid.Field, Iso({ { 1e10, 0.8, 2e-300 } }), out.View());
+  EXPECT_EQ(st.BadStencils, 0);
+  for (int i = 0; i < 3; ++i)
+  {
+    const std::size_t p = grid.Index(i, 1, 1);
+    EXPECT_EQ(out.Magnitude[p], FLT_MAX) << i;
+    EXPECT_EQ(out.Normals[3 * p], 1.f) << i;
+    EXPECT_EQ(out.Normals[3 * p + 1], 0.f) << i;
+    // 0.8 (1 - 1e10 / 2e10) = 0.4 off the contour (wide products: a few u_d), 0.8 on it.
+    EXPECT_NEAR(out.Opacity[p], i == 1 ? 0.8f : 0.4f, i == 1 ? 0.0 : FloatEps) << i;
+  }
+  // Region boundaries: s |grad f| blend with s = 1e-310 (subnormal, relative precision
+  // 5e-15) and |grad f| = 1e310: the blend itself, 0.2 + 0.4 f / 4e10.
+  Outputs regions(grid.Values.size());
+  vo::Classify(grid.Field, Regions({ { 0, 0.2 }, { 4e10, 0.6 } }, 1e-310), regions.View());
+  for (int i = 0; i < 3; ++i)
+  {
+    const double want = 0.2 + 0.4 * (1e10 * i) / 4e10;
+    EXPECT_NEAR(regions.Opacity[grid.Index(i, 1, 1)], want, (FloatEps + 1e-13) * want) << i;
+  }
+  // Shading uses the normal only: the same colours as f = i at spacing 1.
+  Grid ordinary(3, 3, 3, Diagonal(1, 1, 1), [](int i, int, int) { return i; });
+  vo::PhongSettings phong;
+  phong.Lights = { { { -1, -0.5, -1 }, { 1, 1, 1 } } };
+  const vo::ColourTable grey(0, 1, { 0.5f, 0.5f, 0.5f });
+  std::vector<float> a(4 * grid.Values.size()), b(a.size());
+  EXPECT_EQ(vo::Shade(grid.Field, grey, phong, nullptr, a.data()).BadStencils, 0);
+  vo::Shade(ordinary.Field, grey, phong, nullptr, b.data());
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a[0], 0.5f * 0.1f); // lit: more than the ambient term
+}
+
 // |grad f| beyond 1.8e19 (its square overflows float) and beyond FLT_MAX: gradients are
 // taken in double, the stored magnitude saturates at FLT_MAX where the true value
 // exceeds it, normals stay unit vectors, opacity and colour finite and >= 0.

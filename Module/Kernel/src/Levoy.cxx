@@ -295,7 +295,11 @@ double IsoValuesOpacity(
   return a;
 }
 
-double RegionBoundaryOpacity(const RegionBoundaries& regions, double f, double gradientMagnitude)
+namespace
+{
+/// The tissue opacities interpolated linearly at f (Levoy's eq. 5 without the gradient
+/// factor); 0 outside [f_v1, f_vN] and where the interpolation is not positive.
+double RegionBlend(const RegionBoundaries& regions, double f)
 {
   const std::vector<TissueValue>& t = regions.Tissues;
   const std::size_t n = t.size();
@@ -319,6 +323,43 @@ double RegionBoundaryOpacity(const RegionBoundaries& regions, double f, double g
     blend = (b.Opacity * (0.5 * f - 0.5 * a.Value) + a.Opacity * (0.5 * b.Value - 0.5 * f)) /
       (0.5 * b.Value - 0.5 * a.Value);
   }
+  return blend > 0.0 ? blend : 0.0;
+}
+
+/// IsoValuesOpacity for a gradient magnitude beyond the double range (wide).
+double IsoValuesOpacityBeyondDouble(
+  const IsoValueContour* contours, std::size_t count, double f, const Wide& gradientMagnitude)
+{
+  double a = 0.0;
+  for (std::size_t n = 0; n < count; ++n)
+  {
+    const IsoValueContour& c = contours[n];
+    const double distance = std::fabs(c.Value - f);
+    double alpha = c.Opacity;
+    if (distance != 0.0)
+    {
+      const double ratio =
+        ToSaturatedDouble(ToWide(distance) / (ToWide(c.Thickness) * gradientMagnitude));
+      alpha = ratio <= 1.0 ? c.Opacity * (1.0 - ratio) : 0.0;
+    }
+    a += alpha * (1.0 - a);
+  }
+  return a;
+}
+
+/// RegionBoundaryOpacity for a gradient magnitude beyond the double range (wide).
+double RegionBoundaryOpacityBeyondDouble(
+  const RegionBoundaries& regions, double f, const Wide& gradientMagnitude)
+{
+  const double alpha = ToSaturatedDouble(
+    ToWide(regions.GradientScale) * gradientMagnitude * ToWide(RegionBlend(regions, f)));
+  return alpha < 1.0 ? alpha : 1.0;
+}
+}
+
+double RegionBoundaryOpacity(const RegionBoundaries& regions, double f, double gradientMagnitude)
+{
+  const double blend = RegionBlend(regions, f);
   if (!(blend > 0.0))
   {
     return 0.0; // also keeps inf * 0 out below
@@ -470,12 +511,24 @@ LevoyStats Classify(const GridField& field, const LevoyPiece& piece,
       const std::int64_t p = base + i, q = outBase + i;
       double g[3];
       double m = 0.0, alpha = 0.0;
-      if (interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g))
+      int exponent = 0; // the gradient is g 2^exponent (non-zero beyond the double range)
+      if (interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g, &exponent)
+                                             : op.At(i, j, k, g, &exponent))
       {
         m = Magnitude(g);
         const double f = field.Values[p];
-        alpha = iso ? IsoValuesOpacity(contours, numContours, f, m)
-                    : RegionBoundaryOpacity(s.Regions, f, m);
+        if (exponent == 0)
+        {
+          alpha = iso ? IsoValuesOpacity(contours, numContours, f, m)
+                      : RegionBoundaryOpacity(s.Regions, f, m);
+        }
+        else
+        {
+          Wide wide = ToWide(m);
+          wide.E += exponent;
+          alpha = iso ? IsoValuesOpacityBeyondDouble(contours, numContours, f, wide)
+                      : RegionBoundaryOpacityBeyondDouble(s.Regions, f, wide);
+        }
       }
       else
       {
@@ -487,7 +540,7 @@ LevoyStats Classify(const GridField& field, const LevoyPiece& piece,
       }
       if (out.GradientMagnitude)
       {
-        out.GradientMagnitude[q] = Saturate(m);
+        out.GradientMagnitude[q] = exponent == 0 ? Saturate(m) : FLT_MAX; // beyond double
       }
       if (out.Normals)
       {
@@ -710,7 +763,9 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
       const std::int64_t p = base + i;
       float* out = rgba + 4 * (outBase + i);
       double g[3];
-      if (!(interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g) : op.At(i, j, k, g)))
+      int exponent = 0; // a gradient beyond double comes scaled: only its direction is used
+      if (!(interiorRow && i > 0 && i < nx - 1 ? op.AtInterior(p, g, &exponent)
+                                               : op.At(i, j, k, g, &exponent)))
       {
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         ++bad;

@@ -61,9 +61,11 @@ public:
   }
 
   /// The world gradient (scalar units per world length) at point (i, j, k). Returns
-  /// false, with g = 0, if a value of the stencil is not finite or the gradient
-  /// overflows double; requires Valid().
-  bool At(int i, int j, int k, double g[3]) const
+  /// false, with g = 0, if a value of the stencil is not finite; requires Valid(). A
+  /// gradient beyond the double range (finite values, a spacing near 1e-300) is returned
+  /// scaled, the gradient being g 2^exponent, if `exponent` is given (else false and
+  /// g = 0); exponent is left alone otherwise.
+  bool At(int i, int j, int k, double g[3], int* exponent = nullptr) const
   {
     const float* p = this->F.Values + this->Offset(i, j, k);
     const double c = *p;
@@ -71,7 +73,7 @@ public:
     if (i > 0 && j > 0 && k > 0 && i < this->F.Dims[0] - 1 && j < this->F.Dims[1] - 1 &&
       k < this->F.Dims[2] - 1)
     {
-      return this->AtInterior(this->Offset(i, j, k), g);
+      return this->AtInterior(this->Offset(i, j, k), g, exponent);
     }
     double d[3];
     for (int a = 0; a < 3; ++a)
@@ -95,23 +97,23 @@ public:
         d[a] = 0.5 * (static_cast<double>(p[s]) - static_cast<double>(p[-s]));
       }
     }
-    return this->Finish(c, d, g);
+    return this->Finish(c, d, g, exponent);
   }
 
   /// At() for a point with neighbours on both sides along every axis, given by its
   /// offset: the same arithmetic (so the same bits) without the border branches.
-  bool AtInterior(std::int64_t offset, double g[3]) const
+  bool AtInterior(std::int64_t offset, double g[3], int* exponent = nullptr) const
   {
     const float* p = this->F.Values + offset;
     const std::int64_t sy = this->Stride[1], sz = this->Stride[2];
     const double d[3] = { 0.5 * (static_cast<double>(p[1]) - static_cast<double>(p[-1])),
       0.5 * (static_cast<double>(p[sy]) - static_cast<double>(p[-sy])),
       0.5 * (static_cast<double>(p[sz]) - static_cast<double>(p[-sz])) };
-    return this->Finish(*p, d, g);
+    return this->Finish(*p, d, g, exponent);
   }
 
 private:
-  bool Finish(double c, const double d[3], double g[3]) const
+  bool Finish(double c, const double d[3], double g[3], int* exponent) const
   {
     const double* m = this->InvT;
     g[0] = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
@@ -123,8 +125,30 @@ private:
     {
       return true;
     }
+    if (exponent && std::isfinite(c) && std::isfinite(d[0]) && std::isfinite(d[1]) &&
+      std::isfinite(d[2]))
+    {
+      return this->FinishScaled(d, g, *exponent);
+    }
     g[0] = g[1] = g[2] = 0.0;
     return false;
+  }
+
+  /// The gradient from finite differences whose product with A^-T overflowed: the
+  /// differences scaled by a power of 2 to at most 1/4 (exact), so that each row's sum
+  /// of three products of at most DBL_MAX / 4 stays finite.
+  bool FinishScaled(const double d[3], double g[3], int& exponent) const
+  {
+    int e = 0;
+    std::frexp(std::fmax(std::fabs(d[0]), std::fmax(std::fabs(d[1]), std::fabs(d[2]))), &e);
+    exponent = e + 2;
+    const double s[3] = { std::ldexp(d[0], -exponent), std::ldexp(d[1], -exponent),
+      std::ldexp(d[2], -exponent) };
+    const double* m = this->InvT;
+    g[0] = m[0] * s[0] + m[1] * s[1] + m[2] * s[2];
+    g[1] = m[3] * s[0] + m[4] * s[1] + m[5] * s[2];
+    g[2] = m[6] * s[0] + m[7] * s[1] + m[8] * s[2];
+    return true;
   }
 
 
