@@ -87,6 +87,17 @@ bool vtkLevoyClassifier::GetTissue(int index, double tissue[2]) const
   return true;
 }
 
+int vtkLevoyClassifier::RequestInformation(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestInformation(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  vtkLevoyInternals::DeclareSubExtents(outputVector);
+  return 1;
+}
+
 int vtkLevoyClassifier::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {

@@ -51,7 +51,10 @@
  * one layer on every side, clamped to the whole extent (as vtkImageGradient does), so
  * that the central differences at a piece's faces have their neighbours. The output is
  * exactly the requested extent (the input's arrays passed through are cropped to it),
- * and equals the whole-extent output on its points bit for bit.
+ * and equals the whole-extent output on its points bit for bit. A request by piece
+ * number (UpdatePiece, ParaView, MPI) is split into an extent by the executive's
+ * vtkExtentTranslator (the filter declares CAN_PRODUCE_SUB_EXTENT) and asks its input
+ * for one more ghost level, which a source that splits pieces turns into the same layer.
  *
  * @sa vtkLevoyShader (colours by Phong shading; takes this filter's output)
  */
@@ -143,6 +146,7 @@ protected:
   vtkLevoyClassifier();
   ~vtkLevoyClassifier() override;
 
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 

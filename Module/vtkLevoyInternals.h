@@ -62,10 +62,25 @@ inline bool IsEmptyExtent(const int extent[6])
 }
 
 /**
+ * RequestInformation of both filters: they produce any sub-extent, so a request by piece
+ * number (UpdatePiece, ParaView, MPI) reaches RequestData as that piece's extent, split
+ * by the executive's vtkExtentTranslator.
+ */
+inline void DeclareSubExtents(vtkInformationVector* outputVector)
+{
+  if (vtkInformation* outInfo = outputVector->GetInformationObject(0))
+  {
+    outInfo->Set(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT(), 1);
+  }
+}
+
+/**
  * RequestUpdateExtent of both filters: the output's update extent grown by one layer on
  * every side and clamped to the whole extent (as vtkImageGradient does), so that every
  * point produced has the neighbours its central differences use, and a piece's
- * gradients are those of the whole volume. An empty request stays empty.
+ * gradients are those of the whole volume. An empty request stays empty. A request by
+ * piece number asks for one more ghost level instead: a source that splits the whole
+ * extent into pieces then adds the same layer to the piece.
  */
 inline void RequestGhostLayer(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
@@ -95,6 +110,14 @@ inline void RequestGhostLayer(vtkInformationVector** inputVector, vtkInformation
     }
   }
   inInfo->Set(SDDP::UPDATE_EXTENT(), extent, 6);
+  if (outInfo && outInfo->Has(SDDP::UPDATE_NUMBER_OF_PIECES()) &&
+    outInfo->Get(SDDP::UPDATE_NUMBER_OF_PIECES()) > 1)
+  {
+    const int ghost = outInfo->Has(SDDP::UPDATE_NUMBER_OF_GHOST_LEVELS())
+      ? outInfo->Get(SDDP::UPDATE_NUMBER_OF_GHOST_LEVELS())
+      : 0;
+    inInfo->Set(SDDP::UPDATE_NUMBER_OF_GHOST_LEVELS(), ghost + 1);
+  }
 }
 
 /// What one execution computes: the kernel's piece (the output box within the input,

@@ -126,6 +126,7 @@ int vtkLevoyShader::RequestInformation(
   }
   vtkDataObject::SetPointDataActiveScalarInfo(
     outputVector->GetInformationObject(0), VTK_FLOAT, 4);
+  vtkLevoyInternals::DeclareSubExtents(outputVector);
   return 1;
 }
 

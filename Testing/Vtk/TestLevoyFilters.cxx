@@ -9,6 +9,7 @@
 #include "vtkCellData.h"
 #include "vtkCommand.h"
 #include "vtkDoubleArray.h"
+#include "vtkExtentTranslator.h"
 #include "vtkImageAlgorithm.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -969,6 +970,7 @@ public:
   double Origin[3] = { 1.5, -2.0, 0.25 };
   int ScalarType = VTK_FLOAT;
   bool WithNaN = false; ///< a NaN at (6, 5, 8), on a face of the 2-piece splits along x and z
+  bool SplitsPieces = true; ///< produce a requested piece only (CAN_PRODUCE_SUB_EXTENT)
   std::vector<std::array<int, 6>> Requests;
 
 protected:
@@ -980,6 +982,14 @@ protected:
     info->Set(vtkDataObject::SPACING(), this->Spacing, 3);
     info->Set(vtkDataObject::ORIGIN(), this->Origin, 3);
     vtkDataObject::SetPointDataActiveScalarInfo(info, this->ScalarType, 1);
+    if (this->SplitsPieces)
+    {
+      info->Set(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT(), 1);
+    }
+    else
+    {
+      info->Remove(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT());
+    }
     return 1;
   }
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
@@ -1156,6 +1166,70 @@ TEST(LevoyFilters, PiecesEqualTheWholeExtentBitForBit)
   c->RemoveAllIsoValues();
   c->AddIsoValue(50.0, 0.8, 2.0);
   ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 }, { "Opacity", 1 } });
+}
+
+// Pieces requested by number, as ParaView and MPI runs do (UpdatePiece): the executive
+// turns them into extents with vtkExtentTranslator; each is produced exactly and equals
+// the whole run bit for bit.
+TEST(LevoyFilters, PiecesByNumberEqualTheWholeExtent)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->ComputeNormalsOn();
+  c->UpdateWholeExtent();
+  vtkNew<vtkImageData> whole;
+  whole->DeepCopy(c->GetOutput());
+  vtkNew<vtkExtentTranslator> translator;
+  for (int pieces : { 2, 3, 5, -2, -3 }) // < 0: a source that always gives the whole extent
+  {
+    source->SplitsPieces = pieces > 0;
+    source->Modified();
+    pieces = std::abs(pieces);
+    for (int p = 0; p < pieces; ++p)
+    {
+      source->Modified();
+      source->Requests.clear();
+      c->UpdatePiece(p, pieces, 0);
+      std::array<int, 6> want, got;
+      translator->PieceToExtentThreadSafe(p, pieces, 0, source->Whole, want.data(),
+        vtkExtentTranslator::BLOCK_MODE, 0);
+      c->GetOutput()->GetExtent(got.data());
+      ASSERT_EQ(got, want) << p << " of " << pieces;
+      // A source that splits produced the piece with the classifier's ghost layer (one
+      // that does not is not even re-executed for pieces > 0: its whole output is reused).
+      if (source->SplitsPieces)
+      {
+        ASSERT_EQ(source->Requests.size(), 1u);
+        std::array<int, 6> withGhost;
+        translator->PieceToExtentThreadSafe(p, pieces, 1, source->Whole, withGhost.data(),
+          vtkExtentTranslator::BLOCK_MODE, 0);
+        EXPECT_EQ(source->Requests.front(), withGhost) << p << " of " << pieces;
+      }
+      for (const char* name : { "Opacity", "Normals" })
+      {
+        auto* pa = vtkFloatArray::SafeDownCast(c->GetOutput()->GetPointData()->GetArray(name));
+        auto* wa = vtkFloatArray::SafeDownCast(whole->GetPointData()->GetArray(name));
+        ASSERT_NE(pa, nullptr);
+        const int nc = pa->GetNumberOfComponents();
+        std::size_t differing = 0;
+        for (int k = want[4]; k <= want[5]; ++k)
+        {
+          for (int j = want[2]; j <= want[3]; ++j)
+          {
+            for (int i = want[0]; i <= want[1]; ++i)
+            {
+              int ijk[3] = { i, j, k };
+              differing += std::memcmp(pa->GetPointer(nc * c->GetOutput()->ComputePointId(ijk)),
+                             wa->GetPointer(nc * whole->ComputePointId(ijk)), nc * sizeof(float)) != 0;
+            }
+          }
+        }
+        EXPECT_EQ(differing, 0u) << name << " piece " << p << " of " << pieces;
+      }
+    }
+  }
 }
 
 // Bad input in pieces: a NaN voxel on a piece face zeroes the same stencils as in the
