@@ -971,6 +971,7 @@ public:
   int ScalarType = VTK_FLOAT;
   bool WithNaN = false; ///< a NaN at (6, 5, 8), on a face of the 2-piece splits along x and z
   bool SplitsPieces = true; ///< produce a requested piece only (CAN_PRODUCE_SUB_EXTENT)
+  bool ShortOfTheRequest = false; ///< produce one layer less than requested along z
   std::vector<std::array<int, 6>> Requests;
 
 protected:
@@ -999,6 +1000,10 @@ protected:
     std::array<int, 6> e;
     info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), e.data());
     this->Requests.push_back(e);
+    if (this->ShortOfTheRequest)
+    {
+      e[5] = std::max(e[4], e[5] - 1);
+    }
     img->SetExtent(e.data());
     img->SetSpacing(this->Spacing);
     img->SetOrigin(this->Origin);
@@ -1300,6 +1305,25 @@ TEST(LevoyFilters, ProgressAndAbortForAPiece)
     // event and the filter's final 1 (a full run has 20 chunks).
     EXPECT_LE(calls, 4) << filter->GetClassName();
   }
+}
+
+// An input that does not hold the requested extent (a misbehaving source): an error
+// naming both extents, and the output is their intersection, computed as for a piece.
+TEST(LevoyFilters, InputShortOfTheRequestIsReported)
+{
+  vtkNew<PieceSource> source;
+  source->ShortOfTheRequest = true;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  MessageLog log(c);
+  c->UpdateWholeExtent();
+  EXPECT_TRUE(log.Has("does not contain the requested update extent (-3 14 0 10 2 13)"))
+    << log.All();
+  std::array<int, 6> got;
+  c->GetOutput()->GetExtent(got.data());
+  EXPECT_EQ(got, (std::array<int, 6>{ -3, 14, 0, 10, 2, 12 }));
+  EXPECT_TRUE(AllFinite(Array(c->GetOutput(), "Opacity", 1)));
 }
 
 // An empty piece of a non-empty volume (more pieces than slabs) is an empty output,
