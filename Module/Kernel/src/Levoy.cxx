@@ -725,11 +725,11 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
   // that underflowed (absolute error below 2^-1074) stays below 1e218 x 2^-1074, far
   // under the least float, after the later factors. Every setting through VTK
   // (coefficients in [0, 1]) with ordinary intensities and depth cue constants is so;
-  // the others are computed with wide exponents (WideColour), saturating where the true
-  // value exceeds float.
+  // the others are computed with wide exponents (the else branch below), saturating
+  // where the true value exceeds float.
   const double depthSpan = std::fabs(di) * ni + std::fabs(dj) * nj + std::fabs(dk) * nk;
-  constexpr double tameBound = 1e60;
-  bool tame = ka <= tameBound && kd <= tameBound && ks <= tameBound;
+  constexpr double plainBound = 1e60;
+  bool plainIsExact = ka <= plainBound && kd <= plainBound && ks <= plainBound;
   for (int ch = 0; ch < 3; ++ch)
   {
     double sum = 0.0;
@@ -737,11 +737,11 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
     {
       sum += l.I[ch];
     }
-    tame = tame && sum <= tameBound;
+    plainIsExact = plainIsExact && sum <= plainBound;
   }
   if (cueing)
   {
-    tame = tame && k1 >= 1.0 / tameBound && k1 + k2 * depthSpan <= tameBound;
+    plainIsExact = plainIsExact && k1 >= 1.0 / plainBound && k1 + k2 * depthSpan <= plainBound;
   }
   // The wide path's depth: d = sum_a |d_a| (d_a >= 0 ? i_a : n_a - i_a), a sum of
   // non-negative terms (the same as d0 + di i + dj j + dk k, without its cancellation).
@@ -786,7 +786,7 @@ LevoyStats Shade(const GridField& field, const LevoyPiece& piece, const ColourTa
         n = sign * n;
       }
       const int iw = i - piece.WholeMin[0];
-      if (tame)
+      if (plainIsExact)
       {
         double rgb[3] = { ka * c[0], ka * c[1], ka * c[2] };
         if (mag > 0.0)
