@@ -9,13 +9,20 @@
 #include "vtkCellData.h"
 #include "vtkCommand.h"
 #include "vtkDoubleArray.h"
+#include "vtkExtentTranslator.h"
+#include "vtkImageAlgorithm.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
 #include "vtkLight.h"
 #include "vtkMatrix3x3.h"
+#include "vtkObjectFactory.h"
 #include "vtkShortArray.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTransform.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cfloat>
 #include <cmath>
@@ -724,6 +731,68 @@ TEST(LevoyShader, IntegerScalarsLookUpTheTransferFunctionExactly)
 // switched-off lights are ignored; positional lights warn; a headlight follows the view
 // direction; a camera light needs a camera, and with one, a camera light at (0, 0, 1)
 // looking at the origin is a headlight.
+// Issue 8, item 11: a tiny but valid DepthCueConstant (4.9e-324, 1e-300) gave NaN or
+// huge negative colours, two lights whose finite intensities add past DBL_MAX gave NaN.
+// Every output is finite and >= 0; the front of the volume (d = 0), where 1/k1 exceeds
+// float, saturates at FLT_MAX; a colour channel that is 0 stays 0.
+TEST(LevoyShader, ExtremeFiniteSettingsGiveFiniteNonNegativeColours)
+{
+  Geometry g;
+  g.Dims[0] = 6;
+  g.Spacing[0] = 0.5;
+  auto img = MakeField(g, [](const double* x) { return 0.25 * x[1]; }); // grad f along +y
+  auto colour = vtkSmartPointer<vtkColorTransferFunction>::New();
+  colour->AddRGBPoint(0, 1.0, 0.5, 0.0);
+  colour->AddRGBPoint(10, 1.0, 0.5, 0.0);
+  struct Case
+  {
+    double K1, Intensity;
+  };
+  for (const Case& t : { Case{ 4.9e-324, 1.0 }, Case{ 1e-300, 1.0 }, Case{ 1.0, 1e308 } })
+  {
+    vtkNew<vtkLevoyShader> sh;
+    sh->SetInputData(img);
+    sh->SetColorTransferFunction(colour);
+    sh->SetDiffuse(1.0);
+    sh->SetSpecular(0.0);
+    sh->SetViewDirection(-1, 0, 0);          // the front is the face i = 5
+    sh->AddLightDirection(0, -1, 0, t.Intensity); // travelling along -y: N.L = 1
+    sh->AddLightDirection(0, -1, 0, t.Intensity);
+    sh->DepthCueingOn();
+    sh->SetDepthCueConstant(t.K1);
+    sh->SetDepthCueSlope(0.25);
+    MessageLog log(sh);
+    sh->Update();
+    EXPECT_EQ(log.Count(), 1u) << log.All(); // only the "no opacity array" warning
+    EXPECT_EQ(sh->GetDepthCueConstant(), t.K1);
+    const auto rgba = Array(sh->GetOutput(), "RGBA", 4);
+    for (std::size_t p = 0; p < rgba.size() / 4; ++p)
+    {
+      const int i = static_cast<int>(p % 6);
+      for (int ch = 0; ch < 4; ++ch)
+      {
+        EXPECT_TRUE(std::isfinite(rgba[4 * p + ch]) && rgba[4 * p + ch] >= 0.f)
+          << "k1 " << t.K1 << " I " << t.Intensity << " point " << p << " " << rgba[4 * p + ch];
+      }
+      EXPECT_EQ(rgba[4 * p + 2], 0.f) << "blue is 0 in the transfer function";
+      if (t.Intensity > 1.0 || i == 5)
+      {
+        // 2e308 / (1 + 0.25 d) > FLT_MAX everywhere; 2 / k1 > FLT_MAX at d = 0.
+        EXPECT_EQ(rgba[4 * p + 0], FLT_MAX) << p;
+        EXPECT_EQ(rgba[4 * p + 1], FLT_MAX) << p;
+      }
+      else
+      {
+        // The k1 -> 0 limit: ka c + 2 kd c / (k2 d), d = 0.5 (5 - i); k1 is below
+        // k2 d u_d. Float rounding of the output (u_f) and a few u_d of double work.
+        const double d = 0.5 * (5 - i);
+        const double want = 0.1 + 2.0 / (0.25 * d);
+        EXPECT_NEAR(rgba[4 * p + 0], want, (FloatEps + 16 * DoubleEps) * want) << p;
+      }
+    }
+  }
+}
+
 TEST(LevoyShader, LightsFromVtkLights)
 {
   Geometry g;
@@ -881,6 +950,395 @@ TEST(LevoyFilters, KeptOutputArraysAreNotOverwritten)
   c->AddIsoValue(2.0, 1.0, 1.0);
   c->Update();
   EXPECT_EQ(Array(c->GetOutput(), "Opacity", 1), before);
+}
+
+// ---------------------------------------------------------------------------------------
+// Pieces (streaming, MPI): a ghost layer, exactly the requested extent
+
+namespace
+{
+/// A source that produces exactly the requested update extent of a smooth non-linear
+/// field f (sin, cos and a quadratic term, so one-sided and central differences differ),
+/// as a reader of a distributed volume does; it records the extents asked of it.
+class PieceSource : public vtkImageAlgorithm
+{
+public:
+  static PieceSource* New();
+  vtkTypeMacro(PieceSource, vtkImageAlgorithm);
+  int Whole[6] = { -3, 14, 0, 10, 2, 13 };
+  double Spacing[3] = { 0.5, 0.75, 1.25 };
+  double Origin[3] = { 1.5, -2.0, 0.25 };
+  int ScalarType = VTK_FLOAT;
+  bool WithNaN = false; ///< a NaN at (6, 5, 8), on a face of the 2-piece splits along x and z
+  bool SplitsPieces = true; ///< produce a requested piece only (CAN_PRODUCE_SUB_EXTENT)
+  bool ShortOfTheRequest = false; ///< produce one layer less than requested along z
+  std::vector<std::array<int, 6>> Requests;
+
+protected:
+  PieceSource() { this->SetNumberOfInputPorts(0); }
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    vtkInformation* info = out->GetInformationObject(0);
+    info->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), this->Whole, 6);
+    info->Set(vtkDataObject::SPACING(), this->Spacing, 3);
+    info->Set(vtkDataObject::ORIGIN(), this->Origin, 3);
+    vtkDataObject::SetPointDataActiveScalarInfo(info, this->ScalarType, 1);
+    if (this->SplitsPieces)
+    {
+      info->Set(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT(), 1);
+    }
+    else
+    {
+      info->Remove(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT());
+    }
+    return 1;
+  }
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* out) override
+  {
+    vtkInformation* info = out->GetInformationObject(0);
+    vtkImageData* img = vtkImageData::GetData(info);
+    std::array<int, 6> e;
+    info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), e.data());
+    this->Requests.push_back(e);
+    if (this->ShortOfTheRequest)
+    {
+      e[5] = std::max(e[4], e[5] - 1);
+    }
+    img->SetExtent(e.data());
+    img->SetSpacing(this->Spacing);
+    img->SetOrigin(this->Origin);
+    img->AllocateScalars(this->ScalarType, 1);
+    vtkDataArray* s = img->GetPointData()->GetScalars();
+    s->SetName("f");
+    vtkIdType id = 0;
+    for (int k = e[4]; k <= e[5]; ++k)
+    {
+      for (int j = e[2]; j <= e[3]; ++j)
+      {
+        for (int i = e[0]; i <= e[1]; ++i, ++id)
+        {
+          double x[3];
+          img->TransformIndexToPhysicalPoint(i, j, k, x);
+          const bool nan = this->WithNaN && i == 6 && j == 5 && k == 8;
+          s->SetComponent(id, 0,
+            nan ? std::numeric_limits<double>::quiet_NaN()
+            : this->ScalarType == VTK_SHORT
+              ? std::round(300 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 4 * x[2] * x[2])
+              : 30 * std::sin(0.7 * x[0]) * std::cos(0.4 * x[1]) + 0.4 * x[2] * x[2]);
+        }
+      }
+    }
+    return 1;
+  }
+};
+vtkStandardNewMacro(PieceSource);
+
+/// The pieces of `whole` split into `count` slabs along `axis` (as vtkExtentTranslator's
+/// block mode splits along one axis).
+std::vector<std::array<int, 6>> Slabs(const int whole[6], int axis, int count)
+{
+  std::vector<std::array<int, 6>> pieces;
+  const int lo = whole[2 * axis], n = whole[2 * axis + 1] - lo + 1;
+  for (int p = 0; p < count; ++p)
+  {
+    std::array<int, 6> e;
+    std::copy(whole, whole + 6, e.begin());
+    e[2 * axis] = lo + n * p / count;
+    e[2 * axis + 1] = lo + n * (p + 1) / count - 1;
+    pieces.push_back(e);
+  }
+  return pieces;
+}
+
+/// Runs `filter` for the whole extent, then piece by piece, and checks that each piece
+/// has exactly the requested extent and, on every one of its points, the whole run's
+/// values bit for bit in each of `arrays` (name, components). Every algorithm of
+/// `chain` (the source first) re-executes for each piece, as on the ranks of an MPI run
+/// (a data object that already covers a request is otherwise reused).
+void ExpectPiecesEqualWhole(vtkAlgorithm* filter, PieceSource* source,
+  const std::vector<vtkAlgorithm*>& chain, const std::vector<std::pair<const char*, int>>& arrays)
+{
+  filter->UpdateWholeExtent();
+  vtkNew<vtkImageData> whole;
+  whole->DeepCopy(vtkImageData::SafeDownCast(filter->GetOutputDataObject(0)));
+  const int* w = source->Whole;
+  ASSERT_EQ(whole->GetNumberOfPoints(), (w[1] - w[0] + 1) * (w[3] - w[2] + 1) * (w[5] - w[4] + 1));
+  for (const auto& a : arrays)
+  {
+    Array(whole, a.first, a.second); // present, float, one tuple per point
+  }
+  for (int axis : { 0, 2 })
+  {
+    for (int count : { 2, 3, 4 })
+    {
+      for (const auto& e : Slabs(source->Whole, axis, count))
+      {
+        source->Requests.clear();
+        for (vtkAlgorithm* a : chain)
+        {
+          a->Modified();
+        }
+        filter->UpdateExtent(e.data());
+        vtkImageData* piece = vtkImageData::SafeDownCast(filter->GetOutputDataObject(0));
+        std::array<int, 6> got;
+        piece->GetExtent(got.data());
+        const std::string where = "axis " + std::to_string(axis) + ", " + std::to_string(count) +
+          " pieces, piece z " + std::to_string(e[4]) + ".." + std::to_string(e[5]) + ", x " +
+          std::to_string(e[0]) + ".." + std::to_string(e[1]);
+        ASSERT_EQ(got, e) << where; // exactly the requested extent, not the enlarged one
+        // The source was asked for the piece grown by one layer, clamped to the whole.
+        ASSERT_FALSE(source->Requests.empty()) << where;
+        for (int s = 0; s < 6; s += 2)
+        {
+          EXPECT_LE(source->Requests.front()[s], std::max(e[s] - 1, source->Whole[s])) << where;
+          EXPECT_GE(source->Requests.front()[s + 1], std::min(e[s + 1] + 1, source->Whole[s + 1]))
+            << where;
+        }
+        for (const auto& a : arrays)
+        {
+          auto* pa = vtkFloatArray::SafeDownCast(piece->GetPointData()->GetArray(a.first));
+          auto* wa = vtkFloatArray::SafeDownCast(whole->GetPointData()->GetArray(a.first));
+          ASSERT_NE(pa, nullptr) << where << " " << a.first;
+          ASSERT_EQ(pa->GetNumberOfTuples(), piece->GetNumberOfPoints()) << where << " " << a.first;
+          std::size_t differing = 0;
+          for (int k = e[4]; k <= e[5]; ++k)
+          {
+            for (int j = e[2]; j <= e[3]; ++j)
+            {
+              for (int i = e[0]; i <= e[1]; ++i)
+              {
+                int ijk[3] = { i, j, k };
+                const vtkIdType pp = piece->ComputePointId(ijk), wp = whole->ComputePointId(ijk);
+                differing += std::memcmp(pa->GetPointer(a.second * pp),
+                               wa->GetPointer(a.second * wp), a.second * sizeof(float)) != 0;
+              }
+            }
+          }
+          EXPECT_EQ(differing, 0u) << where << " " << a.first;
+        }
+      }
+    }
+  }
+}
+}
+
+// The issue's defect: a piece's gradients at its faces were one-sided (no neighbour
+// layer was requested), and the output was not the requested extent.
+TEST(LevoyFilters, PiecesEqualTheWholeExtentBitForBit)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->AddIsoValue(20.0, 0.5, 1.0);
+  c->ComputeGradientMagnitudeOn();
+  c->ComputeNormalsOn();
+  ExpectPiecesEqualWhole(
+    c, source, { source, c }, { { "Opacity", 1 }, { "GradientMagnitude", 1 }, { "Normals", 3 } });
+  // Not trivially equal: the contours are visible on the piece faces.
+  c->UpdateWholeExtent();
+  const auto o = Array(c->GetOutput(), "Opacity", 1);
+  EXPECT_GT(std::count_if(o.begin(), o.end(), [](float a) { return a > 0.1f; }), 100);
+
+  c->SetClassificationModeToRegionBoundaries();
+  c->AddTissue(-10, 0.2);
+  c->AddTissue(10, 0.9);
+  c->AddTissue(40, 0.5);
+  c->SetGradientScale(0.05);
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 } });
+
+  // The shader after the classifier: each filter asks for its own ghost layer. The
+  // colour table spans the finite data range of the input, so with float scalars only a
+  // constant colour is piece-independent (see docs/levoy.md); integer scalars are
+  // tabulated per value (exact), and there a ramp is tested too.
+  auto constant = vtkSmartPointer<vtkColorTransferFunction>::New();
+  constant->AddRGBPoint(-100, 0.3, 0.6, 0.9);
+  constant->AddRGBPoint(100, 0.3, 0.6, 0.9);
+  c->SetClassificationModeToIsoValueContours();
+  vtkNew<vtkLevoyShader> sh;
+  sh->SetInputConnection(c->GetOutputPort());
+  sh->SetColorTransferFunction(constant);
+  sh->AddLightDirection(1, -1, -1, 0.8);
+  sh->AddLightDirection(-0.3, 0.2, -1, 0.5);
+  sh->SetViewDirection(0.4, -0.7, -1); // every corner of the volume has a different depth
+  sh->DepthCueingOn();
+  sh->SetDepthCueSlope(0.15);
+  ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 } });
+
+  source->ScalarType = VTK_SHORT;
+  source->Modified();
+  sh->SetColorTransferFunction(Ramp(-400, 500));
+  c->RemoveAllIsoValues();
+  c->AddIsoValue(50.0, 0.8, 2.0);
+  ExpectPiecesEqualWhole(sh, source, { source, c, sh }, { { "RGBA", 4 }, { "Opacity", 1 } });
+}
+
+// Pieces requested by number, as ParaView and MPI runs do (UpdatePiece): the executive
+// turns them into extents with vtkExtentTranslator; each is produced exactly and equals
+// the whole run bit for bit.
+TEST(LevoyFilters, PiecesByNumberEqualTheWholeExtent)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->ComputeNormalsOn();
+  c->UpdateWholeExtent();
+  vtkNew<vtkImageData> whole;
+  whole->DeepCopy(c->GetOutput());
+  vtkNew<vtkExtentTranslator> translator;
+  for (int pieces : { 2, 3, 5, -2, -3 }) // < 0: a source that always gives the whole extent
+  {
+    source->SplitsPieces = pieces > 0;
+    source->Modified();
+    pieces = std::abs(pieces);
+    for (int p = 0; p < pieces; ++p)
+    {
+      source->Modified();
+      source->Requests.clear();
+      c->UpdatePiece(p, pieces, 0);
+      std::array<int, 6> want, got;
+      translator->PieceToExtentThreadSafe(p, pieces, 0, source->Whole, want.data(),
+        vtkExtentTranslator::BLOCK_MODE, 0);
+      c->GetOutput()->GetExtent(got.data());
+      ASSERT_EQ(got, want) << p << " of " << pieces;
+      // A source that splits produced the piece with the classifier's ghost layer (one
+      // that does not is not even re-executed for pieces > 0: its whole output is reused).
+      if (source->SplitsPieces)
+      {
+        ASSERT_EQ(source->Requests.size(), 1u);
+        std::array<int, 6> withGhost;
+        translator->PieceToExtentThreadSafe(p, pieces, 1, source->Whole, withGhost.data(),
+          vtkExtentTranslator::BLOCK_MODE, 0);
+        EXPECT_EQ(source->Requests.front(), withGhost) << p << " of " << pieces;
+      }
+      for (const char* name : { "Opacity", "Normals" })
+      {
+        auto* pa = vtkFloatArray::SafeDownCast(c->GetOutput()->GetPointData()->GetArray(name));
+        auto* wa = vtkFloatArray::SafeDownCast(whole->GetPointData()->GetArray(name));
+        ASSERT_NE(pa, nullptr);
+        const int nc = pa->GetNumberOfComponents();
+        std::size_t differing = 0;
+        for (int k = want[4]; k <= want[5]; ++k)
+        {
+          for (int j = want[2]; j <= want[3]; ++j)
+          {
+            for (int i = want[0]; i <= want[1]; ++i)
+            {
+              int ijk[3] = { i, j, k };
+              differing += std::memcmp(pa->GetPointer(nc * c->GetOutput()->ComputePointId(ijk)),
+                             wa->GetPointer(nc * whole->ComputePointId(ijk)), nc * sizeof(float)) != 0;
+            }
+          }
+        }
+        EXPECT_EQ(differing, 0u) << name << " piece " << p << " of " << pieces;
+      }
+    }
+  }
+}
+
+// Bad input in pieces: a NaN voxel on a piece face zeroes the same stencils as in the
+// whole run (it sits in the neighbouring piece's ghost layer), and a volume one point
+// thick along y stays one point thick (no ghost layer beyond the whole extent).
+TEST(LevoyFilters, PiecesWithBadInputEqualTheWholeExtent)
+{
+  vtkNew<PieceSource> source;
+  source->WithNaN = true;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  c->ComputeNormalsOn();
+  vtkNew<vtkCallbackCommand> noop; // the NaN warning, once per execution
+  c->AddObserver(vtkCommand::WarningEvent, noop);
+  c->UpdateWholeExtent();
+  EXPECT_EQ(c->GetLastNumberOfBadStencils(), 7); // the NaN and its six neighbours
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 }, { "Normals", 3 } });
+
+  source->WithNaN = false;
+  source->Whole[2] = source->Whole[3] = 4;
+  source->Modified();
+  ExpectPiecesEqualWhole(c, source, { source, c }, { { "Opacity", 1 }, { "Normals", 3 } });
+}
+
+// Progress and abort for a piece, for both filters: progress rises to 1 over the piece's
+// own rows, and an abort from an observer stops the work after the first chunk.
+TEST(LevoyFilters, ProgressAndAbortForAPiece)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  vtkNew<vtkLevoyShader> sh;
+  sh->SetInputConnection(c->GetOutputPort());
+  sh->SetColorTransferFunction(Ramp(-100, 100));
+  const int piece[6] = { -3, 14, 0, 10, 8, 13 }; // 6 slices x 11 rows = 66 rows
+  for (vtkAlgorithm* filter : { static_cast<vtkAlgorithm*>(c), static_cast<vtkAlgorithm*>(sh) })
+  {
+    std::vector<double> progress;
+    vtkNew<vtkCallbackCommand> cb;
+    cb->SetClientData(&progress);
+    cb->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+      static_cast<std::vector<double>*>(data)->push_back(
+        static_cast<vtkAlgorithm*>(caller)->GetProgress());
+    });
+    const unsigned long tag = filter->AddObserver(vtkCommand::ProgressEvent, cb);
+    source->Modified();
+    filter->UpdateExtent(piece);
+    filter->RemoveObserver(tag);
+    ASSERT_GE(progress.size(), 20u) << filter->GetClassName(); // one per kernel chunk, and 1
+    EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end())) << filter->GetClassName();
+    EXPECT_EQ(progress.back(), 1.0) << filter->GetClassName();
+
+    int calls = 0;
+    vtkNew<vtkCallbackCommand> stop;
+    stop->SetClientData(&calls);
+    stop->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+      ++*static_cast<int*>(data);
+      static_cast<vtkAlgorithm*>(caller)->SetAbortExecute(1);
+    });
+    const unsigned long stopTag = filter->AddObserver(vtkCommand::ProgressEvent, stop);
+    filter->Modified();
+    filter->UpdateExtent(piece);
+    filter->RemoveObserver(stopTag);
+    filter->SetAbortExecute(0);
+    // The kernel stopped after its first chunk: the executive's 0 and 1, that chunk's
+    // event and the filter's final 1 (a full run has 20 chunks).
+    EXPECT_LE(calls, 4) << filter->GetClassName();
+  }
+}
+
+// An input that does not hold the requested extent (a misbehaving source): an error
+// naming both extents, and the output is their intersection, computed as for a piece.
+TEST(LevoyFilters, InputShortOfTheRequestIsReported)
+{
+  vtkNew<PieceSource> source;
+  source->ShortOfTheRequest = true;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  MessageLog log(c);
+  c->UpdateWholeExtent();
+  EXPECT_TRUE(log.Has("does not contain the requested update extent (-3 14 0 10 2 13)"))
+    << log.All();
+  std::array<int, 6> got;
+  c->GetOutput()->GetExtent(got.data());
+  EXPECT_EQ(got, (std::array<int, 6>{ -3, 14, 0, 10, 2, 12 }));
+  EXPECT_TRUE(AllFinite(Array(c->GetOutput(), "Opacity", 1)));
+}
+
+// An empty piece of a non-empty volume (more pieces than slabs) is an empty output,
+// without a message.
+TEST(LevoyFilters, EmptyPieceIsEmptyAndSilent)
+{
+  vtkNew<PieceSource> source;
+  vtkNew<vtkLevoyClassifier> c;
+  c->SetInputConnection(source->GetOutputPort());
+  c->AddIsoValue(5.0, 0.8, 2.0);
+  MessageLog log(c);
+  const int empty[6] = { 0, -1, 0, -1, 0, -1 };
+  c->UpdateExtent(empty);
+  EXPECT_EQ(c->GetOutput()->GetNumberOfPoints(), 0);
+  EXPECT_EQ(log.Count(), 0u) << log.All();
 }
 
 // ---------------------------------------------------------------------------------------
