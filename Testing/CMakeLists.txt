@@ -8,6 +8,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestCompositing.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
+  Kernel/TestNumericalRobustness.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)

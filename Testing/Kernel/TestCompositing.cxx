@@ -24,6 +24,8 @@ vo::RenderSettings Settings(vo::OpticalModel m, vo::CompositingOrder o, double e
 /// Upper bound on the number of segments along any ray of the random scene: the box
 /// diagonal over the step, plus the two partial ends.
 double MaxSegments(double step) { return std::sqrt(3.0) / step + 2; }
+
+void SimdChangesNoBitOn(double scale, double shift);
 }
 
 // "Over" front-to-back and back-to-front are algebraically equal. Both sum the same
@@ -156,15 +158,35 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
 // The AVX2 batch path computes what the scalar path computes, operation for operation:
 // same bits for every model, interpolant, order, one-sample rule and traversal, on a
 // scene with NaN voxels (empty space), scalars beyond both ends of the TF range (clamped)
-// and fully opaque entries (optical depth far beyond the series' 1/8).
+// and fully opaque entries (optical depth far beyond the series' 1/8). The scalars are
+// taken as they are, scaled to denormals (range 1.3e-39: a prescaled coordinate map) and
+// spread over +-3e38 (range 2.6e38: s - lo would overflow float).
 TEST(Compositing, SimdChangesNoBit)
 {
   if (!vo::SimdAvailable())
   {
     GTEST_SKIP() << "no AVX2 on this CPU or in this build";
   }
+  struct Axis
+  {
+    double Scale, Shift; // scalar s becomes (s + Shift) * Scale, table ends likewise
+  };
+  for (const Axis axis : { Axis{ 1.0, 0.0 }, Axis{ 1e-39, 0.0 }, Axis{ 2e38, -1.0 } })
+  {
+    SimdChangesNoBitOn(axis.Scale, axis.Shift);
+  }
+}
+
+namespace
+{
+void SimdChangesNoBitOn(double scale, double shift)
+{
   auto scene = RandomScene(17, W, H, 0.05, 13);
   std::vector<float> values(scene->Volume.Data(), scene->Volume.Data() + 13 * 13 * 13);
+  for (float& v : values)
+  {
+    v = static_cast<float>((v + shift) * scale);
+  }
   for (std::size_t i = 5; i < values.size(); i += 97)
   {
     values[i] = std::nanf("");
@@ -180,7 +202,8 @@ TEST(Compositing, SimdChangesNoBit)
     }
   }
   OwnedScene mixed(vo::ScalarVolume(13, 13, 13, values, scene->Volume.WorldToIndex()),
-    vo::TransferFunctionTable(0.3, 1.6, alpha, rgb, 0.05), scene->View.Rays);
+    vo::TransferFunctionTable((0.3 + shift) * scale, (1.6 + shift) * scale, alpha, rgb, 0.05),
+    scene->View.Rays);
   int compared = 0;
   for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::AbsorptionOnly,
          vo::OpticalModel::EmissionAbsorption })
@@ -199,7 +222,7 @@ TEST(Compositing, SimdChangesNoBit)
             s.Walk = walk;
             s.SampleDistance = 0.007;
             const Toggled t = RenderToggled(mixed.View, s, &vo::RenderSettings::Simd);
-            EXPECT_TRUE(t.SameBits);
+            EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale;
             EXPECT_EQ(t.SegmentsOff, t.SegmentsOn);
             ++compared;
           }
@@ -208,6 +231,7 @@ TEST(Compositing, SimdChangesNoBit)
     }
   }
   EXPECT_EQ(compared, 48);
+}
 }
 
 // Invalid scenes are reported and give a transparent, finite image.

@@ -84,8 +84,8 @@ struct TransferFunctionView
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
   const float* Entries = nullptr;
-  float Lo = 0.f, InvDelta = 0.f;
-  std::int32_t Size = 0; // table entries (>= 2); coordinates are clamped to [0, Size - 1]
+  TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
+  std::int32_t Size = 0;  // table entries (>= 2)
 };
 
 /// Whether this CPU runs the AVX2 batch path (checked once), and whether this build has it.

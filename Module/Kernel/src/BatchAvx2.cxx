@@ -211,10 +211,12 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), _mm256_castsi256_ps(live));
     }
 
-    // TransferFunctionTable::Coordinate, then SplitTableCoordinate (NaN: empty space).
+    // TableCoordinateMap, then SplitTableCoordinate (NaN: empty space).
     const __m256 s = Scalar8<I>(v, p);
-    __m256 x = _mm256_mul_ps(_mm256_sub_ps(s, _mm256_set1_ps(v.Lo)), _mm256_set1_ps(v.InvDelta));
-    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(static_cast<float>(v.Size - 1));
+    __m256 x = _mm256_mul_ps(
+      _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
+      _mm256_set1_ps(v.Map.Scale));
+    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.Map.Last);
     x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
     x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
     const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);

@@ -394,8 +394,7 @@ private:
     }
     this->View.StrideY = dims[0];
     this->View.StrideZ = dims[0] * dims[1];
-    this->View.Lo = this->Tf.CoordinateOrigin();
-    this->View.InvDelta = this->Tf.CoordinateScale();
+    this->View.Map = this->Tf.CoordinateMap();
     this->View.Size = n;
   }
 

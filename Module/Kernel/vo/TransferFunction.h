@@ -12,20 +12,64 @@ namespace vo
 /// What one ray segment of length l does to the light passing through it:
 /// L_out = Radiance + Transmittance * L_in. Radiance is in the units of the colour
 /// transfer function (linear RGB), transmittance is dimensionless.
+/// Opacity is 1 - Transmittance computed without cancellation (accurate relative to
+/// itself for nearly transparent segments, where 1 - T would lose the digits).
 struct SegmentOptics
 {
   double Transmittance = 1.0;
+  double Opacity = 0.0;
   float Radiance[3] = { 0.f, 0.f, 0.f };
 };
 
-/// Splits a continuous table coordinate x in [0, n-1] (n >= 2) into the entry i below
-/// it and the weight w of entry i + 1; returns false for a NaN coordinate (empty space).
+/// A radiance (or any non-negative physical value) stored as float: values beyond the
+/// float range saturate at FLT_MAX instead of becoming +inf (an inf would turn into NaN
+/// at the next 0 * inf). Identical to static_cast<float> wherever that is finite.
+VO_INLINE float SaturatedFloat(double v)
+{
+  constexpr double largest = 3.4028234663852886e38; // FLT_MAX
+  return static_cast<float>(v < largest ? v : largest);
+}
+
+/// How a scalar s becomes a continuous table coordinate:
+///   x = (s * Prescale - Origin) * Scale, clamped to [0, Last]; NaN stays NaN.
+/// For ordinary ranges Prescale = 1, Origin = lo and Scale = (N-1) / (hi - lo), all
+/// rounded to float. For ranges where that would overflow (hi - lo beyond FLT_MAX / 2, or
+/// a scale beyond FLT_MAX for a tiny or denormal hi - lo) Prescale is a power of two that
+/// brings the range near 1; multiplying by it is exact, so the map stays accurate. A
+/// constant map (hi == lo) has Prescale 0. Origin and Scale are always finite and Scale >=
+/// 0, so no 0 * inf or inf - inf occurs for any float s: every finite scalar gets a
+/// coordinate in [0, Last] (an overflow to +-inf clamps to the correct end).
+/// The AVX2 batch path (BatchAvx2.cxx) does these same four float operations.
+struct TableCoordinateMap
+{
+  float Prescale = 0.f;
+  float Origin = 0.f;
+  float Scale = 0.f;
+  float Last = 0.f; ///< N - 1
+
+  /// The map of an N-entry table over [lo, hi] (see TransferFunctionTable).
+  static TableCoordinateMap Of(double lo, double hi, int n);
+
+  VO_INLINE float operator()(float s) const
+  {
+    float x = (s * this->Prescale - this->Origin) * this->Scale;
+    x = x < 0.f ? 0.f : x;
+    return x > this->Last ? this->Last : x;
+  }
+};
+
+/// Splits a continuous table coordinate x into the entry i below it and the weight w of
+/// entry i + 1 of an n-entry table (n >= 2), x clamped to [0, n-1] first; returns false for
+/// a NaN coordinate (empty space).
 VO_INLINE bool SplitTableCoordinate(float x, int n, int& i, float& w)
 {
   if (!(x == x))
   {
     return false;
   }
+  const float last = static_cast<float>(n - 1);
+  x = x < 0.f ? 0.f : x;
+  x = x > last ? last : x;
   i = static_cast<int>(x);
   i = i > n - 2 ? n - 2 : i;
   w = x - static_cast<float>(i);
@@ -56,9 +100,12 @@ public:
   static constexpr double OpaqueOpticalDepth = 1.0e4;
 
   TransferFunctionTable() = default;
-  /// opacity[i] and rgb[3 i .. 3 i + 2] are the TF values at lo + i (hi - lo) / (N - 1).
-  /// Opacities are clamped to [0, 1] and colours to [0, inf); non-finite entries become 0.
-  /// A single entry is a constant TF (stored twice, so that lookups always interpolate).
+  /// opacity[i] and rgb[3 i .. 3 i + 2] are the TF values at lo + i (hi - lo) / (N - 1),
+  /// for any finite lo <= hi (hi == lo: every scalar reads entry 0; ends beyond the float
+  /// range of the scalars are clamped to +-FLT_MAX). Opacities are clamped to [0, 1] and
+  /// colours to [0, FLT_MAX]; non-finite entries become 0. Extinction and glow beyond
+  /// FLT_MAX (a tiny unit distance) saturate at FLT_MAX. A single entry is a constant TF
+  /// (stored twice, so that lookups always interpolate).
   TransferFunctionTable(double lo, double hi, const std::vector<double>& opacity,
     const std::vector<double>& rgb, double unitDistance);
 
@@ -68,20 +115,16 @@ public:
   double UnitDistance() const { return this->Unit; }
   const MediumSample& Entry(int i) const { return this->Medium[i]; }
 
-  /// Largest colour channel over entries with nonzero extinction: a bound on the
-  /// radiance any part of the medium can send along a ray.
+  /// Largest colour channel the integrator can weight by a nonzero extinction: over the
+  /// entries with nonzero extinction and their two neighbours, since linear
+  /// interpolation between an absorbing entry and a transparent one reads the
+  /// transparent entry's colour (and every quadrature mixes only such interpolated
+  /// values). A bound on the source radiance of any part of the medium.
   float MaxSourceRadiance() const { return this->MaxRadiance; }
 
-  /// The table coordinate is (s - CoordinateOrigin()) * CoordinateScale(), clamped.
-  float CoordinateOrigin() const { return this->LoF; }
-  float CoordinateScale() const { return this->InvDelta; }
+  const TableCoordinateMap& CoordinateMap() const { return this->Map; }
   /// Continuous table coordinate of a scalar, clamped to [0, N-1]; NaN stays NaN.
-  float Coordinate(float s) const
-  {
-    float x = (s - this->LoF) * this->InvDelta;
-    x = x < 0.f ? 0.f : x;
-    return x > this->LastIndex ? this->LastIndex : x;
-  }
+  VO_INLINE float Coordinate(float s) const { return this->Map(s); }
 
   VO_INLINE MediumSample Lookup(float s) const { return this->AtCoordinate(this->Coordinate(s)); }
   /// The medium at continuous table coordinate x (linear between entries); NaN: vacuum.
@@ -109,7 +152,7 @@ public:
 private:
   std::vector<MediumSample> Medium;
   double RangeLo = 0, RangeHi = 1, Unit = 1;
-  float LoF = 0.f, InvDelta = 0.f, LastIndex = 0.f;
+  TableCoordinateMap Map;
   float MaxRadiance = 0.f;
 };
 
