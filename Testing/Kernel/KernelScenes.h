@@ -3,6 +3,7 @@
 
 #include "vo/Render.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -54,6 +55,40 @@ inline vo::TransferFunctionTable ConstantTable(
     c.insert(c.end(), rgb.begin(), rgb.end());
   }
   return vo::TransferFunctionTable(lo, hi, a, c, unit);
+}
+
+/// A classified volume of nx x ny x nz points filling [0, size]^3, voxel (i, j, k) given
+/// as unweighted colour and opacity; stored opacity-weighted.
+inline vo::ClassifiedVolume MakeClassified(int nx, int ny, int nz, const vo::Vec3& size,
+  const std::function<std::array<float, 4>(int, int, int)>& voxel)
+{
+  std::vector<float> v;
+  for (int k = 0; k < nz; ++k)
+  {
+    for (int j = 0; j < ny; ++j)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        const auto c = voxel(i, j, k);
+        v.insert(v.end(), { c[3] * c[0], c[3] * c[1], c[3] * c[2], c[3] });
+      }
+    }
+  }
+  vo::Mat4 w2i;
+  w2i(0, 0) = (nx - 1) / size.x;
+  w2i(1, 1) = (ny - 1) / size.y;
+  w2i(2, 2) = (nz - 1) / size.z;
+  return vo::ClassifiedVolume(nx, ny, nz, std::move(v), w2i);
+}
+
+inline vo::Scene ClassifiedScene(const vo::ClassifiedVolume& v, double unit, const vo::PixelRays& rays)
+{
+  vo::Scene s;
+  s.Classified = &v;
+  s.ClassifiedUnitDistance = unit;
+  s.ClassifiedMaxColour = vo::MaxUnweightedColour(v);
+  s.Rays = rays;
+  return s;
 }
 
 /// A parallel camera looking down -z at the box [0, size.x] x [0, size.y], its near

@@ -9,40 +9,6 @@ using namespace vo_test;
 
 namespace
 {
-/// A classified volume of nx x ny x nz points filling [0, size]^3, voxel (i, j, k) given
-/// as unweighted colour and opacity; stored opacity-weighted.
-vo::ClassifiedVolume MakeClassified(int nx, int ny, int nz, const vo::Vec3& size,
-  const std::function<std::array<float, 4>(int, int, int)>& voxel)
-{
-  std::vector<float> v;
-  for (int k = 0; k < nz; ++k)
-  {
-    for (int j = 0; j < ny; ++j)
-    {
-      for (int i = 0; i < nx; ++i)
-      {
-        const auto c = voxel(i, j, k);
-        v.insert(v.end(), { c[3] * c[0], c[3] * c[1], c[3] * c[2], c[3] });
-      }
-    }
-  }
-  vo::Mat4 w2i;
-  w2i(0, 0) = (nx - 1) / size.x;
-  w2i(1, 1) = (ny - 1) / size.y;
-  w2i(2, 2) = (nz - 1) / size.z;
-  return vo::ClassifiedVolume(nx, ny, nz, std::move(v), w2i);
-}
-
-vo::Scene ClassifiedScene(const vo::ClassifiedVolume& v, double unit, const vo::PixelRays& rays)
-{
-  vo::Scene s;
-  s.Classified = &v;
-  s.ClassifiedUnitDistance = unit;
-  s.ClassifiedMaxColour = vo::MaxUnweightedColour(v);
-  s.Rays = rays;
-  return s;
-}
-
 vo::RenderSettings Exact(vo::OpticalModel m, double step)
 {
   vo::RenderSettings s;

@@ -243,3 +243,378 @@ TEST(TableCoordinates, ScalarAxisScaleInvariance)
     }
   }
 }
+
+// ---------------------------------------------------------------------------------------
+// Item 5 of the brief (issue 8, item 5): the early-termination bound.
+
+namespace
+{
+/// Largest error termination added, against the promised bound. Both renders composite
+/// the same pieces in the same order up to the cut, so the accumulators agree there
+/// exactly; the unterminated ray then adds at most T_cut * maxSource to each radiance
+/// channel and T_cut to A and T, where T_cut (maxSource + background) <= e. The colours
+/// read are float interpolants of table (or voxel) values and the segment radiances float
+/// roundings, each within 2^-24 relative, so maxSource is exceeded by at most 4 2^-24
+/// relative. Each output is rounded to float once (2^-24 of either value), and the pixel
+/// over the background is formed here from those floats (same rounding of both terms).
+double WorstTerminationExcess(const vo::Image& full, const vo::Image& cut, double e, double background)
+{
+  double worst = -1;
+  for (std::size_t p = 0; p < full.Transmittance.size(); ++p)
+  {
+    const double t0 = full.Transmittance[p], t1 = cut.Transmittance[p];
+    auto excess = [&](double a, double b, double rounding) {
+      worst = std::max(worst, std::fabs(a - b) - (e * (1 + 4 * FloatEps) + rounding));
+    };
+    for (int c = 0; c < 4; ++c)
+    {
+      const double a = full.Radiance[4 * p + c], b = cut.Radiance[4 * p + c];
+      excess(a, b, FloatEps * (std::fabs(a) + std::fabs(b)));
+      if (c < 3)
+      {
+        excess(a + t0 * background, b + t1 * background,
+          FloatEps * (std::fabs(a) + std::fabs(b) + (t0 + t1) * background));
+      }
+    }
+    excess(t0, t1, FloatEps * (t0 + t1));
+  }
+  return worst;
+}
+}
+
+// Random TFs (fixed seeds) in which bright transparent entries (colour up to 50) sit next
+// to absorbing ones, so that interpolation reads the bright colour with nonzero
+// extinction: the terminated image stays within the promised error of the unterminated
+// one for every quadrature and traversal (the bound once counted only absorbing entries'
+// colours and was exceeded 25-45 fold).
+TEST(EarlyTermination, BoundHoldsForAdversarialTransferFunctions)
+{
+  const double background = 1.0;
+  double worstRatio = 0;
+  for (unsigned seed = 1; seed <= 24; ++seed)
+  {
+    auto scene = RandomScene(100 + seed, 20, 16, 0.05, 9);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const int n = 8 + static_cast<int>(24 * u(rng));
+    std::vector<double> alpha(n), rgb(3 * n);
+    for (int i = 0; i < n; ++i)
+    {
+      const bool transparent = u(rng) < 0.5;
+      alpha[i] = transparent ? 0.0 : 0.3 + 0.7 * u(rng);
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[3 * i + c] = transparent ? 50.0 * u(rng) : u(rng);
+      }
+    }
+    OwnedScene adversarial(vo::ScalarVolume(9, 9, 9,
+                             std::vector<float>(scene->Volume.Data(), scene->Volume.Data() + 729),
+                             scene->Volume.WorldToIndex()),
+      vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, 0.05), scene->View.Rays);
+    for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid,
+           vo::Quadrature::Analytic })
+    {
+      for (auto walk : { vo::Traversal::Equidistant, vo::Traversal::CellWalk })
+      {
+        for (double e : { 1e-2, 1e-3 })
+        {
+          auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01);
+          s.Rule = rule;
+          s.Walk = walk;
+          s.BackgroundRadianceBound = background;
+          const vo::Image full = RenderImage(adversarial.View, s);
+          s.EarlyTerminationError = e;
+          const vo::Image cut = RenderImage(adversarial.View, s);
+          EXPECT_LE(WorstTerminationExcess(full, cut, e, background), 0.0)
+            << "seed " << seed << " rule " << static_cast<int>(rule) << " walk "
+            << static_cast<int>(walk) << " error " << e;
+          double largest = 0;
+          for (std::size_t i = 0; i < full.Radiance.size(); ++i)
+          {
+            largest = std::max(largest, static_cast<double>(std::fabs(full.Radiance[i] - cut.Radiance[i])));
+          }
+          worstRatio = std::max(worstRatio, largest / e);
+        }
+      }
+    }
+  }
+  // The scenes must exercise termination: some pixel loses a visible part of the bound.
+  EXPECT_GT(worstRatio, 0.05);
+}
+
+// Pre-classified voxels: the bound (MaxUnweightedColour) covers every colour the medium
+// reads, also for stored opacities above 1 (read as opacity 1 with colour alpha C) and
+// for points with colour but no opacity (no finite bound: no termination at all).
+TEST(EarlyTermination, BoundHoldsForClassifiedVoxels)
+{
+  const double background = 1.0;
+  for (unsigned seed = 1; seed <= 12; ++seed)
+  {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const bool colourWithoutOpacity = seed % 4 == 0;
+    const int n = 9;
+    std::vector<float> v;
+    for (int p = 0; p < n * n * n; ++p)
+    {
+      const double kind = u(rng);
+      // Opacity above 1 with a bright colour, an ordinary voxel, or (some seeds) colour
+      // without opacity; stored opacity-weighted as the adapter stores them.
+      const float a = kind < 0.15 ? static_cast<float>(1 + 40 * u(rng)) : static_cast<float>(0.3 * u(rng));
+      for (int c = 0; c < 3; ++c)
+      {
+        v.push_back(static_cast<float>(a * u(rng)));
+      }
+      v.push_back(colourWithoutOpacity && kind > 0.9 ? 0.f : a);
+    }
+    const vo::Mat4 w2i = MakeVolume(n, n, n, { 1, 1, 1 }, [](double, double, double) { return 0.f; }).WorldToIndex();
+    const vo::ClassifiedVolume vol(n, n, n, std::move(v), w2i);
+    auto rays = vo::PixelRays::LookAt({ 0.5, 0.4, 3 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30, false, 1, 1, 5, 20, 16);
+    const vo::Scene scene = ClassifiedScene(vol, 0.05, rays);
+    EXPECT_EQ(std::isinf(scene.ClassifiedMaxColour), colourWithoutOpacity);
+    for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid })
+    {
+      auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01);
+      s.Rule = rule;
+      s.BackgroundRadianceBound = background;
+      const vo::Image full = RenderImage(scene, s);
+      s.EarlyTerminationError = 1e-3;
+      const vo::Image cut = RenderImage(scene, s);
+      ASSERT_TRUE(AllFiniteAndPhysical(cut));
+      EXPECT_LE(WorstTerminationExcess(full, cut, 1e-3, background), 0.0) << "seed " << seed;
+      if (colourWithoutOpacity)
+      {
+        EXPECT_TRUE(SameBits(full, cut)) << "no finite bound: no termination";
+      }
+    }
+  }
+}
+
+// A bound that is not finite disables termination instead of stopping every ray at once.
+TEST(EarlyTermination, NonFiniteBoundsDisableTermination)
+{
+  EXPECT_EQ(vo::TerminationTransmittance(1e-3, HUGE_VAL, 1.0), 1e-300);
+  EXPECT_EQ(vo::TerminationTransmittance(1e-3, std::nan(""), 1.0), 1e-300);
+  EXPECT_EQ(vo::TerminationTransmittance(1e-3, 1.0, std::nan("")), 1e-300);
+  EXPECT_DOUBLE_EQ(vo::TerminationTransmittance(1e-3, 4.0, 1.0), 1e-3 / 5.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue 8, item 6 (kernel side): one +Inf (or NaN) component in a pre-classified volume.
+
+// The point is empty space: pixels whose rays meet no cell with that point as a corner
+// keep every bit of the clean volume's image, the image is finite, and the termination
+// bound is the clean volume's. Both the owning and the in-place constructor.
+TEST(ClassifiedNonFinite, InfiniteComponentIsEmptySpace)
+{
+  const int n = 9;
+  auto clean = MakeClassified(n, n, n, { 1, 1, 1 }, [](int i, int j, int k) {
+    return std::array<float, 4>{ 0.2f + 0.1f * (i % 3), 0.5f, 0.3f + 0.05f * j, 0.05f + 0.02f * k };
+  });
+  const std::size_t bad = 4 * (4 + n * (4 + n * 4));
+  auto rays = vo::PixelRays::LookAt({ 0.5, 0.4, 3 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30, false, 1, 1, 5, 32, 24);
+  const vo::Scene cleanScene = ClassifiedScene(clean, 0.1, rays);
+  std::vector<float> emptied(clean.Data(), clean.Data() + 4 * n * n * n);
+  std::fill(emptied.begin() + bad, emptied.begin() + bad + 4, 0.f);
+  const double boundWithoutPoint =
+    vo::MaxUnweightedColour(vo::ClassifiedVolume(n, n, n, emptied, clean.WorldToIndex()));
+  for (int component : { 3, 0 })
+  {
+    for (float value : { INFINITY, -INFINITY, std::nanf("") })
+    {
+      std::vector<float> values(clean.Data(), clean.Data() + 4 * n * n * n);
+      values[bad + component] = value;
+      const vo::ClassifiedVolume owned(n, n, n, values, clean.WorldToIndex());
+      const vo::ClassifiedVolume borrowed(n, n, n, values.data(), clean.WorldToIndex());
+      for (const vo::ClassifiedVolume* dirty : { &owned, &borrowed })
+      {
+        const vo::Scene scene = ClassifiedScene(*dirty, 0.1, rays);
+        EXPECT_EQ(scene.ClassifiedMaxColour, boundWithoutPoint);
+        for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid })
+        {
+          auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01, 1e-3);
+          s.Rule = rule;
+          const vo::Image a = RenderImage(cleanScene, s), b = RenderImage(scene, s);
+          ASSERT_TRUE(AllFiniteAndPhysical(b));
+          int kept = 0;
+          for (int py = 0; py < 24; ++py)
+          {
+            for (int px = 0; px < 32; ++px)
+            {
+              const vo::Ray r = rays.Generate(px, py);
+              const vo::Vec3 o = vo::TransformPoint(clean.WorldToIndex(), r.Origin);
+              const vo::Vec3 d = vo::TransformVector(clean.WorldToIndex(), r.Direction);
+              double t0 = r.TMin, t1 = r.TMax;
+              if (vo::ClipToBox(o, d, { 3, 3, 3 }, { 5, 5, 5 }, t0, t1))
+              {
+                continue; // may meet a cell with the bad corner
+              }
+              const std::size_t p = static_cast<std::size_t>(py) * 32 + px;
+              ++kept;
+              EXPECT_EQ(a.Transmittance[p], b.Transmittance[p]);
+              for (int c = 0; c < 4; ++c)
+              {
+                EXPECT_EQ(a.Radiance[4 * p + c], b.Radiance[4 * p + c]);
+              }
+            }
+          }
+          EXPECT_GT(kept, 300) << "most of the image is far from the bad point";
+        }
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue 8, item 9: the opacity of nearly transparent rays.
+
+// tau = 1e-10 over 1e5 steps: 1 - T kept only the digits of T's rounding (each step's
+// T = 1 - 1e-15 is 1 ulp-level in double; 2.3% off). A is now accumulated from the
+// segments' opacities. Reference: -expm1(-tau) of the optical depth the kernel integrates
+// (the stored float sigma times the length). Error budget: the series/expm1 per segment
+// and the double accumulation add <= 4 N 2^-53 relative, the float output 2^-24.
+TEST(OpacityPrecision, NearlyTransparentRays)
+{
+  const double depth = 1.0, unit = 1.0, tau = 1e-10, step = depth / 1e5;
+  auto slab = HomogeneousSlab(depth, -std::expm1(-tau * unit / depth), { 1, 1, 1 }, unit);
+  const double sigma = slab->Table.Entry(0).Extinction; // as stored (float)
+  const double want = -std::expm1(-sigma * depth);
+  const double n = depth / step + 2;
+  for (auto model : { vo::OpticalModel::AbsorptionOnly, vo::OpticalModel::EmissionAbsorption })
+  {
+    for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+    {
+      for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid,
+             vo::Quadrature::Analytic })
+      {
+        auto s = Settings(model, step);
+        s.Order = order;
+        s.Rule = rule;
+        const vo::Image img = RenderImage(slab->View, s);
+        const double rel = std::fabs(img.Radiance[3] - want) / want;
+        EXPECT_LE(rel, FloatEps + 4 * n * DoubleEps)
+          << "model " << static_cast<int>(model) << " order " << static_cast<int>(order) << " rule "
+          << static_cast<int>(rule);
+        // And A = 1 - T still holds to float rounding.
+        EXPECT_NEAR(img.Radiance[3], 1.0 - img.Transmittance[0], 2 * FloatEps);
+      }
+    }
+  }
+}
+
+// Opaque rays: A agrees with 1 - T to float rounding, and A never exceeds 1.
+TEST(OpacityPrecision, DenseRaysStayConsistent)
+{
+  for (double alpha : { 0.3, 0.999, 1.0 })
+  {
+    auto slab = HomogeneousSlab(2.0, alpha, { 1, 1, 1 }, 0.05);
+    for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+    {
+      auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01);
+      s.Order = order;
+      const vo::Image img = RenderImage(slab->View, s);
+      EXPECT_LE(img.Radiance[3], 1.f);
+      EXPECT_NEAR(img.Radiance[3], 1.0 - img.Transmittance[0], 2 * FloatEps + 200 * DoubleEps) << alpha;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Issue 8, item 11 (kernel part): finite inputs give finite, non-negative outputs.
+
+// Emission colour 1e30 with unit distance 1e-9 (glow 5e8 per world unit): the true
+// radiance 5e38 exceeds float, so the pixel saturates at exactly FLT_MAX, whether the
+// excess comes from one segment (a step longer than the slab) or from the sum of many.
+// Unit distance 1e-40 makes the table's extinction and glow overflow float (they
+// saturate); emission + absorption then gives exactly the colour (an opaque slab).
+TEST(Saturation, HugeEmissionGivesFltMax)
+{
+  for (double step : { 0.01, 5.0 })
+  {
+    auto bright = HomogeneousSlab(1.0, 0.5, { 1e30, 1e30, 1.0 }, 1e-9);
+    for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid,
+           vo::Quadrature::Analytic })
+    {
+      for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+      {
+        auto s = Settings(vo::OpticalModel::EmissionOnly, step);
+        s.Rule = rule;
+        s.Order = order;
+        const vo::Image img = RenderImage(bright->View, s);
+        ASSERT_TRUE(AllFiniteAndPhysical(img));
+        EXPECT_EQ(img.Radiance[0], FLT_MAX) << "rule " << static_cast<int>(rule) << " step " << step;
+        // Blue: 1 * 5e8 * 1 = 5e8, far from saturation (float rounding of the sum).
+        EXPECT_NEAR(img.Radiance[2], 0.5 / 1e-9, 1e-5 * 0.5 / 1e-9);
+      }
+    }
+  }
+  auto dense = HomogeneousSlab(1.0, 1.0, { 2.0, 1e30, 0.0 }, 1e-40);
+  EXPECT_EQ(dense->Table.Entry(0).Extinction, FLT_MAX);
+  EXPECT_EQ(dense->Table.Entry(0).Glow, FLT_MAX);
+  for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::EmissionAbsorption,
+         vo::OpticalModel::AbsorptionOnly })
+  {
+    for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid,
+           vo::Quadrature::Analytic })
+    {
+      for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+      {
+        auto s = Settings(model, 0.01, 1e-3);
+        s.Rule = rule;
+        s.Order = order;
+        const vo::Image img = RenderImage(dense->View, s);
+        ASSERT_TRUE(AllFiniteAndPhysical(img)) << static_cast<int>(model) << " " << static_cast<int>(rule);
+        if (model == vo::OpticalModel::EmissionOnly)
+        {
+          EXPECT_EQ(img.Radiance[0], FLT_MAX);
+        }
+        if (model == vo::OpticalModel::EmissionAbsorption)
+        {
+          EXPECT_EQ(img.Radiance[0], 2.f) << "an opaque slab shows its colour";
+          EXPECT_EQ(img.Radiance[1], 1e30f);
+          EXPECT_EQ(img.Radiance[3], 1.f);
+        }
+        if (model != vo::OpticalModel::EmissionOnly)
+        {
+          EXPECT_EQ(img.Transmittance[0], 0.f);
+        }
+      }
+    }
+  }
+}
+
+// Pre-classified colours near FLT_MAX: opacity-weighted colour 3.4e38 at opacity 0.5 is
+// an unweighted colour of 6.8e38; an opaque slab of it must show FLT_MAX, not +inf.
+TEST(Saturation, ClassifiedColoursNearFltMax)
+{
+  const float huge = 3.4e38f;
+  std::vector<float> v;
+  for (int p = 0; p < 2 * 2 * 3; ++p)
+  {
+    v.insert(v.end(), { huge, 0.25f, 0.f, 0.5f });
+  }
+  vo::Mat4 w2i;
+  w2i(2, 2) = 1.0; // z in [0, 2]
+  const vo::ClassifiedVolume vol(2, 2, 3, std::move(v), w2i);
+  const vo::Scene scene = ClassifiedScene(vol, 0.01, TopDownCamera({ 1, 1, 2 }, 1, 1));
+  EXPECT_TRUE(std::isfinite(scene.ClassifiedMaxColour));
+  for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::EmissionAbsorption })
+  {
+    for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid })
+    {
+      for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+      {
+        auto s = Settings(model, 0.01, 1e-3);
+        s.Rule = rule;
+        s.Order = order;
+        const vo::Image img = RenderImage(scene, s);
+        ASSERT_TRUE(AllFiniteAndPhysical(img));
+        EXPECT_EQ(img.Radiance[0], FLT_MAX) << static_cast<int>(model) << " " << static_cast<int>(rule);
+        // Green: unweighted 0.5; opaque (200 unit distances at alpha 0.5) for E + A, and
+        // alpha C D / u = 0.25 * 200 = 50 for emission only.
+        const double green = model == vo::OpticalModel::EmissionOnly ? 50.0 : 0.5;
+        EXPECT_NEAR(img.Radiance[1], green, 1e-5 * green);
+      }
+    }
+  }
+}

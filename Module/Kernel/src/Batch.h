@@ -51,12 +51,14 @@ struct PieceBatch
 struct BatchOptics
 {
   alignas(32) double Transmittance[PieceBatch::Capacity];
+  alignas(32) double Opacity[PieceBatch::Capacity];
   alignas(32) float Radiance[3][PieceBatch::Capacity];
 
   SegmentOptics operator[](int i) const
   {
     SegmentOptics s;
     s.Transmittance = this->Transmittance[i];
+    s.Opacity = this->Opacity[i];
     for (int c = 0; c < 3; ++c)
     {
       s.Radiance[c] = this->Radiance[c][i];
@@ -66,6 +68,7 @@ struct BatchOptics
   void Set(int i, const SegmentOptics& s)
   {
     this->Transmittance[i] = s.Transmittance;
+    this->Opacity[i] = s.Opacity;
     for (int c = 0; c < 3; ++c)
     {
       this->Radiance[c][i] = s.Radiance[c];

@@ -176,10 +176,12 @@ VO_AVX2 void Attenuation4(__m256d x, double* transmittance, double* opacity)
   }
 }
 
-/// float(double(colour) * weight) for four lanes, stored.
+/// SaturatedFloat(double(colour) * weight) for four lanes, stored.
 VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
 {
-  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_mul_pd(colour, weight)));
+  const __m256d v = _mm256_mul_pd(colour, weight);
+  // min(v, FLT_MAX) is v < FLT_MAX ? v : FLT_MAX, as in SaturatedFloat.
+  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_min_pd(v, _mm256_set1_pd(3.4028234663852886e38))));
 }
 
 template <OpticalModel M, Interpolation I>
@@ -243,12 +245,12 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       {
         weight = depth;
         _mm256_storeu_pd(out.Transmittance + at, _mm256_set1_pd(1.0));
+        _mm256_storeu_pd(out.Opacity + at, _mm256_setzero_pd());
       }
       else
       {
-        alignas(32) double alpha[4];
-        Attenuation4(depth, out.Transmittance + at, alpha);
-        weight = _mm256_load_pd(alpha);
+        Attenuation4(depth, out.Transmittance + at, out.Opacity + at);
+        weight = _mm256_loadu_pd(out.Opacity + at);
       }
       for (int c = 0; c < 3; ++c)
       {

@@ -29,20 +29,21 @@ VO_INLINE SegmentOptics ConstantOptics(const MediumSample& m, double l)
     const double gl = static_cast<double>(m.Glow) * l;
     for (int c = 0; c < 3; ++c)
     {
-      s.Radiance[c] = static_cast<float>(m.Color[c] * gl);
+      s.Radiance[c] = SaturatedFloat(m.Color[c] * gl);
     }
   }
   else if constexpr (M == OpticalModel::AbsorptionOnly)
   {
-    s.Transmittance = std::exp(-static_cast<double>(m.Extinction) * l);
+    const double x = static_cast<double>(m.Extinction) * l;
+    s.Transmittance = std::exp(-x);
+    s.Opacity = -std::expm1(-x);
   }
   else
   {
-    double alpha;
-    Attenuation(static_cast<double>(m.Extinction) * l, s.Transmittance, alpha);
+    Attenuation(static_cast<double>(m.Extinction) * l, s.Transmittance, s.Opacity);
     for (int c = 0; c < 3; ++c)
     {
-      s.Radiance[c] = static_cast<float>(m.Color[c] * alpha);
+      s.Radiance[c] = SaturatedFloat(m.Color[c] * s.Opacity);
     }
   }
   return s;
@@ -60,7 +61,7 @@ SegmentOptics TrapezoidOptics(const MediumSample& a, const MediumSample& b, doub
   {
     for (int c = 0; c < 3; ++c)
     {
-      s.Radiance[c] = static_cast<float>(
+      s.Radiance[c] = SaturatedFloat(
         0.5 * l * (static_cast<double>(a.Glow) * a.Color[c] + static_cast<double>(b.Glow) * b.Color[c]));
     }
   }
@@ -69,16 +70,16 @@ SegmentOptics TrapezoidOptics(const MediumSample& a, const MediumSample& b, doub
     const double sum = static_cast<double>(a.Extinction) + b.Extinction;
     const double x = 0.5 * sum * l;
     s.Transmittance = std::exp(-x);
+    s.Opacity = -std::expm1(-x);
     if constexpr (M == OpticalModel::EmissionAbsorption)
     {
       if (sum > 0)
       {
-        const double alpha = -std::expm1(-x);
         for (int c = 0; c < 3; ++c)
         {
           const double mean = (a.Extinction * static_cast<double>(a.Color[c]) +
                                 b.Extinction * static_cast<double>(b.Color[c])) / sum;
-          s.Radiance[c] = static_cast<float>(mean * alpha);
+          s.Radiance[c] = SaturatedFloat(mean * s.Opacity);
         }
       }
     }
@@ -115,7 +116,7 @@ SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, 
     for (int c = 0; c < 3; ++c)
     {
       const double c0 = m0.Color[c], dc = static_cast<double>(m1.Color[c]) - m0.Color[c];
-      out.Radiance[c] = static_cast<float>(l * (g0 * c0 + 0.5 * (g0 * dc + c0 * dg) + dg * dc / 3.0));
+      out.Radiance[c] = SaturatedFloat(l * (g0 * c0 + 0.5 * (g0 * dc + c0 * dg) + dg * dc / 3.0));
     }
     return out;
   }
@@ -124,6 +125,7 @@ SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, 
   auto tau = [&](double x) { return x * (s0 + qa * x); };
   const double total = tau(l);
   out.Transmittance = std::exp(-total);
+  out.Opacity = -std::expm1(-total);
   if constexpr (M == OpticalModel::EmissionAbsorption)
   {
     double L[3] = { 0, 0, 0 };
@@ -148,7 +150,7 @@ SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, 
     }
     for (int c = 0; c < 3; ++c)
     {
-      out.Radiance[c] = static_cast<float>(L[c]);
+      out.Radiance[c] = SaturatedFloat(L[c]);
     }
   }
   return out;
@@ -159,15 +161,19 @@ inline SegmentOptics Then(const SegmentOptics& first, const SegmentOptics& secon
 {
   SegmentOptics s;
   s.Transmittance = first.Transmittance * second.Transmittance;
+  s.Opacity = first.Opacity + first.Transmittance * second.Opacity;
   for (int c = 0; c < 3; ++c)
   {
-    s.Radiance[c] = static_cast<float>(first.Radiance[c] + first.Transmittance * second.Radiance[c]);
+    s.Radiance[c] = SaturatedFloat(first.Radiance[c] + first.Transmittance * second.Radiance[c]);
   }
   return s;
 }
 
-/// Radiance and transmittance along one ray, composited segment by segment in double
-/// precision (a float product of 1e6 factors near 1 drifts by percent).
+/// Radiance, transmittance and opacity along one ray, composited segment by segment in
+/// double precision (a float product of 1e6 factors near 1 drifts by percent). The
+/// opacity A is accumulated from the segments' own opacities (sums of positive terms),
+/// not taken as 1 - T: for a nearly transparent ray 1 - T keeps only the digits of T's
+/// rounding (tau = 1e-10 over 1e5 steps: 2% off), A keeps double precision.
 template <OpticalModel M, CompositingOrder O>
 struct Compositor
 {
@@ -176,6 +182,19 @@ struct Compositor
 
   double L[3] = { 0, 0, 0 };
   double T = 1.0;
+  double A = 0.0;
+
+  /// The pixel: premultiplied RGBA (radiance saturated at FLT_MAX, so that it is finite
+  /// for every finite input) and the transmittance.
+  void Write(float rgba[4], float& transmittance) const
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      rgba[c] = SaturatedFloat(this->L[c]);
+    }
+    rgba[3] = static_cast<float>(std::min(this->A, 1.0));
+    transmittance = static_cast<float>(this->T);
+  }
 
   /// Adds the next segment; returns false once the rest of the ray cannot matter.
   bool Add(const SegmentOptics& s, double cutoff)
@@ -191,6 +210,7 @@ struct Compositor
       }
       if constexpr (Absorbs)
       {
+        this->A += this->T * s.Opacity;
         this->T *= s.Transmittance;
         return this->T > cutoff;
       }
@@ -211,6 +231,7 @@ struct Compositor
       }
       if constexpr (Absorbs)
       {
+        this->A = s.Opacity + s.Transmittance * this->A;
         this->T *= s.Transmittance;
       }
       return true;
@@ -287,17 +308,16 @@ public:
       const double gl = (a.Glow + w * (b.Glow - a.Glow)) * length;
       for (int c = 0; c < 3; ++c)
       {
-        s.Radiance[c] = static_cast<float>((a.Color[c] + w * (b.Color[c] - a.Color[c])) * gl);
+        s.Radiance[c] = SaturatedFloat((a.Color[c] + w * (b.Color[c] - a.Color[c])) * gl);
       }
       return s;
     }
-    double alpha;
-    Attenuation((a.Extinction + w * (b.Extinction - a.Extinction)) * length, s.Transmittance, alpha);
+    Attenuation((a.Extinction + w * (b.Extinction - a.Extinction)) * length, s.Transmittance, s.Opacity);
     if constexpr (M == OpticalModel::EmissionAbsorption)
     {
       for (int c = 0; c < 3; ++c)
       {
-        s.Radiance[c] = static_cast<float>((a.Color[c] + w * (b.Color[c] - a.Color[c])) * alpha);
+        s.Radiance[c] = SaturatedFloat((a.Color[c] + w * (b.Color[c] - a.Color[c])) * s.Opacity);
       }
     }
     return s;
@@ -441,11 +461,11 @@ public:
     const double alpha = std::min(static_cast<double>(s[3]), 1.0);
     const double depth = alpha >= 1.0 ? TransferFunctionTable::OpaqueOpticalDepth
                                       : std::min(-std::log1p(-alpha), TransferFunctionTable::OpaqueOpticalDepth);
-    m.Extinction = static_cast<float>(depth / this->Unit);
-    m.Glow = static_cast<float>(alpha / this->Unit);
+    m.Extinction = SaturatedFloat(depth / this->Unit);
+    m.Glow = SaturatedFloat(alpha / this->Unit);
     for (int c = 0; c < 3; ++c)
     {
-      m.Color[c] = static_cast<float>(std::max(s[c], 0.f) / alpha);
+      m.Color[c] = SaturatedFloat(std::max(s[c], 0.f) / alpha);
     }
     return m;
   }
@@ -480,19 +500,20 @@ private:
     {
       for (int c = 0; c < 3; ++c)
       {
-        o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * r);
+        o.Radiance[c] = SaturatedFloat(std::max(s[c], 0.f) * r);
       }
     }
     else
     {
       const double x = r * std::log1p(-alpha); // -inf for alpha = 1, and r > 0
       o.Transmittance = std::exp(x);
+      o.Opacity = -std::expm1(x);
       if constexpr (M == OpticalModel::EmissionAbsorption)
       {
-        const double weight = alpha > 0 ? -std::expm1(x) / alpha : r;
+        const double weight = alpha > 0 ? o.Opacity / alpha : r;
         for (int c = 0; c < 3; ++c)
         {
-          o.Radiance[c] = static_cast<float>(std::max(s[c], 0.f) * weight);
+          o.Radiance[c] = SaturatedFloat(std::max(s[c], 0.f) * weight);
         }
       }
     }

@@ -40,11 +40,12 @@ void SerialFor(std::int64_t n, const std::function<void(std::int64_t, std::int64
 double TerminationTransmittance(double error, double maxSourceRadiance, double backgroundBound)
 {
   constexpr double floorT = 1e-300;
-  if (!(error > 0))
+  const double bound = maxSourceRadiance + std::max(backgroundBound, 0.0);
+  if (!(error > 0) || !(bound < std::numeric_limits<double>::infinity()))
   {
-    return floorT;
+    return floorT; // no termination asked for, or no finite bound on what it would lose
   }
-  const double scale = std::max(maxSourceRadiance + std::max(backgroundBound, 0.0), 1.0);
+  const double scale = std::max(bound, 1.0);
   return std::max(error / scale, floorT);
 }
 
@@ -258,12 +259,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         flush();
       }
 
-      for (int c = 0; c < 3; ++c)
-      {
-        rgba[c] = static_cast<float>(acc.L[c]);
-      }
-      rgba[3] = static_cast<float>(1.0 - acc.T);
-      out.Transmittance[pixel] = static_cast<float>(acc.T);
+      acc.Write(rgba, out.Transmittance[pixel]);
     }
   }
   return segments;

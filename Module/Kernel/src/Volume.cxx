@@ -153,17 +153,31 @@ void GridVolume<C>::ComputeBlockRanges()
 
 double MaxUnweightedColour(const ClassifiedVolume& volume)
 {
+  // ClassifiedMedium reads the colour (alpha C)_i / min(alpha_i, 1) of interpolated
+  // components. Interpolation weights are >= 0, so if every point has max(alpha C, 0) <= K
+  // min(alpha, 1), so has every interpolant (min(., 1) is concave): K bounds every colour
+  // read. A point with colour but no opacity admits no K (near it the interpolated
+  // colour / opacity grows without bound).
   const int* n = volume.Dimensions();
   const std::size_t points = static_cast<std::size_t>(n[0]) * n[1] * n[2];
   const float* v = volume.Data();
   double best = 0;
   for (std::size_t p = 0; p < points; ++p, v += 4)
   {
-    if (v[3] > 0.f) // false for NaN
+    if (!(v[3] == v[3]))
     {
-      for (int c = 0; c < 3; ++c)
+      continue; // a non-finite point (stored as NaN): empty space, never read as a colour
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      const double weighted = std::max(v[c], 0.f);
+      if (weighted > 0 && !(v[3] > 0.f))
       {
-        best = std::max(best, static_cast<double>(v[c]) / v[3]);
+        return std::numeric_limits<double>::infinity();
+      }
+      if (weighted > 0)
+      {
+        best = std::max(best, weighted / std::min(static_cast<double>(v[3]), 1.0));
       }
     }
   }

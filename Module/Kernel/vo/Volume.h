@@ -178,8 +178,12 @@ private:
 using ScalarVolume = GridVolume<1>;
 using ClassifiedVolume = GridVolume<4>;
 
-/// The largest colour channel C = (alpha C) / alpha over points with alpha > 0 of a
-/// classified volume: a bound on the radiance any part of it can send along a ray.
+/// A bound on every colour the renderer reads from a classified volume, i.e. on the
+/// radiance any part of it can send along a ray (early termination): the largest
+/// max(alpha C, 0) / min(alpha, 1) over finite points, which also bounds every
+/// interpolated colour. +inf if some point has colour but alpha <= 0 (no finite bound
+/// exists; the renderer then does not terminate rays early). Non-finite points are empty
+/// space and count for nothing.
 double MaxUnweightedColour(const ClassifiedVolume& volume);
 
 extern template class GridVolume<1>;
