@@ -618,3 +618,76 @@ TEST(Saturation, ClassifiedColoursNearFltMax)
     }
   }
 }
+
+// Neighbouring scalars -2.9e38 and +2.9e38: b - a overflows float in a linear
+// interpolation (+inf, and 0 * inf = NaN at a weight of 0). Such a volume interpolates
+// halved values (exact scaling), so trilinear samples match the double-precision
+// interpolant, and the image equals bit for bit that of the same scene scaled by 2^-127
+// (power-of-two scaling of values, table range and interpolation), with and without SIMD.
+TEST(TableCoordinates, OppositeHugeNeighboursInterpolate)
+{
+  const int n = 9;
+  const double factor = std::ldexp(1.0, 127);
+  auto checker = [](int i, int j, int k) { return ((i + j + k) % 2 ? 1.7f : -1.7f) * (1.f + 0.01f * i); };
+  std::vector<float> small, huge;
+  for (int k = 0; k < n; ++k)
+  {
+    for (int j = 0; j < n; ++j)
+    {
+      for (int i = 0; i < n; ++i)
+      {
+        small.push_back(checker(i, j, k));
+        huge.push_back(static_cast<float>(checker(i, j, k) * factor));
+      }
+    }
+  }
+  const vo::Mat4 w2i = MakeVolume(n, n, n, { 1, 1, 1 }, [](double, double, double) { return 0.f; }).WorldToIndex();
+  auto rays = vo::PixelRays::LookAt({ 0.5, 0.4, 3.0 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30.0, false, 1.0, 1.0, 5.0, 24, 20);
+  OwnedScene a(vo::ScalarVolume(n, n, n, small, w2i), RampTable(-1.9, 1.9, 256), rays);
+  OwnedScene b(vo::ScalarVolume(n, n, n, huge, w2i), RampTable(-1.9 * factor, 1.9 * factor, 256), rays);
+  EXPECT_FALSE(a.Volume.InterpolatesHalved());
+  ASSERT_TRUE(b.Volume.InterpolatesHalved());
+  // Samples against the double trilinear interpolant: each of the 7 lerps rounds by
+  // 2^-24 of values <= 1.72 * 2^127, and the halving and doubling are exact.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.f, n - 1.f);
+  for (int t = 0; t < 1000; ++t)
+  {
+    const float p[3] = { u(rng), u(rng), u(rng) };
+    double want = 0;
+    const int i0[3] = { std::min(static_cast<int>(p[0]), n - 2), std::min(static_cast<int>(p[1]), n - 2),
+      std::min(static_cast<int>(p[2]), n - 2) };
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      double w = 1;
+      int idx[3];
+      for (int ax = 0; ax < 3; ++ax)
+      {
+        const int bit = (corner >> ax) & 1;
+        const double f = p[ax] - i0[ax];
+        w *= bit ? f : 1 - f;
+        idx[ax] = i0[ax] + bit;
+      }
+      want += w * huge[idx[0] + n * (idx[1] + n * idx[2])];
+    }
+    const float got = b.Volume.Scalar<vo::Interpolation::Trilinear>(p);
+    ASSERT_TRUE(std::isfinite(got));
+    EXPECT_NEAR(got, want, 8 * FloatEps * 1.72 * factor);
+  }
+  for (auto interp : { vo::Interpolation::Trilinear, vo::Interpolation::Nearest })
+  {
+    for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid })
+    {
+      for (bool simd : { false, true })
+      {
+        auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01, 1e-3);
+        s.Interp = interp;
+        s.Rule = rule;
+        s.Simd = simd;
+        const vo::Image ia = RenderImage(a.View, s), ib = RenderImage(b.View, s);
+        ASSERT_TRUE(AllFiniteAndPhysical(ib));
+        EXPECT_TRUE(SameBits(ia, ib)) << "rule " << static_cast<int>(rule) << " simd " << simd;
+      }
+    }
+  }
+}

@@ -53,17 +53,26 @@ VO_AVX2 __m256 SwapMiddle(__m256 x)
   return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(x), _MM_SHUFFLE(3, 1, 2, 0)));
 }
 
-/// Lerp(v[o], v[o + 1], t) for eight offsets o, in SwapMiddle lane order (t too).
+/// Lerp(v[o], v[o + 1], t) for eight offsets o, in SwapMiddle lane order (t too); with
+/// Halve, of the halved values (GridVolume::InterpolatesHalved).
+template <bool Halve>
 VO_AVX2 __m256 PairLerp(const float* v, __m256i o, __m256 t)
 {
   const auto* pairs = reinterpret_cast<const long long*>(v);
   const __m256 lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(o), 4));
   const __m256 hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(o, 1), 4));
-  return Lerp8(_mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)), t);
+  __m256 a = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), b = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  if constexpr (Halve)
+  {
+    a = _mm256_mul_ps(a, _mm256_set1_ps(0.5f));
+    b = _mm256_mul_ps(b, _mm256_set1_ps(0.5f));
+  }
+  return Lerp8(a, b, t);
 }
 
-/// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions.
-template <Interpolation I>
+/// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions (Halve: the
+/// volume's InterpolatesHalved()).
+template <Interpolation I, bool Halve>
 VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
 {
   const __m256i sy = _mm256_set1_epi32(v.StrideY), sz = _mm256_set1_epi32(v.StrideZ);
@@ -95,9 +104,10 @@ VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
       _mm256_add_epi32(i0[0], _mm256_mullo_epi32(sy, i0[1])), _mm256_mullo_epi32(sz, i0[2]));
     const __m256i oy = _mm256_add_epi32(o, sy), oz = _mm256_add_epi32(o, sz);
     const __m256i ozy = _mm256_add_epi32(oz, sy);
-    const __m256 c00 = PairLerp(v.Values, o, f[0]), c10 = PairLerp(v.Values, oy, f[0]);
-    const __m256 c01 = PairLerp(v.Values, oz, f[0]), c11 = PairLerp(v.Values, ozy, f[0]);
-    return SwapMiddle(Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]));
+    const __m256 c00 = PairLerp<Halve>(v.Values, o, f[0]), c10 = PairLerp<Halve>(v.Values, oy, f[0]);
+    const __m256 c01 = PairLerp<Halve>(v.Values, oz, f[0]), c11 = PairLerp<Halve>(v.Values, ozy, f[0]);
+    const __m256 r = SwapMiddle(Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]));
+    return Halve ? _mm256_mul_ps(r, _mm256_set1_ps(2.f)) : r;
   }
 }
 
@@ -214,7 +224,7 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     }
 
     // TableCoordinateMap, then SplitTableCoordinate (NaN: empty space).
-    const __m256 s = Scalar8<I>(v, p);
+    const __m256 s = v.HalveValues ? Scalar8<I, true>(v, p) : Scalar8<I, false>(v, p);
     __m256 x = _mm256_mul_ps(
       _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
       _mm256_set1_ps(v.Map.Scale));

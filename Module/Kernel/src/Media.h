@@ -414,6 +414,7 @@ private:
     }
     this->View.StrideY = dims[0];
     this->View.StrideZ = dims[0] * dims[1];
+    this->View.HalveValues = this->Volume.InterpolatesHalved();
     this->View.Map = this->Tf.CoordinateMap();
     this->View.Size = n;
   }

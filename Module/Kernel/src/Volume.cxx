@@ -27,6 +27,7 @@ GridVolume<C>::GridVolume(
   this->Ptr = this->Values.empty() ? nullptr : this->Values.data();
   this->SanitiseOwnedValues();
   this->ComputeBlockRanges();
+  this->ComputeInterpolationMode();
 }
 
 template <int C>
@@ -65,6 +66,7 @@ GridVolume<C>::GridVolume(int nx, int ny, int nz, const float* values, const Mat
     this->SanitiseOwnedValues();
   }
   this->ComputeBlockRanges();
+  this->ComputeInterpolationMode();
 }
 
 template <int C>
@@ -97,6 +99,23 @@ void GridVolume<C>::SanitiseOwnedValues()
     this->Min = lo;
     this->Max = hi;
   }
+}
+
+template <int C>
+void GridVolume<C>::ComputeInterpolationMode()
+{
+  double lo = this->Min, hi = this->Max; // the last component, over finite points
+  if (C > 1 && this->Ptr)
+  {
+    const std::size_t n = static_cast<std::size_t>(C) * this->Dims[0] * this->Dims[1] * this->Dims[2];
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const float v = this->Ptr[i];
+      lo = v < lo ? v : lo; // NaN (a non-finite point) compares false: ignored
+      hi = v > hi ? v : hi;
+    }
+  }
+  this->Halved = hi - lo > static_cast<double>(std::numeric_limits<float>::max());
 }
 
 template <int C>

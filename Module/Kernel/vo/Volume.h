@@ -100,32 +100,26 @@ public:
     }
   }
 
+  /// Whether values span more than FLT_MAX (e.g. -3e38 next to 3e38), so that the
+  /// difference b - a in a linear interpolation would overflow float (and 0 * inf give
+  /// NaN): such volumes interpolate halved values and double the result, which is exact
+  /// scaling and stays finite (up to a last-ulp overflow to +-inf, which every caller
+  /// clamps).
+  bool InterpolatesHalved() const { return this->Halved; }
+
   /// Trilinear interpolation of the 8 points around p, for p inside the box of a volume
   /// with at least two points per axis (what Validate guarantees before rendering);
   /// positions a rounding error outside (p > -1 on every axis) extrapolate from the
   /// border cell.
   VO_INLINE void SampleTrilinear(const float p[3], float out[C]) const
   {
-    int i0[3];
-    float f[3];
-    for (int a = 0; a < 3; ++a)
+    if (this->Halved)
     {
-      // Truncation is floor for p >= 0, and p > -1 (a clipped ray's rounding) lands in
-      // cell 0 too, so only the upper end needs clamping.
-      const int c = static_cast<int>(p[a]);
-      i0[a] = c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c;
-      f[a] = p[a] - static_cast<float>(i0[a]);
+      this->Trilinear<true>(p, out);
     }
-    const std::int64_t sx = C, sy = C * this->Stride[1], sz = C * this->Stride[2];
-    const float* v = this->Point(i0[0], i0[1], i0[2]);
-    for (int c = 0; c < C; ++c)
+    else
     {
-      const float* q = v + c;
-      const float c00 = Lerp(q[0], q[sx], f[0]);
-      const float c10 = Lerp(q[sy], q[sy + sx], f[0]);
-      const float c01 = Lerp(q[sz], q[sz + sx], f[0]);
-      const float c11 = Lerp(q[sz + sy], q[sz + sy + sx], f[0]);
-      out[c] = Lerp(Lerp(c00, c10, f[1]), Lerp(c01, c11, f[1]), f[2]);
+      this->Trilinear<false>(p, out);
     }
   }
 
@@ -153,6 +147,34 @@ public:
   }
 
 private:
+  template <bool Halve>
+  VO_INLINE void Trilinear(const float p[3], float out[C]) const
+  {
+    int i0[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      // Truncation is floor for p >= 0, and p > -1 (a clipped ray's rounding) lands in
+      // cell 0 too, so only the upper end needs clamping.
+      const int c = static_cast<int>(p[a]);
+      i0[a] = c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c;
+      f[a] = p[a] - static_cast<float>(i0[a]);
+    }
+    const std::int64_t sx = C, sy = C * this->Stride[1], sz = C * this->Stride[2];
+    const float* v = this->Point(i0[0], i0[1], i0[2]);
+    for (int c = 0; c < C; ++c)
+    {
+      const float* q = v + c;
+      auto at = [q](std::int64_t o) { return Halve ? q[o] * 0.5f : q[o]; };
+      const float c00 = Lerp(at(0), at(sx), f[0]);
+      const float c10 = Lerp(at(sy), at(sy + sx), f[0]);
+      const float c01 = Lerp(at(sz), at(sz + sx), f[0]);
+      const float c11 = Lerp(at(sz + sy), at(sz + sy + sx), f[0]);
+      const float r = Lerp(Lerp(c00, c10, f[1]), Lerp(c01, c11, f[1]), f[2]);
+      out[c] = Halve ? r * 2.f : r;
+    }
+  }
+
   static int Clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
   static float Lerp(float a, float b, float t) { return a + t * (b - a); }
   std::int64_t Offset(int i, int j, int k) const
@@ -163,6 +185,8 @@ private:
   /// Replaces non-finite points of the owned values by NaN, counts them, finds the range.
   void SanitiseOwnedValues();
   void ComputeBlockRanges();
+  /// Sets Halved from the spread of all finite components.
+  void ComputeInterpolationMode();
 
   int Dims[3] = { 0, 0, 0 };
   std::int64_t Stride[3] = { 1, 0, 0 };
@@ -173,6 +197,7 @@ private:
   Mat4 W2I;
   double Min = 0, Max = 0;
   std::int64_t NumNonFinite = 0;
+  bool Halved = false;
 };
 
 using ScalarVolume = GridVolume<1>;
