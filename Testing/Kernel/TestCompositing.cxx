@@ -126,7 +126,9 @@ TEST(Compositing, ImagesIdenticalForAnyThreadCount)
 }
 
 // Skipping blocks that the TF makes transparent is exact: same bits, less work. The TF
-// is zero below 0.9 so that most of the random scene is empty space.
+// is zero below 0.9 so that most of the random scene is empty space. Also with the
+// scalars scaled to denormals (a block range of 1e-39 reads table coordinates through
+// the prescaled map) and spread over +-2.5e38 (s - lo beyond float).
 TEST(Compositing, EmptySpaceSkippingChangesNoBit)
 {
   auto scene = RandomScene(13, W, H, 0.05, 41); // 5^3 blocks of 8^3 cells
@@ -137,20 +139,26 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
     const double s = 2.5 * i / (n - 1);
     alpha[i] = s < 0.9 ? 0.0 : 0.6 * (s - 0.9);
   }
-  OwnedScene sparse(vo::ScalarVolume(41, 41, 41,
-                      std::vector<float>(scene->Volume.Data(), scene->Volume.Data() + 41 * 41 * 41),
-                      scene->Volume.WorldToIndex()),
-    vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, 0.05), scene->View.Rays);
-  for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+  for (const auto& [scale, shift] : { std::pair<double, double>{ 1.0, 0.0 }, { 1e-39, 0.0 }, { 2e38, -1.25 } })
   {
-    for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+    std::vector<float> values(scene->Volume.Data(), scene->Volume.Data() + 41 * 41 * 41);
+    for (float& v : values)
     {
-      auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
-      s.Interp = interp;
-      s.SampleDistance = 0.003;
-      const Toggled t = RenderToggled(sparse.View, s, &vo::RenderSettings::SkipEmptySpace);
-      EXPECT_TRUE(t.SameBits);
-      EXPECT_LT(t.SegmentsOn, t.SegmentsOff) << "the scene must have empty space to skip";
+      v = static_cast<float>((v + shift) * scale);
+    }
+    OwnedScene sparse(vo::ScalarVolume(41, 41, 41, values, scene->Volume.WorldToIndex()),
+      vo::TransferFunctionTable(shift * scale, (2.5 + shift) * scale, alpha, rgb, 0.05), scene->View.Rays);
+    for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+    {
+      for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+      {
+        auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
+        s.Interp = interp;
+        s.SampleDistance = 0.003;
+        const Toggled t = RenderToggled(sparse.View, s, &vo::RenderSettings::SkipEmptySpace);
+        EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale;
+        EXPECT_LT(t.SegmentsOn, t.SegmentsOff) << "the scene must have empty space to skip";
+      }
     }
   }
 }
