@@ -390,6 +390,28 @@ TEST(EarlyTermination, BoundHoldsForClassifiedVoxels)
   }
 }
 
+// MaxUnweightedColour on single-cell volumes: colour over min(alpha, 1), and no finite
+// bound for colour without opacity or for a negative opacity (interpolated with an
+// opaque neighbour it cancels opacity but not colour).
+TEST(EarlyTermination, MaxUnweightedColourCases)
+{
+  auto bound = [](std::array<float, 4> a, std::array<float, 4> b) {
+    std::vector<float> v;
+    for (int p = 0; p < 8; ++p)
+    {
+      const auto& x = p % 2 ? b : a;
+      v.insert(v.end(), x.begin(), x.end());
+    }
+    return vo::MaxUnweightedColour(vo::ClassifiedVolume(2, 2, 2, std::move(v), vo::Mat4()));
+  };
+  EXPECT_DOUBLE_EQ(bound({ 0.1f, 0.2f, 0.3f, 0.5f }, { 0, 0, 0, 0 }), static_cast<double>(0.3f) / 0.5);
+  EXPECT_DOUBLE_EQ(bound({ 6.f, 0, 0, 3.f }, { 0, 0, 0, 0.f }), 6.0) << "opacity above 1 reads as 1";
+  EXPECT_EQ(bound({ 0.5f, 0, 0, 0.f }, { 0.1f, 0.1f, 0.1f, 0.5f }), HUGE_VAL);
+  EXPECT_EQ(bound({ 0, 0, 0, -0.5f }, { 0.1f, 0.1f, 0.1f, 0.5f }), HUGE_VAL);
+  EXPECT_DOUBLE_EQ(bound({ INFINITY, 0, 0, 0.5f }, { 0.1f, 0.1f, 0.1f, 0.5f }), static_cast<double>(0.1f) / 0.5)
+    << "non-finite: empty";
+}
+
 // A bound that is not finite disables termination instead of stopping every ray at once.
 TEST(EarlyTermination, NonFiniteBoundsDisableTermination)
 {

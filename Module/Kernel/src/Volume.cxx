@@ -176,7 +176,8 @@ double MaxUnweightedColour(const ClassifiedVolume& volume)
   // components. Interpolation weights are >= 0, so if every point has max(alpha C, 0) <= K
   // min(alpha, 1), so has every interpolant (min(., 1) is concave): K bounds every colour
   // read. A point with colour but no opacity admits no K (near it the interpolated
-  // colour / opacity grows without bound).
+  // colour / opacity grows without bound), nor does a negative opacity (it cancels the
+  // opacity of its neighbours, not their colour).
   const int* n = volume.Dimensions();
   const std::size_t points = static_cast<std::size_t>(n[0]) * n[1] * n[2];
   const float* v = volume.Data();
@@ -186,6 +187,10 @@ double MaxUnweightedColour(const ClassifiedVolume& volume)
     if (!(v[3] == v[3]))
     {
       continue; // a non-finite point (stored as NaN): empty space, never read as a colour
+    }
+    if (v[3] < 0.f)
+    {
+      return std::numeric_limits<double>::infinity();
     }
     for (int c = 0; c < 3; ++c)
     {

@@ -206,8 +206,8 @@ using ClassifiedVolume = GridVolume<4>;
 /// A bound on every colour the renderer reads from a classified volume, i.e. on the
 /// radiance any part of it can send along a ray (early termination): the largest
 /// max(alpha C, 0) / min(alpha, 1) over finite points, which also bounds every
-/// interpolated colour. +inf if some point has colour but alpha <= 0 (no finite bound
-/// exists; the renderer then does not terminate rays early). Non-finite points are empty
+/// interpolated colour. +inf if some point has colour but alpha <= 0, or alpha < 0 (no
+/// finite bound exists; the renderer then does not terminate rays early). Non-finite points are empty
 /// space and count for nothing.
 double MaxUnweightedColour(const ClassifiedVolume& volume);
 
