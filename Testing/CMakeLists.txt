@@ -10,6 +10,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestLevoy.cxx
   Kernel/TestBlendModes.cxx
   Kernel/TestClipping.cxx
+  Kernel/TestNumericalRobustness.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
   Kernel/TestTraversals.cxx)

@@ -24,6 +24,8 @@ vo::RenderSettings Settings(vo::OpticalModel m, vo::CompositingOrder o, double e
 /// Upper bound on the number of segments along any ray of the random scene: the box
 /// diagonal over the step, plus the two partial ends.
 double MaxSegments(double step) { return std::sqrt(3.0) / step + 2; }
+
+void SimdChangesNoBitOn(double scale, double shift);
 }
 
 // "Over" front-to-back and back-to-front are algebraically equal. Both sum the same
@@ -124,7 +126,9 @@ TEST(Compositing, ImagesIdenticalForAnyThreadCount)
 }
 
 // Skipping blocks that the TF makes transparent is exact: same bits, less work. The TF
-// is zero below 0.9 so that most of the random scene is empty space.
+// is zero below 0.9 so that most of the random scene is empty space. Also with the
+// scalars scaled to denormals (a block range of 1e-39 reads table coordinates through
+// the prescaled map) and spread over +-2.5e38 (s - lo beyond float).
 TEST(Compositing, EmptySpaceSkippingChangesNoBit)
 {
   auto scene = RandomScene(13, W, H, 0.05, 41); // 5^3 blocks of 8^3 cells
@@ -135,20 +139,26 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
     const double s = 2.5 * i / (n - 1);
     alpha[i] = s < 0.9 ? 0.0 : 0.6 * (s - 0.9);
   }
-  OwnedScene sparse(vo::ScalarVolume(41, 41, 41,
-                      std::vector<float>(scene->Volume.Data(), scene->Volume.Data() + 41 * 41 * 41),
-                      scene->Volume.WorldToIndex()),
-    vo::TransferFunctionTable(0.0, 2.5, alpha, rgb, 0.05), scene->View.Rays);
-  for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+  for (const auto& [scale, shift] : { std::pair<double, double>{ 1.0, 0.0 }, { 1e-39, 0.0 }, { 2e38, -1.25 } })
   {
-    for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+    std::vector<float> values(scene->Volume.Data(), scene->Volume.Data() + 41 * 41 * 41);
+    for (float& v : values)
     {
-      auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
-      s.Interp = interp;
-      s.SampleDistance = 0.003;
-      const Toggled t = RenderToggled(sparse.View, s, &vo::RenderSettings::SkipEmptySpace);
-      EXPECT_TRUE(t.SameBits);
-      EXPECT_LT(t.SegmentsOn, t.SegmentsOff) << "the scene must have empty space to skip";
+      v = static_cast<float>((v + shift) * scale);
+    }
+    OwnedScene sparse(vo::ScalarVolume(41, 41, 41, values, scene->Volume.WorldToIndex()),
+      vo::TransferFunctionTable(shift * scale, (2.5 + shift) * scale, alpha, rgb, 0.05), scene->View.Rays);
+    for (auto order : { vo::CompositingOrder::FrontToBack, vo::CompositingOrder::BackToFront })
+    {
+      for (auto interp : { vo::Interpolation::Nearest, vo::Interpolation::Trilinear })
+      {
+        auto s = Settings(vo::OpticalModel::EmissionAbsorption, order, 1e-3);
+        s.Interp = interp;
+        s.SampleDistance = 0.003;
+        const Toggled t = RenderToggled(sparse.View, s, &vo::RenderSettings::SkipEmptySpace);
+        EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale;
+        EXPECT_LT(t.SegmentsOn, t.SegmentsOff) << "the scene must have empty space to skip";
+      }
     }
   }
 }
@@ -156,15 +166,35 @@ TEST(Compositing, EmptySpaceSkippingChangesNoBit)
 // The AVX2 batch path computes what the scalar path computes, operation for operation:
 // same bits for every model, interpolant, order, one-sample rule and traversal, on a
 // scene with NaN voxels (empty space), scalars beyond both ends of the TF range (clamped)
-// and fully opaque entries (optical depth far beyond the series' 1/8).
+// and fully opaque entries (optical depth far beyond the series' 1/8). The scalars are
+// taken as they are, scaled to denormals (range 1.3e-39: a prescaled coordinate map) and
+// spread over +-3e38 (range 2.6e38: s - lo would overflow float).
 TEST(Compositing, SimdChangesNoBit)
 {
   if (!vo::SimdAvailable())
   {
     GTEST_SKIP() << "no AVX2 on this CPU or in this build";
   }
+  struct Axis
+  {
+    double Scale, Shift; // scalar s becomes (s + Shift) * Scale, table ends likewise
+  };
+  for (const Axis axis : { Axis{ 1.0, 0.0 }, Axis{ 1e-39, 0.0 }, Axis{ 2e38, -1.0 } })
+  {
+    SimdChangesNoBitOn(axis.Scale, axis.Shift);
+  }
+}
+
+namespace
+{
+void SimdChangesNoBitOn(double scale, double shift)
+{
   auto scene = RandomScene(17, W, H, 0.05, 13);
   std::vector<float> values(scene->Volume.Data(), scene->Volume.Data() + 13 * 13 * 13);
+  for (float& v : values)
+  {
+    v = static_cast<float>((v + shift) * scale);
+  }
   for (std::size_t i = 5; i < values.size(); i += 97)
   {
     values[i] = std::nanf("");
@@ -180,7 +210,8 @@ TEST(Compositing, SimdChangesNoBit)
     }
   }
   OwnedScene mixed(vo::ScalarVolume(13, 13, 13, values, scene->Volume.WorldToIndex()),
-    vo::TransferFunctionTable(0.3, 1.6, alpha, rgb, 0.05), scene->View.Rays);
+    vo::TransferFunctionTable((0.3 + shift) * scale, (1.6 + shift) * scale, alpha, rgb, 0.05),
+    scene->View.Rays);
   int compared = 0;
   for (auto model : { vo::OpticalModel::EmissionOnly, vo::OpticalModel::AbsorptionOnly,
          vo::OpticalModel::EmissionAbsorption })
@@ -199,7 +230,7 @@ TEST(Compositing, SimdChangesNoBit)
             s.Walk = walk;
             s.SampleDistance = 0.007;
             const Toggled t = RenderToggled(mixed.View, s, &vo::RenderSettings::Simd);
-            EXPECT_TRUE(t.SameBits);
+            EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale;
             EXPECT_EQ(t.SegmentsOff, t.SegmentsOn);
             ++compared;
           }
@@ -208,6 +239,7 @@ TEST(Compositing, SimdChangesNoBit)
     }
   }
   EXPECT_EQ(compared, 48);
+}
 }
 
 // Invalid scenes are reported and give a transparent, finite image.

@@ -51,12 +51,14 @@ struct PieceBatch
 struct BatchOptics
 {
   alignas(32) double Transmittance[PieceBatch::Capacity];
+  alignas(32) double Opacity[PieceBatch::Capacity];
   alignas(32) float Radiance[3][PieceBatch::Capacity];
 
   SegmentOptics operator[](int i) const
   {
     SegmentOptics s;
     s.Transmittance = this->Transmittance[i];
+    s.Opacity = this->Opacity[i];
     for (int c = 0; c < 3; ++c)
     {
       s.Radiance[c] = this->Radiance[c][i];
@@ -66,6 +68,7 @@ struct BatchOptics
   void Set(int i, const SegmentOptics& s)
   {
     this->Transmittance[i] = s.Transmittance;
+    this->Opacity[i] = s.Opacity;
     for (int c = 0; c < 3; ++c)
     {
       this->Radiance[c][i] = s.Radiance[c];
@@ -83,9 +86,10 @@ struct TransferFunctionView
   const float* Values = nullptr; // the grid, x fastest
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
+  bool HalveValues = false; // GridVolume::InterpolatesHalved()
   const float* Entries = nullptr;
-  float Lo = 0.f, InvDelta = 0.f;
-  std::int32_t Size = 0; // table entries (>= 2); coordinates are clamped to [0, Size - 1]
+  TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
+  std::int32_t Size = 0;  // table entries (>= 2)
 };
 
 /// Whether this CPU runs the AVX2 batch path (checked once), and whether this build has it.

@@ -53,17 +53,26 @@ VO_AVX2 __m256 SwapMiddle(__m256 x)
   return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(x), _MM_SHUFFLE(3, 1, 2, 0)));
 }
 
-/// Lerp(v[o], v[o + 1], t) for eight offsets o, in SwapMiddle lane order (t too).
+/// Lerp(v[o], v[o + 1], t) for eight offsets o, in SwapMiddle lane order (t too); with
+/// Halve, of the halved values (GridVolume::InterpolatesHalved).
+template <bool Halve>
 VO_AVX2 __m256 PairLerp(const float* v, __m256i o, __m256 t)
 {
   const auto* pairs = reinterpret_cast<const long long*>(v);
   const __m256 lo = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(o), 4));
   const __m256 hi = _mm256_castsi256_ps(_mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(o, 1), 4));
-  return Lerp8(_mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1)), t);
+  __m256 a = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0)), b = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  if constexpr (Halve)
+  {
+    a = _mm256_mul_ps(a, _mm256_set1_ps(0.5f));
+    b = _mm256_mul_ps(b, _mm256_set1_ps(0.5f));
+  }
+  return Lerp8(a, b, t);
 }
 
-/// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions.
-template <Interpolation I>
+/// GridVolume<1>::SampleNearest / SampleTrilinear for eight positions (Halve: the
+/// volume's InterpolatesHalved()).
+template <Interpolation I, bool Halve>
 VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
 {
   const __m256i sy = _mm256_set1_epi32(v.StrideY), sz = _mm256_set1_epi32(v.StrideZ);
@@ -95,9 +104,10 @@ VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
       _mm256_add_epi32(i0[0], _mm256_mullo_epi32(sy, i0[1])), _mm256_mullo_epi32(sz, i0[2]));
     const __m256i oy = _mm256_add_epi32(o, sy), oz = _mm256_add_epi32(o, sz);
     const __m256i ozy = _mm256_add_epi32(oz, sy);
-    const __m256 c00 = PairLerp(v.Values, o, f[0]), c10 = PairLerp(v.Values, oy, f[0]);
-    const __m256 c01 = PairLerp(v.Values, oz, f[0]), c11 = PairLerp(v.Values, ozy, f[0]);
-    return SwapMiddle(Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]));
+    const __m256 c00 = PairLerp<Halve>(v.Values, o, f[0]), c10 = PairLerp<Halve>(v.Values, oy, f[0]);
+    const __m256 c01 = PairLerp<Halve>(v.Values, oz, f[0]), c11 = PairLerp<Halve>(v.Values, ozy, f[0]);
+    const __m256 r = SwapMiddle(Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]));
+    return Halve ? _mm256_mul_ps(r, _mm256_set1_ps(2.f)) : r;
   }
 }
 
@@ -176,10 +186,12 @@ VO_AVX2 void Attenuation4(__m256d x, double* transmittance, double* opacity)
   }
 }
 
-/// float(double(colour) * weight) for four lanes, stored.
+/// SaturatedFloat(double(colour) * weight) for four lanes, stored.
 VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
 {
-  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_mul_pd(colour, weight)));
+  const __m256d v = _mm256_mul_pd(colour, weight);
+  // min(v, FLT_MAX) is v < FLT_MAX ? v : FLT_MAX, as in SaturatedFloat.
+  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_min_pd(v, _mm256_set1_pd(3.4028234663852886e38))));
 }
 
 template <OpticalModel M, Interpolation I>
@@ -211,10 +223,12 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), _mm256_castsi256_ps(live));
     }
 
-    // TransferFunctionTable::Coordinate, then SplitTableCoordinate (NaN: empty space).
-    const __m256 s = Scalar8<I>(v, p);
-    __m256 x = _mm256_mul_ps(_mm256_sub_ps(s, _mm256_set1_ps(v.Lo)), _mm256_set1_ps(v.InvDelta));
-    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(static_cast<float>(v.Size - 1));
+    // TableCoordinateMap, then SplitTableCoordinate (NaN: empty space).
+    const __m256 s = v.HalveValues ? Scalar8<I, true>(v, p) : Scalar8<I, false>(v, p);
+    __m256 x = _mm256_mul_ps(
+      _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
+      _mm256_set1_ps(v.Map.Scale));
+    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.Map.Last);
     x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
     x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
     const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);
@@ -241,12 +255,12 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       {
         weight = depth;
         _mm256_storeu_pd(out.Transmittance + at, _mm256_set1_pd(1.0));
+        _mm256_storeu_pd(out.Opacity + at, _mm256_setzero_pd());
       }
       else
       {
-        alignas(32) double alpha[4];
-        Attenuation4(depth, out.Transmittance + at, alpha);
-        weight = _mm256_load_pd(alpha);
+        Attenuation4(depth, out.Transmittance + at, out.Opacity + at);
+        weight = _mm256_loadu_pd(out.Opacity + at);
       }
       for (int c = 0; c < 3; ++c)
       {

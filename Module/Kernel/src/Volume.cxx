@@ -27,6 +27,7 @@ GridVolume<C>::GridVolume(
   this->Ptr = this->Values.empty() ? nullptr : this->Values.data();
   this->SanitiseOwnedValues();
   this->ComputeBlockRanges();
+  this->ComputeInterpolationMode();
 }
 
 template <int C>
@@ -65,6 +66,7 @@ GridVolume<C>::GridVolume(int nx, int ny, int nz, const float* values, const Mat
     this->SanitiseOwnedValues();
   }
   this->ComputeBlockRanges();
+  this->ComputeInterpolationMode();
 }
 
 template <int C>
@@ -97,6 +99,23 @@ void GridVolume<C>::SanitiseOwnedValues()
     this->Min = lo;
     this->Max = hi;
   }
+}
+
+template <int C>
+void GridVolume<C>::ComputeInterpolationMode()
+{
+  double lo = this->Min, hi = this->Max; // the last component, over finite points
+  if (C > 1 && this->Ptr)
+  {
+    const std::size_t n = static_cast<std::size_t>(C) * this->Dims[0] * this->Dims[1] * this->Dims[2];
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const float v = this->Ptr[i];
+      lo = v < lo ? v : lo; // NaN (a non-finite point) compares false: ignored
+      hi = v > hi ? v : hi;
+    }
+  }
+  this->Halved = hi - lo > static_cast<double>(std::numeric_limits<float>::max());
 }
 
 template <int C>
@@ -153,17 +172,36 @@ void GridVolume<C>::ComputeBlockRanges()
 
 double MaxUnweightedColour(const ClassifiedVolume& volume)
 {
+  // ClassifiedMedium reads the colour (alpha C)_i / min(alpha_i, 1) of interpolated
+  // components. Interpolation weights are >= 0, so if every point has max(alpha C, 0) <= K
+  // min(alpha, 1), so has every interpolant (min(., 1) is concave): K bounds every colour
+  // read. A point with colour but no opacity admits no K (near it the interpolated
+  // colour / opacity grows without bound), nor does a negative opacity (it cancels the
+  // opacity of its neighbours, not their colour).
   const int* n = volume.Dimensions();
   const std::size_t points = static_cast<std::size_t>(n[0]) * n[1] * n[2];
   const float* v = volume.Data();
   double best = 0;
   for (std::size_t p = 0; p < points; ++p, v += 4)
   {
-    if (v[3] > 0.f) // false for NaN
+    if (!(v[3] == v[3]))
     {
-      for (int c = 0; c < 3; ++c)
+      continue; // a non-finite point (stored as NaN): empty space, never read as a colour
+    }
+    if (v[3] < 0.f)
+    {
+      return std::numeric_limits<double>::infinity();
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      const double weighted = std::max(v[c], 0.f);
+      if (weighted > 0 && !(v[3] > 0.f))
       {
-        best = std::max(best, static_cast<double>(v[c]) / v[3]);
+        return std::numeric_limits<double>::infinity();
+      }
+      if (weighted > 0)
+      {
+        best = std::max(best, weighted / std::min(static_cast<double>(v[3]), 1.0));
       }
     }
   }
