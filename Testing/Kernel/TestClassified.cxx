@@ -115,3 +115,41 @@ TEST(Classified, NaNVoxelsAreEmptyAndSkippingIsExact)
     }
   }
 }
+
+// A point with colour but no opacity is vacuum for every rule and for empty-space
+// skipping (found by RandomScenes, seed 1322: one-sample rules emitted its colour, the
+// trapezoid rule and skipping did not, so skipping changed the image). The image must be
+// bit for bit that of the same volume with the colour removed: transparent.
+TEST(Classified, ColourWithoutOpacityIsVacuumForEveryRule)
+{
+  const vo::Vec3 size{ 1, 1, 1 };
+  auto colourOnly = MakeClassified(2, 2, 2, size, [](int i, int j, int k) {
+    return std::array<float, 4>{ (i == 1 && j == 1 && k == 0) ? 0.5f : 0.f, 0, 0, 0 };
+  });
+  EXPECT_EQ(colourOnly.Point(1, 1, 0)[0], 0.f) << "stored as vacuum";
+  EXPECT_EQ(colourOnly.NonFiniteCount(), 0);
+  std::vector<float> raw(32, 0.f);
+  raw[4 * 3] = 0.5f; // the same point, borrowed: copied to store it as vacuum
+  const vo::ClassifiedVolume borrowed(2, 2, 2, raw.data(), colourOnly.WorldToIndex());
+  EXPECT_FALSE(borrowed.ReadsInPlace());
+  EXPECT_EQ(borrowed.Point(1, 1, 0)[0], 0.f);
+  EXPECT_EQ(vo::MaxUnweightedColour(colourOnly), 0.0);
+
+  const vo::Scene scene = ClassifiedScene(colourOnly, 1.0, TopDownCamera(size, 3, 3));
+  for (auto rule : { vo::Quadrature::Riemann, vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid,
+         vo::Quadrature::Analytic })
+  {
+    auto s = Exact(vo::OpticalModel::EmissionAbsorption, 0.1);
+    s.Rule = rule;
+    s.SkipEmptySpace = false;
+    const vo::Image img = RenderImage(scene, s);
+    for (std::size_t p = 0; p < img.Transmittance.size(); ++p)
+    {
+      EXPECT_EQ(img.Transmittance[p], 1.f);
+      for (int c = 0; c < 4; ++c)
+      {
+        EXPECT_EQ(img.Radiance[4 * p + c], 0.f);
+      }
+    }
+  }
+}

@@ -339,7 +339,7 @@ TEST(Compositing, ProgressAndAbort)
   int polls = 0;
   control.Abort = [&]() { return ++polls >= 2; };
   const vo::RenderStats stopped = vo::Render(scene->View, s, img, vo::SerialFor, control);
-  EXPECT_FALSE(stopped.Aborted) << "SerialFor polls once, after the only block";
+  EXPECT_TRUE(stopped.Aborted) << "polled between chunks of rows, also with SerialFor";
   polls = 0;
   const vo::RenderStats aborted = vo::Render(scene->View, s, img, ThreadedFor(1, 4), control);
   EXPECT_TRUE(aborted.Aborted);

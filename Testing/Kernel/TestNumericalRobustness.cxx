@@ -344,7 +344,7 @@ TEST(EarlyTermination, BoundHoldsForAdversarialTransferFunctions)
 
 // Pre-classified voxels: the bound (MaxUnweightedColour) covers every colour the medium
 // reads, also for stored opacities above 1 (read as opacity 1 with colour alpha C) and
-// for points with colour but no opacity (no finite bound: no termination at all).
+// for points with colour but no opacity (stored as vacuum, so the bound stays finite).
 TEST(EarlyTermination, BoundHoldsForClassifiedVoxels)
 {
   const double background = 1.0;
@@ -371,7 +371,7 @@ TEST(EarlyTermination, BoundHoldsForClassifiedVoxels)
     const vo::ClassifiedVolume vol(n, n, n, std::move(v), w2i);
     auto rays = vo::PixelRays::LookAt({ 0.5, 0.4, 3 }, { 0.5, 0.5, 0.5 }, { 0, 1, 0 }, 30, false, 1, 1, 5, 20, 16);
     const vo::Scene scene = ClassifiedScene(vol, 0.05, rays);
-    EXPECT_EQ(std::isinf(scene.ClassifiedMaxColour), colourWithoutOpacity);
+    EXPECT_TRUE(std::isfinite(scene.ClassifiedMaxColour)) << "colour without opacity is vacuum";
     for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Trapezoid })
     {
       auto s = Settings(vo::OpticalModel::EmissionAbsorption, 0.01);
@@ -382,17 +382,12 @@ TEST(EarlyTermination, BoundHoldsForClassifiedVoxels)
       const vo::Image cut = RenderImage(scene, s);
       ASSERT_TRUE(AllFiniteAndPhysical(cut));
       EXPECT_LE(WorstTerminationExcess(full, cut, 1e-3, background), 0.0) << "seed " << seed;
-      if (colourWithoutOpacity)
-      {
-        EXPECT_TRUE(SameBits(full, cut)) << "no finite bound: no termination";
-      }
     }
   }
 }
 
-// MaxUnweightedColour on single-cell volumes: colour over min(alpha, 1), and no finite
-// bound for colour without opacity or for a negative opacity (interpolated with an
-// opaque neighbour it cancels opacity but not colour).
+// MaxUnweightedColour on single-cell volumes: colour over min(alpha, 1); points with
+// colour but no opacity, or a negative opacity, are stored as vacuum and bound nothing.
 TEST(EarlyTermination, MaxUnweightedColourCases)
 {
   auto bound = [](std::array<float, 4> a, std::array<float, 4> b) {
@@ -406,8 +401,8 @@ TEST(EarlyTermination, MaxUnweightedColourCases)
   };
   EXPECT_DOUBLE_EQ(bound({ 0.1f, 0.2f, 0.3f, 0.5f }, { 0, 0, 0, 0 }), static_cast<double>(0.3f) / 0.5);
   EXPECT_DOUBLE_EQ(bound({ 6.f, 0, 0, 3.f }, { 0, 0, 0, 0.f }), 6.0) << "opacity above 1 reads as 1";
-  EXPECT_EQ(bound({ 0.5f, 0, 0, 0.f }, { 0.1f, 0.1f, 0.1f, 0.5f }), HUGE_VAL);
-  EXPECT_EQ(bound({ 0, 0, 0, -0.5f }, { 0.1f, 0.1f, 0.1f, 0.5f }), HUGE_VAL);
+  EXPECT_DOUBLE_EQ(bound({ 0.5f, 0, 0, 0.f }, { 0.1f, 0.1f, 0.1f, 0.5f }), static_cast<double>(0.1f) / 0.5);
+  EXPECT_DOUBLE_EQ(bound({ 0, 0, 0, -0.5f }, { 0.1f, 0.1f, 0.1f, 0.5f }), static_cast<double>(0.1f) / 0.5);
   EXPECT_DOUBLE_EQ(bound({ INFINITY, 0, 0, 0.5f }, { 0.1f, 0.1f, 0.1f, 0.5f }), static_cast<double>(0.1f) / 0.5)
     << "non-finite: empty";
 }

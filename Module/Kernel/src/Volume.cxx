@@ -7,6 +7,31 @@
 namespace vo
 {
 
+namespace
+{
+/// Whether a point is stored as the renderer reads it: finite and, for pre-classified
+/// voxels (opacity-weighted colour, opacity), without colour where there is no opacity.
+/// Such a colour would be read by one rule and not by another (emission for one-sample
+/// pieces, vacuum for the trapezoid rule and for empty-space skipping), and no bound on
+/// colour / opacity would hold near it; it is vacuum, as its zero opacity says.
+template <int C>
+bool Canonical(const float* v)
+{
+  for (int c = 0; c < C; ++c)
+  {
+    if (!std::isfinite(v[c]))
+    {
+      return false;
+    }
+  }
+  if constexpr (C == 4)
+  {
+    return v[3] > 0.f || (v[0] == 0.f && v[1] == 0.f && v[2] == 0.f && v[3] == 0.f);
+  }
+  return true;
+}
+}
+
 template <int C>
 void GridVolume<C>::SetDimensions(int nx, int ny, int nz)
 {
@@ -43,12 +68,12 @@ GridVolume<C>::GridVolume(int nx, int ny, int nz, const float* values, const Mat
   }
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
-  bool allFinite = true;
-  for (std::size_t i = 0; i < n && allFinite; ++i)
+  bool canonical = true;
+  for (std::size_t p = 0; p < n && canonical; p += C)
   {
-    allFinite = std::isfinite(values[i]);
+    canonical = Canonical<C>(values + p);
   }
-  if (allFinite)
+  if (canonical)
   {
     this->Ptr = values;
     for (std::size_t p = C - 1; p < n; p += C)
@@ -78,17 +103,17 @@ void GridVolume<C>::SanitiseOwnedValues()
   for (std::size_t p = 0; p < points; ++p)
   {
     float* v = &this->Values[C * p];
-    bool finite = true;
-    for (int c = 0; c < C; ++c)
-    {
-      finite = finite && std::isfinite(v[c]);
-    }
+    const bool finite = std::all_of(v, v + C, [](float x) { return std::isfinite(x); });
     if (!finite)
     {
       // One representation for every bad point, so a single NaN test covers Inf too.
       std::fill(v, v + C, std::numeric_limits<float>::quiet_NaN());
       ++this->NumNonFinite;
       continue;
+    }
+    if (!Canonical<C>(v))
+    {
+      std::fill(v, v + C, 0.f); // colour without opacity: vacuum (see Canonical)
     }
     const float key = v[C - 1];
     lo = key < lo ? key : lo;
@@ -175,33 +200,19 @@ double MaxUnweightedColour(const ClassifiedVolume& volume)
   // ClassifiedMedium reads the colour (alpha C)_i / min(alpha_i, 1) of interpolated
   // components. Interpolation weights are >= 0, so if every point has max(alpha C, 0) <= K
   // min(alpha, 1), so has every interpolant (min(., 1) is concave): K bounds every colour
-  // read. A point with colour but no opacity admits no K (near it the interpolated
-  // colour / opacity grows without bound), nor does a negative opacity (it cancels the
-  // opacity of its neighbours, not their colour).
+  // read. Points without positive opacity are stored as vacuum (all zero, see Canonical),
+  // so every point either adds nothing or has alpha > 0.
   const int* n = volume.Dimensions();
   const std::size_t points = static_cast<std::size_t>(n[0]) * n[1] * n[2];
   const float* v = volume.Data();
   double best = 0;
   for (std::size_t p = 0; p < points; ++p, v += 4)
   {
-    if (!(v[3] == v[3]))
+    if (v[3] > 0.f) // false for vacuum and for non-finite points (stored as NaN)
     {
-      continue; // a non-finite point (stored as NaN): empty space, never read as a colour
-    }
-    if (v[3] < 0.f)
-    {
-      return std::numeric_limits<double>::infinity();
-    }
-    for (int c = 0; c < 3; ++c)
-    {
-      const double weighted = std::max(v[c], 0.f);
-      if (weighted > 0 && !(v[3] > 0.f))
+      for (int c = 0; c < 3; ++c)
       {
-        return std::numeric_limits<double>::infinity();
-      }
-      if (weighted > 0)
-      {
-        best = std::max(best, weighted / std::min(static_cast<double>(v[3]), 1.0));
+        best = std::max(best, std::max(v[c], 0.f) / std::min(static_cast<double>(v[3]), 1.0));
       }
     }
   }

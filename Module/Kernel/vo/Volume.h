@@ -33,7 +33,9 @@ enum class Interpolation
 /// opacity-weighted colour and opacity, (alpha r, alpha g, alpha b, alpha), so that
 /// interpolation weights colours by opacity). A point with any non-finite component is
 /// stored as NaN in all of them: every interpolant that touches it returns NaN, which
-/// the renderer reads as empty space.
+/// the renderer reads as empty space. A classified point with colour but no positive
+/// opacity is stored as vacuum (all zero): every rule and empty-space skipping then agree
+/// on it.
 template <int C>
 class GridVolume
 {
@@ -206,9 +208,8 @@ using ClassifiedVolume = GridVolume<4>;
 /// A bound on every colour the renderer reads from a classified volume, i.e. on the
 /// radiance any part of it can send along a ray (early termination): the largest
 /// max(alpha C, 0) / min(alpha, 1) over finite points, which also bounds every
-/// interpolated colour. +inf if some point has colour but alpha <= 0, or alpha < 0 (no
-/// finite bound exists; the renderer then does not terminate rays early). Non-finite points are empty
-/// space and count for nothing.
+/// interpolated colour (finite: points without positive opacity are stored as vacuum).
+/// Non-finite points are empty space and count for nothing.
 double MaxUnweightedColour(const ClassifiedVolume& volume);
 
 extern template class GridVolume<1>;
