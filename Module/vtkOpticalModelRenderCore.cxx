@@ -225,13 +225,10 @@ void vtkOpticalModelRenderCore::Report(Severity severity, const std::string& mes
 void vtkOpticalModelRenderCore::ReportOnce(
   const std::string& topic, Severity severity, const std::string& message)
 {
-  auto it = this->Reported.find(topic);
-  if (it != this->Reported.end() && it->second == message)
+  if (this->Reported.IsNew(topic, message))
   {
-    return;
+    this->Report(severity, message);
   }
-  this->Reported[topic] = message;
-  this->Report(severity, message);
 }
 
 bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scalars,

@@ -21,9 +21,9 @@
 #include "vtkIndent.h"
 #include "vtkSmartPointer.h"
 #include "vtkType.h"
+#include "vtkVolumeOpticsInternals.h" // for MessageMemory
 
 #include <cstdint>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -151,14 +151,14 @@ private:
   /// setting's warning appears once per change of the setting, not once per render.
   void ReportOnce(const std::string& topic, Severity severity, const std::string& message);
   /// The condition of `topic` is gone: its next message is reported again.
-  void ClearReport(const std::string& topic) { this->Reported.erase(topic); }
+  void ClearReport(const std::string& topic) { this->Reported.IsNew(topic, std::string()); }
   void WarnIgnoredSettings(vtkVolumeProperty* property);
   /// Whether the scalars can be read in place (one-component float in VTK's standard
   /// layout); anything else is converted to a kernel-owned copy.
   bool ScalarsReadInPlace(vtkDataArray* scalars) const;
 
   vtkObject* Owner;
-  std::map<std::string, std::string> Reported; // topic -> last message reported
+  vtkVolumeOpticsInternals::MessageMemory Reported;
   // The scalars rendered: the input's array, or a point array converted from cell data or
   // from a vector array (magnitude or one component), owned here.
   vtkSmartPointer<vtkDataArray> Derived;

@@ -27,13 +27,12 @@ vtkOpticalModelSceneOptions::vtkOpticalModelSceneOptions(vtkObject* owner)
 {
 }
 
-void vtkOpticalModelSceneOptions::WarnOnChange(std::string& last, const std::string& message)
+void vtkOpticalModelSceneOptions::WarnOnChange(const std::string& topic, const std::string& message)
 {
-  if (!message.empty() && message != last)
+  if (this->Said.IsNew(topic, message))
   {
     vtkWarningWithObjectMacro(this->Owner, << message);
   }
-  last = message;
 }
 
 void vtkOpticalModelSceneOptions::Update(
@@ -95,7 +94,7 @@ void vtkOpticalModelSceneOptions::Update(
           " is not a vtkVolumeMapper blend mode; rendering COMPOSITE_BLEND (the optical model) "
           "instead.";
   }
-  this->WarnOnChange(this->BlendWarning, blendWarning);
+  this->WarnOnChange("BlendMode", blendWarning);
 
   // Iso-surface values: the finite ones; without any, nothing is rendered (as VTK's GPU
   // mapper renders nothing without contours).
@@ -126,7 +125,7 @@ void vtkOpticalModelSceneOptions::Update(
         "in the colour and opacity of the transfer functions at their values.";
     }
   }
-  this->WarnOnChange(this->IsoWarning, isoWarning);
+  this->WarnOnChange("IsoSurfaceValues", isoWarning);
 
   const double* range = mapper->GetAverageIPScalarRange();
   std::string rangeWarning;
@@ -147,7 +146,7 @@ void vtkOpticalModelSceneOptions::Update(
       rangeWarning = why.str();
     }
   }
-  this->WarnOnChange(this->RangeWarning, rangeWarning);
+  this->WarnOnChange("AverageIPScalarRange", rangeWarning);
 
   // Clipping planes, in world coordinates.
   this->Clip.Planes.clear();
@@ -176,7 +175,7 @@ void vtkOpticalModelSceneOptions::Update(
       this->Clip.Planes.push_back(p);
     }
   }
-  this->WarnOnChange(this->PlaneWarning, planeWarning);
+  this->WarnOnChange("ClippingPlanes", planeWarning);
 
   // Cropping, from the volume's coordinates to the kernel's index coordinates (index 0 at
   // the extent's first point).
@@ -219,7 +218,7 @@ void vtkOpticalModelSceneOptions::Update(
       croppingWarning = why.str();
     }
   }
-  this->WarnOnChange(this->CroppingWarning, croppingWarning);
+  this->WarnOnChange("Cropping", croppingWarning);
 }
 
 void vtkOpticalModelSceneOptions::Apply(vo::Scene& scene, vo::RenderSettings& settings)
@@ -238,5 +237,5 @@ void vtkOpticalModelSceneOptions::Apply(vo::Scene& scene, vo::RenderSettings& se
       " projects a scalar, but the input is pre-classified RGBA (four dependent "
       "components); rendering COMPOSITE_BLEND (the optical model) instead.";
   }
-  this->WarnOnChange(this->ClassifiedWarning, classifiedWarning);
+  this->WarnOnChange("ClassifiedBlendMode", classifiedWarning);
 }

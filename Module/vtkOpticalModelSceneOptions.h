@@ -21,6 +21,7 @@
 #define vtkOpticalModelSceneOptions_h
 
 #include "vo/Render.h"
+#include "vtkVolumeOpticsInternals.h"
 
 #include <string>
 #include <vector>
@@ -44,8 +45,8 @@ public:
   void Apply(vo::Scene& scene, vo::RenderSettings& settings);
 
 private:
-  /// Warns with `message` unless it is the last one given for `last` (empty: no problem).
-  void WarnOnChange(std::string& last, const std::string& message);
+  /// Warns with `message` unless it is the last one given for `topic` (empty: no problem).
+  void WarnOnChange(const std::string& topic, const std::string& message);
 
   vtkObject* Owner;
   vo::Clipping Clip;
@@ -54,8 +55,8 @@ private:
   double AverageRange[2] = { -1.0e300, 1.0e300 };
   std::vector<double> IsoValues;
   vo::ClipPlane SlicePlane{ { 0, 0, 0 }, { 0, 0, 1 } };
-  // The last warning given per setting, so that each is said once per change.
-  std::string BlendWarning, IsoWarning, ClassifiedWarning, PlaneWarning, CroppingWarning, RangeWarning;
+  vtkVolumeOpticsInternals::MessageMemory Said; // each warning once per change
+
 };
 
 #endif

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -51,6 +52,25 @@ inline vo::Mat4 IndexToWorld(vtkImageData* image)
   }
   return r;
 }
+
+/// The last message said per topic (a setting), so that a setting's warning is said once
+/// per change of the setting, not once per render. An empty message means the setting is
+/// fine again: its next problem is said even if it is the same as before.
+class MessageMemory
+{
+public:
+  /// Whether `message` should be said now (non-empty and not the last one of `topic`).
+  bool IsNew(const std::string& topic, const std::string& message)
+  {
+    std::string& last = this->Last[topic];
+    const bool fresh = !message.empty() && message != last;
+    last = message;
+    return fresh;
+  }
+
+private:
+  std::map<std::string, std::string> Last;
+};
 
 /// in * scale as float, in parallel.
 template <class T>
