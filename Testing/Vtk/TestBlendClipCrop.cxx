@@ -62,21 +62,7 @@ struct Scene
     this->Ren->ResetCameraClippingRange();
   }
   /// RGB in [0, 1], row by row from the bottom.
-  std::vector<float> Pixels()
-  {
-    this->RenWin->Render();
-    vtkNew<vtkFloatArray> rgba;
-    this->RenWin->GetRGBAPixelData(0, 0, W - 1, H - 1, 0, rgba);
-    std::vector<float> rgb(3 * W * H);
-    for (int i = 0; i < W * H; ++i)
-    {
-      for (int c = 0; c < 3; ++c)
-      {
-        rgb[3 * i + c] = rgba->GetValue(4 * i + c);
-      }
-    }
-    return rgb;
-  }
+  std::vector<float> Pixels() { return RenderedRgb(this->RenWin, W, H); }
   /// Every pixel against expected(px, py, rgb) over the black background.
   void Expect(const std::function<std::array<double, 3>(int, int)>& expected, const std::string& what)
   {

@@ -48,21 +48,7 @@ struct Window
   void Show(vtkVolumeMapper* mapper, vtkVolumeProperty* property);
 
   /// RGB of the rendered frame, row by row from the bottom, in [0, 1].
-  std::vector<float> Pixels()
-  {
-    this->RenWin->Render();
-    vtkNew<vtkFloatArray> rgba;
-    this->RenWin->GetRGBAPixelData(0, 0, W - 1, H - 1, 0, rgba);
-    std::vector<float> rgb(3 * W * H);
-    for (int i = 0; i < W * H; ++i)
-    {
-      for (int c = 0; c < 3; ++c)
-      {
-        rgb[3 * i + c] = rgba->GetValue(4 * i + c);
-      }
-    }
-    return rgb;
-  }
+  std::vector<float> Pixels() { return RenderedRgb(this->RenWin, W, H); }
 };
 
 vtkSmartPointer<vtkImageData> Blob()

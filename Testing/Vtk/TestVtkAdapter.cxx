@@ -47,6 +47,17 @@ vtkSmartPointer<vtkOpticalModelRayCaster> ObliqueCaster(vtkImageData* img, vtkVo
   return rc;
 }
 
+/// A ray caster seeing `img` straight down from above onto a 5 x 5 image (TopDown).
+vtkSmartPointer<vtkOpticalModelRayCaster> TopDownCaster(vtkImageData* img, vtkVolumeProperty* p)
+{
+  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  rc->SetInputData(img);
+  rc->SetVolumeProperty(p);
+  rc->SetCamera(TopDown(1, 1, 2));
+  rc->SetOutputSize(5, 5);
+  return rc;
+}
+
 double Blob(double x, double y, double z)
 {
   return 100.0 * std::exp(-((x - 5) * (x - 5) + (y - 5.5) * (y - 5.5) + (z - 4.5) * (z - 4.5)) / 10.0);
@@ -125,11 +136,7 @@ TEST(VtkAdapter, SingleNodeAndTinyTransferFunctionDomains)
   {
     auto img = MakeImage(n, sp, Zero, [value](double, double, double) { return value; });
     auto p = MakeProperty({ { 7, alpha } }, { { 7, { 1, 0.5, 0.25 } } }, unit);
-    auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-    rc->SetInputData(img);
-    rc->SetVolumeProperty(p);
-    rc->SetCamera(TopDown(1, 1, 2));
-    rc->SetOutputSize(5, 5);
+    auto rc = TopDownCaster(img, p);
     rc->SetEarlyTerminationError(0);
     const Output o = Execute(rc);
     const double tau = -2.0 / unit * std::log1p(-alpha), t = std::exp(-tau);
@@ -138,11 +145,7 @@ TEST(VtkAdapter, SingleNodeAndTinyTransferFunctionDomains)
   }
   auto img = MakeImage(n, sp, Zero, [](double, double, double z) { return z > 1 ? 1e-36 : 0.0; });
   auto p = MakeProperty({ { 0, 0.0 }, { 1e-36, 0.8 } }, { { 0, { 1, 1, 1 } }, { 1e-36, { 1, 0, 0 } } }, 1.0);
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(img);
-  rc->SetVolumeProperty(p);
-  rc->SetCamera(TopDown(1, 1, 2));
-  rc->SetOutputSize(5, 5);
+  auto rc = TopDownCaster(img, p);
   const Output o = Execute(rc);
   ASSERT_TRUE(AllFinite(o));
   for (float t : o.T)
@@ -167,11 +170,7 @@ TEST(VtkAdapter, UnclampedTransferFunctionsAreZeroOutsideTheirNodes)
       auto p = MakeProperty({ { 2, alpha }, { 8, alpha } }, { { 2, { 1, 1, 1 } }, { 8, { 1, 1, 1 } } }, 1.0);
       p->GetScalarOpacity()->SetClamping(clamp);
       p->GetRGBTransferFunction()->SetClamping(clamp);
-      auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-      rc->SetInputData(img);
-      rc->SetVolumeProperty(p);
-      rc->SetCamera(TopDown(1, 1, 2));
-      rc->SetOutputSize(5, 5);
+      auto rc = TopDownCaster(img, p);
       rc->SetEarlyTerminationError(0);
       const Output o = Execute(rc);
       const double tau = -2.0 * std::log1p(-alpha), t = clamp ? std::exp(-tau) : 1.0;

@@ -13,6 +13,7 @@
 #include "vtkObject.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
+#include "vtkRenderWindow.h"
 #include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 
@@ -26,6 +27,23 @@
 
 namespace vo_vtk_test
 {
+
+/// Renders the window and returns its w x h RGB in [0, 1], row by row from the bottom.
+inline std::vector<float> RenderedRgb(vtkRenderWindow* window, int w, int h)
+{
+  window->Render();
+  vtkNew<vtkFloatArray> rgba;
+  window->GetRGBAPixelData(0, 0, w - 1, h - 1, 0, rgba);
+  std::vector<float> rgb(3 * static_cast<std::size_t>(w) * h);
+  for (int i = 0; i < w * h; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      rgb[3 * i + c] = rgba->GetValue(4 * i + c);
+    }
+  }
+  return rgb;
+}
 
 /// Records the error and warning messages an object raises (and keeps them off stderr).
 class MessageLog
