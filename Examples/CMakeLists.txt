@@ -3,6 +3,7 @@
 #   volumeoptics-render-models  the CT head under each optical model, PNGs + timing table
 #   volumeoptics-benchmark      this mapper against vtkFixedPointVolumeRayCastMapper:
 #                               time and error against a converged reference
+#   volumeoptics-compare        slices, iso-surfaces and DVR side by side (Comparison/)
 set(volumeoptics_examples_vtk_modules
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
   VTK::IOImage VTK::ImagingCore VTK::RenderingCore VTK::RenderingVolume
@@ -44,3 +45,4 @@ if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/LevoyBenchmark/CMakeLists.txt")
 endif ()
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)
+add_subdirectory(Comparison)
