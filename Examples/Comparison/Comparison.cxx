@@ -15,6 +15,7 @@
 
 #include "vtkActor.h"
 #include "vtkCamera.h"
+#include "vtkClipPolyData.h"
 #include "vtkColorTransferFunction.h"
 #include "vtkDataArray.h"
 #include "vtkFlyingEdges3D.h"
@@ -30,6 +31,7 @@
 #include "vtkOutlineFilter.h"
 #include "vtkPNGReader.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkPlane.h"
 #include "vtkPointData.h"
 #include "vtkPolyDataMapper.h"
 #include "vtkProperty.h"
@@ -89,6 +91,7 @@ struct Scene
   int SliceZ = 0;              ///< index of the axial slice
   double ClipRange[2] = { 0, 1 }; ///< only values in this range are coloured on the slice
   double IsoValue = 0;         ///< f0
+  double CameraZoom = 1;       ///< on the examples' camera, to frame what the data shows
   vtkSmartPointer<vtkVolumeProperty> Good, Sparse, Dense;
   /// For --check: per TF, the value below which its opacity is zero, and a level above
   /// which its opacity is at least the TF's minimum there (see CheckViews).
@@ -124,15 +127,15 @@ bool MakeCTHeadScene(const std::string& dataDir, Scene& scene)
   }
   scene.Name = "CT head";
   scene.Unit = "HU";
-  scene.SliceZ = 62; // through the orbits and the upper jaw
-  scene.ClipRange[0] = 300;  // bone starts at about 300 HU
-  scene.ClipRange[1] = 2000;
+  scene.SliceZ = 62;
+  scene.ClipRange[0] = -120; // soft tissue (fat -100, brain and muscle 20..80 HU): air and
+  scene.ClipRange[1] = 120;  // bone are clipped away
   scene.IsoValue = 400;
   scene.Good = voex::MakeCTHeadProperty();
   const double u = voex::CTHeadOpacityUnitDistance();
   vtkColorTransferFunction* color = scene.Good->GetRGBTransferFunction();
-  // Too sparse: only the densest bone (teeth, petrous bone), faintly: the rest is missed.
-  scene.Sparse = MakeProperty(color, { { -1024, 0 }, { 1400, 0 }, { 3000, 0.03 } }, u);
+  // Too sparse: only the densest bone (teeth, petrous bone): skin and skull are missed.
+  scene.Sparse = MakeProperty(color, { { -1024, 0 }, { 1400, 0 }, { 3000, 0.5 } }, u);
   // Too dense: everything above air is nearly opaque, the skin hides all inside (the DVR
   // degenerates into an iso-surface of the skin).
   scene.Dense = MakeProperty(color, { { -1024, 0 }, { -600, 0 }, { -400, 0.9 }, { 3000, 0.9 } }, u);
@@ -192,16 +195,17 @@ void MakeSyntheticScene(int n, Scene& scene)
   scene.Name = "synthetic blobs " + std::to_string(n) + "^3";
   scene.Unit = "(unitless)";
   scene.SliceZ = n / 2;
-  scene.ClipRange[0] = 0.45;
-  scene.ClipRange[1] = 0.75;
+  scene.ClipRange[0] = 0.3; // partly outside the iso-surface (f0 = 0.5): seen in 3-D
+  scene.ClipRange[1] = 0.6;
   scene.IsoValue = 0.5;
+  scene.CameraZoom = 1.6; // the blobs fill the middle of the box
   vtkNew<vtkColorTransferFunction> color; // red >= 0.6 wherever the opacity is not zero
   color->AddRGBPoint(0.0, 0.6, 0.1, 0.1);
   color->AddRGBPoint(0.5, 0.9, 0.5, 0.1);
   color->AddRGBPoint(1.2, 1.0, 1.0, 0.7);
   // The good TF starts at f0 so that its footprint is the iso-surface's (CheckViews).
   scene.Good = MakeProperty(color, { { 0, 0 }, { 0.5, 0 }, { 0.6, 0.3 }, { 1.2, 0.6 } }, 1.0);
-  scene.Sparse = MakeProperty(color, { { 0, 0 }, { 0.85, 0 }, { 1.2, 0.05 } }, 1.0);
+  scene.Sparse = MakeProperty(color, { { 0, 0 }, { 0.85, 0 }, { 1.2, 0.5 } }, 1.0);
   scene.Dense = MakeProperty(color, { { 0, 0 }, { 0.1, 0 }, { 0.15, 1.0 }, { 1.2, 1.0 } }, 1.0);
   scene.GoodZeroBelow = 0.5;
   scene.SparseZeroBelow = 0.85;
@@ -236,6 +240,7 @@ struct Window
   std::vector<View> Views;
   View* Slice = nullptr;
   View* Iso = nullptr;
+  View* Combined = nullptr;
   View* Good = nullptr;
   View* Sparse = nullptr;
   View* Dense = nullptr;
@@ -283,10 +288,10 @@ vtkSmartPointer<vtkActor> MakeOutline(const Scene& scene)
   return actor;
 }
 
-vtkSmartPointer<vtkActor> MakeIsoSurface(vtkFlyingEdges3D* contour)
+vtkSmartPointer<vtkActor> MakeIsoSurface(vtkAlgorithm* surface)
 {
   vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputConnection(contour->GetOutputPort());
+  mapper->SetInputConnection(surface->GetOutputPort());
   mapper->ScalarVisibilityOff();
   auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper(mapper);
@@ -346,7 +351,18 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   View& combined = addView(View::COMBINED, "slice + iso in DVR", black);
   combined.Renderer->AddViewProp(MakeClippedSlice(scene));
   combined.Renderer->AddActor(MakeOutline(scene));
-  combined.Renderer->AddActor(MakeIsoSurface(contour));
+  // The iso-surface below the slice only, so that the slice is seen on the cut surface
+  // instead of hidden inside it.
+  vtkNew<vtkPlane> slicePlane;
+  double origin[3], spacing[3];
+  scene.Volume->GetOrigin(origin);
+  scene.Volume->GetSpacing(spacing);
+  slicePlane->SetOrigin(0, 0, origin[2] + scene.SliceZ * spacing[2]);
+  slicePlane->SetNormal(0, 0, -1); // vtkClipPolyData keeps the side the normal points to
+  vtkNew<vtkClipPolyData> below;
+  below->SetInputConnection(contour->GetOutputPort());
+  below->SetClipFunction(slicePlane);
+  combined.Renderer->AddActor(MakeIsoSurface(below));
   combined.Renderer->AddVolume(MakeVolume(scene, scene.Good, ea, combined.Mapper));
   const std::size_t row1 = w.Views.size();
 
@@ -382,6 +398,7 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   }
   w.Slice = &w.Views[0];
   w.Iso = &w.Views[1];
+  w.Combined = &w.Views[3];
   w.Good = &w.Views[2]; // the same size as the iso view: compared pixel by pixel
   w.Sparse = &w.Views[row1];
   w.Dense = &w.Views[row1 + 2];
@@ -532,12 +549,13 @@ public:
     return f;
   }
 
-  /// The maximum of T along the segment of the world ray (eye + s dir) inside the index
-  /// box, sampled every `step` index units, and T at the ray's entry and exit points.
-  /// Returns false if the ray misses the box. Sampled maximum <= true maximum <= sampled
-  /// maximum + G * step / 2 (G bounds |dT/ds| per index unit).
+  /// The maximum of T along the part of the world ray eye + s dir (dir of unit length,
+  /// from <= s <= to) inside the index box, sampled every `step` index units, and T at
+  /// that part's ends. Returns false if it misses the box. Sampled maximum <= true
+  /// maximum <= sampled maximum + G * step / 2 (G bounds |dT/ds| per index unit).
   bool RayMaximum(const double eye[3], const double dir[3], double step, double& maxT,
-    double& entryT, double& exitT, double& indexPerWorld) const
+    double& entryT, double& exitT, double& indexPerWorld, double from = 0,
+    double to = 1e300) const
   {
     double o[3], d[3];
     for (int a = 0; a < 3; ++a)
@@ -551,7 +569,7 @@ public:
     {
       x /= len; // unit length in index space
     }
-    double t0 = -1e300, t1 = 1e300;
+    double t0 = from * len, t1 = std::min(to, 1e300 / len) * len;
     for (int a = 0; a < 3; ++a)
     {
       const double hi = this->Dims[a] - 1.0;
@@ -928,6 +946,68 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     }
   }
 
+  // 5. Depth compositing: the mapper ends each ray at opaque geometry. In the combined
+  // view, take pixels whose ray hits the slice where all four voxels around the hit are
+  // inside the clip range (the slice is drawn there, opaque), from an eye above the slice
+  // plane (the combined view's iso-surface is cut away above it, so none is in front), and
+  // whose ray in front of the slice stays below the good TF's zero-opacity level (no
+  // volume emission or absorption in front). There the combined pixel must be
+  // the slice view's pixel: nothing behind the slice may be added. The pixels where the
+  // ray behind the slice surely shows volume (as in check 3: a mapper that ignored the
+  // depth would add at least the verified 2/255 there) must be at least 0.25% of the
+  // viewport, so that the comparison decides something.
+  {
+    Counter same{ "combined: in-range slice with nothing in front -> the slice view's pixel" };
+    View& v = *w.Combined;
+    PixelRays r(v, image.Width, image.Height), rSlice(*w.Slice, image.Width, image.Height);
+    const double zPlane = field.Origin[2] + scene.SliceZ * field.Spacing[2];
+    const double frontLimit = scene.GoodZeroBelow;
+    const bool sameSize = (rSlice.X1 - rSlice.X0 == r.X1 - r.X0) && (rSlice.Y1 - rSlice.Y0 == r.Y1 - r.Y0);
+    long long decisive = 0;
+    for (int y = r.Y0; sameSize && y < r.Y1 - labelBand; ++y)
+    {
+      for (int x = r.X0; x < r.X1; ++x)
+      {
+        double eye[3], dir[3];
+        r.Ray(x, y, eye, dir);
+        if (std::abs(dir[2]) < 1e-9)
+          continue;
+        const double t = (zPlane - eye[2]) / dir[2];
+        const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
+        const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
+        if (t <= 0 || eye[2] <= zPlane || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 ||
+          qj > field.Dims[1] - 1.5)
+          continue;
+        int nIn = 0;
+        for (int c = 0; c < 4; ++c)
+        {
+          const double f = field.At(static_cast<int>(qi) + (c & 1), static_cast<int>(qj) + (c >> 1),
+            scene.SliceZ);
+          nIn += (f >= scene.ClipRange[0] && f <= scene.ClipRange[1]) ? 1 : 0;
+        }
+        double frontMax, behindMax, e0, e1, ipw;
+        if (nIn != 4 || !field.RayMaximum(eye, dir, step, frontMax, e0, e1, ipw, 0, t) ||
+          frontMax + maxError >= frontLimit)
+          continue;
+        const unsigned char* a = image.At(x, y);
+        const unsigned char* b = image.At(rSlice.X0 + x - r.X0, rSlice.Y0 + y - r.Y0);
+        same.Add(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+        const double dIndex = v.Mapper->GetLastSampleDistance() * ipw;
+        if (field.RayMaximum(eye, dir, step, behindMax, e0, e1, ipw, t) &&
+          behindMax > scene.GoodVisibleAbove + field.G * dIndex && e1 < scene.GoodVisibleAbove)
+          ++decisive;
+      }
+    }
+    if (sameSize)
+    {
+      counters.push_back(same);
+      const long long minimum = (r.X1 - r.X0) * (r.Y1 - r.Y0) / 400;
+      std::cout << "check " << (decisive >= minimum ? "ok" : "FAILED") << ": combined: " << decisive
+                << " of these pixels have volume behind the slice (at least " << minimum << " needed)\n";
+      ok = ok && decisive >= minimum;
+    }
+  }
+
   for (const Counter& c : counters)
   {
     // At least 1% of a viewport's pixels, so that a check cannot pass on a handful.
@@ -1022,6 +1102,7 @@ int main(int argc, char* argv[])
   camera->Azimuth(-35);
   camera->Elevation(30);
   camera->OrthogonalizeViewUp();
+  camera->Zoom(scene.CameraZoom);
 
   // The iso-surface is shared by the iso and the combined views; timed on its own.
   vtkNew<vtkFlyingEdges3D> contour;
