@@ -749,6 +749,14 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
   const double maxError = field.G * step / 2; // sampled max may be this much too low
   std::vector<Counter> counters;
   bool ok = true;
+  // Each check must decide at least 0.25% of the smallest viewport's pixels, so that none
+  // passes on a handful (e.g. when ambiguity bands cover everything on a coarse grid).
+  long long minimumPixels = static_cast<long long>(image.Width) * image.Height;
+  for (View& v : w.Views)
+  {
+    const PixelRays r(v, image.Width, image.Height);
+    minimumPixels = std::min<long long>(minimumPixels, (r.X1 - r.X0) * (r.Y1 - r.Y0 - labelBand) / 400);
+  }
 
   // Every view shows something: not all pixels the background colour (non-empty), and
   // PNG values are 8-bit, hence finite.
@@ -1001,7 +1009,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     if (sameSize)
     {
       counters.push_back(same);
-      const long long minimum = (r.X1 - r.X0) * (r.Y1 - r.Y0) / 400;
+      const long long minimum = minimumPixels;
       std::cout << "check " << (decisive >= minimum ? "ok" : "FAILED") << ": combined: " << decisive
                 << " of these pixels have volume behind the slice (at least " << minimum << " needed)\n";
       ok = ok && decisive >= minimum;
@@ -1010,11 +1018,13 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
 
   for (const Counter& c : counters)
   {
-    // At least 1% of a viewport's pixels, so that a check cannot pass on a handful.
-    const long long minimum = static_cast<long long>(image.Width) * image.Height / 12 / 100;
+    const long long minimum = minimumPixels;
     const bool pass = c.Failed == 0 && c.Checked >= minimum;
     std::cout << "check " << (pass ? "ok" : "FAILED") << ": " << c.Name << ": " << c.Failed
-              << " of " << c.Checked << " pixels wrong" << (c.Checked < minimum ? " (too few checked)" : "")
+              << " of " << c.Checked << " pixels wrong" << (c.Checked < minimum
+                   ? " (too few pixels decidable: at least " + std::to_string(minimum) +
+                     " needed; a larger --synthetic N or --size narrows the ambiguity bands)"
+                   : std::string())
               << "\n";
     ok = ok && pass;
   }
@@ -1193,6 +1203,8 @@ int main(int argc, char* argv[])
 
   if (opt.Has("interactive"))
   {
+    std::cout << "\ninteractive: the usual VTK trackball camera; every view follows the shared "
+                 "camera; q or closing the window quits." << std::endl;
     vtkNew<vtkRenderWindowInteractor> interactor;
     vtkNew<vtkInteractorStyleTrackballCamera> style;
     interactor->SetInteractorStyle(style);
