@@ -127,7 +127,7 @@ bool MakeCTHeadScene(const std::string& dataDir, Scene& scene)
   }
   scene.Name = "CT head";
   scene.Unit = "HU";
-  scene.SliceZ = 62;
+  scene.SliceZ = 62; // z = 93 mm: through the cranium above the orbits, brain inside
   scene.ClipRange[0] = -120; // soft tissue (fat -100, brain and muscle 20..80 HU): air and
   scene.ClipRange[1] = 120;  // bone are clipped away
   scene.IsoValue = 400;
@@ -217,15 +217,6 @@ void MakeSyntheticScene(int n, Scene& scene)
 /// A viewport: where it is, what it shows, and its render time.
 struct View
 {
-  enum Kind
-  {
-    SLICE,
-    ISO,
-    DVR,
-    COMBINED,
-    OTHER
-  };
-  Kind What = OTHER;
   std::string Label;
   vtkSmartPointer<vtkRenderer> Renderer;
   vtkSmartPointer<vtkOpticalModelVolumeMapper> Mapper; // null for geometry-only views
@@ -320,11 +311,10 @@ vtkSmartPointer<vtkVolume> MakeVolume(const Scene& scene, vtkVolumeProperty* pro
 /// Builds every view of the three rows into `w` (the camera is shared by all renderers).
 void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour, Window& w)
 {
-  auto addView = [&](View::Kind kind, const std::string& label, const double bg[3]) -> View&
+  auto addView = [&](const std::string& label, const double bg[3]) -> View&
   {
     w.Views.emplace_back();
     View& v = w.Views.back();
-    v.What = kind;
     v.Label = label;
     v.Renderer = vtkSmartPointer<vtkRenderer>::New();
     v.Renderer->SetActiveCamera(camera);
@@ -340,15 +330,15 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   // Row 1.
   std::snprintf(text, sizeof text, "slice z=%d, clipped to %g..%g", scene.SliceZ,
     scene.ClipRange[0], scene.ClipRange[1]);
-  View& slice = addView(View::SLICE, text, black);
+  View& slice = addView(text, black);
   slice.Renderer->AddViewProp(MakeClippedSlice(scene));
   slice.Renderer->AddActor(MakeOutline(scene));
   std::snprintf(text, sizeof text, "iso-surface f0=%g", scene.IsoValue);
-  View& iso = addView(View::ISO, text, black);
+  View& iso = addView(text, black);
   iso.Renderer->AddActor(MakeIsoSurface(contour));
-  View& dvr = addView(View::DVR, "DVR (good TF)", black);
+  View& dvr = addView("DVR (good TF)", black);
   dvr.Renderer->AddVolume(MakeVolume(scene, scene.Good, ea, dvr.Mapper));
-  View& combined = addView(View::COMBINED, "slice + iso in DVR", black);
+  View& combined = addView("slice + iso in DVR", black);
   combined.Renderer->AddViewProp(MakeClippedSlice(scene));
   combined.Renderer->AddActor(MakeOutline(scene));
   // The iso-surface below the slice only, so that the slice is seen on the cut surface
@@ -367,11 +357,11 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   const std::size_t row1 = w.Views.size();
 
   // Row 2: the transfer function decides what DVR shows.
-  View& sparse = addView(View::DVR, "DVR, TF too sparse", black);
+  View& sparse = addView("DVR, TF too sparse", black);
   sparse.Renderer->AddVolume(MakeVolume(scene, scene.Sparse, ea, sparse.Mapper));
-  View& good = addView(View::DVR, "DVR, TF good", black);
+  View& good = addView("DVR, TF good", black);
   good.Renderer->AddVolume(MakeVolume(scene, scene.Good, ea, good.Mapper));
-  View& dense = addView(View::DVR, "DVR, TF too dense", black);
+  View& dense = addView("DVR, TF too dense", black);
   dense.Renderer->AddVolume(MakeVolume(scene, scene.Dense, ea, dense.Mapper));
   const std::size_t row2 = w.Views.size();
 
@@ -380,7 +370,7 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   for (int m = probe->GetOpticalModelMinValue(); m <= probe->GetOpticalModelMaxValue(); ++m)
   {
     const bool known = m >= 0 && m < static_cast<int>(std::size(ModelTable));
-    View& v = addView(View::OTHER, "DVR, " + ModelName(m), known ? ModelTable[m].Background : black);
+    View& v = addView("DVR, " + ModelName(m), known ? ModelTable[m].Background : black);
     v.Renderer->AddVolume(MakeVolume(scene, scene.Good, m, v.Mapper));
   }
   const std::size_t row3 = w.Views.size();
@@ -423,7 +413,9 @@ int AddLabels(Window& w, int windowHeight)
     v.Text->GetPositionCoordinate()->SetValue(0.02, 0.97);
     v.Renderer->AddViewProp(v.Text);
   }
-  return 2 * fontSize + 4;
+  // The text's top sits 3% of the row below the viewport's top; two font sizes cover a
+  // line with its descenders.
+  return static_cast<int>(std::ceil(0.03 * rowHeight)) + 2 * fontSize + 4;
 }
 
 bool ParseSize(const std::string& s, int& width, int& height)
@@ -457,7 +449,7 @@ void Usage()
        "one window of viewports, written to one PNG; a table of render times on stdout.\n"
        "  --data DIR       directory holding ct-head/matrix.dat (default $VOLUMEOPTICS_DATA_DIR\n"
        "                   or <repo>/data; scripts/fetch-data.sh fetches it)\n"
-       "  --synthetic N    instead of the CT head, N^3 analytic Gaussian blobs (8 <= N <= 512)\n"
+       "  --synthetic N    instead of the CT head, N^3 analytic Gaussian blobs (8 <= N <= 256)\n"
        "  --out FILE.png   output image (default <repo>/output/comparison.png)\n"
        "  --size WxH       window size in pixels (default 1600x1200; 120x90 .. 8192x8192)\n"
        "  --interactive    after writing the PNG, open the window with the usual VTK\n"
@@ -1061,10 +1053,10 @@ int main(int argc, char* argv[])
   int synthetic = 0;
   if (opt.Has("synthetic"))
   {
-    if (!ParseInt(opt.Get("synthetic", ""), synthetic) || synthetic < 8 || synthetic > 512)
+    if (!ParseInt(opt.Get("synthetic", ""), synthetic) || synthetic < 8 || synthetic > 256)
     {
       std::cerr << "error: --synthetic " << opt.Get("synthetic", "")
-                << " is not an integer N with 8 <= N <= 512\n";
+                << " is not an integer N with 8 <= N <= 256\n";
       return ExitUsage;
     }
     if (opt.Has("data"))
