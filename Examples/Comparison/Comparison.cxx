@@ -882,9 +882,22 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     const double dWorld = v.Mapper->GetLastSampleDistance();
     double range[2];
     scene.Volume->GetScalarRange(range);
-    double aMin, cMin, aIgnored, cSupport;
-    TFMinima(property, visibleAbove, range[1], aMin, cMin);
+    double aMin, cIgnored, aIgnored, cSupport;
+    TFMinima(property, visibleAbove, range[1], aMin, cIgnored);
     TFMinima(property, zeroBelow, range[1], aIgnored, cSupport);
+    // The premise of the background check: the TF's opacity is zero up to zeroBelow.
+    double aBelow = 0;
+    for (int s = 0; s <= 4096; ++s)
+    {
+      const double f = range[0] + (zeroBelow - range[0]) * s / 4096.0;
+      aBelow = std::max(aBelow, property->GetScalarOpacity()->GetValue(f));
+    }
+    if (aBelow != 0)
+    {
+      std::cout << "check FAILED: " << name << ": the TF's opacity is not zero below " << zeroBelow
+                << " (up to " << aBelow << ")\n";
+      ok = false;
+    }
     const double u = property->GetScalarOpacityUnitDistance();
     const double brightness = cSupport * (1 - std::exp(-aMin * dWorld / u));
     if (checkVisible && !(brightness > 2.0 / 255))
@@ -1036,6 +1049,15 @@ int main(int argc, char* argv[])
   {
     std::cerr << "run volumeoptics-compare --help for the options\n";
     return ExitUsage;
+  }
+  // voex::Options reads a value option at the very end as "1": say what is missing.
+  for (const char* valued : { "--data", "--synthetic", "--out", "--size" })
+  {
+    if (argc > 1 && std::string(argv[argc - 1]) == valued)
+    {
+      std::cerr << "error: " << valued << " needs a value (see --help)\n";
+      return ExitUsage;
+    }
   }
   if (!opt.Positional().empty())
   {
