@@ -492,20 +492,32 @@ public:
         {
           const double f = this->At(i, j, k);
           if (i + 1 < this->Dims[0])
+          {
             maxDiff[0] = std::max(maxDiff[0], std::abs(this->At(i + 1, j, k) - f));
+          }
           if (j + 1 < this->Dims[1])
+          {
             maxDiff[1] = std::max(maxDiff[1], std::abs(this->At(i, j + 1, k) - f));
+          }
           if (k + 1 < this->Dims[2])
+          {
             maxDiff[2] = std::max(maxDiff[2], std::abs(this->At(i, j, k + 1) - f));
+          }
           if (i + 1 < this->Dims[0] && j + 1 < this->Dims[1])
+          {
             this->M = std::max(this->M, std::abs(this->At(i + 1, j + 1, k) - this->At(i + 1, j, k) -
                                           this->At(i, j + 1, k) + f));
+          }
           if (i + 1 < this->Dims[0] && k + 1 < this->Dims[2])
+          {
             this->M = std::max(this->M, std::abs(this->At(i + 1, j, k + 1) - this->At(i + 1, j, k) -
                                           this->At(i, j, k + 1) + f));
+          }
           if (j + 1 < this->Dims[1] && k + 1 < this->Dims[2])
+          {
             this->M = std::max(this->M, std::abs(this->At(i, j + 1, k + 1) - this->At(i, j + 1, k) -
                                           this->At(i, j, k + 1) + f));
+          }
         }
       }
     }
@@ -568,12 +580,16 @@ public:
       if (std::abs(d[a]) < 1e-15)
       {
         if (o[a] < 0 || o[a] > hi)
+        {
           return false;
+        }
         continue;
       }
       double ta = (0 - o[a]) / d[a], tb = (hi - o[a]) / d[a];
       if (ta > tb)
+      {
         std::swap(ta, tb);
+      }
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);
     }
@@ -590,9 +606,13 @@ public:
       const double f = this->Trilinear(p);
       maxT = std::max(maxT, f);
       if (s == 0)
+      {
         entryT = f;
+      }
       if (s == n)
+      {
         exitT = f;
+      }
     }
     return true;
   }
@@ -668,7 +688,9 @@ struct PixelRays
       this->Renderer->DisplayToWorld();
       this->Renderer->GetWorldPoint(p[z]);
       for (int a = 0; a < 3; ++a)
+      {
         p[z][a] /= p[z][3];
+      }
     }
     double len = 0;
     for (int a = 0; a < 3; ++a)
@@ -679,7 +701,9 @@ struct PixelRays
     }
     len = std::sqrt(len);
     for (int a = 0; a < 3; ++a)
+    {
       dir[a] /= len;
+    }
   }
   vtkRenderer* Renderer;
   int X0, X1, Y0, Y1;
@@ -690,7 +714,9 @@ bool IsBackground(const unsigned char* px, const double bg[3])
   for (int c = 0; c < 3; ++c)
   {
     if (px[c] != static_cast<unsigned char>(std::lround(bg[c] * 255)))
+    {
       return false;
+    }
   }
   return true;
 }
@@ -721,7 +747,9 @@ void TFMinima(vtkVolumeProperty* p, double lo, double hi, double& opacityMin, do
     double rgb[3];
     p->GetRGBTransferFunction()->GetColor(f, rgb);
     for (int c = 0; c < 3; ++c)
+    {
       channelMin[c] = std::min(channelMin[c], rgb[c]);
+    }
   }
   colourMin = std::max({ channelMin[0], channelMin[1], channelMin[2] });
 }
@@ -757,8 +785,12 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     PixelRays r(v, image.Width, image.Height);
     long long shown = 0;
     for (int y = r.Y0; y < r.Y1 - labelBand; ++y)
+    {
       for (int x = r.X0; x < r.X1; ++x)
+      {
         shown += IsBackground(image.At(x, y), v.Background) ? 0 : 1;
+    }
+      }
     std::cout << "check: " << v.Label << ": " << shown << " non-background pixels\n";
     if (shown == 0)
     {
@@ -788,13 +820,17 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         double eye[3], dir[3];
         r.Ray(x, y, eye, dir);
         if (std::abs(dir[2]) < 1e-9)
+        {
           continue;
+        }
         const double t = (zPlane - eye[2]) / dir[2];
         const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
         const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
         // Leave out the outer half voxel, where the mapper's border handling decides.
         if (t <= 0 || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 || qj > field.Dims[1] - 1.5)
+        {
           continue;
+        }
         int nIn = 0;
         for (int c = 0; c < 4; ++c)
         {
@@ -806,11 +842,17 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         const bool white = px[0] == 255 && px[1] == 255 && px[2] == 255;
         const bool bg = IsBackground(px, v.Background);
         if (white)
+        {
           ++outlinePixels; // the outline in front of the slice: not examined
+        }
         else if (nIn == 0)
+        {
           outside.Add(bg);
+        }
         else if (nIn == 4)
+        {
           inside.Add(!bg);
+        }
       }
     }
     counters.push_back(outside);
@@ -853,9 +895,13 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
       {
         const bool bg = IsBackground(px, v.Background);
         if (!hitsBox || maxT + maxError < scene.IsoValue - delta)
+        {
           miss.Add(bg);
+        }
         else if (maxT > scene.IsoValue + delta && endT < scene.IsoValue - delta)
+        {
           hit.Add(!bg);
+        }
       });
     counters.push_back(miss);
     counters.push_back(hit);
@@ -912,13 +958,19 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         const bool bg = IsBackground(px, v.Background);
         const double dIndex = dWorld * indexPerWorld;
         if (!hitsBox || maxT + maxError < zeroBelow)
+        {
           none.Add(bg);
+        }
         else if (checkVisible && maxT > visibleAbove + field.G * dIndex && endT < visibleAbove)
+        {
           some.Add(!bg);
+        }
       });
     counters.push_back(none);
     if (checkVisible)
+    {
       counters.push_back(some);
+    }
   };
   footprint(*w.Sparse, scene.Sparse, scene.SparseZeroBelow, 0, false, "DVR too sparse");
   footprint(*w.Good, scene.Good, scene.GoodZeroBelow, scene.GoodVisibleAbove, true, "DVR good");
@@ -942,12 +994,16 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         for (int x = r.X0; x < r.X1; ++x)
         {
           if (IsBackground(image.At(x, y), w.Good->Background))
+          {
             continue;
+          }
           double eye[3], dir[3], maxT, entryT, exitT, ipw;
           r.Ray(x, y, eye, dir);
           if (!field.RayMaximum(eye, dir, step, maxT, entryT, exitT, ipw) ||
             maxT < scene.IsoValue + delta || std::max(entryT, exitT) > scene.IsoValue - delta)
+          {
             continue; // in the ambiguity band
+          }
           both.Add(!IsBackground(image.At(rIso.X0 + x - r.X0, rIso.Y0 + y - r.Y0), w.Iso->Background));
         }
       }
@@ -984,13 +1040,17 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         double eye[3], dir[3];
         r.Ray(x, y, eye, dir);
         if (std::abs(dir[2]) < 1e-9)
+        {
           continue;
+        }
         const double t = (zPlane - eye[2]) / dir[2];
         const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
         const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
         if (t <= 0 || eye[2] <= zPlane || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 ||
           qj > field.Dims[1] - 1.5)
+        {
           continue;
+        }
         int nIn = 0;
         for (int c = 0; c < 4; ++c)
         {
@@ -1001,14 +1061,18 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         double frontMax, behindMax, e0, e1, ipw;
         if (nIn != 4 || !field.RayMaximum(eye, dir, step, frontMax, e0, e1, ipw, 0, t) ||
           frontMax + maxError >= frontLimit)
+        {
           continue;
+        }
         const unsigned char* a = image.At(x, y);
         const unsigned char* b = image.At(rSlice.X0 + x - r.X0, rSlice.Y0 + y - r.Y0);
         same.Add(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
         const double dIndex = v.Mapper->GetLastSampleDistance() * ipw;
         if (field.RayMaximum(eye, dir, step, behindMax, e0, e1, ipw, t) &&
           behindMax > scene.GoodVisibleAbove + field.G * dIndex && e1 < scene.GoodVisibleAbove)
+        {
           ++decisive;
+        }
       }
     }
     if (sameSize)
