@@ -235,6 +235,7 @@ struct Window
   View* Good = nullptr;
   View* Sparse = nullptr;
   View* Dense = nullptr;
+  std::vector<View*> Models; ///< row 3, one per optical model
 };
 
 vtkSmartPointer<vtkImageSlice> MakeClippedSlice(const Scene& scene)
@@ -392,6 +393,10 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   w.Good = &w.Views[2]; // the same size as the iso view: compared pixel by pixel
   w.Sparse = &w.Views[row1];
   w.Dense = &w.Views[row1 + 2];
+  for (std::size_t i = row2; i < row3; ++i)
+  {
+    w.Models.push_back(&w.Views[i]);
+  }
 }
 
 /// Labels, sized to the viewports; top left, white on dark and black on white views.
@@ -920,8 +925,9 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
   // channel's minimum over the TF's support) is at least c_min (1 - exp(-a d_w / u)).
   // That bound must exceed 2/255 (rounding and early termination's 1e-3) for the check
   // to be valid; it is verified.
+  // colourBound >= 0 replaces c_min (see the optical-model row below).
   auto footprint = [&](View& v, vtkVolumeProperty* property, double zeroBelow, double visibleAbove,
-                     bool checkVisible, const std::string& name)
+                     bool checkVisible, const std::string& name, double colourBound = -1)
   {
     Counter none{ name + ": T_max < zero-opacity level -> background" };
     Counter some{ name + ": T_max well above the visible level -> not background" };
@@ -945,7 +951,8 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
       ok = false;
     }
     const double u = property->GetScalarOpacityUnitDistance();
-    const double brightness = cSupport * (1 - std::exp(-aMin * dWorld / u));
+    const double c = colourBound >= 0 ? colourBound : cSupport;
+    const double brightness = c * (1 - std::exp(-aMin * dWorld / u));
     if (checkVisible && !(brightness > 2.0 / 255))
     {
       std::cout << "check FAILED: " << name << ": premise of the visibility check fails (bound "
@@ -976,6 +983,21 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
   footprint(*w.Good, scene.Good, scene.GoodZeroBelow, scene.GoodVisibleAbove, true, "DVR good");
   footprint(*w.Dense, scene.Dense, scene.DenseZeroBelow, scene.DenseVisibleAbove, true,
     "DVR too dense");
+  // The optical-model row (all with the good TF). Where the opacity is zero there is no
+  // medium, so every model, also one added later, gives background. The visible bound
+  // holds for the three models the mapper has today: emission + absorption as derived
+  // above; emission only emits c a / u per unit length, at least c (1 - exp(-a d_w / u))
+  // over one segment (x >= 1 - exp(-x)); absorption only ignores colour and darkens the
+  // white background by at least 1 - exp(-a d_w / u) in every channel (c_min = 1).
+  for (View* m : w.Models)
+  {
+    const int model = m->Mapper->GetOpticalModel();
+    const bool known = model == vtkOpticalModelVolumeMapper::EMISSION_ONLY ||
+      model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ||
+      model == vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION;
+    footprint(*m, scene.Good, scene.GoodZeroBelow, scene.GoodVisibleAbove, known, m->Label,
+      model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ? 1.0 : -1.0);
+  }
 
   // 4. "The iso-surface view is opaque where the DVR is": when the good TF's opacity is
   // zero below f0 (the synthetic scene), every pixel the good DVR shows has T_max >= f0
