@@ -80,10 +80,13 @@ std::uint64_t MTimeWord(vtkObject* o)
 // outliers change nothing and every piece of a distributed volume gets the same table.
 // Resolution rule: at least EntriesPerNodeInterval entries per smallest interval between
 // two nodes of one function, at least the requested table size, at most MaxTableEntries.
-// A kink of a piecewise-linear TF between two entries is then misplaced by at most 1/16
-// of the smallest node interval (the table is exact at entries); a finer table costs
-// memory and cache misses for no visible gain.
-constexpr double EntriesPerNodeInterval = 16;
+// A kink of a piecewise-linear TF between two entries is then misplaced by at most 1/64
+// of the smallest node interval (the table is exact at entries). 16 per interval was
+// measurably coarser than the data-range table it replaced where a TF reaches beyond the
+// data (the classification-order study's thin sphere shell: RMSE against the exact image
+// up 22%); 64 is finer than that table there, and leaves tables whose smallest interval
+// spans more than 1/64 of 4096 entries (the CT and MRI TFs) at the 4096-entry minimum.
+constexpr double EntriesPerNodeInterval = 64;
 constexpr int MaxTableEntries = 1 << 16;
 
 struct NodeRange
