@@ -3,6 +3,8 @@
 #   volumeoptics-render-models  the CT head under each optical model, PNGs + timing table
 #   volumeoptics-benchmark      this mapper against vtkFixedPointVolumeRayCastMapper:
 #                               time and error against a converged reference
+#   volumeoptics-render         command-line renderer for any volume VTK reads
+#                               (docs/render-tool.md)
 set(volumeoptics_examples_vtk_modules
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
   VTK::IOImage VTK::ImagingCore VTK::RenderingCore VTK::RenderingVolume
@@ -42,5 +44,6 @@ vtk_module_autoinit(
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/LevoyBenchmark/CMakeLists.txt")
   add_subdirectory(LevoyBenchmark)
 endif ()
+add_subdirectory(Render)
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)

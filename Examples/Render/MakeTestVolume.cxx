@@ -1,0 +1,92 @@
+// Writes the small test volumes of volumeoptics-render's tests: a smooth blob on a
+// 20x16x12 grid with spacing (0.5, 0.75, 1.0), as
+//   DIR/blob.vti      float "density" (point scalars) and a 3-component "gradient" array,
+//   DIR/blob.raw      the same density as raw uint16 little-endian, 12-byte header,
+//   DIR/blob-be.raw   ... big-endian, no header.
+// density(x, y, z) = round(1000 exp(-r^2 / 8)), r the distance in world units from the
+// grid's centre, so the raw and .vti volumes hold identical values.
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkXMLImageDataWriter.h"
+
+#include <cerrno>
+#include <cmath>
+#include <sys/stat.h>
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+int main(int argc, char* argv[])
+{
+  if (argc != 2)
+  {
+    std::cerr << "usage: volumeoptics-render-make-test-volume DIR\n";
+    return 1;
+  }
+  const std::string dir = argv[1];
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
+  {
+    std::cerr << "cannot make directory " << dir << "\n";
+    return 1;
+  }
+  const int n[3] = { 20, 16, 12 };
+  const double sp[3] = { 0.5, 0.75, 1.0 };
+  const double c[3] = { 0.5 * (n[0] - 1) * sp[0], 0.5 * (n[1] - 1) * sp[1], 0.5 * (n[2] - 1) * sp[2] };
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(n[0], n[1], n[2]);
+  image->SetSpacing(sp[0], sp[1], sp[2]);
+  vtkNew<vtkFloatArray> density;
+  density->SetName("density");
+  density->SetNumberOfTuples(static_cast<vtkIdType>(n[0]) * n[1] * n[2]);
+  vtkNew<vtkFloatArray> gradient;
+  gradient->SetName("gradient");
+  gradient->SetNumberOfComponents(3);
+  gradient->SetNumberOfTuples(density->GetNumberOfTuples());
+  std::vector<std::uint16_t> raw;
+  for (int k = 0; k < n[2]; ++k)
+  {
+    for (int j = 0; j < n[1]; ++j)
+    {
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const double d[3] = { i * sp[0] - c[0], j * sp[1] - c[1], k * sp[2] - c[2] };
+        const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        const double v = std::round(1000.0 * std::exp(-r2 / 8.0));
+        const vtkIdType id = i + n[0] * (j + static_cast<vtkIdType>(n[1]) * k);
+        density->SetValue(id, static_cast<float>(v));
+        for (int a = 0; a < 3; ++a)
+        {
+          gradient->SetComponent(id, a, -v * d[a] / 4.0);
+        }
+        raw.push_back(static_cast<std::uint16_t>(v));
+      }
+    }
+  }
+  image->GetPointData()->SetScalars(density);
+  image->GetPointData()->AddArray(gradient);
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  writer->SetFileName((dir + "/blob.vti").c_str());
+  if (!writer->Write())
+  {
+    std::cerr << "cannot write " << dir << "/blob.vti\n";
+    return 1;
+  }
+  std::ofstream le(dir + "/blob.raw", std::ios::binary), be(dir + "/blob-be.raw", std::ios::binary);
+  le << std::string(12, 'H');
+  for (std::uint16_t v : raw)
+  {
+    le.put(static_cast<char>(v & 0xff)).put(static_cast<char>(v >> 8));
+    be.put(static_cast<char>(v >> 8)).put(static_cast<char>(v & 0xff));
+  }
+  if (!le.flush() || !be.flush())
+  {
+    std::cerr << "cannot write the raw files in " << dir << "\n";
+    return 1;
+  }
+  return 0;
+}
