@@ -24,7 +24,7 @@ target_link_libraries(volumeoptics-render PRIVATE VolumeOpticsRenderTool)
 # Writes the tests' small volumes at test time (nothing large is committed).
 add_executable(volumeoptics-render-make-test-volume MakeTestVolume.cxx)
 target_link_libraries(volumeoptics-render-make-test-volume PRIVATE
-  VTK::CommonDataModel VTK::IOXML)
+  VTK::CommonDataModel VTK::IOXML VTK::IOImage)
 
 set(volumeoptics_render_targets VolumeOpticsRenderTool volumeoptics-render)
 

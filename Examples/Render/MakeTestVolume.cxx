@@ -2,11 +2,16 @@
 // 20x16x12 grid with spacing (0.5, 0.75, 1.0), as
 //   DIR/blob.vti      float "density" (point scalars) and a 3-component "gradient" array,
 //   DIR/blob.raw      the same density as raw uint16 little-endian, 12-byte header,
-//   DIR/blob-be.raw   ... big-endian, no header.
+//   DIR/blob-be.raw   ... big-endian, no header,
+//   DIR/blob.mha, DIR/blob.nii.gz  the float density (vtkMetaImageWriter, vtkNIFTIImageWriter),
+//   DIR/blob.nrrd, DIR/blob.mrc    ... written here (VTK has no writer for them): an
+//                     attached-data NRRD header and a 1024-byte MRC-2014 header, float32 LE.
 // density(x, y, z) = round(1000 exp(-r^2 / 8)), r the distance in world units from the
 // grid's centre, so the raw and .vti volumes hold identical values.
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkMetaImageWriter.h"
+#include "vtkNIFTIImageWriter.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkXMLImageDataWriter.h"
@@ -15,6 +20,7 @@
 #include <cmath>
 #include <sys/stat.h>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -86,6 +92,50 @@ int main(int argc, char* argv[])
   if (!le.flush() || !be.flush())
   {
     std::cerr << "cannot write the raw files in " << dir << "\n";
+    return 1;
+  }
+
+  vtkNew<vtkMetaImageWriter> meta;
+  meta->SetInputData(image);
+  meta->SetFileName((dir + "/blob.mha").c_str());
+  meta->SetCompression(false);
+  meta->Write();
+  vtkNew<vtkNIFTIImageWriter> nifti;
+  nifti->SetInputData(image);
+  nifti->SetFileName((dir + "/blob.nii.gz").c_str());
+  nifti->Write();
+
+  // Little-endian float32 voxels, x fastest (this is a little-endian host: x86-64).
+  const std::string voxels(reinterpret_cast<const char*>(density->GetPointer(0)),
+    sizeof(float) * static_cast<std::size_t>(density->GetNumberOfTuples()));
+  std::ofstream nrrd(dir + "/blob.nrrd", std::ios::binary);
+  nrrd << "NRRD0004\ntype: float\ndimension: 3\nsizes: " << n[0] << " " << n[1] << " " << n[2]
+       << "\nspacings: " << sp[0] << " " << sp[1] << " " << sp[2]
+       << "\nendian: little\nencoding: raw\n\n"
+       << voxels;
+  // MRC-2014: NX NY NZ, MODE 2 (float32), start 0, grid MX MY MZ = N, cell lengths
+  // = spacing * N, angles 90, axes 1 2 3, "MAP " and the little-endian stamp.
+  char header[1024] = {};
+  auto putInt = [&](int offset, std::int32_t v) { std::memcpy(header + offset, &v, 4); };
+  auto putFloat = [&](int offset, float v) { std::memcpy(header + offset, &v, 4); };
+  for (int a = 0; a < 3; ++a)
+  {
+    putInt(4 * a, n[a]);
+    putInt(28 + 4 * a, n[a]);
+    putFloat(40 + 4 * a, static_cast<float>(sp[a] * n[a]));
+    putFloat(52 + 4 * a, 90.0f);
+    putInt(64 + 4 * a, a + 1);
+  }
+  putInt(12, 2);
+  std::memcpy(header + 208, "MAP ", 4);
+  header[212] = 0x44;
+  header[213] = 0x44;
+  std::ofstream mrc(dir + "/blob.mrc", std::ios::binary);
+  mrc.write(header, sizeof(header));
+  mrc << voxels;
+  if (meta->GetErrorCode() != 0 || nifti->GetErrorCode() != 0 || !nrrd.flush() || !mrc.flush())
+  {
+    std::cerr << "cannot write the .mha, .nii.gz, .nrrd or .mrc file in " << dir << "\n";
     return 1;
   }
   return 0;

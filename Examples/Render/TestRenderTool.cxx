@@ -621,13 +621,12 @@ TEST(Fuzz, MalformedFiles)
   cam->SetPosition(4, 5, 40);
   cam->SetFocalPoint(4, 5, 5);
   const std::string pvcc = PvccOf(cam);
-  // Small valid headers of the other formats, to truncate and corrupt.
-  const std::string mha = "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
-                          "ElementDataFile = LOCAL\n" + std::string(64, '\x10');
-  const std::string nrrd = "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 10 4 4\nencoding: raw\n\n" +
-    std::string(160, '\x10');
-  std::string mrc(1024 + 64, '\0');
-  mrc[0] = mrc[4] = mrc[8] = 4; // 4x4x4, mode 0 (int8)
+  // The generator's files of the other formats, to truncate and corrupt.
+  const std::string mha = ReadFile(DataDir() + "/blob.mha");
+  const std::string nrrd = ReadFile(DataDir() + "/blob.nrrd");
+  const std::string mrc = ReadFile(DataDir() + "/blob.mrc");
+  const std::string nii = ReadFile(DataDir() + "/blob.nii.gz");
+  ASSERT_FALSE(mha.empty() || nrrd.empty() || mrc.empty() || nii.empty());
   const std::string out = Scratch("out.vti");
   struct Kind
   {
@@ -637,9 +636,9 @@ TEST(Fuzz, MalformedFiles)
   };
   const std::vector<Kind> kinds = { { &json, ".json", "--tf" }, { &list, ".txt", "--tf" },
     { &pvcc, ".pvcc", "--camera" }, { &vti, ".vti", "" }, { &mha, ".mha", "" },
-    { &nrrd, ".nrrd", "" }, { &mrc, ".mrc", "" }, { &raw, ".raw", "--raw" }, { &raw, ".nii", "" } };
+    { &nrrd, ".nrrd", "" }, { &mrc, ".mrc", "" }, { &raw, ".raw", "--raw" }, { &raw, ".nii", "" }, { &nii, ".nii.gz", "" } };
   int failures = 0, cases = 0;
-  for (int i = 0; i < 450; ++i)
+  for (int i = 0; i < 500; ++i)
   {
     const Kind& k = kinds[i % kinds.size()];
     std::string text = *k.Valid;
@@ -781,6 +780,25 @@ TEST(Render, RawFilesGiveTheSameImageAsTheVti)
   const FloatImage wrong =
     run({ DataDir() + "/blob-be.raw", "--raw", "20,16,12,uint16,0.5,0.75,1,le" }, Scratch("w.vti"));
   EXPECT_FALSE(SameImage(fromVti, wrong));
+}
+
+// The generator writes the same float density in every format VTK reads here: each
+// reader gives the same values on the same grid, so the same image, bit for bit.
+TEST(Render, EveryFormatGivesTheSameImage)
+{
+  auto render = [&](const std::string& file) {
+    const std::string out = Scratch(file + ".vti");
+    const Result r = RunTool({ DataDir() + "/" + file, "--float-out", out, "--size", "24x20",
+      "--azimuth", "30", "--elevation", "15" });
+    EXPECT_EQ(r.Code, 0) << file << ": " << r.Err;
+    return ReadFloat(out);
+  };
+  const FloatImage reference = render("blob.vti");
+  ExpectValidImage(reference, 24, 20);
+  for (const char* file : { "blob.mha", "blob.nii.gz", "blob.nrrd", "blob.mrc" })
+  {
+    EXPECT_TRUE(SameImage(reference, render(file))) << file;
+  }
 }
 
 TEST(Render, ModelsAreTheMappersAndDiffer)
