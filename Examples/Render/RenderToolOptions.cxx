@@ -178,7 +178,6 @@ RawLayout ParseRawLayout(const std::string& value)
 Options ParseOptions(const std::vector<std::string>& args)
 {
   Options o;
-  bool haveModel = false;
   for (std::size_t i = 0; i < args.size(); ++i)
   {
     std::string name = args[i];
@@ -272,7 +271,6 @@ Options ParseOptions(const std::vector<std::string>& args)
       {
         Bad(name, v, "one of " + ModelList());
       }
-      haveModel = true;
     }
     else if (name == "--array")
     {
@@ -436,7 +434,6 @@ Options ParseOptions(const std::vector<std::string>& args)
   {
     throw ToolError(ExitUsage, "nothing to write: give --out FILE.png and/or --float-out FILE.vti");
   }
-  (void)haveModel;
   return o;
 }
 
@@ -460,7 +457,8 @@ std::string HelpText()
                      "\n"
                      "Input:\n"
                      "  --raw DX,DY,DZ,TYPE,SX,SY,SZ[,HEADER][,be|le]\n"
-                     "                        raw voxels, x fastest; TYPE ") +
+                     "                        raw voxels, x fastest; TYPE one of\n"
+                     "                        ") +
     RawTypeList() +
     ";\n"
     "                        spacing in world units; HEADER bytes skipped (default 0);\n"

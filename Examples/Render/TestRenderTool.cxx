@@ -61,6 +61,13 @@ bool Exists(const std::string& path)
   return ::stat(path.c_str(), &s) == 0;
 }
 
+std::string EmptyDirectory()
+{
+  const std::string d = DataDir() + "/empty-directory";
+  ::mkdir(d.c_str(), 0755);
+  return d;
+}
+
 struct Result
 {
   int Code;
@@ -477,6 +484,7 @@ TEST(Options, ErrorsGiveTheDocumentedCodeAndNameTheOption)
     { { DataDir() + "/no-such.vti", "--float-out", out }, ExitInput, { "no-such.vti", "No such file" } },
     { { DataDir(), "--float-out", out, "--raw", "2,2,2,uint8,1,1,1" }, ExitInput, { "is a directory" } },
     { { DataDir() + "/blob.raw", "--float-out", out }, ExitInput, { "unknown volume format", "--raw" } },
+    { { EmptyDirectory(), "--float-out", out }, ExitInput, { "as DICOM", "holds no files" } },
     { { DataDir() + "/blob.raw", "--float-out", out, "--raw", "20,16,13,uint16,1,1,1,12" }, ExitInput,
       { "blob.raw", "needs 8332 bytes", "has 7692" } },
     { { vti, "--float-out", out, "--array", "nope" }, ExitInput,

@@ -32,6 +32,7 @@
 #include <fstream>
 #include <sstream>
 #include <vector>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -92,8 +93,9 @@ double PhysicalMemoryBytes()
   return pages > 0 && size > 0 ? static_cast<double>(pages) * size : 1.0e18;
 }
 
-/// vtkMRCReader trusts the header's sizes: check them against the file first (the
-/// header is 1024 bytes plus NSYMBT extended bytes, little- or big-endian).
+/// The MRC header's sizes are checked against the file before vtkMRCReader allocates
+/// them, so that a corrupt header is an error rather than a huge allocation (the header
+/// is 1024 bytes plus NSYMBT extended bytes, little- or big-endian).
 void CheckMrcHeader(const std::string& path)
 {
   unsigned char h[1024];
@@ -131,10 +133,10 @@ void CheckMrcHeader(const std::string& path)
   throw ToolError(ExitInput, "'" + path + "' is not an MRC/CCP4 file: the header's sizes or mode are invalid");
 }
 
-/// vtkNrrdReader (VTK 9.2) loops forever on a header with no blank line ending it (or a
-/// NUL byte before it), crashes on "sizes" without "dimension", and expands "data file"
-/// patterns through sprintf: so the header is checked here first, as that reader reads
-/// it, and only the layouts it handles safely are passed on.
+/// ParaView 5.11's vtkNrrdReader never returned, or crashed, on headers without the blank
+/// line that ends them (found by the fuzz test), reads the header only up to a NUL byte,
+/// and expands "data file" patterns through sprintf: so the header is checked here first,
+/// as that reader reads it, and only the layouts it handles safely are passed on.
 void CheckNrrdHeader(const std::string& path)
 {
   auto bad = [&](const std::string& why) {
@@ -356,6 +358,20 @@ vtkSmartPointer<vtkImageData> ReadVolume(const std::string& path, const RawLayou
     auto r = vtkSmartPointer<vtkDICOMImageReader>::New();
     if (isDirectory)
     {
+      // vtkDICOMImageReader says "Couldn't get sorted files" for an empty directory.
+      bool anyFile = false;
+      if (DIR* d = ::opendir(path.c_str()))
+      {
+        while (dirent* e = ::readdir(d))
+        {
+          anyFile = anyFile || (e->d_name[0] != '.');
+        }
+        ::closedir(d);
+      }
+      if (!anyFile)
+      {
+        cannot("the directory holds no files (expected the slices of one DICOM series)");
+      }
       r->SetDirectoryName(path.c_str());
     }
     else
