@@ -39,5 +39,9 @@ file(READ "${DATA}/program.png" sig LIMIT 8 HEX)
 if (NOT sig STREQUAL "89504e470d0a1a0a")
   message(FATAL_ERROR "program.png is not a PNG (starts ${sig})")
 endif ()
-# --progress draws the bar on stderr.
-expect(0 "\\[#+\\] 100%" "${DATA}/blob.vti" --float-out "${DATA}/program.vti" --size 8x8 --progress)
+# --progress draws the bar on stderr: for the float image from the ray caster's ProgressEvent,
+expect(0 "float image \\[#+\\] 100%" "${DATA}/blob.vti" --float-out "${DATA}/program.vti" --size 8x8 --progress)
+# ... and for the PNG, from the mapper's VolumeMapperRenderProgressEvent.
+expect(0 "image \\[#+\\] 100%" "${DATA}/blob.vti" --out "${DATA}/program.png" --size 8x8 --progress)
+# Without --progress and with stderr not a terminal (here a pipe): no bar.
+expect(0 "^$" "${DATA}/blob.vti" --out "${DATA}/program.png" --size 8x8)
