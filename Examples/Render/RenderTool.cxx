@@ -297,7 +297,8 @@ int RunChecked(const Options& o, std::ostream& out, std::ostream& err)
     caster->SetOpticalModel(o.Model);
     caster->SetSampleDistance(o.SampleDistance);
     caster->SetNumberOfThreads(o.Threads);
-    caster->SetBackgroundRadianceBound(std::max({ o.Background[0], o.Background[1], o.Background[2] }));
+    // The float image may be composited over any background later: the caster's default
+    // BackgroundRadianceBound (1) keeps early termination within its error for all of them.
     if (components > 1)
     {
       caster->SetVectorMode(VectorModeOf(component));

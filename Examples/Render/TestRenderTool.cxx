@@ -428,6 +428,10 @@ TEST(Options, RawLayoutReadsEveryField)
 
 TEST(Options, ModelNamesMapToTheMappersEnum)
 {
+  ASSERT_EQ(ModelNames().size(), 3u);
+  EXPECT_STREQ(ModelNames()[0].Name, "emission");
+  EXPECT_STREQ(ModelNames()[1].Name, "absorption");
+  EXPECT_STREQ(ModelNames()[2].Name, "emission-absorption");
   for (const auto& m : ModelNames())
   {
     const Options o = ParseOptions({ "v.vti", "--model", m.Name, "--out", "x.png" });
@@ -437,6 +441,10 @@ TEST(Options, ModelNamesMapToTheMappersEnum)
     vtkOpticalModelVolumeMapper::EMISSION_ONLY);
   EXPECT_EQ(ParseOptions({ "v.vti", "--model=absorption", "--out", "x.png" }).Model,
     vtkOpticalModelVolumeMapper::ABSORPTION_ONLY);
+  EXPECT_EQ(ParseOptions({ "v.vti", "--model", "emission-absorption", "--out", "x.png" }).Model,
+    vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  EXPECT_EQ(ParseOptions({ "v.vti", "--out", "x.png" }).Model,
+    vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION); // the default
 }
 
 TEST(Options, ErrorsGiveTheDocumentedCodeAndNameTheOption)
@@ -823,6 +831,23 @@ TEST(Render, ModelsAreTheMappersAndDiffer)
   EXPECT_FALSE(SameImage(images[0], images[1]));
   EXPECT_FALSE(SameImage(images[1], images[2]));
   EXPECT_FALSE(SameImage(images[0], images[2]));
+  // The table's order is emission, absorption, emission-absorption (checked above).
+  // Each name is its model (N. Max): emission only attenuates nothing (T = 1) and emits;
+  // absorption only emits nothing (RGB = 0) and attenuates.
+  const std::size_t n = images[0].T.size();
+  double emitted = 0, absorbed = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    EXPECT_EQ(images[0].T[i], 1.0f);
+    emitted += images[0].Rgba[4 * i] + images[0].Rgba[4 * i + 1] + images[0].Rgba[4 * i + 2];
+    for (int c = 0; c < 3; ++c)
+    {
+      EXPECT_EQ(images[1].Rgba[4 * i + c], 0.0f);
+    }
+    absorbed += 1.0 - images[1].T[i];
+  }
+  EXPECT_GT(emitted, 0.0);
+  EXPECT_GT(absorbed, 0.0);
 }
 
 TEST(Render, CameraFileGivesTheViewItDescribes)
