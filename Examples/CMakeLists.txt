@@ -4,6 +4,8 @@
 #   volumeoptics-benchmark      this mapper against vtkFixedPointVolumeRayCastMapper:
 #                               time and error against a converged reference
 #   volumeoptics-compare        slices, iso-surfaces and DVR side by side (Comparison/)
+#   volumeoptics-render         command-line renderer for any volume VTK reads
+#                               (docs/render-tool.md)
 set(volumeoptics_examples_vtk_modules
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
   VTK::IOImage VTK::ImagingCore VTK::RenderingCore VTK::RenderingVolume
@@ -43,6 +45,7 @@ vtk_module_autoinit(
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/LevoyBenchmark/CMakeLists.txt")
   add_subdirectory(LevoyBenchmark)
 endif ()
+add_subdirectory(Render)
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)
 add_subdirectory(Comparison)
