@@ -80,13 +80,14 @@ std::uint64_t MTimeWord(vtkObject* o)
 // outliers change nothing and every piece of a distributed volume gets the same table.
 // Resolution rule: at least EntriesPerNodeInterval entries per smallest interval between
 // two nodes of one function, at least the requested table size, at most MaxTableEntries.
-// A kink of a piecewise-linear TF between two entries is then misplaced by at most 1/64
-// of the smallest node interval (the table is exact at entries). 16 per interval was
-// measurably coarser than the data-range table it replaced where a TF reaches beyond the
-// data (the classification-order study's thin sphere shell: RMSE against the exact image
-// up 22%); 64 is finer than that table there, and leaves tables whose smallest interval
-// spans more than 1/64 of 4096 entries (the CT and MRI TFs) at the 4096-entry minimum.
-constexpr double EntriesPerNodeInterval = 64;
+// A kink of a piecewise-linear TF (a node) that falls between two entries is cut off:
+// the table is exact at entries only, so a thin tent loses up to (entry spacing) / (its
+// half width) of its peak. With 256 entries per smallest node interval that is below
+// 0.4%. Fewer were measurably worse than the data-range table this replaced on the
+// classification-order study's thin sphere shell (RMSE against the exact image up 22-26%
+// with 16 or 64 per interval, as the nodes happened to fall between entries); the CT and
+// MRI TFs (smallest interval 15 of 255, 150 of 4024) get 4353 and 6868 entries.
+constexpr double EntriesPerNodeInterval = 256;
 constexpr int MaxTableEntries = 1 << 16;
 
 struct NodeRange
