@@ -80,13 +80,11 @@ std::uint64_t MTimeWord(vtkObject* o)
 // outliers change nothing and every piece of a distributed volume gets the same table.
 // Resolution rule: at least EntriesPerNodeInterval entries per smallest interval between
 // two nodes of one function, at least the requested table size, at most MaxTableEntries.
-// A kink of a piecewise-linear TF (a node) that falls between two entries is cut off:
-// the table is exact at entries only, so a thin tent loses up to (entry spacing) / (its
-// half width) of its peak. With 256 entries per smallest node interval that is below
-// 0.4%. Fewer were measurably worse than the data-range table this replaced on the
-// classification-order study's thin sphere shell (RMSE against the exact image up 22-26%
-// with 16 or 64 per interval, as the nodes happened to fall between entries); the CT and
-// MRI TFs (smallest interval 15 of 255, 150 of 4024) get 4353 and 6868 entries.
+// A node of a piecewise-linear TF that falls between two entries is cut off (the table
+// is exact at entries only), so a thin tent loses up to (entry spacing) / (its half width)
+// of its peak: below 0.4% with 256 entries per smallest node interval. The CT and MRI TFs
+// (smallest interval 150 of 4024, 15 of 255) get 6868 and 4353 entries; TFs with denser
+// nodes reach the 65536 cap.
 constexpr double EntriesPerNodeInterval = 256;
 constexpr int MaxTableEntries = 1 << 16;
 
