@@ -863,9 +863,12 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
 
   const vo::ParallelFor smpFor = [](std::int64_t n,
                                    const std::function<void(std::int64_t, std::int64_t)>& body) {
-    // Two rows per task: a call covers one chunk, 1/vo::RenderChunks of the rows, and still
-    // needs enough tasks to balance rays of very different cost.
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), 2,
+    // A call covers one chunk of rows (vo::RenderChunkCount). Up to 8 rows per task: the
+    // kernel walks a task's rows column by column, so neighbouring rays share cached
+    // voxels (2 rows per task made frames 1.2-1.4x slower); at least 4 tasks per chunk to
+    // balance rays of very different cost.
+    const vtkIdType grain = std::clamp<vtkIdType>(static_cast<vtkIdType>(n) / 4, 1, 8);
+    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
       [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
   };
 

@@ -52,8 +52,8 @@ TEST(RenderControl, ProgressRisesToOneOnTheCallingThread)
   const vo::RenderStats stats = vo::Render(scene->View, Settings(), img, OtherThreadFor, control);
   EXPECT_FALSE(stats.Aborted);
   EXPECT_TRUE(onCaller);
-  ASSERT_EQ(progress.size(), static_cast<std::size_t>(vo::RenderChunks));
-  EXPECT_EQ(polls, vo::RenderChunks - 1) << "no poll after the last chunk: the image is complete";
+  ASSERT_EQ(progress.size(), static_cast<std::size_t>(vo::RenderChunkCount(H)));
+  EXPECT_EQ(polls, vo::RenderChunkCount(H) - 1) << "no poll after the last chunk: the image is complete";
   for (std::size_t i = 1; i < progress.size(); ++i)
   {
     EXPECT_GT(progress[i], progress[i - 1]);
@@ -82,7 +82,7 @@ TEST(RenderControl, AbortAfterTheFirstChunkStopsTheRender)
   const vo::RenderStats stats = vo::Render(scene->View, Settings(), img, OtherThreadFor, control);
   EXPECT_TRUE(stats.Aborted);
   EXPECT_EQ(progressCalls, 1);
-  // One chunk of H / RenderChunks rows was rendered: fewer pieces than the whole image.
+  // One chunk of H / RenderChunkCount(H) rows was rendered: fewer pieces than the whole image.
   EXPECT_GT(stats.Segments, 0);
   EXPECT_LT(stats.Segments, full.Segments / 4);
   for (float t : img.Transmittance)

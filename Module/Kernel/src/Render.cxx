@@ -437,7 +437,7 @@ std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Ima
 /// returns the pieces integrated.
 using RowRenderer = std::function<std::int64_t(std::int64_t, std::int64_t, std::int64_t&)>;
 
-/// Runs `rows` over the image in RenderChunks chunks, each one parallelFor; between
+/// Runs `rows` over the image in RenderChunkCount chunks, each one parallelFor; between
 /// chunks, on the calling thread, reports progress and polls abort (see RenderControl).
 /// Pixels are independent, so the chunking changes no bit.
 RenderStats RenderInChunks(
@@ -446,7 +446,7 @@ RenderStats RenderInChunks(
   std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
   RenderStats stats;
   const std::int64_t height = image.Height;
-  const std::int64_t chunks = std::min<std::int64_t>(RenderChunks, height);
+  const std::int64_t chunks = RenderChunkCount(image.Height);
   for (std::int64_t c = 0; c < chunks && !stats.Aborted; ++c)
   {
     const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;

@@ -168,12 +168,18 @@ struct RenderStats
   bool Aborted = false;      ///< the render was stopped; the image is transparent
 };
 
-/// The number of chunks the rows of a render are cut into (one per row if fewer rows).
-constexpr int RenderChunks = 16;
+/// The number of chunks the rows of an image `height` rows high are rendered in: 8 to 16,
+/// at least 32 rows each where the image is high enough (each chunk ends in a wait for its
+/// slowest rows, so fewer, larger chunks keep the threads busy), one per row if fewer rows.
+inline int RenderChunkCount(int height)
+{
+  const int chunks = height / 32 < 8 ? 8 : (height / 32 > 16 ? 16 : height / 32);
+  return height < chunks ? (height > 0 ? height : 1) : chunks;
+}
 
 /// Optional hooks, called only on the thread that called Render() (VTK's progress and
 /// abort machinery is not thread-safe, and a thread pool may never run work on the
-/// caller): the rows are rendered in RenderChunks chunks, each one ParallelFor over its
+/// caller): the rows are rendered in RenderChunkCount chunks, each one ParallelFor over its
 /// rows; after each chunk Progress(fraction of rows done) is called, then Abort() polled
 /// (except after the last: the image is complete). Once Abort() returns true the
 /// remaining chunks are skipped and the image is transparent.
