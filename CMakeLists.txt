@@ -44,9 +44,11 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(volumeoptics_vtk_components
   CommonCore CommonDataModel CommonExecutionModel CommonMath CommonSystem
   RenderingCore RenderingVolume RenderingOpenGL2 glew)
+# jsoncpp and IOXMLParser: the command-line renderer's TF and camera files. Requesting them
+# here lets VTK's package find what they link to (Debian's VTK 9.1 uses the system JsonCpp).
 set(volumeoptics_vtk_test_components
   CommonTransforms IOImage ImagingCore RenderingVolumeOpenGL2 InteractionStyle FiltersCore FiltersSources
-  ChartsCore ViewsContext2D RenderingContextOpenGL2 IOXML)
+  ChartsCore ViewsContext2D RenderingContextOpenGL2 IOXML IOXMLParser jsoncpp)
 
 if (VOLUMEOPTICS_BUILD_PLUGIN)
   # ParaView's VTK, found through ParaView; pin the system Python so VTK::Python resolves.
