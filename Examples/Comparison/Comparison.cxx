@@ -726,6 +726,34 @@ bool IsBackground(const unsigned char* px, const double bg[3])
   return true;
 }
 
+/// Where the ray eye + t dir meets the slice plane z = zPlane, as continuous (i, j) point
+/// indices of `field`, and how many of the 4 points around it lie in [lo, hi]; false if
+/// the ray runs along the plane, meets it behind the eye, or within the outer half voxel
+/// (where the mapper's border handling decides).
+bool SliceHit(const Field& field, int sliceZ, const double eye[3], const double dir[3],
+  double lo, double hi, double& t, int& cornersInRange)
+{
+  if (std::abs(dir[2]) < 1e-9)
+  {
+    return false;
+  }
+  const double zPlane = field.Origin[2] + sliceZ * field.Spacing[2];
+  t = (zPlane - eye[2]) / dir[2];
+  const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
+  const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
+  if (t <= 0 || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 || qj > field.Dims[1] - 1.5)
+  {
+    return false;
+  }
+  cornersInRange = 0;
+  for (int c = 0; c < 4; ++c)
+  {
+    const double f = field.At(static_cast<int>(qi) + (c & 1), static_cast<int>(qj) + (c >> 1), sliceZ);
+    cornersInRange += (f >= lo && f <= hi) ? 1 : 0;
+  }
+  return true;
+}
+
 struct Counter
 {
   std::string Name;
@@ -815,33 +843,18 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     Counter inside{ "slice: inside the clip range -> coloured" };
     View& v = *w.Slice;
     PixelRays r(v, image.Width, image.Height);
-    const double zPlane = field.Origin[2] + scene.SliceZ * field.Spacing[2];
     const double lo = scene.ClipRange[0], hi = scene.ClipRange[1];
     long long outlinePixels = 0;
     for (int y = r.Y0; y < r.Y1 - labelBand; ++y)
     {
       for (int x = r.X0; x < r.X1; ++x)
       {
-        double eye[3], dir[3];
+        double eye[3], dir[3], t;
+        int nIn;
         r.Ray(x, y, eye, dir);
-        if (std::abs(dir[2]) < 1e-9)
+        if (!SliceHit(field, scene.SliceZ, eye, dir, lo, hi, t, nIn))
         {
           continue;
-        }
-        const double t = (zPlane - eye[2]) / dir[2];
-        const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
-        const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
-        // Leave out the outer half voxel, where the mapper's border handling decides.
-        if (t <= 0 || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 || qj > field.Dims[1] - 1.5)
-        {
-          continue;
-        }
-        int nIn = 0;
-        for (int c = 0; c < 4; ++c)
-        {
-          const double f = field.At(static_cast<int>(qi) + (c & 1), static_cast<int>(qj) + (c >> 1),
-            scene.SliceZ);
-          nIn += (f >= lo && f <= hi) ? 1 : 0;
         }
         const unsigned char* px = image.At(x, y);
         const bool white = px[0] == 255 && px[1] == 255 && px[2] == 255;
@@ -1059,26 +1072,13 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     {
       for (int x = r.X0; x < r.X1; ++x)
       {
-        double eye[3], dir[3];
+        double eye[3], dir[3], t;
+        int nIn;
         r.Ray(x, y, eye, dir);
-        if (std::abs(dir[2]) < 1e-9)
+        if (!SliceHit(field, scene.SliceZ, eye, dir, scene.ClipRange[0], scene.ClipRange[1], t, nIn) ||
+          eye[2] <= zPlane)
         {
           continue;
-        }
-        const double t = (zPlane - eye[2]) / dir[2];
-        const double qi = (eye[0] + t * dir[0] - field.Origin[0]) / field.Spacing[0];
-        const double qj = (eye[1] + t * dir[1] - field.Origin[1]) / field.Spacing[1];
-        if (t <= 0 || eye[2] <= zPlane || qi < 0.5 || qj < 0.5 || qi > field.Dims[0] - 1.5 ||
-          qj > field.Dims[1] - 1.5)
-        {
-          continue;
-        }
-        int nIn = 0;
-        for (int c = 0; c < 4; ++c)
-        {
-          const double f = field.At(static_cast<int>(qi) + (c & 1), static_cast<int>(qj) + (c >> 1),
-            scene.SliceZ);
-          nIn += (f >= scene.ClipRange[0] && f <= scene.ClipRange[1]) ? 1 : 0;
         }
         double frontMax, behindMax, e0, e1, ipw;
         if (nIn != 4 || !field.RayMaximum(eye, dir, step, frontMax, e0, e1, ipw, 0, t) ||
