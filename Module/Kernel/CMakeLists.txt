@@ -2,6 +2,7 @@
 # the VTK module library and into a static library for the window-free kernel tests.
 set(volumeoptics_kernel_sources
   src/BatchAvx2.cxx
+  src/EffectPlan.cxx
   src/Gradient.cxx
   src/Levoy.cxx
   src/Math.cxx

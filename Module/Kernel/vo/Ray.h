@@ -49,6 +49,13 @@ public:
 
   Ray Generate(int px, int py) const;
 
+  /// The same camera over a width x height grid of pixels (e.g. a sparse grid of check
+  /// rays spread over the frame).
+  PixelRays Resampled(int width, int height) const
+  {
+    return PixelRays(this->ClipToWorld, this->Eye, width, height, this->FromEye);
+  }
+
   /// Distance along the ray of pixel (px, py) to the point at window depth
   /// `depth` in [0, 1] (OpenGL depth-buffer convention: 0 near, 1 far).
   double DepthToDistance(int px, int py, double depth) const;

@@ -1,0 +1,318 @@
+#include "vo/EffectPlan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace vo
+{
+
+namespace
+{
+
+/// What the transfer function can do over the scalars the volume holds: linear
+/// interpolation between table entries never leaves the range of the entries it mixes, so
+/// maxima over the entries the data's scalar range reaches bound every value read.
+struct MediumReach
+{
+  double MaxExtinction = 0.0;   ///< sigma_max, per world unit
+  double MaxGlow = 0.0;         ///< g_max = (alpha / u)_max, per world unit
+  double MaxGlowDeficit = 0.0;  ///< max (sigma - g) >= 0: what emission only under-counts
+  double MaxSourceColour = 0.0; ///< largest colour channel weighted by a nonzero sigma or g
+};
+
+MediumReach ReachOf(const TransferFunctionTable& table, const ScalarVolume& volume)
+{
+  MediumReach r;
+  const int n = table.Size();
+  const float x0 = table.Coordinate(static_cast<float>(volume.RangeMin()));
+  const float x1 = table.Coordinate(static_cast<float>(volume.RangeMax()));
+  if (!(x0 == x0) || !(x1 == x1))
+  {
+    return r; // no finite voxel: all empty space
+  }
+  const int i0 = std::max(0, static_cast<int>(std::floor(x0)));
+  const int i1 = std::min(n - 1, static_cast<int>(std::ceil(x1)));
+  auto weighted = [&](int i) {
+    const MediumSample& m = table.Entry(i);
+    return m.Extinction > 0.f || m.Glow > 0.f;
+  };
+  for (int i = i0; i <= i1; ++i)
+  {
+    const MediumSample& m = table.Entry(i);
+    r.MaxExtinction = std::max(r.MaxExtinction, static_cast<double>(m.Extinction));
+    r.MaxGlow = std::max(r.MaxGlow, static_cast<double>(m.Glow));
+    r.MaxGlowDeficit =
+      std::max(r.MaxGlowDeficit, static_cast<double>(m.Extinction) - static_cast<double>(m.Glow));
+    // Interpolating between a weighted entry and its neighbour reads the neighbour's colour.
+    const bool read = weighted(i) || (i > i0 && weighted(i - 1)) || (i < i1 && weighted(i + 1));
+    if (read)
+    {
+      for (double c : m.Color)
+      {
+        r.MaxSourceColour = std::max(r.MaxSourceColour, c);
+      }
+    }
+  }
+  return r;
+}
+
+/// World length of the longest segment inside the volume's box (its longest diagonal), and
+/// the smallest world distance between neighbouring points (the voxel size).
+void BoxLengths(const ScalarVolume& volume, double& chord, double& voxel)
+{
+  Mat4 i2w;
+  if (!Invert(volume.WorldToIndex(), i2w))
+  {
+    chord = std::numeric_limits<double>::infinity();
+    voxel = 0.0;
+    return;
+  }
+  const Vec3 hi = volume.IndexBoxMax();
+  chord = 0.0;
+  for (int c = 0; c < 4; ++c) // the four diagonals of the box, corner c to its opposite
+  {
+    const Vec3 a{ (c & 1) ? hi.x : 0.0, (c & 2) ? hi.y : 0.0, 0.0 };
+    const Vec3 b{ hi.x - a.x, hi.y - a.y, hi.z };
+    chord = std::max(chord, Length(TransformPoint(i2w, b) - TransformPoint(i2w, a)));
+  }
+  voxel = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a)
+  {
+    Vec3 e;
+    e[a] = 1.0;
+    voxel = std::min(voxel, Length(TransformVector(i2w, e)));
+  }
+}
+
+/// The frame's rays resampled on a sparse grid, with the depth of the nearest full pixel.
+struct CheckGrid
+{
+  Scene View;
+  std::vector<float> Depth;
+};
+
+CheckGrid MakeCheckGrid(const Scene& scene, int maxRays)
+{
+  CheckGrid g;
+  g.View = scene;
+  const int w = scene.Rays.Width(), h = scene.Rays.Height();
+  const int cw = std::max(1, std::min(w, maxRays)), ch = std::max(1, std::min(h, maxRays));
+  g.View.Rays = scene.Rays.Resampled(cw, ch);
+  g.View.Depth = nullptr;
+  if (scene.Depth)
+  {
+    g.Depth.resize(static_cast<std::size_t>(cw) * ch);
+    for (int j = 0; j < ch; ++j)
+    {
+      const int py = std::min(h - 1, static_cast<int>((j + 0.5) * h / ch));
+      for (int i = 0; i < cw; ++i)
+      {
+        const int px = std::min(w - 1, static_cast<int>((i + 0.5) * w / cw));
+        g.Depth[static_cast<std::size_t>(j) * cw + i] =
+          scene.Depth[static_cast<std::size_t>(py) * w + px];
+      }
+    }
+    g.View.Depth = g.Depth.data();
+  }
+  return g;
+}
+
+/// Largest change of a displayed channel RGB + T * B between two images, over B in [0, bg].
+double DisplayedDifference(const Image& a, const Image& b, double bg)
+{
+  double d = 0.0;
+  const std::size_t n = a.Transmittance.size();
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    const double dt = std::abs(static_cast<double>(a.Transmittance[p]) - b.Transmittance[p]);
+    for (int c = 0; c < 3; ++c)
+    {
+      const double dl = std::abs(static_cast<double>(a.Radiance[4 * p + c]) - b.Radiance[4 * p + c]);
+      d = std::max(d, dl + bg * dt);
+    }
+  }
+  return d;
+}
+
+const char* ModelName(OpticalModel m)
+{
+  switch (m)
+  {
+    case OpticalModel::EmissionOnly:
+      return "emission only";
+    case OpticalModel::AbsorptionOnly:
+      return "absorption only";
+    default:
+      return "emission + absorption";
+  }
+}
+
+std::string Str(double v)
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+} // namespace
+
+std::string EffectPlan::Describe() const
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << "model: " << ModelName(this->Settings.Model) << "\n";
+  for (const PlannedEffect& e : this->Effects)
+  {
+    s << e.Name << ": " << (e.On ? "on" : "skipped") << " (" << e.Why << ")";
+    if (!e.On)
+    {
+      s << ", error bound " << e.ErrorBound;
+    }
+    s << "\n";
+  }
+  s << "sample distance: " << this->Settings.SampleDistance
+    << ", early-termination error: " << this->Settings.EarlyTerminationError << "\n";
+  s << "target error " << this->TargetError << ": skipped effects <= "
+    << this->SkippedEffectsBound << ", termination <= " << this->TerminationBound
+    << ", step ~ " << this->StepErrorEstimate << " (" << this->CheckRayCount << " check rays, "
+    << this->CheckRenders << " renders), total ~ " << this->EstimatedTotalError << "\n";
+  return s.str();
+}
+
+EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
+  const EffectPlanRequest& request, const ParallelFor& parallelFor)
+{
+  EffectPlan plan;
+  plan.Settings = requested;
+  plan.TargetError = request.TargetError;
+  const bool planned = requested.Blend == BlendMode::Composite && !scene.Classified &&
+    Validate(scene, requested).empty() && request.TargetError > 0 &&
+    std::isfinite(request.TargetError);
+  if (!planned)
+  {
+    plan.StepErrorEstimate = std::numeric_limits<double>::quiet_NaN();
+    plan.EstimatedTotalError = plan.StepErrorEstimate;
+    plan.Effects.push_back({ "planning", false,
+      "only the composite blend of a valid scalar volume with a finite positive target error is "
+      "planned: the requested settings are used as they are",
+      plan.StepErrorEstimate });
+    return plan;
+  }
+
+  const double e = request.TargetError;
+  const double bg = std::max(requested.BackgroundRadianceBound, 0.0);
+  const MediumReach reach = ReachOf(*scene.TransferFunction, *scene.Volume);
+  double chord = 0, voxel = 0;
+  BoxLengths(*scene.Volume, chord, voxel);
+  const double tauMax = reach.MaxExtinction * chord; // optical depth of the longest chord
+
+  RenderSettings& s = plan.Settings;
+  s.Walk = Traversal::Equidistant;
+  s.Rule = Quadrature::Midpoint;
+  const bool emits = requested.Model != OpticalModel::AbsorptionOnly;
+  const bool absorbs = requested.Model != OpticalModel::EmissionOnly;
+  const bool visible = (absorbs && reach.MaxExtinction > 0) ||
+    (emits && (absorbs ? reach.MaxExtinction : reach.MaxGlow) > 0 && reach.MaxSourceColour > 0);
+  if (!visible)
+  {
+    // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step.
+    s.Model = OpticalModel::AbsorptionOnly;
+    plan.Effects.push_back({ "medium", false,
+      "the transfer function is transparent (and dark) over the data's scalar range "
+      "[" + Str(scene.Volume->RangeMin()) + ", " + Str(scene.Volume->RangeMax()) + "]: nothing to integrate",
+      0.0 });
+    s.SampleDistance = voxel;
+    s.EarlyTerminationError = 0.0;
+    plan.CheckRayCount = 0;
+    plan.EstimatedTotalError = 0.0;
+    return plan;
+  }
+  if (emits && reach.MaxSourceColour == 0)
+  {
+    s.Model = OpticalModel::AbsorptionOnly; // exact: the source term c sigma is zero
+    plan.Effects.push_back({ "emission", false,
+      "the colour is zero wherever the medium absorbs: absorption only is the same image", 0.0 });
+  }
+  else if (emits)
+  {
+    plan.Effects.push_back({ "emission", true, "the medium's colour reaches " + Str(reach.MaxSourceColour), 0.0 });
+  }
+  if (absorbs && s.Model == OpticalModel::EmissionAbsorption)
+  {
+    // Emission only instead: radiance off by at most c_max max(tau^2 / 2, (sigma - g)_max
+    // chord) (the attenuated source int c sigma (1 - e^-tau) <= c tau^2 / 2, and g <= sigma
+    // under-counts by at most that deficit), and the background shows through with T = 1
+    // instead of e^-tau >= 1 - tau: B tau more.
+    const double bound = reach.MaxSourceColour *
+        std::max(0.5 * tauMax * tauMax, reach.MaxGlowDeficit * chord) + bg * tauMax;
+    if (bound <= 0.5 * e)
+    {
+      s.Model = OpticalModel::EmissionOnly;
+      plan.SkippedEffectsBound += bound;
+      plan.Effects.push_back({ "absorption", false,
+        "optically thin: optical depth <= " + Str(tauMax) + " on the longest chord", bound });
+    }
+    else
+    {
+      plan.Effects.push_back({ "absorption", true,
+        "optical depth up to " + Str(tauMax) + ": emission only could be off by " + Str(bound), 0.0 });
+    }
+  }
+  else if (absorbs)
+  {
+    plan.Effects.push_back({ "absorption", true, "optical depth up to " + Str(tauMax), 0.0 });
+  }
+  plan.Effects.push_back({ "gradients", false,
+    "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+
+  // The rest of the budget: a quarter to early termination (a rigorous bound), the rest to
+  // the step (an estimate, below).
+  const double rest = e - plan.SkippedEffectsBound;
+  s.EarlyTerminationError = 0.25 * rest;
+  plan.TerminationBound = s.EarlyTerminationError;
+  const double stepBudget = rest - plan.TerminationBound;
+
+  // Step search on the check grid, coarse to fine from one voxel (coarser steps alias
+  // the trilinear field, whose features are a voxel wide). The midpoint rule is second
+  // order: I_h - I = (4/3) (I_h - I_{h/2}) asymptotically; doubled for safety. The check
+  // renders terminate with a negligible error so that termination noise does not pose as
+  // step error.
+  CheckGrid grid = MakeCheckGrid(scene, request.CheckRays);
+  plan.CheckRayCount = grid.View.Rays.Width() * grid.View.Rays.Height();
+  RenderSettings check = s;
+  check.Jitter = false;
+  check.EarlyTerminationError = 1.0e-3 * stepBudget;
+  constexpr int finestLevel = 10; // 1/1024 voxel
+  constexpr double richardson = 4.0 / 3.0, safety = 2.0;
+  Image coarse, fine;
+  check.SampleDistance = voxel;
+  Render(grid.View, check, coarse, parallelFor);
+  plan.CheckRenders = 1;
+  double h = voxel, estimate = std::numeric_limits<double>::infinity();
+  for (int level = 0; level < finestLevel; ++level)
+  {
+    check.SampleDistance = 0.5 * h;
+    Render(grid.View, check, fine, parallelFor);
+    ++plan.CheckRenders;
+    estimate = safety * richardson * DisplayedDifference(coarse, fine, bg);
+    if (estimate <= stepBudget)
+    {
+      break;
+    }
+    h *= 0.5;
+    std::swap(coarse, fine);
+  }
+  s.SampleDistance = h;
+  plan.StepErrorEstimate = estimate;
+  plan.Effects.push_back({ "sampling step", true,
+    Str(h / voxel) + " voxel (" + Str(h) + " world units), estimated error " + Str(estimate) +
+      (estimate <= stepBudget ? "" : ": above its budget " + Str(stepBudget) + " at the finest step tried"),
+    0.0 });
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
+  return plan;
+}
+
+} // namespace vo

@@ -1,0 +1,73 @@
+// VolumeOptics kernel: the effect plan -- simulate only what a scene calls for, to an
+// error the user sets (VTK-free).
+//
+// Given a scene and a target error e (largest absolute error per channel of the displayed
+// pixel RGB + T * B, over any background B in [0, BackgroundRadianceBound]), PlanEffects
+// decides before rendering:
+// - the optical model: effects whose omission changes no pixel are dropped exactly
+//   (emission where the medium's source radiance is zero; everything where it is
+//   transparent), an effect whose omission is bounded by a small part of e is dropped with
+//   that bound (absorption in an optically thin medium);
+// - the discretisation: equidistant traversal, midpoint rule, and the largest step of a
+//   ladder whose error, estimated a posteriori on a sparse grid of the frame's rays by step
+//   halving (Richardson), is within the step's share of e; and the early-termination error.
+// The plan says what it kept, what it skipped and why, each skip's error bound, and the
+// estimated total. Skips and termination are bounded rigorously; the step's share is an
+// estimate (see StepErrorEstimate).
+#pragma once
+
+#include "vo/Render.h"
+
+#include <string>
+#include <vector>
+
+namespace vo
+{
+
+struct EffectPlanRequest
+{
+  /// Largest absolute error per channel of the displayed pixel (linear radiance units).
+  double TargetError = 1.0e-3;
+  /// The check grid is at most CheckRays x CheckRays rays spread over the frame.
+  int CheckRays = 24;
+};
+
+/// One effect the plan considered.
+struct PlannedEffect
+{
+  std::string Name; ///< e.g. "absorption", "emission", "sampling step"
+  bool On = true;
+  std::string Why;         ///< the reason, in words, with the numbers it was decided from
+  double ErrorBound = 0.0; ///< what skipping it may cost per channel (0: exact; on: 0)
+};
+
+struct EffectPlan
+{
+  /// The settings to render with: the requested ones with the model, traversal, rule,
+  /// sample distance and early-termination error chosen by the plan.
+  RenderSettings Settings;
+  std::vector<PlannedEffect> Effects;
+  double TargetError = 0.0;
+  /// Rigorous bounds of the parts of the error the plan controls exactly.
+  double SkippedEffectsBound = 0.0; ///< sum of the skipped effects' bounds
+  double TerminationBound = 0.0;    ///< the early-termination error granted
+  /// The step's error, estimated on the check rays as the Richardson extrapolation of the
+  /// change from halving the step, times a safety factor of 2; 0 when nothing is visible.
+  /// An estimate, not a bound: a feature thinner than the check grid's spacing is not seen.
+  double StepErrorEstimate = 0.0;
+  double EstimatedTotalError = 0.0; ///< the three above added
+  int CheckRayCount = 0;            ///< rays of the a-posteriori check
+  int CheckRenders = 0;             ///< renders of the check grid the step search took
+  /// The plan in words, one effect per line (what PrintSelf of the VTK classes prints).
+  std::string Describe() const;
+};
+
+/// Plans the render of `scene` from the settings the user asked for (their model is what
+/// the user wants seen; Blend, Interp, Order, Jitter, SkipEmptySpace and Simd are kept).
+/// Only the composite blend of a scalar volume is planned; otherwise (projections,
+/// pre-classified voxels) the requested settings are returned with the effects listed as
+/// on and the step error not estimated (NaN). The check renders run through parallelFor.
+EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
+  const EffectPlanRequest& request, const ParallelFor& parallelFor = SerialFor);
+
+} // namespace vo
