@@ -244,4 +244,57 @@ TEST(EffectPlan, RealisedErrorWithinTheEstimateOnRandomScenes)
   EXPECT_EQ(planned, 24);
 }
 
+/// Per-pixel error of a displayed channel (the largest of the three, over B in [0, bg]).
+std::vector<double> PixelErrors(const vo::Image& a, const vo::Image& b, double bg)
+{
+  std::vector<double> e(a.Transmittance.size());
+  for (std::size_t p = 0; p < e.size(); ++p)
+  {
+    vo::Image pa, pb; // one-pixel views, to reuse DisplayedError's definition
+    pa.Radiance.assign(a.Radiance.begin() + 4 * p, a.Radiance.begin() + 4 * p + 4);
+    pa.Transmittance = { a.Transmittance[p] };
+    pb.Radiance.assign(b.Radiance.begin() + 4 * p, b.Radiance.begin() + 4 * p + 4);
+    pb.Transmittance = { b.Transmittance[p] };
+    e[p] = DisplayedError(pa, pb, bg);
+  }
+  return e;
+}
+
+TEST(EffectPlan, PixelEstimatesCoverEveryPixel)
+{
+  std::vector<std::unique_ptr<OwnedScene>> scenes;
+  scenes.push_back(std::make_unique<OwnedScene>(Blob(),
+    Table(0, 1, 64, 0.1, [](double s) { return 0.6 * s * s; }, [](double s) { return s; }), Camera()));
+  scenes.push_back(std::make_unique<OwnedScene>(Blob(),
+    Table(0, 1, 256, 0.1, [](double s) { return std::abs(s - 0.6) < 0.02 ? 0.5 : 0.0; },
+      [](double) { return 1.0; }), Camera()));
+  for (unsigned seed = 100; seed < 106; ++seed)
+  {
+    scenes.push_back(RandomScene(seed, 16, 16, 0.05, 9));
+  }
+  for (const auto& sc : scenes)
+  {
+    vo::RenderSettings requested;
+    const vo::EffectPlan plan = vo::PlanEffects(sc->View, requested, {});
+    const vo::Image img = RenderImage(sc->View, plan.Settings);
+    const std::vector<float> estimate = vo::PixelErrorEstimate(sc->View, plan, img);
+    // The reference's own per-pixel error, from its own step doubling (as in Converged).
+    vo::RenderSettings r = requested;
+    r.EarlyTerminationError = 0;
+    r.SampleDistance = plan.Settings.SampleDistance / 8;
+    const vo::Image ref = RenderImage(sc->View, r);
+    r.SampleDistance *= 2;
+    const std::vector<double> refOwn = PixelErrors(RenderImage(sc->View, r), ref, 1.0);
+    const std::vector<double> err = PixelErrors(img, ref, 1.0);
+    double worstRatio = 0;
+    for (std::size_t p = 0; p < err.size(); ++p)
+    {
+      ASSERT_LE(err[p], estimate[p] + refOwn[p] / 3.0) << "pixel " << p << "\n" << plan.Describe();
+      worstRatio = std::max(worstRatio, err[p] / estimate[p]);
+    }
+    // And not everywhere far above the realised error.
+    EXPECT_GT(worstRatio, 0.01) << plan.Describe();
+  }
+}
+
 } // namespace

@@ -119,22 +119,34 @@ CheckGrid MakeCheckGrid(const Scene& scene, int maxRays)
   return g;
 }
 
-/// Largest change of a displayed channel RGB + T * B between two images, over B in [0, bg].
-double DisplayedDifference(const Image& a, const Image& b, double bg)
+/// Largest change of a displayed channel RGB + T * B of pixel p between two images, over
+/// B in [0, bg].
+double DisplayedDifference(const Image& a, const Image& b, double bg, std::size_t p)
 {
   double d = 0.0;
-  const std::size_t n = a.Transmittance.size();
-  for (std::size_t p = 0; p < n; ++p)
+  const double dt = std::abs(static_cast<double>(a.Transmittance[p]) - b.Transmittance[p]);
+  for (int c = 0; c < 3; ++c)
   {
-    const double dt = std::abs(static_cast<double>(a.Transmittance[p]) - b.Transmittance[p]);
-    for (int c = 0; c < 3; ++c)
-    {
-      const double dl = std::abs(static_cast<double>(a.Radiance[4 * p + c]) - b.Radiance[4 * p + c]);
-      d = std::max(d, dl + bg * dt);
-    }
+    const double dl = std::abs(static_cast<double>(a.Radiance[4 * p + c]) - b.Radiance[4 * p + c]);
+    d = std::max(d, dl + bg * dt);
   }
   return d;
 }
+
+/// The same, the largest over all pixels.
+double DisplayedDifference(const Image& a, const Image& b, double bg)
+{
+  double d = 0.0;
+  for (std::size_t p = 0; p < a.Transmittance.size(); ++p)
+  {
+    d = std::max(d, DisplayedDifference(a, b, bg, p));
+  }
+  return d;
+}
+
+// The midpoint rule is second order: I_h - I = (4/3) (I_h - I_{h/2}) = (I_2h - I_h) / 3
+// asymptotically; the estimates double that for safety.
+constexpr double StepSafety = 2.0;
 
 const char* ModelName(OpticalModel m)
 {
@@ -276,8 +288,7 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   const double stepBudget = rest - plan.TerminationBound;
 
   // Step search on the check grid, coarse to fine from one voxel (coarser steps alias
-  // the trilinear field, whose features are a voxel wide). The midpoint rule is second
-  // order: I_h - I = (4/3) (I_h - I_{h/2}) asymptotically; doubled for safety. The check
+  // the trilinear field, whose features are a voxel wide). The check
   // renders terminate with a negligible error so that termination noise does not pose as
   // step error.
   CheckGrid grid = MakeCheckGrid(scene, request.CheckRays);
@@ -286,7 +297,7 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   check.Jitter = false;
   check.EarlyTerminationError = 1.0e-3 * stepBudget;
   constexpr int finestLevel = 10; // 1/1024 voxel
-  constexpr double richardson = 4.0 / 3.0, safety = 2.0;
+  constexpr double richardson = 4.0 / 3.0;
   Image coarse, fine;
   check.SampleDistance = voxel;
   Render(grid.View, check, coarse, parallelFor);
@@ -297,7 +308,7 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
     check.SampleDistance = 0.5 * h;
     Render(grid.View, check, fine, parallelFor);
     ++plan.CheckRenders;
-    estimate = safety * richardson * DisplayedDifference(coarse, fine, bg);
+    estimate = StepSafety * richardson * DisplayedDifference(coarse, fine, bg);
     if (estimate <= stepBudget)
     {
       break;
@@ -313,6 +324,32 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
     0.0 });
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
   return plan;
+}
+
+std::vector<float> PixelErrorEstimate(
+  const Scene& scene, const EffectPlan& plan, const Image& image, const ParallelFor& parallelFor)
+{
+  const std::size_t n = image.Transmittance.size();
+  if (!(plan.StepErrorEstimate >= 0))
+  {
+    return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());
+  }
+  const double exact = plan.SkippedEffectsBound + plan.TerminationBound;
+  std::vector<float> out(n, static_cast<float>(exact));
+  if (plan.CheckRayCount == 0)
+  {
+    return out; // nothing visible: no step error
+  }
+  RenderSettings doubled = plan.Settings;
+  doubled.SampleDistance *= 2.0;
+  Image coarse;
+  Render(scene, doubled, coarse, parallelFor);
+  const double bg = std::max(plan.Settings.BackgroundRadianceBound, 0.0);
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    out[p] = static_cast<float>(exact + StepSafety * DisplayedDifference(coarse, image, bg, p) / 3.0);
+  }
+  return out;
 }
 
 } // namespace vo

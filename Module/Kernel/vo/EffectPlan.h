@@ -70,4 +70,12 @@ struct EffectPlan
 EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   const EffectPlanRequest& request, const ParallelFor& parallelFor = SerialFor);
 
+/// A per-pixel error estimate of `image`, the render of `scene` with plan.Settings: the
+/// plan's rigorous parts (skipped effects, termination) plus, for the step, twice the
+/// Richardson estimate |I_2h - I_h| / 3 of the pixel's own change when the step is doubled
+/// (one more render at half the samples). One float per pixel, the largest over the
+/// displayed channels; NaN where the plan did not estimate the step.
+std::vector<float> PixelErrorEstimate(const Scene& scene, const EffectPlan& plan,
+  const Image& image, const ParallelFor& parallelFor = SerialFor);
+
 } // namespace vo
