@@ -3,6 +3,7 @@ add_subdirectory(Kernel)
 set(classes
   vtkLevoyClassifier
   vtkLevoyShader
+  vtkOpticalModelEffectPlan
   vtkOpticalModelRayCaster
   vtkOpticalModelVolumeMapper)
 

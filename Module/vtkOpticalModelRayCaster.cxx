@@ -2,6 +2,7 @@
 
 #include "vtkVolumeOpticsInternals.h"
 
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRenderCore.h"
 
 #include "vtkDataSetAttributes.h"
@@ -57,7 +58,8 @@ bool EnclosingClippingRange(vtkCamera* camera, const double bounds[6], double ra
 }
 
 vtkOpticalModelRayCaster::vtkOpticalModelRayCaster()
-  : Core(new vtkOpticalModelRenderCore(this))
+  : LastPlan(vtkOpticalModelEffectPlan::New())
+  , Core(new vtkOpticalModelRenderCore(this))
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
@@ -79,6 +81,7 @@ bool vtkOpticalModelRayCaster::GetReadsInputInPlace() const
 
 vtkOpticalModelRayCaster::~vtkOpticalModelRayCaster()
 {
+  this->LastPlan->Delete();
   this->SetVolumeProperty(nullptr);
   this->SetCamera(nullptr);
   this->SetVolumeMatrix(nullptr);
@@ -127,6 +130,11 @@ int vtkOpticalModelRayCaster::RequestUpdateExtent(
   // about which part of the volume is needed, so ask for all of it.
   vtkVolumeOpticsInternals::RequestWholeInputExtent(inputVector);
   return 1;
+}
+
+vtkOpticalModelEffectPlan* vtkOpticalModelRayCaster::GetLastPlan()
+{
+  return this->LastPlan;
 }
 
 int vtkOpticalModelRayCaster::RequestData(
@@ -200,6 +208,17 @@ int vtkOpticalModelRayCaster::RequestData(
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
     this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control).Segments;
   }
+  this->LastPlan->Reset();
+  std::vector<float> estimate;
+  if (visible && this->Core->PixelErrorEstimate(rays, nullptr, image, estimate))
+  {
+    this->Core->GetLastPlan(this->LastPlan);
+    vtkNew<vtkFloatArray> error;
+    error->SetName("ErrorEstimate");
+    error->SetNumberOfTuples(static_cast<vtkIdType>(w) * h);
+    std::copy(estimate.begin(), estimate.end(), error->GetPointer(0));
+    output->GetPointData()->AddArray(error);
+  }
   std::memcpy(radiance->GetPointer(0), image.Radiance.data(), image.Radiance.size() * sizeof(float));
   std::memcpy(transmittance->GetPointer(0), image.Transmittance.data(),
     image.Transmittance.size() * sizeof(float));
@@ -218,4 +237,6 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "LastPlan:\n";
+  this->LastPlan->PrintSelf(os, indent.GetNextIndent());
 }

@@ -37,6 +37,7 @@
 
 class vtkCamera;
 class vtkMatrix4x4;
+class vtkOpticalModelEffectPlan;
 class vtkOpticalModelRenderCore;
 class vtkVolumeProperty;
 
@@ -83,8 +84,11 @@ public:
    * Rendering settings, with the meaning and values of vtkOpticalModelVolumeMapper's
    * (vtkOpticalModelVolumeMapper::EMISSION_ONLY, ..., FRONT_TO_BACK, ...).
    */
-  vtkSetClampMacro(OpticalModel, int, 0, 2);
+  vtkSetClampMacro(OpticalModel, int, 0, 6);
   vtkGetMacro(OpticalModel, int);
+  void SetOpticalModelToAuto() { this->SetOpticalModel(6); }
+  vtkSetClampMacro(TargetError, double, 1.0e-9, 1.0e3);
+  vtkGetMacro(TargetError, double);
   vtkSetClampMacro(CompositingOrder, int, 0, 1);
   vtkGetMacro(CompositingOrder, int);
   vtkSetMacro(SampleDistance, double); ///< <= 0 (default -1): automatic, as the mapper's
@@ -128,6 +132,14 @@ public:
   vtkGetMacro(BackgroundRadianceBound, double);
   ///@}
 
+  /**
+   * What OpticalModel AUTO (6, see vtkOpticalModelVolumeMapper::AUTO) decided for the last
+   * execution (Valid false if it was not planned). A planned execution also outputs the
+   * point array "ErrorEstimate": per pixel, an estimate of the largest error of a displayed
+   * channel (vtkOpticalModelEffectPlan; it costs one more render at half the samples).
+   */
+  vtkOpticalModelEffectPlan* GetLastPlan();
+
   /** Ray segments integrated in the last execution. */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -152,6 +164,8 @@ protected:
   int OutputSize[2] = { 256, 256 };
   bool ResetClippingRange = true;
   int OpticalModel = 2;
+  double TargetError = 1.0e-3;
+  vtkOpticalModelEffectPlan* LastPlan;
   int CompositingOrder = 0;
   double SampleDistance = -1.0;
   double EarlyTerminationError = 1.0e-3;

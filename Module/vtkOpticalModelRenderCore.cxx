@@ -1,4 +1,5 @@
 #include "vtkOpticalModelRenderCore.h"
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelSceneOptions.h"
 #include "vtkVolumeOpticsInternals.h"
 
@@ -686,7 +687,22 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
 {
   vo::RenderSettings& s = this->Settings;
-  s.Model = static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 2));
+  // AUTO (6) plans each render from the full model of this build's optical models.
+  constexpr int Auto = 6;
+  this->PlanRequested = params.OpticalModel == Auto;
+  s.Model = this->PlanRequested ? vo::OpticalModel::EmissionAbsorption
+                                : static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 2));
+  this->TargetError = params.TargetError;
+  if (this->PlanRequested && !(params.TargetError > 0 && std::isfinite(params.TargetError)))
+  {
+    this->TargetError = 1.0e-3;
+    this->ReportOnce("TargetError", Severity::Error,
+      "TargetError " + Describe(params.TargetError) + " is not finite and positive; using 1e-3.");
+  }
+  else
+  {
+    this->ClearReport("TargetError");
+  }
   s.Order = params.CompositingOrder == 1 ? vo::CompositingOrder::BackToFront
                                          : vo::CompositingOrder::FrontToBack;
   s.Interp = property->GetInterpolationType() == VTK_NEAREST_INTERPOLATION
@@ -764,7 +780,14 @@ void vtkOpticalModelRenderCore::PrintParameters(
   static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
   static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
   static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
-  os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
+  if (p.OpticalModel == 6)
+  {
+    os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ")\n";
+  }
+  else
+  {
+    os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
+  }
   os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
@@ -838,10 +861,9 @@ void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
   std::copy(this->WorldBounds, this->WorldBounds + 6, bounds);
 }
 
-vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
-  vo::Image& image, const vo::RenderControl& control)
+void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float* depth,
+  vo::Scene& scene, vo::RenderSettings& settings) const
 {
-  vo::Scene scene;
   if (this->UseClassified)
   {
     scene.Classified = &this->Classified;
@@ -855,26 +877,79 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   }
   scene.Rays = rays;
   scene.Depth = depth;
-  vo::RenderSettings settings = this->Settings;
+  settings = this->Settings;
   if (this->SceneOptions)
   {
     this->SceneOptions->Apply(scene, settings);
   }
+}
 
-  const vo::ParallelFor smpFor = [](std::int64_t n,
-                                   const std::function<void(std::int64_t, std::int64_t)>& body) {
-    // A call covers one chunk of rows (vo::RenderChunkCount). Up to 8 rows per task: the
-    // kernel walks a task's rows column by column, so neighbouring rays share cached
-    // voxels (2 rows per task made frames 1.2-1.4x slower); at least 4 tasks per chunk to
-    // balance rays of very different cost.
-    const vtkIdType grain = std::clamp<vtkIdType>(static_cast<vtkIdType>(n) / 4, 1, 8);
-    vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
-      [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
-  };
+namespace
+{
+/// vtkSMPTools as the kernel's ParallelFor.
+void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body)
+{
+  // A call covers one chunk of rows (vo::RenderChunkCount). Up to 8 rows per task: the
+  // kernel walks a task's rows column by column, so neighbouring rays share cached
+  // voxels (2 rows per task made frames 1.2-1.4x slower); at least 4 tasks per chunk to
+  // balance rays of very different cost.
+  const vtkIdType grain = std::clamp<vtkIdType>(static_cast<vtkIdType>(n) / 4, 1, 8);
+  vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
+    [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
+}
+} // namespace
 
+vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
+  vo::Image& image, const vo::RenderControl& control)
+{
+  vo::Scene scene;
+  vo::RenderSettings settings;
+  this->MakeScene(rays, depth, scene, settings);
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
-  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
-    [&]() { stats = vo::Render(scene, settings, image, smpFor, control); });
+  this->Planned = false;
+  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
+    if (this->PlanRequested)
+    {
+      vo::EffectPlanRequest request;
+      request.TargetError = this->TargetError;
+      this->LastPlan = vo::PlanEffects(scene, settings, request, SmpFor);
+      this->Planned = true;
+      settings = this->LastPlan.Settings;
+    }
+    stats = vo::Render(scene, settings, image, SmpFor, control);
+  });
   return stats;
+}
+
+void vtkOpticalModelRenderCore::GetLastPlan(vtkOpticalModelEffectPlan* plan) const
+{
+  plan->Reset();
+  if (!this->Planned)
+  {
+    return;
+  }
+  const vo::EffectPlan& p = this->LastPlan;
+  plan->SetPlan(static_cast<int>(p.Settings.Model), p.Settings.SampleDistance,
+    p.Settings.EarlyTerminationError, p.TargetError, p.SkippedEffectsBound, p.TerminationBound,
+    p.StepErrorEstimate, p.EstimatedTotalError, p.Describe());
+  for (const vo::PlannedEffect& e : p.Effects)
+  {
+    plan->AddEffect(e.Name, e.On, e.Why, e.ErrorBound);
+  }
+}
+
+bool vtkOpticalModelRenderCore::PixelErrorEstimate(const vo::PixelRays& rays, const float* depth,
+  const vo::Image& image, std::vector<float>& estimate)
+{
+  if (!this->Planned)
+  {
+    return false;
+  }
+  vo::Scene scene;
+  vo::RenderSettings settings;
+  this->MakeScene(rays, depth, scene, settings);
+  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
+    [&]() { estimate = vo::PixelErrorEstimate(scene, this->LastPlan, image, SmpFor); });
+  return true;
 }

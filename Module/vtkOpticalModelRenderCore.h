@@ -16,6 +16,7 @@
 #ifndef vtkOpticalModelRenderCore_h
 #define vtkOpticalModelRenderCore_h
 
+#include "vo/EffectPlan.h"
 #include "vo/Render.h"
 #include "vtkDataArray.h" // for vtkSmartPointer<vtkDataArray>
 #include "vtkIndent.h"
@@ -31,6 +32,7 @@ class vtkCamera;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkObject;
+class vtkOpticalModelEffectPlan;
 class vtkOpticalModelSceneOptions;
 class vtkVolumeProperty;
 
@@ -38,6 +40,8 @@ class vtkVolumeProperty;
 struct vtkOpticalModelParameters
 {
   int OpticalModel = 2; ///< vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION
+  /// AUTO's target: largest absolute error per channel of the displayed pixel.
+  double TargetError = 1.0e-3;
   int CompositingOrder = 0;
   double SampleDistance = -1.0; ///< world units; <= 0: automatic (AutomaticSampleDistance)
   double EarlyTerminationError = 1.0e-3;
@@ -61,6 +65,7 @@ struct vtkOpticalModelParameters
   {
     vtkOpticalModelParameters p;
     p.OpticalModel = r->GetOpticalModel();
+    p.TargetError = r->GetTargetError();
     p.CompositingOrder = r->GetCompositingOrder();
     p.SampleDistance = r->GetSampleDistance();
     p.EarlyTerminationError = r->GetEarlyTerminationError();
@@ -126,6 +131,14 @@ public:
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
     const vo::RenderControl& control = {});
 
+  /// With OpticalModel AUTO: the plan of the last Render into `plan` (reset if none).
+  void GetLastPlan(vtkOpticalModelEffectPlan* plan) const;
+  /// With OpticalModel AUTO, after Render of `image` with the same rays and depth: the
+  /// per-pixel error estimate (vo::PixelErrorEstimate). False (and nothing written) if the
+  /// last render was not planned.
+  bool PixelErrorEstimate(const vo::PixelRays& rays, const float* depth, const vo::Image& image,
+    std::vector<float>& estimate);
+
   /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
   void SetSceneOptions(vtkOpticalModelSceneOptions* options) { this->SceneOptions = options; }
 
@@ -140,6 +153,10 @@ private:
     vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
   bool PrepareTransferFunction(vtkVolumeProperty* property, int tableSize);
   bool PrepareSettings(vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
+  /// The kernel scene of the prepared volume for these rays, and the settings with the
+  /// scene options applied.
+  void MakeScene(const vo::PixelRays& rays, const float* depth, vo::Scene& scene,
+    vo::RenderSettings& settings) const;
 
   enum class Severity
   {
@@ -177,6 +194,11 @@ private:
   vo::ClassifiedVolume Classified;
   double ClassifiedMaxColour = 1.0;
   vo::RenderSettings Settings;
+  // OpticalModel AUTO: plan each render for TargetError; the last plan.
+  bool PlanRequested = false;
+  double TargetError = 1.0e-3;
+  bool Planned = false;
+  vo::EffectPlan LastPlan;
   int NumberOfThreads = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
   double SmallestWorldSpacing = 1.0;

@@ -1,5 +1,6 @@
 #include "vtkOpticalModelVolumeMapper.h"
 
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRenderCore.h"
 #include "vtkOpticalModelSceneOptions.h"
 
@@ -102,14 +103,23 @@ private:
 vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 
 vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
-  : Core(new vtkOpticalModelRenderCore(this))
+  : LastPlan(vtkOpticalModelEffectPlan::New())
+  , Core(new vtkOpticalModelRenderCore(this))
   , SceneOptions(new vtkOpticalModelSceneOptions(this))
   , Display(new vtkOpticalModelImageDisplay)
   , Frame(new vo::Image)
 {
 }
 
-vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
+vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper()
+{
+  this->LastPlan->Delete();
+}
+
+vtkOpticalModelEffectPlan* vtkOpticalModelVolumeMapper::GetLastPlan()
+{
+  return this->LastPlan;
+}
 
 void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 {
@@ -181,6 +191,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->Core->SetSceneOptions(this->SceneOptions.get());
   const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
   this->LastNumberOfSamples = stats.Segments;
+  this->Core->GetLastPlan(this->LastPlan);
   if (stats.Aborted)
   {
     return; // the window discards this frame
@@ -216,4 +227,6 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << " (interactive factor " << this->InteractiveSampleDistanceFactor << ")\n";
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "LastPlan:\n";
+  this->LastPlan->PrintSelf(os, indent.GetNextIndent());
 }

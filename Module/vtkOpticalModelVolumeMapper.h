@@ -37,6 +37,7 @@
 #include <memory> // for std::unique_ptr
 #include <vector> // for std::vector
 
+class vtkOpticalModelEffectPlan;
 class vtkOpticalModelRenderCore;
 class vtkOpticalModelSceneOptions;
 namespace vo
@@ -57,7 +58,10 @@ public:
   {
     EMISSION_ONLY = 0,
     ABSORPTION_ONLY = 1,
-    EMISSION_ABSORPTION = 2
+    EMISSION_ABSORPTION = 2,
+    /// Planned per render from the scene and TargetError: the cheapest model and
+    /// discretisation that meet it (see vtkOpticalModelEffectPlan, docs/effect-plan.md)
+    AUTO = 6
   };
   enum CompositingOrders
   {
@@ -86,12 +90,27 @@ public:
    * colour * opacity / ScalarOpacityUnitDistance as the light emitted per unit length;
    * ABSORPTION_ONLY ignores colour and attenuates the background.
    */
-  vtkSetClampMacro(OpticalModel, int, EMISSION_ONLY, EMISSION_ABSORPTION);
+  vtkSetClampMacro(OpticalModel, int, EMISSION_ONLY, AUTO);
   vtkGetMacro(OpticalModel, int);
   void SetOpticalModelToEmissionOnly() { this->SetOpticalModel(EMISSION_ONLY); }
   void SetOpticalModelToAbsorptionOnly() { this->SetOpticalModel(ABSORPTION_ONLY); }
   void SetOpticalModelToEmissionAbsorption() { this->SetOpticalModel(EMISSION_ABSORPTION); }
+  void SetOpticalModelToAuto() { this->SetOpticalModel(AUTO); }
   ///@}
+
+  ///@{
+  /**
+   * AUTO's target: the largest absolute error per channel of the displayed pixel
+   * (radiance units; default 1e-3). AUTO chooses the sample distance and the
+   * early-termination error itself: SampleDistance, Traversal, Quadrature and
+   * EarlyTerminationError are not used then.
+   */
+  vtkSetClampMacro(TargetError, double, 1.0e-9, 1.0e3);
+  vtkGetMacro(TargetError, double);
+  ///@}
+
+  /// What AUTO decided for the last render (Valid false if it was not planned).
+  vtkOpticalModelEffectPlan* GetLastPlan();
 
   ///@{
   /** Compositing order along each ray; only front-to-back can terminate rays early. */
@@ -222,6 +241,8 @@ protected:
   ~vtkOpticalModelVolumeMapper() override;
 
   int OpticalModel = EMISSION_ABSORPTION;
+  double TargetError = 1.0e-3;
+  vtkOpticalModelEffectPlan* LastPlan;
   int CompositingOrder = FRONT_TO_BACK;
   double SampleDistance = -1.0;
   double EarlyTerminationError = 1.0e-3;

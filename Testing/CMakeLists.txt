@@ -37,6 +37,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
   Vtk/TestBlendClipCrop.cxx
+  Vtk/TestEffectPlanVtk.cxx
   Vtk/TestProgressAbort.cxx
   Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE

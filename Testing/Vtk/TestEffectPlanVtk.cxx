@@ -1,0 +1,192 @@
+// OpticalModel AUTO on the VTK classes: the plan object, the ray caster's per-pixel
+// "ErrorEstimate" array, the realised error against a converged render of the full model,
+// bad targets, and the mapper in a window.
+#include "VtkTestUtilities.h"
+
+#include "vtkOpticalModelEffectPlan.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
+
+#include "vtkCamera.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace
+{
+using namespace vo_vtk_test;
+
+/// A Gaussian blob on 21^3 points, spacing 0.05 (world box [0, 1]^3), scalars in (0, 1].
+vtkSmartPointer<vtkImageData> Blob()
+{
+  const int n[3] = { 21, 21, 21 };
+  const double spacing[3] = { 0.05, 0.05, 0.05 }, origin[3] = { 0, 0, 0 };
+  return MakeImage(n, spacing, origin, [](double x, double y, double z) {
+    return std::exp(-6.0 * ((x - 0.5) * (x - 0.5) + (y - 0.45) * (y - 0.45) + (z - 0.5) * (z - 0.5)));
+  });
+}
+
+vtkSmartPointer<vtkCamera> View()
+{
+  auto cam = vtkSmartPointer<vtkCamera>::New();
+  cam->SetFocalPoint(0.5, 0.5, 0.5);
+  cam->SetPosition(0.9, 0.2, 3.2);
+  cam->SetViewUp(0, 1, 0);
+  cam->SetViewAngle(30);
+  return cam;
+}
+
+vtkSmartPointer<vtkOpticalModelRayCaster> Caster(vtkImageData* image, vtkVolumeProperty* p)
+{
+  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  rc->SetInputData(image);
+  rc->SetVolumeProperty(p);
+  rc->SetCamera(View());
+  rc->SetOutputSize(32, 32);
+  return rc;
+}
+
+/// Largest error of a displayed channel RGB + T B, B in {0, 1} (the caster's default
+/// BackgroundRadianceBound), pixel by pixel.
+std::vector<double> PixelErrors(const Output& a, const Output& b)
+{
+  std::vector<double> e(a.T.size());
+  for (std::size_t p = 0; p < e.size(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      const double d = double(a.Rgba[4 * p + c]) - b.Rgba[4 * p + c];
+      const double dt = double(a.T[p]) - b.T[p];
+      e[p] = std::max(e[p], std::max(std::abs(d), std::abs(d + dt)));
+    }
+  }
+  return e;
+}
+
+TEST(EffectPlanVtk, RayCasterAutoMeetsItsEstimateEveryPixel)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  rc->SetOpticalModelToAuto();
+  rc->SetTargetError(1e-3);
+  const Output planned = Execute(rc);
+  vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+  ASSERT_TRUE(plan->GetValid());
+  EXPECT_EQ(plan->GetOpticalModel(), vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  EXPECT_LE(plan->GetEstimatedTotalError(), 1e-3) << plan->GetDescription();
+  EXPECT_GT(plan->GetNumberOfEffects(), 0);
+  auto* estimate =
+    vtkFloatArray::SafeDownCast(rc->GetOutput()->GetPointData()->GetArray("ErrorEstimate"));
+  ASSERT_NE(estimate, nullptr);
+  ASSERT_EQ(estimate->GetNumberOfTuples(), 32 * 32);
+
+  // Converged: the full model at an eighth of the planned step, no termination; its own
+  // error from doubling its step (second order: a third of the change) is allowed for.
+  auto ref = Caster(image, prop);
+  ref->SetEarlyTerminationError(0);
+  ref->SetSampleDistance(plan->GetSampleDistance() / 8);
+  const Output converged = Execute(ref);
+  ref->SetSampleDistance(plan->GetSampleDistance() / 4);
+  const std::vector<double> refOwn = PixelErrors(Execute(ref), converged);
+  const std::vector<double> err = PixelErrors(planned, converged);
+  for (std::size_t p = 0; p < err.size(); ++p)
+  {
+    const float e = estimate->GetValue(static_cast<vtkIdType>(p));
+    ASSERT_TRUE(std::isfinite(e) && e >= 0);
+    ASSERT_LE(err[p], e + refOwn[p] / 3.0) << "pixel " << p << "\n" << plan->GetDescription();
+    ASSERT_LE(err[p], plan->GetEstimatedTotalError() + refOwn[p] / 3.0);
+  }
+  std::ostringstream printed;
+  rc->Print(printed);
+  EXPECT_NE(printed.str().find("sampling step"), std::string::npos) << printed.str();
+}
+
+TEST(EffectPlanVtk, DarkMediumIsPlannedAsAbsorptionOnly)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 0, 0, 0 } }, { 1, { 0, 0, 0 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  rc->SetOpticalModelToAuto();
+  Execute(rc);
+  vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+  ASSERT_TRUE(plan->GetValid());
+  EXPECT_EQ(plan->GetOpticalModel(), vtkOpticalModelVolumeMapper::ABSORPTION_ONLY);
+  bool emissionSkipped = false;
+  for (int i = 0; i < plan->GetNumberOfEffects(); ++i)
+  {
+    if (std::string(plan->GetEffectName(i)) == "emission")
+    {
+      emissionSkipped = !plan->GetEffectOn(i) && plan->GetEffectErrorBound(i) == 0.0;
+    }
+  }
+  EXPECT_TRUE(emissionSkipped) << plan->GetDescription();
+}
+
+TEST(EffectPlanVtk, FixedModelsAreNotPlanned)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 1, 1 } }, { 1, { 1, 1, 1 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  rc->SetOpticalModelToAuto();
+  Execute(rc);
+  ASSERT_TRUE(rc->GetLastPlan()->GetValid());
+  rc->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  Execute(rc);
+  EXPECT_FALSE(rc->GetLastPlan()->GetValid());
+  EXPECT_EQ(rc->GetOutput()->GetPointData()->GetArray("ErrorEstimate"), nullptr);
+}
+
+TEST(EffectPlanVtk, NonFiniteTargetIsReportedAndReplaced)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 1, 1 } }, { 1, { 1, 1, 1 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  MessageLog log(rc);
+  rc->SetOpticalModelToAuto();
+  rc->SetTargetError(std::numeric_limits<double>::quiet_NaN());
+  const Output o = Execute(rc);
+  EXPECT_TRUE(log.Has("TargetError")) << log.All();
+  EXPECT_TRUE(AllFinite(o));
+  EXPECT_EQ(rc->GetLastPlan()->GetTargetError(), 1e-3);
+}
+
+TEST(EffectPlanVtk, MapperAutoInAWindow)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
+  vtkNew<vtkOpticalModelVolumeMapper> mapper;
+  mapper->SetInputData(image);
+  mapper->SetOpticalModelToAuto();
+  mapper->SetTargetError(1e-2);
+  vtkNew<vtkVolume> volume;
+  volume->SetMapper(mapper);
+  volume->SetProperty(prop);
+  vtkNew<vtkRenderer> ren;
+  ren->AddVolume(volume);
+  ren->SetActiveCamera(View());
+  vtkNew<vtkRenderWindow> win;
+  win->SetOffScreenRendering(1);
+  win->AddRenderer(ren);
+  win->SetSize(48, 48);
+  win->Render();
+  vtkOpticalModelEffectPlan* plan = mapper->GetLastPlan();
+  ASSERT_TRUE(plan->GetValid());
+  EXPECT_EQ(plan->GetTargetError(), 1e-2);
+  EXPECT_LE(plan->GetEstimatedTotalError(), 1e-2) << plan->GetDescription();
+  std::ostringstream printed;
+  mapper->Print(printed);
+  EXPECT_NE(printed.str().find("LastPlan"), std::string::npos);
+}
+
+} // namespace
