@@ -49,3 +49,13 @@ add_subdirectory(Render)
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)
 add_subdirectory(Comparison)
+
+# What the effect plan (OpticalModel AUTO) chooses on real scenes, and at what cost and
+# error (docs/effect-plan.md).
+add_executable(volumeoptics-effect-plan-study EffectPlan/EffectPlanStudy.cxx
+  AccuracyStudy/StudyScenes.cxx)
+target_include_directories(volumeoptics-effect-plan-study PRIVATE AccuracyStudy)
+target_link_libraries(volumeoptics-effect-plan-study PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+vtk_module_autoinit(TARGETS volumeoptics-effect-plan-study
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)

@@ -208,11 +208,15 @@ int vtkOpticalModelRayCaster::RequestData(
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
     this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control).Segments;
   }
-  this->LastPlan->Reset();
-  std::vector<float> estimate;
-  if (visible && this->Core->PixelErrorEstimate(rays, nullptr, image, estimate))
+  this->Core->GetLastPlan(this->LastPlan);
+  if (!visible)
   {
-    this->Core->GetLastPlan(this->LastPlan);
+    this->LastPlan->Reset(); // a plan of an earlier execution
+  }
+  std::vector<float> estimate;
+  if (visible && this->ComputeErrorEstimate &&
+    this->Core->PixelErrorEstimate(rays, nullptr, image, estimate))
+  {
     vtkNew<vtkFloatArray> error;
     error->SetName("ErrorEstimate");
     error->SetNumberOfTuples(static_cast<vtkIdType>(w) * h);
@@ -237,6 +241,7 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "ComputeErrorEstimate: " << (this->ComputeErrorEstimate ? "On" : "Off") << "\n";
   os << indent << "LastPlan:\n";
   this->LastPlan->PrintSelf(os, indent.GetNextIndent());
 }

@@ -135,10 +135,14 @@ public:
   /**
    * What OpticalModel AUTO (6, see vtkOpticalModelVolumeMapper::AUTO) decided for the last
    * execution (Valid false if it was not planned). A planned execution also outputs the
-   * point array "ErrorEstimate": per pixel, an estimate of the largest error of a displayed
-   * channel (vtkOpticalModelEffectPlan; it costs one more render at half the samples).
+   * point array "ErrorEstimate" unless ComputeErrorEstimate is off (default on): per pixel,
+   * an estimate of the largest error of a displayed channel (see vtkOpticalModelEffectPlan;
+   * it costs one more render at half the samples).
    */
   vtkOpticalModelEffectPlan* GetLastPlan();
+  vtkSetMacro(ComputeErrorEstimate, bool);
+  vtkGetMacro(ComputeErrorEstimate, bool);
+  vtkBooleanMacro(ComputeErrorEstimate, bool);
 
   /** Ray segments integrated in the last execution. */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
@@ -166,6 +170,7 @@ protected:
   int OpticalModel = 2;
   double TargetError = 1.0e-3;
   vtkOpticalModelEffectPlan* LastPlan;
+  bool ComputeErrorEstimate = true;
   int CompositingOrder = 0;
   double SampleDistance = -1.0;
   double EarlyTerminationError = 1.0e-3;

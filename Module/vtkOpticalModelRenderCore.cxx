@@ -918,6 +918,10 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
       settings = this->LastPlan.Settings;
     }
     stats = vo::Render(scene, settings, image, SmpFor, control);
+    if (this->Planned)
+    {
+      vo::SettleTermination(this->LastPlan, scene, image);
+    }
   });
   return stats;
 }

@@ -326,6 +326,40 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   return plan;
 }
 
+namespace
+{
+/// Whether pixel p's ray may have been stopped early: its transmittance reached the cutoff
+/// (the float pixel compared with a margin of float rounding).
+bool MayHaveStopped(const Image& image, std::size_t p, double cutoff)
+{
+  return image.Transmittance[p] <= cutoff * (1.0 + 1.0e-6);
+}
+
+double CutoffOf(const EffectPlan& plan, const Scene& scene)
+{
+  return TerminationTransmittance(plan.Settings.EarlyTerminationError,
+    scene.TransferFunction->MaxSourceRadiance(), plan.Settings.BackgroundRadianceBound);
+}
+} // namespace
+
+void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
+{
+  if (!(plan.StepErrorEstimate >= 0) || plan.TerminationBound == 0 || !scene.TransferFunction)
+  {
+    return;
+  }
+  const double cutoff = CutoffOf(plan, scene);
+  for (std::size_t p = 0; p < image.Transmittance.size(); ++p)
+  {
+    if (MayHaveStopped(image, p, cutoff))
+    {
+      return;
+    }
+  }
+  plan.TerminationBound = 0.0;
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.StepErrorEstimate;
+}
+
 std::vector<float> PixelErrorEstimate(
   const Scene& scene, const EffectPlan& plan, const Image& image, const ParallelFor& parallelFor)
 {
@@ -334,20 +368,48 @@ std::vector<float> PixelErrorEstimate(
   {
     return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());
   }
-  const double exact = plan.SkippedEffectsBound + plan.TerminationBound;
-  std::vector<float> out(n, static_cast<float>(exact));
+  const double cutoff = CutoffOf(plan, scene);
+  auto exact = [&](std::size_t p) {
+    return plan.SkippedEffectsBound + (MayHaveStopped(image, p, cutoff) ? plan.TerminationBound : 0.0);
+  };
+  std::vector<float> out(n);
   if (plan.CheckRayCount == 0)
   {
-    return out; // nothing visible: no step error
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      out[p] = static_cast<float>(exact(p)); // nothing visible: no step error
+    }
+    return out;
   }
   RenderSettings doubled = plan.Settings;
   doubled.SampleDistance *= 2.0;
   Image coarse;
   Render(scene, doubled, coarse, parallelFor);
   const double bg = std::max(plan.Settings.BackgroundRadianceBound, 0.0);
+  // A pixel's own change can vanish where its error changes sign between the two steps;
+  // the error varies smoothly across pixels, so the largest change of the 3 x 3
+  // neighbourhood is taken.
+  const int w = image.Width, h = image.Height;
+  std::vector<double> change(n);
   for (std::size_t p = 0; p < n; ++p)
   {
-    out[p] = static_cast<float>(exact + StepSafety * DisplayedDifference(coarse, image, bg, p) / 3.0);
+    change[p] = DisplayedDifference(coarse, image, bg, p);
+  }
+  for (int y = 0; y < h; ++y)
+  {
+    for (int x = 0; x < w; ++x)
+    {
+      double c = 0.0;
+      for (int j = std::max(y - 1, 0); j <= std::min(y + 1, h - 1); ++j)
+      {
+        for (int i = std::max(x - 1, 0); i <= std::min(x + 1, w - 1); ++i)
+        {
+          c = std::max(c, change[static_cast<std::size_t>(j) * w + i]);
+        }
+      }
+      const std::size_t p = static_cast<std::size_t>(y) * w + x;
+      out[p] = static_cast<float>(exact(p) + StepSafety * c / 3.0);
+    }
   }
   return out;
 }

@@ -70,10 +70,16 @@ struct EffectPlan
 EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   const EffectPlanRequest& request, const ParallelFor& parallelFor = SerialFor);
 
+/// After `image` was rendered with plan.Settings: early termination cost nothing where no ray
+/// stopped early, i.e. where a pixel's transmittance stayed above the cutoff. If no pixel
+/// reached it, TerminationBound becomes 0 and EstimatedTotalError shrinks accordingly.
+void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image);
+
 /// A per-pixel error estimate of `image`, the render of `scene` with plan.Settings: the
-/// plan's rigorous parts (skipped effects, termination) plus, for the step, twice the
-/// Richardson estimate |I_2h - I_h| / 3 of the pixel's own change when the step is doubled
-/// (one more render at half the samples). One float per pixel, the largest over the
+/// plan's rigorous parts (skipped effects; termination where the pixel's ray may have
+/// stopped early) plus, for the step, twice the
+/// Richardson estimate |I_2h - I_h| / 3 of the largest change in the pixel's 3 x 3
+/// neighbourhood when the step is doubled (one more render at half the samples). One float per pixel, the largest over the
 /// displayed channels; NaN where the plan did not estimate the step.
 std::vector<float> PixelErrorEstimate(const Scene& scene, const EffectPlan& plan,
   const Image& image, const ParallelFor& parallelFor = SerialFor);

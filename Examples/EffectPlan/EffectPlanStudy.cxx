@@ -1,0 +1,287 @@
+// What the effect plan (OpticalModel AUTO) decides on real scenes, what it costs and what
+// error it realises: for each scene and target error, the plan chosen, the time of a frame
+// under AUTO (plan included), the time of the same settings set by hand (the plan's
+// overhead), the time of the full model at a converged setting, the realised error against
+// that converged render, and the plan's estimate. Writes a Markdown table (stdout and
+// --out FILE) and a CSV beside it. Window-free (vtkOpticalModelRayCaster).
+//
+//   volumeoptics-effect-plan-study [--data DIR] [--out docs/effect-plan-table.md]
+//                                  [--size 256] [--threads 2] [--repeats 3]
+#include "CTHeadScene.h"
+#include "StudyScenes.h"
+
+#include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkOpticalModelEffectPlan.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkPointData.h"
+#include "vtkVolumeProperty.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <sstream>
+
+namespace
+{
+
+struct StudyScene
+{
+  std::string Name;
+  vtkSmartPointer<vtkImageData> Volume;
+  vtkSmartPointer<vtkVolumeProperty> Property;
+  vtkNew<vtkCamera> Camera;
+  double Voxel = 1; ///< smallest spacing, world units
+};
+
+/// The CT head's bone seen as an X-ray plate: opacity of the standard TF, colour black.
+vtkSmartPointer<vtkVolumeProperty> DarkCopy(vtkVolumeProperty* p)
+{
+  auto dark = vtkSmartPointer<vtkVolumeProperty>::New();
+  dark->DeepCopy(p);
+  vtkNew<vtkColorTransferFunction> black;
+  black->AddRGBPoint(-1024, 0, 0, 0);
+  black->AddRGBPoint(3000, 0, 0, 0);
+  dark->SetColor(black);
+  return dark;
+}
+
+/// A procedural cloud: a sum of Gaussian puffs on 96^3 points, spacing 1, a faint white
+/// haze (opacity up to 0.004 per voxel) -- optically thin.
+vtkSmartPointer<vtkImageData> Cloud()
+{
+  auto img = vtkSmartPointer<vtkImageData>::New();
+  const int n = 96;
+  img->SetDimensions(n, n, n);
+  vtkNew<vtkFloatArray> s;
+  s->SetNumberOfTuples(img->GetNumberOfPoints());
+  const double puffs[6][4] = { { 40, 48, 50, 14 }, { 58, 46, 44, 12 }, { 48, 56, 52, 10 },
+    { 30, 44, 46, 9 }, { 66, 52, 54, 9 }, { 50, 40, 40, 11 } };
+  vtkIdType id = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i, ++id)
+      {
+        double v = 0;
+        for (const auto& p : puffs)
+        {
+          const double r2 = (i - p[0]) * (i - p[0]) + (j - p[1]) * (j - p[1]) + (k - p[2]) * (k - p[2]);
+          v += std::exp(-r2 / (2 * p[3] * p[3]));
+        }
+        s->SetValue(id, static_cast<float>(std::min(v, 1.0)));
+      }
+  img->GetPointData()->SetScalars(s);
+  return img;
+}
+
+vtkSmartPointer<vtkVolumeProperty> CloudProperty(double maxOpacity)
+{
+  auto p = vtkSmartPointer<vtkVolumeProperty>::New();
+  vtkNew<vtkPiecewiseFunction> o;
+  o->AddPoint(0, 0);
+  o->AddPoint(0.2, 0);
+  o->AddPoint(1, maxOpacity);
+  vtkNew<vtkColorTransferFunction> c;
+  c->AddRGBPoint(0, 0.8, 0.85, 0.95);
+  c->AddRGBPoint(1, 1, 1, 1);
+  p->SetScalarOpacity(o);
+  p->SetColor(c);
+  p->SetScalarOpacityUnitDistance(1);
+  p->SetInterpolationTypeToLinear();
+  return p;
+}
+
+void CloudCamera(vtkCamera* cam)
+{
+  cam->SetFocalPoint(47.5, 47.5, 47.5);
+  cam->SetPosition(47.5 + 60, 47.5 - 150, 47.5 + 70);
+  cam->SetViewUp(0, 0, 1);
+  cam->SetViewAngle(30);
+}
+
+vtkSmartPointer<vtkOpticalModelRayCaster> Caster(const StudyScene& s, int size, int threads)
+{
+  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  rc->SetInputData(s.Volume);
+  rc->SetVolumeProperty(s.Property);
+  rc->SetCamera(s.Camera);
+  rc->SetOutputSize(size, size);
+  rc->SetNumberOfThreads(threads);
+  return rc;
+}
+
+/// Median time of `repeats` executions (each forced by Modified), ms.
+double TimeMs(vtkOpticalModelRayCaster* rc, int repeats)
+{
+  std::vector<double> t;
+  for (int r = 0; r < repeats; ++r)
+  {
+    rc->Modified();
+    const double t0 = voex::NowMs();
+    rc->Update();
+    t.push_back(voex::NowMs() - t0);
+  }
+  return voex::Median(t);
+}
+
+/// Largest error of a displayed channel RGB + T B over B in [0, 1], over all pixels.
+double MaxDisplayedError(const voex::FloatImage& a, const voex::FloatImage& b)
+{
+  double worst = 0;
+  for (std::size_t p = 0; p < a.Transmittance.size(); ++p)
+  {
+    const double dt = double(a.Transmittance[p]) - b.Transmittance[p];
+    for (int c = 0; c < 3; ++c)
+    {
+      const double d = double(a.Rgb[3 * p + c]) - b.Rgb[3 * p + c];
+      worst = std::max(worst, std::max(std::abs(d), std::abs(d + dt)));
+    }
+  }
+  return worst;
+}
+
+const char* ModelName(int m)
+{
+  static const char* names[] = { "emission only", "absorption only", "emission + absorption" };
+  return m >= 0 && m <= 2 ? names[m] : "?";
+}
+
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  voex::Options opt(argc, argv);
+  if (!opt.CheckKnown({ "data", "out", "size", "threads", "repeats" }))
+  {
+    return 2;
+  }
+  const std::string data = opt.Get("data", voex::DefaultDataDirectory());
+  const std::string out = opt.Get("out", "");
+  const int size = opt.GetInt("size", 256), threads = opt.GetInt("threads", 2);
+  const int repeats = opt.GetInt("repeats", 3);
+
+  std::vector<std::unique_ptr<StudyScene>> scenes;
+  auto ct = voex::ReadCTHead(data);
+  if (ct)
+  {
+    auto s = std::make_unique<StudyScene>();
+    s->Name = "CT head, skin and bone";
+    s->Volume = ct;
+    s->Property = voex::MakeCTHeadProperty();
+    voex::SetupCTHeadCamera(s->Camera, ct);
+    s->Voxel = 0.9570312;
+    auto dark = std::make_unique<StudyScene>();
+    dark->Name = "CT head, black (an X-ray)";
+    dark->Volume = ct;
+    dark->Property = DarkCopy(s->Property);
+    voex::SetupCTHeadCamera(dark->Camera, ct);
+    dark->Voxel = s->Voxel;
+    scenes.push_back(std::move(s));
+    scenes.push_back(std::move(dark));
+  }
+  auto mri = vostudy::mri::ReadVolume(data);
+  if (mri)
+  {
+    auto s = std::make_unique<StudyScene>();
+    s->Name = "MRI head";
+    s->Volume = mri;
+    s->Property = vostudy::mri::MakeProperty();
+    vostudy::mri::SetupCamera(s->Camera, mri);
+    scenes.push_back(std::move(s));
+  }
+  for (double alpha : { 0.0002, 0.05 })
+  {
+    auto s = std::make_unique<StudyScene>();
+    s->Name = alpha < 0.001 ? "cloud, thin haze" : "cloud, dense";
+    s->Volume = Cloud();
+    s->Property = CloudProperty(alpha);
+    CloudCamera(s->Camera);
+    scenes.push_back(std::move(s));
+  }
+
+  std::ostringstream md, csv;
+  md << "Machine: " << voex::CpuModel() << ", " << voex::LogicalCpuCount() << " CPUs, load "
+     << voex::LoadAverage() << "; VTK " << voex::VtkVersion() << "; " << size << " x " << size
+     << ", " << threads << " threads, median of " << repeats << ".\n\n";
+  md << "| scene | target | model chosen | step (voxels) | AUTO ms | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  csv << "scene,target,model,step_voxels,auto_ms,by_hand_ms,converged_ms,realised,estimate\n";
+  const std::vector<double> targets = { 1e-2, 1e-3, 1e-4 };
+  for (const auto& s : scenes)
+  {
+    struct Planned
+    {
+      double Target, AutoMs, HandMs;
+      int Model;
+      double Step, Estimate;
+      std::string Description;
+      voex::FloatImage Image;
+    };
+    std::vector<Planned> rows;
+    double finest = s->Voxel / 32;
+    for (double target : targets)
+    {
+      auto rc = Caster(*s, size, threads);
+      rc->SetOpticalModelToAuto();
+      rc->SetTargetError(target);
+      rc->ComputeErrorEstimateOff(); // the frame as a mapper renders it
+      Planned r;
+      r.Target = target;
+      r.AutoMs = TimeMs(rc, repeats);
+      vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+      r.Model = plan->GetOpticalModel();
+      r.Step = plan->GetSampleDistance();
+      r.Estimate = plan->GetEstimatedTotalError();
+      r.Description = plan->GetDescription();
+      r.Image = voex::FromRayCasterOutput(rc->GetOutput());
+      auto hand = Caster(*s, size, threads);
+      hand->SetOpticalModel(r.Model);
+      hand->SetSampleDistance(r.Step);
+      hand->SetEarlyTerminationError(plan->GetEarlyTerminationError());
+      r.HandMs = TimeMs(hand, repeats);
+      finest = std::min(finest, r.Step / 4);
+      rows.push_back(std::move(r));
+    }
+    // The converged full model: emission + absorption, midpoint at a quarter of the finest
+    // planned step (at most 1/32 voxel), no termination; its own error by step doubling
+    // (second order: a third of the change) is printed beside it.
+    auto ref = Caster(*s, size, threads);
+    ref->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+    ref->SetSampleDistance(finest);
+    ref->SetEarlyTerminationError(0);
+    const double refMs = TimeMs(ref, 1);
+    const voex::FloatImage converged = voex::FromRayCasterOutput(ref->GetOutput());
+    ref->SetSampleDistance(2 * finest);
+    ref->Update();
+    const double refOwn = MaxDisplayedError(voex::FromRayCasterOutput(ref->GetOutput()), converged) / 3;
+    for (const Planned& r : rows)
+    {
+      const double realised = MaxDisplayedError(r.Image, converged);
+      char row[512];
+      std::snprintf(row, sizeof row,
+        "| %s | %g | %s | %.3g | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f |\n",
+        s->Name.c_str(), r.Target, ModelName(r.Model), r.Step / s->Voxel, r.AutoMs, r.HandMs,
+        refMs, finest / s->Voxel, refOwn, realised, r.Estimate, realised > 0 ? r.Estimate / realised : 0.0);
+      md << row;
+      csv << '"' << s->Name << "\"," << r.Target << ',' << ModelName(r.Model) << ','
+          << r.Step / s->Voxel << ',' << r.AutoMs << ',' << r.HandMs << ',' << refMs << ','
+          << realised << ',' << r.Estimate << "\n";
+      std::cout << s->Name << " @ " << r.Target << ":\n" << r.Description << std::flush;
+    }
+  }
+  std::cout << "\n" << md.str();
+  if (!out.empty())
+  {
+    std::ofstream(out) << md.str();
+    std::ofstream(out + ".csv") << csv.str();
+  }
+  return 0;
+}
