@@ -13,7 +13,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestNumericalRobustness.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
-  Kernel/TestTraversals.cxx)
+  Kernel/TestTraversals.cxx
+  Kernel/TestAnalytic.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
 # VOLUMEOPTICS_TEST_SIMD=0 runs the suite on the scalar path (Kernel/ScalarPathSwitch.cxx):

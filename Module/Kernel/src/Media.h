@@ -3,6 +3,7 @@
 #pragma once
 
 #include "Batch.h"
+#include "Preintegration.h"
 #include "vo/Render.h"
 
 #include <algorithm>
@@ -83,88 +84,6 @@ SegmentOptics TrapezoidOptics(const MediumSample& a, const MediumSample& b, doub
         }
       }
     }
-  }
-  return s;
-}
-
-/// 8-point Gauss-Legendre rule on [0, 1]: exact for polynomials of degree 15; on the
-/// smooth integrands below (a quadratic times e^-tau with tau <= 1 per part) its error is
-/// below 1e-20 relative, i.e. double rounding.
-struct GaussLegendre8
-{
-  static constexpr double X[8] = { 0.019855071751231856, 0.10166676129318664,
-    0.2372337950418355, 0.4082826787521751, 0.5917173212478249, 0.7627662049581645,
-    0.8983332387068134, 0.9801449282487681 };
-  static constexpr double W[8] = { 0.05061426814518813, 0.11119051722668724,
-    0.15685332293894363, 0.18134189168918100, 0.18134189168918100, 0.15685332293894363,
-    0.11119051722668724, 0.05061426814518813 };
-};
-
-/// Exact optics of a piece of length l along which extinction, glow and colour vary
-/// linearly from m0 to m1 (pre-integration on the fly). tau is quadratic in closed form;
-/// the emission integral int sigma c e^-tau is split where tau reaches 1, 2, ... (up to
-/// 40: beyond, e^-40 < 5e-18 of the source is left) and each part integrated by
-/// Gauss-Legendre.
-template <OpticalModel M>
-SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, double l)
-{
-  SegmentOptics out;
-  if constexpr (M == OpticalModel::EmissionOnly)
-  {
-    // int_0^1 (g0 + dg u)(c0 + dc u) du, exactly.
-    const double g0 = m0.Glow, dg = static_cast<double>(m1.Glow) - m0.Glow;
-    for (int c = 0; c < 3; ++c)
-    {
-      const double c0 = m0.Color[c], dc = static_cast<double>(m1.Color[c]) - m0.Color[c];
-      out.Radiance[c] = SaturatedFloat(l * (g0 * c0 + 0.5 * (g0 * dc + c0 * dg) + dg * dc / 3.0));
-    }
-    return out;
-  }
-  const double s0 = m0.Extinction, ds = static_cast<double>(m1.Extinction) - m0.Extinction;
-  const double qa = ds / (2.0 * l); // tau(x) = s0 x + qa x^2, increasing since sigma >= 0
-  auto tau = [&](double x) { return x * (s0 + qa * x); };
-  const double total = tau(l);
-  out.Transmittance = std::exp(-total);
-  out.Opacity = -std::expm1(-total);
-  if constexpr (M == OpticalModel::EmissionAbsorption)
-  {
-    double L[3] = { 0, 0, 0 };
-    const int parts = static_cast<int>(std::min(std::ceil(total), 40.0));
-    double x0 = 0;
-    for (int k = 1; k <= std::max(parts, 1); ++k)
-    {
-      // Where tau = k, in the cancellation-free root of qa x^2 + s0 x - k = 0.
-      const double disc = std::max(s0 * s0 + 4.0 * qa * k, 0.0); // >= 0 up to rounding
-      const double x1 = (k >= parts) ? l : std::min(2.0 * k / (s0 + std::sqrt(disc)), l);
-      const double h = x1 - x0;
-      for (int g = 0; g < 8; ++g)
-      {
-        const double x = x0 + h * GaussLegendre8::X[g], u = x / l;
-        const double w = h * GaussLegendre8::W[g] * (s0 + ds * u) * std::exp(-tau(x));
-        for (int c = 0; c < 3; ++c)
-        {
-          L[c] += w * (m0.Color[c] + (static_cast<double>(m1.Color[c]) - m0.Color[c]) * u);
-        }
-      }
-      x0 = x1;
-    }
-    for (int c = 0; c < 3; ++c)
-    {
-      out.Radiance[c] = SaturatedFloat(L[c]);
-    }
-  }
-  return out;
-}
-
-/// Light through `first` then `second` (in ray order), as one piece.
-inline SegmentOptics Then(const SegmentOptics& first, const SegmentOptics& second)
-{
-  SegmentOptics s;
-  s.Transmittance = first.Transmittance * second.Transmittance;
-  s.Opacity = first.Opacity + first.Transmittance * second.Opacity;
-  for (int c = 0; c < 3; ++c)
-  {
-    s.Radiance[c] = SaturatedFloat(first.Radiance[c] + first.Transmittance * second.Radiance[c]);
   }
   return s;
 }
@@ -323,9 +242,9 @@ public:
     return s;
   }
   /// The analytic integrator: the scalar taken linear between the piece's ends pa and pb,
-  /// the piece split where it crosses TF table entries, so that on every sub-piece the
-  /// medium is linear and LinearPieceOptics is exact. Exact for fields linear along the
-  /// piece (linear fields; axis-aligned rays in cells of a trilinear one).
+  /// the table integrated along it by PreintegratedOptics (exact when the piece crosses
+  /// few table entries, bounded cost and error otherwise). Exact for fields linear along
+  /// the piece (linear fields; axis-aligned rays in cells of a trilinear one) up to that.
   SegmentOptics Analytic(const float pa[3], const float pb[3], double length) const
   {
     const float sa = this->Volume.template Scalar<I>(pa), sb = this->Volume.template Scalar<I>(pb);
@@ -333,35 +252,7 @@ public:
     {
       return {}; // a piece touching a NaN voxel is empty space
     }
-    const double xa = this->Tf.Coordinate(sa), xb = this->Tf.Coordinate(sb);
-    SegmentOptics total;
-    double u0 = 0;
-    MediumSample m0 = this->Tf.AtCoordinate(static_cast<float>(xa));
-    auto piece = [&](double x, double u1) {
-      const MediumSample m1 = this->Tf.AtCoordinate(static_cast<float>(x));
-      if (u1 > u0)
-      {
-        total = Then(total, LinearPieceOptics<M>(m0, m1, (u1 - u0) * length));
-      }
-      m0 = m1;
-      u0 = u1;
-    };
-    if (xa < xb)
-    {
-      for (double node = std::floor(xa) + 1; node < xb; ++node)
-      {
-        piece(node, (node - xa) / (xb - xa));
-      }
-    }
-    else if (xa > xb)
-    {
-      for (double node = std::ceil(xa) - 1; node > xb; --node)
-      {
-        piece(node, (xa - node) / (xa - xb));
-      }
-    }
-    piece(xb, 1.0);
-    return total;
+    return PreintegratedOptics<M>(this->Tf, this->Tf.Coordinate(sa), this->Tf.Coordinate(sb), length);
   }
 
   /// Whether scalars in [lo, hi] can meet a TF entry of nonzero extinction, counting the

@@ -84,6 +84,22 @@ struct MediumSample
   float Color[3] = { 0.f, 0.f, 0.f }; ///< colour TF value: source radiance of the medium
 };
 
+/// Integrals of a table's linearly interpolated medium over its coordinate x (entries one
+/// apart), from entry 0 to some x: what the analytic quadrature needs to know the optical
+/// depth and the source of a piece crossing many entries at a bounded cost.
+struct TableIntegral
+{
+  double Depth = 0;                ///< int sigma dx: optical depth per world unit of path per entry
+  double Source[3] = { 0, 0, 0 };  ///< int sigma c dx (emission + absorption source), same units
+  double Emission[3] = { 0, 0, 0 }; ///< int g c dx (emission-only source), same units
+
+  /// The integrals over [w0, w1] (0 <= w0 <= w1 <= 1) of the entry interval from a to b,
+  /// exactly (polynomials of degree <= 3), computed from w0 (no difference of two).
+  static TableIntegral OfInterval(const MediumSample& a, const MediumSample& b, double w0, double w1);
+  /// This plus the integrals over [0, w] of the interval from a to b.
+  TableIntegral Plus(const MediumSample& a, const MediumSample& b, double w) const;
+};
+
 /// A colour and a scalar-opacity transfer function sampled at N equidistant scalar
 /// values over [lo, hi], converted to physical units.
 ///
@@ -114,7 +130,20 @@ public:
   double Hi() const { return this->RangeHi; }
   double UnitDistance() const { return this->Unit; }
   const MediumSample& Entry(int i) const { return this->Medium[i]; }
-
+  /// The integrals from coordinate 0 to entry i (see TableIntegral), summed in double
+  /// when the table is built: running sums of i terms, each within i double roundings.
+  const TableIntegral& IntegralTo(int i) const { return this->Integrals[i]; }
+  /// The integrals from x0 to x1 (x0 <= x1, both clamped to [0, N-1]), exact for the
+  /// linear interpolation between entries up to rounding: within one entry
+  /// interval directly (no cancellation against the running sums, which matters where
+  /// the sums are huge: tiny unit distances), across entries as a difference of running
+  /// sums plus the two partial intervals.
+  TableIntegral IntegralBetween(double x0, double x1) const;
+  /// The coordinate x, from `start` towards higher coordinates (forward) or lower ones,
+  /// where the depth IntegralBetween(start, x) (or (x, start)) reaches `depth` >= 0; the
+  /// table's end if it never does. Within start's entry by the quadratic's root, beyond
+  /// by a binary search over the running depths.
+  double CoordinateAfterDepth(double start, double depth, bool forward) const;
   /// Largest colour channel the integrator can weight by a nonzero extinction: over the
   /// entries with nonzero extinction and their two neighbours, since linear
   /// interpolation between an absorbing entry and a transparent one reads the
@@ -151,6 +180,7 @@ public:
 
 private:
   std::vector<MediumSample> Medium;
+  std::vector<TableIntegral> Integrals; // Integrals[i]: from entry 0 to entry i
   double RangeLo = 0, RangeHi = 1, Unit = 1;
   TableCoordinateMap Map;
   float MaxRadiance = 0.f;

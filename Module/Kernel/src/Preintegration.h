@@ -1,0 +1,290 @@
+// VolumeOptics kernel (internal): the analytic (pre-integrated) quadrature -- the optics of
+// a ray piece along which the scalar is linear, through the TF table, at a bounded cost.
+//
+// What is integrated: the table as rendered, i.e. extinction, glow and colour linear in
+// the table coordinate between entries (the reference of every rule in this kernel; see
+// docs/analytic.md for why not the TF's own nodes). A piece crossing at most
+// MaxExactSubPieces - 1 entries is split at them and each sub-piece integrated exactly
+// (LinearPieceOptics). A piece crossing more is cut into ApproximateSubPieces parts of
+// equal optical depth, found from the table's running integrals (TableIntegral): the
+// transmittance of the piece and the optical depth and source integral of every part are
+// exact; only the weighting of the source by e^-tau inside a part is approximated, with
+// the part's mean colour. Error bound of that approximation, per channel:
+//   |L - L_exact| <= R (1 - e^-tau') min(1, tau' / (2 K)) + e^-DepthCutoff C_max,
+// R the colour's range over the piece, tau' = min(tau, DepthCutoff), K the part count,
+// C_max the table's largest source radiance (derivation in docs/analytic.md).
+#pragma once
+
+#include "vo/Render.h"
+#include "vo/TransferFunction.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vo
+{
+namespace detail
+{
+
+/// Work done by PreintegratedOptics, counted for tests and benchmarks.
+struct PreintegrationCost
+{
+  long long SubPieces = 0; ///< sub-pieces integrated (exact or approximate)
+  long long GaussParts = 0; ///< 8-point Gauss-Legendre parts (8 exponentials each)
+};
+
+/// A piece that crosses fewer entries than this is split at every one and integrated
+/// exactly; beyond, ApproximateSubPieces parts of equal optical depth.
+constexpr int MaxExactSubPieces = 4;
+constexpr int ApproximateSubPieces = 8;
+/// Optical depth beyond which the rest of a piece is only absorbed: its source would add
+/// at most e^-40 < 4.3e-18 of the brightest colour.
+constexpr double DepthCutoff = 40.0;
+constexpr double TransmittanceCutoff = 4.248354255291589e-18; // e^-DepthCutoff
+
+/// 8-point Gauss-Legendre rule on [0, 1]: exact for polynomials of degree 15; on the
+/// smooth integrands below (a quadratic times e^-tau with tau <= 1 per part) its error is
+/// below 1e-20 relative, i.e. double rounding.
+struct GaussLegendre8
+{
+  static constexpr double X[8] = { 0.019855071751231856, 0.10166676129318664,
+    0.2372337950418355, 0.4082826787521751, 0.5917173212478249, 0.7627662049581645,
+    0.8983332387068134, 0.9801449282487681 };
+  static constexpr double W[8] = { 0.05061426814518813, 0.11119051722668724,
+    0.15685332293894363, 0.18134189168918100, 0.18134189168918100, 0.15685332293894363,
+    0.11119051722668724, 0.05061426814518813 };
+};
+
+/// Exact optics of a piece of length l along which extinction, glow and colour vary
+/// linearly from m0 to m1. tau is quadratic in closed form; the emission integral
+/// int sigma c e^-tau is split where tau reaches 1, 2, ... (up to DepthCutoff: beyond,
+/// less than e^-40 of the source is left) and each part integrated by Gauss-Legendre.
+template <OpticalModel M>
+SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, double l,
+  PreintegrationCost* cost = nullptr)
+{
+  SegmentOptics out;
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    // int_0^1 (g0 + dg u)(c0 + dc u) du, exactly.
+    const double g0 = m0.Glow, dg = static_cast<double>(m1.Glow) - m0.Glow;
+    for (int c = 0; c < 3; ++c)
+    {
+      const double c0 = m0.Color[c], dc = static_cast<double>(m1.Color[c]) - m0.Color[c];
+      out.Radiance[c] = SaturatedFloat(l * (g0 * c0 + 0.5 * (g0 * dc + c0 * dg) + dg * dc / 3.0));
+    }
+    return out;
+  }
+  const double s0 = m0.Extinction, ds = static_cast<double>(m1.Extinction) - m0.Extinction;
+  const double qa = ds / (2.0 * l); // tau(x) = s0 x + qa x^2, increasing since sigma >= 0
+  auto tau = [&](double x) { return x * (s0 + qa * x); };
+  const double total = tau(l);
+  out.Transmittance = std::exp(-total);
+  out.Opacity = -std::expm1(-total);
+  if constexpr (M == OpticalModel::EmissionAbsorption)
+  {
+    double L[3] = { 0, 0, 0 };
+    const int parts = static_cast<int>(std::min(std::ceil(total), DepthCutoff));
+    double x0 = 0;
+    for (int k = 1; k <= std::max(parts, 1); ++k)
+    {
+      // Where tau = k, in the cancellation-free root of qa x^2 + s0 x - k = 0.
+      const double disc = std::max(s0 * s0 + 4.0 * qa * k, 0.0); // >= 0 up to rounding
+      const double x1 = (k >= parts) ? l : std::min(2.0 * k / (s0 + std::sqrt(disc)), l);
+      const double h = x1 - x0;
+      for (int g = 0; g < 8; ++g)
+      {
+        const double x = x0 + h * GaussLegendre8::X[g], u = x / l;
+        const double w = h * GaussLegendre8::W[g] * (s0 + ds * u) * std::exp(-tau(x));
+        for (int c = 0; c < 3; ++c)
+        {
+          L[c] += w * (m0.Color[c] + (static_cast<double>(m1.Color[c]) - m0.Color[c]) * u);
+        }
+      }
+      x0 = x1;
+    }
+    if (cost)
+    {
+      cost->GaussParts += std::max(parts, 1);
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      out.Radiance[c] = SaturatedFloat(L[c]);
+    }
+  }
+  return out;
+}
+
+/// Light through `first` then `second` (in ray order), as one piece.
+inline SegmentOptics Then(const SegmentOptics& first, const SegmentOptics& second)
+{
+  SegmentOptics s;
+  s.Transmittance = first.Transmittance * second.Transmittance;
+  s.Opacity = first.Opacity + first.Transmittance * second.Opacity;
+  for (int c = 0; c < 3; ++c)
+  {
+    s.Radiance[c] = SaturatedFloat(first.Radiance[c] + first.Transmittance * second.Radiance[c]);
+  }
+  return s;
+}
+
+/// The piece split at every entry it crosses (exact for the table's linear
+/// interpolation); once its optical depth passes DepthCutoff the rest is only absorbed,
+/// with the depth from the running integrals.
+template <OpticalModel M>
+SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double xb, double length,
+  PreintegrationCost* cost)
+{
+  SegmentOptics total;
+  double u0 = 0, x0 = xa;
+  MediumSample m0 = tf.AtCoordinate(static_cast<float>(xa));
+  bool absorbedOnly = false; // past the depth cutoff
+  auto piece = [&](double x, double u1) {
+    if (absorbedOnly)
+    {
+      return;
+    }
+    const MediumSample m1 = tf.AtCoordinate(static_cast<float>(x));
+    if (u1 > u0)
+    {
+      total = Then(total, LinearPieceOptics<M>(m0, m1, (u1 - u0) * length, cost));
+      if (cost)
+      {
+        ++cost->SubPieces;
+      }
+    }
+    m0 = m1;
+    u0 = u1;
+    x0 = x;
+    if (M != OpticalModel::EmissionOnly && u1 < 1.0 && total.Transmittance < TransmittanceCutoff)
+    {
+      absorbedOnly = true;
+      const double rest =
+        tf.IntegralBetween(std::min(x0, xb), std::max(x0, xb)).Depth * (length / std::fabs(xb - xa));
+      total.Transmittance *= std::exp(-rest);
+      total.Opacity = 1.0 - total.Transmittance; // T < e^-40: no cancellation
+    }
+  };
+  if (xa < xb)
+  {
+    for (double node = std::floor(xa) + 1; node < xb; ++node)
+    {
+      piece(node, (node - xa) / (xb - xa));
+    }
+  }
+  else if (xa > xb)
+  {
+    for (double node = std::ceil(xa) - 1; node > xb; --node)
+    {
+      piece(node, (xa - node) / (xa - xb));
+    }
+  }
+  piece(xb, 1.0);
+  return total;
+}
+
+/// The piece cut into `parts` parts of equal optical depth (up to DepthCutoff), each with
+/// its exact depth and source integral from the running integrals, the source emitted
+/// with the part's extinction-weighted mean colour; the transmittance is exact.
+template <OpticalModel M>
+SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double xb, double length,
+  int parts, PreintegrationCost* cost)
+{
+  SegmentOptics out;
+  const bool forward = xb > xa;
+  const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+  const double perEntry = length / (hi - lo); // world length per table coordinate
+  auto between = [&](double x0, double x1) { return tf.IntegralBetween(std::min(x0, x1), std::max(x0, x1)); };
+  const TableIntegral whole = between(xa, xb);
+  if (cost)
+  {
+    cost->SubPieces += M == OpticalModel::EmissionAbsorption ? parts : 1;
+  }
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    // The emission-only integral has no e^-tau weight: the running integral is exact.
+    for (int c = 0; c < 3; ++c)
+    {
+      out.Radiance[c] = SaturatedFloat(std::max(whole.Emission[c], 0.0) * perEntry);
+    }
+    return out;
+  }
+  const double depth = std::max(whole.Depth, 0.0) * perEntry;
+  Attenuation(depth, out.Transmittance, out.Opacity);
+  if constexpr (M == OpticalModel::EmissionAbsorption)
+  {
+    if (!(depth > 0))
+    {
+      return out; // no absorption, so no source either
+    }
+    const double emitting = std::min(depth, DepthCutoff);
+    const double brightest = tf.MaxSourceRadiance();
+    double L[3] = { 0, 0, 0 };
+    double T = 1.0;
+    double x0 = xa;
+    for (int k = 1; k <= parts; ++k)
+    {
+      // The next boundary one part's depth on (from the last one: no cancellation against
+      // large running depths), clamped to the piece.
+      double x1 = xb;
+      if (k < parts || emitting < depth)
+      {
+        x1 = tf.CoordinateAfterDepth(x0, emitting / parts / perEntry, forward);
+        x1 = std::clamp(x1, lo, hi);
+      }
+      const TableIntegral part = between(x0, x1);
+      double partDepth = std::max(part.Depth, 0.0) * perEntry;
+      double mean[3] = { 0, 0, 0 };
+      for (int c = 0; partDepth > 0 && c < 3; ++c)
+      {
+        // Mean colour = source integral / depth; rounding of the differences can push it
+        // past the brightest colour, which bounds it.
+        mean[c] = std::min(std::max(part.Source[c], 0.0) / part.Depth, static_cast<double>(brightest));
+      }
+      if (x1 == x0 && x0 != xb)
+      {
+        // The part is shorter than the coordinate's resolution (an extinction so large
+        // that its depth is reached within an ulp): the medium at x0 over the whole part.
+        const MediumSample m = tf.AtCoordinate(static_cast<float>(x0));
+        partDepth = emitting / parts;
+        std::copy(m.Color, m.Color + 3, mean);
+      }
+      double t, opacity;
+      Attenuation(partDepth, t, opacity);
+      for (int c = 0; c < 3; ++c)
+      {
+        L[c] += T * mean[c] * opacity;
+      }
+      T *= t;
+      x0 = x1;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      out.Radiance[c] = SaturatedFloat(L[c]);
+    }
+  }
+  return out;
+}
+
+/// The optics of a piece of length `length` along which the table coordinate goes
+/// linearly from xa to xb (both in [0, N-1]): exact by splitting when it crosses fewer
+/// than `maxExact` entries, otherwise EqualDepthParts with ApproximateSubPieces parts.
+/// Cost per piece, whatever the TF and unit distance: at most max(maxExact, K) sub-pieces
+/// and 2 DepthCutoff + maxExact Gauss-Legendre parts (the sub-pieces before the one that
+/// passes the cutoff hold a depth <= DepthCutoff, at most one part per unit of it plus one
+/// each; that one at most DepthCutoff parts).
+template <OpticalModel M>
+SegmentOptics PreintegratedOptics(const TransferFunctionTable& tf, double xa, double xb,
+  double length, PreintegrationCost* cost = nullptr, int maxExact = MaxExactSubPieces)
+{
+  const double lo = std::min(xa, xb), hi = std::max(xa, xb);
+  const double crossed = std::max(std::ceil(hi) - std::floor(lo) - 1.0, 0.0); // entries strictly inside
+  if (crossed < maxExact)
+  {
+    return SplitAtEntries<M>(tf, xa, xb, length, cost);
+  }
+  return EqualDepthParts<M>(tf, xa, xb, length, ApproximateSubPieces, cost);
+}
+
+} // namespace detail
+} // namespace vo
