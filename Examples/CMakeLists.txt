@@ -49,3 +49,8 @@ add_subdirectory(Render)
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)
 add_subdirectory(Comparison)
+
+# The analytic quadrature against the midpoint rule, time and error (docs/analytic.md);
+# kernel only, so that it also builds against an earlier kernel for before/after figures.
+add_executable(volumeoptics-analytic-benchmark AnalyticBenchmark/AnalyticBenchmark.cxx)
+target_link_libraries(volumeoptics-analytic-benchmark PRIVATE VolumeOpticsKernel)

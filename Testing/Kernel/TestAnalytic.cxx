@@ -115,6 +115,58 @@ TEST(Preintegration, RunningIntegralsMatchQuadratureOfTheTable)
   }
 }
 
+// LinearPieceOptics against the same integral by the 8-point rule on 64 equal parts (an
+// independent subdivision: its error is below 1e-15 relative for these depths): within
+// 1e-8 relative, a sixth of the float rounding of the radiance it returns (2^-24).
+TEST(Preintegration, LinearPieceIsExactToFloatRounding)
+{
+  std::mt19937_64 rng(16);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double depth : { 1e-6, 1.0 / 64, 1.0 / 16, 0.07, 0.5, 3.0, 30.0 })
+  {
+    for (int trial = 0; trial < 2000; ++trial)
+    {
+      vo::MediumSample m0, m1;
+      m0.Extinction = static_cast<float>(u(rng) < 0.3 ? 0.0 : std::pow(u(rng), 3));
+      m1.Extinction = static_cast<float>(u(rng) < 0.3 ? 0.0 : std::pow(u(rng), 3));
+      if (m0.Extinction + m1.Extinction == 0.f)
+      {
+        continue;
+      }
+      for (int c = 0; c < 3; ++c)
+      {
+        m0.Color[c] = static_cast<float>(u(rng));
+        m1.Color[c] = static_cast<float>(u(rng) < 0.3 ? 0.0 : u(rng));
+      }
+      const double l = depth / (0.5 * (static_cast<double>(m0.Extinction) + m1.Extinction));
+      const double s0 = m0.Extinction, ds = static_cast<double>(m1.Extinction) - m0.Extinction;
+      double ref[3] = { 0, 0, 0 };
+      const int parts = 64;
+      for (int k = 0; k < parts; ++k)
+      {
+        for (int g = 0; g < 8; ++g)
+        {
+          const double v = (k + vo::detail::GaussLegendre8::X[g]) / parts, x = v * l;
+          const double w = l / parts * vo::detail::GaussLegendre8::W[g] * (s0 + ds * v) *
+            std::exp(-x * (s0 + 0.5 * ds * v));
+          for (int c = 0; c < 3; ++c)
+          {
+            ref[c] += w * (m0.Color[c] + (static_cast<double>(m1.Color[c]) - m0.Color[c]) * v);
+          }
+        }
+      }
+      const vo::SegmentOptics s = vo::detail::LinearPieceOptics<Model::EmissionAbsorption>(m0, m1, l);
+      for (int c = 0; c < 3; ++c)
+      {
+        // Plus the float rounding of the result itself.
+        EXPECT_NEAR(s.Radiance[c], ref[c], (1e-8 + FloatEps) * ref[c]) << depth;
+      }
+      // The opacity, accurate relative to itself (8 roundings: l from depth, tau, the series).
+      EXPECT_NEAR(s.Opacity, -std::expm1(-depth), 8 * DoubleEps * s.Opacity);
+    }
+  }
+}
+
 // CoordinateAfterDepth inverts IntegralBetween in both directions: the depth between the
 // start and the returned coordinate is the one asked for, to the rounding of the running
 // sums (pieces crossing entries) or of the quadratic's root (within one entry, relative).
@@ -211,7 +263,7 @@ TEST(Preintegration, BoundedRuleAgreesWithSplittingWithinItsBound)
     const double dTau = 2 * n * DoubleEps * LargestIntegral(tf, &vo::TableIntegral::Depth) * perEntry +
       3 * FloatEps * (endSigma(xa) + endSigma(xb)) * perEntry;
     const double dSource = 2 * n * DoubleEps * LargestSource(tf) * perEntry;
-    const int K = vo::detail::ApproximateSubPieces;
+    const int K = vo::detail::ApproximatePartCount(tauEmit);
     const double rounding =
       (K + 1) * (brightest * dTau + dSource) + (splitCost.SubPieces + 2) * FloatEps * brightest;
     for (int c = 0; c < 3; ++c)

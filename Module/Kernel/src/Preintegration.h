@@ -5,8 +5,9 @@
 // the table coordinate between entries (the reference of every rule in this kernel; see
 // docs/analytic.md for why not the TF's own nodes). A piece crossing at most
 // MaxExactSubPieces - 1 entries is split at them and each sub-piece integrated exactly
-// (LinearPieceOptics). A piece crossing more is cut into ApproximateSubPieces parts of
-// equal optical depth, found from the table's running integrals (TableIntegral): the
+// (LinearPieceOptics). A piece crossing more is cut into K <= ApproximateSubPieces parts
+// of equal optical depth (K from the depth: ApproximatePartCount), found from the table's
+// running integrals (TableIntegral): the
 // transmittance of the piece and the optical depth and source integral of every part are
 // exact; only the weighting of the source by e^-tau inside a part is approximated, with
 // the part's mean colour. Error bound of that approximation, per channel:
@@ -34,19 +35,33 @@ struct PreintegrationCost
 };
 
 /// A piece that crosses fewer entries than this is split at every one and integrated
-/// exactly; beyond, ApproximateSubPieces parts of equal optical depth.
+/// exactly; beyond, at most ApproximateSubPieces parts of equal optical depth.
 constexpr int MaxExactSubPieces = 4;
 constexpr int ApproximateSubPieces = 8;
+/// The parts of a piece of (emitting) optical depth tau' are as few as keep the source
+/// error bound's factor min(1, tau' / 2K) at or below this, up to ApproximateSubPieces
+/// (the error then is at most SourceErrorFactor times the colour range times the opacity).
+constexpr double SourceErrorFactor = 1.0 / 32;
 /// Optical depth beyond which the rest of a piece is only absorbed: its source would add
 /// at most e^-40 < 4.3e-18 of the brightest colour.
 constexpr double DepthCutoff = 40.0;
 constexpr double TransmittanceCutoff = 4.248354255291589e-18; // e^-DepthCutoff
 
-/// 8-point Gauss-Legendre rule on [0, 1]: exact for polynomials of degree 15; on the
-/// smooth integrands below (a quadratic times e^-tau with tau <= 1 per part) its error is
-/// below 1e-20 relative, i.e. double rounding.
+/// The part count for an emitting optical depth tau' (see SourceErrorFactor).
+inline int ApproximatePartCount(double emittingDepth)
+{
+  const double wanted = std::ceil(emittingDepth / (2.0 * SourceErrorFactor));
+  return static_cast<int>(std::clamp(wanted, 1.0, static_cast<double>(ApproximateSubPieces)));
+}
+
+/// Gauss-Legendre rules on [0, 1], exact for polynomials of degree 2n - 1. On the
+/// integrands below (a quadratic times e^-tau, tau quadratic) the measured worst relative
+/// error over 200000 random ends (docs/analytic.md) is 3e-12 for the 8-point rule on a
+/// part of depth 1 and 2e-15 at depth 1/8; 6e-9 for the 4-point rule on a piece of depth
+/// <= 1/16 (FewPointsDepth) -- a tenth of the float rounding of the radiance returned.
 struct GaussLegendre8
 {
+  static constexpr int N = 8;
   static constexpr double X[8] = { 0.019855071751231856, 0.10166676129318664,
     0.2372337950418355, 0.4082826787521751, 0.5917173212478249, 0.7627662049581645,
     0.8983332387068134, 0.9801449282487681 };
@@ -54,6 +69,16 @@ struct GaussLegendre8
     0.15685332293894363, 0.18134189168918100, 0.18134189168918100, 0.15685332293894363,
     0.11119051722668724, 0.05061426814518813 };
 };
+struct GaussLegendre4
+{
+  static constexpr int N = 4;
+  static constexpr double X[4] = { 0.06943184420297371, 0.33000947820757187,
+    0.6699905217924281, 0.9305681557970263 };
+  static constexpr double W[4] = { 0.17392742256872692, 0.3260725774312731,
+    0.3260725774312731, 0.17392742256872692 };
+};
+/// Largest optical depth of a linear piece integrated by GaussLegendre4.
+constexpr double FewPointsDepth = 1.0 / 16;
 
 /// Exact optics of a piece of length l along which extinction, glow and colour vary
 /// linearly from m0 to m1. tau is quadratic in closed form; the emission integral
@@ -79,33 +104,54 @@ SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, 
   const double qa = ds / (2.0 * l); // tau(x) = s0 x + qa x^2, increasing since sigma >= 0
   auto tau = [&](double x) { return x * (s0 + qa * x); };
   const double total = tau(l);
-  out.Transmittance = std::exp(-total);
-  out.Opacity = -std::expm1(-total);
+  Attenuation(total, out.Transmittance, out.Opacity);
   if constexpr (M == OpticalModel::EmissionAbsorption)
   {
-    double L[3] = { 0, 0, 0 };
-    const int parts = static_cast<int>(std::min(std::ceil(total), DepthCutoff));
-    double x0 = 0;
-    for (int k = 1; k <= std::max(parts, 1); ++k)
+    if (ds == 0 && std::equal(m0.Color, m0.Color + 3, m1.Color))
     {
-      // Where tau = k, in the cancellation-free root of qa x^2 + s0 x - k = 0.
-      const double disc = std::max(s0 * s0 + 4.0 * qa * k, 0.0); // >= 0 up to rounding
-      const double x1 = (k >= parts) ? l : std::min(2.0 * k / (s0 + std::sqrt(disc)), l);
-      const double h = x1 - x0;
-      for (int g = 0; g < 8; ++g)
+      // Constant extinction and colour (a TF plateau): L = c (1 - e^-tau), one
+      // exponential instead of 8 per part.
+      for (int c = 0; c < 3; ++c)
       {
-        const double x = x0 + h * GaussLegendre8::X[g], u = x / l;
-        const double w = h * GaussLegendre8::W[g] * (s0 + ds * u) * std::exp(-tau(x));
+        out.Radiance[c] = SaturatedFloat(m0.Color[c] * out.Opacity);
+      }
+      return out;
+    }
+    double L[3] = { 0, 0, 0 };
+    // The source over [x0, x1] by the rule R.
+    auto part = [&](auto rule, double x0, double x1) {
+      using R = decltype(rule);
+      const double h = x1 - x0;
+      for (int g = 0; g < R::N; ++g)
+      {
+        const double x = x0 + h * R::X[g], u = x / l;
+        const double w = h * R::W[g] * (s0 + ds * u) * std::exp(-tau(x));
         for (int c = 0; c < 3; ++c)
         {
           L[c] += w * (m0.Color[c] + (static_cast<double>(m1.Color[c]) - m0.Color[c]) * u);
         }
       }
-      x0 = x1;
+    };
+    const int parts = static_cast<int>(std::min(std::ceil(total), DepthCutoff));
+    if (total <= FewPointsDepth)
+    {
+      part(GaussLegendre4{}, 0.0, l);
+    }
+    else
+    {
+      double x0 = 0;
+      for (int k = 1; k <= parts; ++k)
+      {
+        // Where tau = k, in the cancellation-free root of qa x^2 + s0 x - k = 0.
+        const double disc = std::max(s0 * s0 + 4.0 * qa * k, 0.0); // >= 0 up to rounding
+        const double x1 = (k >= parts) ? l : std::min(2.0 * k / (s0 + std::sqrt(disc)), l);
+        part(GaussLegendre8{}, x0, x1);
+        x0 = x1;
+      }
     }
     if (cost)
     {
-      cost->GaussParts += std::max(parts, 1);
+      cost->GaussParts += std::max(parts, 1); // a 4-point part counted as one
     }
     for (int c = 0; c < 3; ++c)
     {
@@ -145,8 +191,11 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
       return;
     }
     const MediumSample m1 = tf.AtCoordinate(static_cast<float>(x));
-    if (u1 > u0)
+    if (u1 > u0 && (M == OpticalModel::EmissionOnly ? m0.Glow > 0.f || m1.Glow > 0.f
+                                                     : m0.Extinction > 0.f || m1.Extinction > 0.f))
     {
+      // A sub-piece with neither absorption nor glow at its ends has none inside: it is
+      // the identity and skipped.
       total = Then(total, LinearPieceOptics<M>(m0, m1, (u1 - u0) * length, cost));
       if (cost)
       {
@@ -188,7 +237,7 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
 /// with the part's extinction-weighted mean colour; the transmittance is exact.
 template <OpticalModel M>
 SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double xb, double length,
-  int parts, PreintegrationCost* cost)
+  PreintegrationCost* cost)
 {
   SegmentOptics out;
   const bool forward = xb > xa;
@@ -196,10 +245,6 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
   const double perEntry = length / (hi - lo); // world length per table coordinate
   auto between = [&](double x0, double x1) { return tf.IntegralBetween(std::min(x0, x1), std::max(x0, x1)); };
   const TableIntegral whole = between(xa, xb);
-  if (cost)
-  {
-    cost->SubPieces += M == OpticalModel::EmissionAbsorption ? parts : 1;
-  }
   if constexpr (M == OpticalModel::EmissionOnly)
   {
     // The emission-only integral has no e^-tau weight: the running integral is exact.
@@ -218,6 +263,11 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
       return out; // no absorption, so no source either
     }
     const double emitting = std::min(depth, DepthCutoff);
+    const int parts = ApproximatePartCount(emitting);
+    if (cost)
+    {
+      cost->SubPieces += parts;
+    }
     const double brightest = tf.MaxSourceRadiance();
     double L[3] = { 0, 0, 0 };
     double T = 1.0;
@@ -268,7 +318,7 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
 
 /// The optics of a piece of length `length` along which the table coordinate goes
 /// linearly from xa to xb (both in [0, N-1]): exact by splitting when it crosses fewer
-/// than `maxExact` entries, otherwise EqualDepthParts with ApproximateSubPieces parts.
+/// than `maxExact` entries, otherwise EqualDepthParts.
 /// Cost per piece, whatever the TF and unit distance: at most max(maxExact, K) sub-pieces
 /// and 2 DepthCutoff + maxExact Gauss-Legendre parts (the sub-pieces before the one that
 /// passes the cutoff hold a depth <= DepthCutoff, at most one part per unit of it plus one
@@ -283,7 +333,7 @@ SegmentOptics PreintegratedOptics(const TransferFunctionTable& tf, double xa, do
   {
     return SplitAtEntries<M>(tf, xa, xb, length, cost);
   }
-  return EqualDepthParts<M>(tf, xa, xb, length, ApproximateSubPieces, cost);
+  return EqualDepthParts<M>(tf, xa, xb, length, cost);
 }
 
 } // namespace detail
