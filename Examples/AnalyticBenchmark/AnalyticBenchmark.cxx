@@ -104,18 +104,19 @@ struct NamedTf
 /// most 65536.
 vo::TransferFunctionTable TableOf(const NamedTf& tf)
 {
-  std::vector<double> xs = tf.Opacity.X;
-  xs.insert(xs.end(), tf.Colour.X.begin(), tf.Colour.X.end());
-  std::sort(xs.begin(), xs.end());
-  double smallest = xs.back() - xs.front();
-  for (std::size_t i = 1; i < xs.size(); ++i)
+  const double lo = std::min(tf.Opacity.X.front(), tf.Colour.X.front());
+  const double hi = std::max(tf.Opacity.X.back(), tf.Colour.X.back());
+  double smallest = hi - lo; // within one function, as the mapper counts it
+  for (const Nodes* f : { &tf.Opacity, &tf.Colour })
   {
-    if (xs[i] > xs[i - 1])
+    for (std::size_t i = 1; i < f->X.size(); ++i)
     {
-      smallest = std::min(smallest, xs[i] - xs[i - 1]);
+      if (f->X[i] > f->X[i - 1])
+      {
+        smallest = std::min(smallest, f->X[i] - f->X[i - 1]);
+      }
     }
   }
-  const double lo = xs.front(), hi = xs.back();
   const int n = static_cast<int>(std::clamp(std::ceil(256 * (hi - lo) / smallest + 1), 4096.0, 65536.0));
   std::vector<double> alpha(n), rgb(3 * n);
   for (int i = 0; i < n; ++i)

@@ -278,17 +278,17 @@ TEST(Preintegration, BoundedRuleAgreesWithSplittingWithinItsBound)
         vo::detail::TransmittanceCutoff * brightest;
       EXPECT_NEAR(bounded.Radiance[c], split.Radiance[c], bound + rounding)
         << "trial " << trial << " n " << n << " unit " << unit << " tau " << tau;
-      tight += bound < 0.1 * (cMax - cMin) * -std::expm1(-tauEmit);
+      tight += std::min(1.0, tauEmit / (2 * K)) <= vo::detail::SourceErrorFactor;
     }
     // The transmittance is exact in both: the running depth's rounding only (and the
     // split's product of sub-piece transmittances, one rounding each).
     EXPECT_NEAR(bounded.Transmittance, split.Transmittance,
       split.Transmittance * (dTau + (splitCost.SubPieces + 2) * DoubleEps) + 1e-300);
   }
-  // Both regimes are exercised: approximated pieces, some with a bound well below the
-  // trivial one (R times the opacity).
+  // Both regimes are exercised: approximated pieces, many with a bound at most
+  // SourceErrorFactor of the trivial one (R times the opacity).
   EXPECT_GT(approximated, 100);
-  EXPECT_GT(tight, 30);
+  EXPECT_GT(tight, 30); // a coverage check: at least 10 pieces (3 channels each)
 }
 
 // Emission only has no e^-tau weight: the running integral is exact for any piece.

@@ -41,7 +41,7 @@ constexpr int ApproximateSubPieces = 8;
 /// The parts of a piece of (emitting) optical depth tau' are as few as keep the source
 /// error bound's factor min(1, tau' / 2K) at or below this, up to ApproximateSubPieces
 /// (the error then is at most SourceErrorFactor times the colour range times the opacity).
-constexpr double SourceErrorFactor = 1.0 / 32;
+constexpr double SourceErrorFactor = 1.0 / 8;
 /// Optical depth beyond which the rest of a piece is only absorbed: its source would add
 /// at most e^-40 < 4.3e-18 of the brightest colour.
 constexpr double DepthCutoff = 40.0;
@@ -209,7 +209,8 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
     {
       absorbedOnly = true;
       const double rest =
-        tf.IntegralBetween(std::min(x0, xb), std::max(x0, xb)).Depth * (length / std::fabs(xb - xa));
+        tf.IntegralBetween(std::min(x0, xb), std::max(x0, xb), IntegralFields::Depth).Depth *
+        (length / std::fabs(xb - xa));
       total.Transmittance *= std::exp(-rest);
       total.Opacity = 1.0 - total.Transmittance; // T < e^-40: no cancellation
     }
@@ -243,7 +244,12 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
   const bool forward = xb > xa;
   const double lo = std::min(xa, xb), hi = std::max(xa, xb);
   const double perEntry = length / (hi - lo); // world length per table coordinate
-  auto between = [&](double x0, double x1) { return tf.IntegralBetween(std::min(x0, x1), std::max(x0, x1)); };
+  constexpr IntegralFields fields = M == OpticalModel::EmissionOnly ? IntegralFields::All
+    : M == OpticalModel::EmissionAbsorption                          ? IntegralFields::Source
+                                                                     : IntegralFields::Depth;
+  auto between = [&](double x0, double x1) {
+    return tf.IntegralBetween(std::min(x0, x1), std::max(x0, x1), fields);
+  };
   const TableIntegral whole = between(xa, xb);
   if constexpr (M == OpticalModel::EmissionOnly)
   {
@@ -282,7 +288,7 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
         x1 = tf.CoordinateAfterDepth(x0, emitting / parts / perEntry, forward);
         x1 = std::clamp(x1, lo, hi);
       }
-      const TableIntegral part = between(x0, x1);
+      const TableIntegral part = x0 == xa && x1 == xb ? whole : between(x0, x1);
       double partDepth = std::max(part.Depth, 0.0) * perEntry;
       double mean[3] = { 0, 0, 0 };
       for (int c = 0; partDepth > 0 && c < 3; ++c)

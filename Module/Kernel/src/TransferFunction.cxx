@@ -94,7 +94,8 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
   }
 }
 
-TableIntegral TableIntegral::OfInterval(const MediumSample& a, const MediumSample& b, double w0, double w1)
+TableIntegral TableIntegral::OfInterval(
+  const MediumSample& a, const MediumSample& b, double w0, double w1, IntegralFields fields)
 {
   // The entry's medium restarted at w0 in double: p(t) = p(w0) + t dp for t in [0, h],
   // and int_0^h (p0 + t dp)(q0 + t dq) dt = p0 q0 h + (p0 dq + q0 dp) h^2 / 2 + dp dq h^3 / 3.
@@ -107,11 +108,11 @@ TableIntegral TableIntegral::OfInterval(const MediumSample& a, const MediumSampl
   const double dg = static_cast<double>(b.Glow) - a.Glow, g0 = at(a.Glow, dg);
   TableIntegral r;
   r.Depth = h * (s0 + 0.5 * h * ds);
-  for (int c = 0; c < 3; ++c)
+  for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
   {
     const double dc = static_cast<double>(b.Color[c]) - a.Color[c], c0 = at(a.Color[c], dc);
     r.Source[c] = product(s0, ds, c0, dc);
-    r.Emission[c] = product(g0, dg, c0, dc);
+    r.Emission[c] = fields == IntegralFields::All ? product(g0, dg, c0, dc) : 0.0;
   }
   return r;
 }
@@ -128,7 +129,7 @@ TableIntegral TableIntegral::Plus(const MediumSample& a, const MediumSample& b, 
   return r;
 }
 
-TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1) const
+TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1, IntegralFields fields) const
 {
   const int n = this->Size();
   x0 = std::clamp(x0, 0.0, static_cast<double>(n - 1));
@@ -136,7 +137,7 @@ TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1) const
   const int i0 = std::min(static_cast<int>(x0), n - 2), i1 = std::min(static_cast<int>(x1), n - 2);
   // From x0 to the end of its entry, or to x1 in the same entry.
   TableIntegral r = TableIntegral::OfInterval(
-    this->Medium[i0], this->Medium[i0 + 1], x0 - i0, i1 == i0 ? x1 - i0 : 1.0);
+    this->Medium[i0], this->Medium[i0 + 1], x0 - i0, i1 == i0 ? x1 - i0 : 1.0, fields);
   if (i1 == i0)
   {
     return r;
@@ -145,7 +146,8 @@ TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1) const
   // start of x1's entry.
   const TableIntegral& from = this->Integrals[i0 + 1];
   const TableIntegral& to = this->Integrals[i1];
-  const TableIntegral tail = TableIntegral::OfInterval(this->Medium[i1], this->Medium[i1 + 1], 0.0, x1 - i1);
+  const TableIntegral tail =
+    TableIntegral::OfInterval(this->Medium[i1], this->Medium[i1 + 1], 0.0, x1 - i1, fields);
   r.Depth += (to.Depth - from.Depth) + tail.Depth;
   for (int c = 0; c < 3; ++c)
   {
@@ -179,7 +181,7 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
   if (forward)
   {
     const int i0 = std::min(static_cast<int>(start), n - 2);
-    const double inEntry = this->IntegralBetween(start, i0 + 1).Depth;
+    const double inEntry = this->IntegralBetween(start, i0 + 1, IntegralFields::Depth).Depth;
     const MediumSample &a = this->Medium[i0], &b = this->Medium[i0 + 1];
     const double ds = static_cast<double>(b.Extinction) - a.Extinction;
     if (depth <= inEntry)
@@ -202,7 +204,7 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
     return std::min(j + v, static_cast<double>(j + 1));
   }
   const int i0 = std::clamp(static_cast<int>(std::ceil(start)) - 1, 0, n - 2);
-  const double inEntry = this->IntegralBetween(i0, start).Depth;
+  const double inEntry = this->IntegralBetween(i0, start, IntegralFields::Depth).Depth;
   const MediumSample &a = this->Medium[i0], &b = this->Medium[i0 + 1];
   const double ds = static_cast<double>(b.Extinction) - a.Extinction;
   if (depth <= inEntry)

@@ -87,6 +87,15 @@ struct MediumSample
 /// Integrals of a table's linearly interpolated medium over its coordinate x (entries one
 /// apart), from entry 0 to some x: what the analytic quadrature needs to know the optical
 /// depth and the source of a piece crossing many entries at a bounded cost.
+/// Which integrals of a TableIntegral to compute (the others stay 0): each model needs
+/// fewer than all.
+enum class IntegralFields
+{
+  Depth,  ///< Depth only (absorption; the search for a depth)
+  Source, ///< Depth and Source (emission + absorption)
+  All     ///< Depth, Source and Emission
+};
+
 struct TableIntegral
 {
   double Depth = 0;                ///< int sigma dx: optical depth per world unit of path per entry
@@ -95,7 +104,8 @@ struct TableIntegral
 
   /// The integrals over [w0, w1] (0 <= w0 <= w1 <= 1) of the entry interval from a to b,
   /// exactly (polynomials of degree <= 3), computed from w0 (no difference of two).
-  static TableIntegral OfInterval(const MediumSample& a, const MediumSample& b, double w0, double w1);
+  static TableIntegral OfInterval(const MediumSample& a, const MediumSample& b, double w0, double w1,
+    IntegralFields fields = IntegralFields::All);
   /// This plus the integrals over [0, w] of the interval from a to b.
   TableIntegral Plus(const MediumSample& a, const MediumSample& b, double w) const;
 };
@@ -138,7 +148,7 @@ public:
   /// interval directly (no cancellation against the running sums, which matters where
   /// the sums are huge: tiny unit distances), across entries as a difference of running
   /// sums plus the two partial intervals.
-  TableIntegral IntegralBetween(double x0, double x1) const;
+  TableIntegral IntegralBetween(double x0, double x1, IntegralFields fields = IntegralFields::All) const;
   /// The coordinate x, from `start` towards higher coordinates (forward) or lower ones,
   /// where the depth IntegralBetween(start, x) (or (x, start)) reaches `depth` >= 0; the
   /// table's end if it never does. Within start's entry by the quadratic's root, beyond
