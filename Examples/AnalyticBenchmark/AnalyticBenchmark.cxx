@@ -361,8 +361,11 @@ int main(int argc, char** argv)
   std::printf("## CT head, %dx%d, one thread, median of %d, no early termination\n\n", size, size, repeat);
   std::printf("Reference: midpoint at step %g mm on %u threads (and at twice that step, to show its own error).\n\n",
     referenceStep, threads);
-  std::printf("| TF | table entries | step mm | midpoint ms | analytic ms | analytic / midpoint | "
-              "RMSE midpoint | RMSE analytic | reference self-difference |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("Midpoint: the default (AVX2 batches where available) and the scalar path (Simd off); the "
+              "analytic rule has no batch path.\n\n");
+  std::printf("| TF | table entries | step mm | midpoint ms | scalar midpoint ms | analytic ms | "
+              "analytic / midpoint | analytic / scalar midpoint | RMSE midpoint | RMSE analytic | "
+              "reference self-difference |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const NamedTf& tf : CTHeadTransferFunctions())
   {
     const vo::TransferFunctionTable table = TableOf(tf);
@@ -379,9 +382,12 @@ int main(int argc, char** argv)
     for (double step : { 1.0, 0.5 })
     {
       const Timed mid = TimeRender(scene, Settings(vo::Quadrature::Midpoint, step), repeat);
+      vo::RenderSettings scalar = Settings(vo::Quadrature::Midpoint, step);
+      scalar.Simd = false;
+      const Timed midScalar = TimeRender(scene, scalar, repeat);
       const Timed ana = TimeRender(scene, Settings(vo::Quadrature::Analytic, step), repeat);
-      std::printf("| %s | %d | %g | %.1f | %.1f | %.2fx | %s | %s | %s |\n", tf.Name.c_str(), table.Size(), step,
-        mid.Ms, ana.Ms, ana.Ms / mid.Ms, reference ? Format(Rmse(mid.Image, ref)).c_str() : "-",
+      std::printf("| %s | %d | %g | %.1f | %.1f | %.1f | %.2fx | %.2fx | %s | %s | %s |\n", tf.Name.c_str(),
+        table.Size(), step, mid.Ms, midScalar.Ms, ana.Ms, ana.Ms / mid.Ms, ana.Ms / midScalar.Ms, reference ? Format(Rmse(mid.Image, ref)).c_str() : "-",
         reference ? Format(Rmse(ana.Image, ref)).c_str() : "-",
         reference ? Format(Rmse(refCoarse, ref)).c_str() : "-");
       std::fflush(stdout);
