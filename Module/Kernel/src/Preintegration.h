@@ -122,9 +122,10 @@ SegmentOptics LinearPieceOptics(const MediumSample& m0, const MediumSample& m1, 
     auto part = [&](auto rule, double x0, double x1) {
       using R = decltype(rule);
       const double h = x1 - x0;
+      const double perLength = 1.0 / l;
       for (int g = 0; g < R::N; ++g)
       {
-        const double x = x0 + h * R::X[g], u = x / l;
+        const double x = x0 + h * R::X[g], u = x * perLength;
         const double w = h * R::W[g] * (s0 + ds * u) * std::exp(-tau(x));
         for (int c = 0; c < 3; ++c)
         {
@@ -291,11 +292,12 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
       const TableIntegral part = x0 == xa && x1 == xb ? whole : between(x0, x1);
       double partDepth = std::max(part.Depth, 0.0) * perEntry;
       double mean[3] = { 0, 0, 0 };
-      for (int c = 0; partDepth > 0 && c < 3; ++c)
+      const double perDepth = partDepth > 0 ? 1.0 / part.Depth : 0.0;
+      for (int c = 0; c < 3; ++c)
       {
         // Mean colour = source integral / depth; rounding of the differences can push it
         // past the brightest colour, which bounds it.
-        mean[c] = std::min(std::max(part.Source[c], 0.0) / part.Depth, static_cast<double>(brightest));
+        mean[c] = std::min(std::max(part.Source[c], 0.0) * perDepth, static_cast<double>(brightest));
       }
       if (x1 == x0 && x0 != xb)
       {

@@ -102,7 +102,7 @@ TableIntegral TableIntegral::OfInterval(
   const double h = w1 - w0;
   auto at = [w0](double p, double dp) { return p + w0 * dp; };
   auto product = [h](double p0, double dp, double q0, double dq) {
-    return h * (p0 * q0 + h * (0.5 * (p0 * dq + q0 * dp) + h * (dp * dq / 3.0)));
+    return h * (p0 * q0 + h * (0.5 * (p0 * dq + q0 * dp) + h * (dp * dq * (1.0 / 3.0))));
   };
   const double ds = static_cast<double>(b.Extinction) - a.Extinction, s0 = at(a.Extinction, ds);
   const double dg = static_cast<double>(b.Glow) - a.Glow, g0 = at(a.Glow, dg);
