@@ -7,10 +7,9 @@
 // MaxExactSubPieces - 1 entries is split at them and each sub-piece integrated exactly
 // (LinearPieceOptics). A piece crossing more is cut into K <= ApproximateSubPieces parts
 // of equal optical depth (K from the depth: ApproximatePartCount), found from the table's
-// running integrals (TableIntegral): the
-// transmittance of the piece and the optical depth and source integral of every part are
-// exact; only the weighting of the source by e^-tau inside a part is approximated, with
-// the part's mean colour. Error bound of that approximation, per channel:
+// running integrals (TableIntegral): the transmittance of the piece and the optical depth
+// and source integral of every part are exact; only the weighting of the source by e^-tau
+// inside a part is approximated, with the part's mean colour. Error bound of that approximation, per channel:
 //   |L - L_exact| <= R (1 - e^-tau') min(1, tau' / (2 K)) + e^-DepthCutoff C_max,
 // R the colour's range over the piece, tau' = min(tau, DepthCutoff), K the part count,
 // C_max the table's largest source radiance (derivation in docs/analytic.md).
@@ -31,7 +30,7 @@ namespace detail
 struct PreintegrationCost
 {
   long long SubPieces = 0; ///< sub-pieces integrated (exact or approximate)
-  long long GaussParts = 0; ///< 8-point Gauss-Legendre parts (8 exponentials each)
+  long long GaussParts = 0; ///< Gauss-Legendre parts (4 or 8 exponentials each)
 };
 
 /// A piece that crosses fewer entries than this is split at every one and integrated
@@ -234,7 +233,8 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
   return total;
 }
 
-/// The piece cut into `parts` parts of equal optical depth (up to DepthCutoff), each with
+/// The piece cut into ApproximatePartCount(tau') parts of equal optical depth (tau' the
+/// depth up to DepthCutoff), each with
 /// its exact depth and source integral from the running integrals, the source emitted
 /// with the part's extinction-weighted mean colour; the transmittance is exact.
 template <OpticalModel M>
