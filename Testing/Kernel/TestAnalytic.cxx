@@ -341,6 +341,25 @@ TEST(Preintegration, HugeOpticalDepthIsStable)
   }
 }
 
+// A piece of zero length is the identity under every model, whatever it crosses.
+TEST(Preintegration, EmptyPieceIsTheIdentity)
+{
+  std::mt19937_64 rng(17);
+  const vo::TransferFunctionTable tf = RandomTable(rng, 100, 1e-6);
+  for (auto [xa, xb] : { std::pair{ 3.5, 3.5 }, std::pair{ 2.25, 2.75 }, std::pair{ 90.0, 10.0 } })
+  {
+    const vo::SegmentOptics ea = PreintegratedOptics<Model::EmissionAbsorption>(tf, xa, xb, 0.0);
+    const vo::SegmentOptics ao = PreintegratedOptics<Model::AbsorptionOnly>(tf, xa, xb, 0.0);
+    const vo::SegmentOptics eo = PreintegratedOptics<Model::EmissionOnly>(tf, xa, xb, 0.0);
+    for (const vo::SegmentOptics& s : { ea, ao, eo })
+    {
+      EXPECT_EQ(s.Transmittance, 1.0);
+      EXPECT_EQ(s.Opacity, 0.0);
+      EXPECT_EQ(s.Radiance[0] + s.Radiance[1] + s.Radiance[2], 0.f);
+    }
+  }
+}
+
 // The adversarial case of issue 11: a random 8-bit 32^3 volume, a random 4096-entry table,
 // unit distance 1e-6. Every piece of every ray stays within the stated cost bound (counted,
 // not timed), and the rendered frame is finite.

@@ -335,6 +335,10 @@ template <OpticalModel M>
 SegmentOptics PreintegratedOptics(const TransferFunctionTable& tf, double xa, double xb,
   double length, PreintegrationCost* cost = nullptr, int maxExact = MaxExactSubPieces)
 {
+  if (!(length > 0))
+  {
+    return {}; // an empty piece does nothing (and would divide by zero below)
+  }
   const double lo = std::min(xa, xb), hi = std::max(xa, xb);
   const double crossed = std::max(std::ceil(hi) - std::floor(lo) - 1.0, 0.0); // entries strictly inside
   if (crossed < maxExact)
