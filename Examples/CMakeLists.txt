@@ -59,6 +59,7 @@ target_link_libraries(volumeoptics-effect-plan-study PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
 vtk_module_autoinit(TARGETS volumeoptics-effect-plan-study
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+
 # The analytic quadrature against the midpoint rule, time and error (docs/analytic.md);
 # kernel only, so that it also builds against an earlier kernel for before/after figures.
 add_executable(volumeoptics-analytic-benchmark AnalyticBenchmark/AnalyticBenchmark.cxx)
