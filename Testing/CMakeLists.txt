@@ -13,6 +13,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestNumericalRobustness.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
+  Kernel/TestScattering.cxx
+  Kernel/TestScatteringSampling.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)

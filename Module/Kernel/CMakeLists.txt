@@ -7,6 +7,7 @@ set(volumeoptics_kernel_sources
   src/Math.cxx
   src/Ray.cxx
   src/Render.cxx
+  src/Scattering.cxx
   src/TransferFunction.cxx
   src/Volume.cxx)
 add_library(VolumeOpticsKernelObjects OBJECT ${volumeoptics_kernel_sources})

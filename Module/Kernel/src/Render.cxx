@@ -2,6 +2,7 @@
 
 #include "Media.h"
 #include "Projection.h"
+#include "ScatteringIntegrator.h"
 #include "Traversal.h"
 
 #include <algorithm>
@@ -147,6 +148,10 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
           << ": point scalars enclose no cell, so there is nothing to integrate";
       return why.str();
     }
+  }
+  if (settings.Blend == BlendMode::Composite && IsScattering(settings.Model))
+  {
+    return detail::ValidateScattering(scene, settings);
   }
   return {};
 }
@@ -556,6 +561,13 @@ RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& im
     return settings.Interp == Interpolation::Nearest
       ? RenderProjection<Interpolation::Nearest>(scene, settings, image, parallelFor, control)
       : RenderProjection<Interpolation::Trilinear>(scene, settings, image, parallelFor, control);
+  }
+  if (IsScattering(settings.Model))
+  {
+    RadianceAccumulator accumulator;
+    const RenderStats stats = RenderScatteringSamples(scene, settings, accumulator, parallelFor, control);
+    accumulator.Write(image);
+    return stats;
   }
   switch (settings.Model)
   {

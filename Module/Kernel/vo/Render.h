@@ -8,7 +8,9 @@
 #pragma once
 
 #include "vo/Clipping.h"
+#include "vo/Lights.h"
 #include "vo/Ray.h"
+#include "vo/Scattering.h"
 #include "vo/TransferFunction.h"
 #include "vo/Volume.h"
 
@@ -24,8 +26,19 @@ enum class OpticalModel
 {
   EmissionOnly,      ///< dL/dt = g: glowing particles, no absorption (Max 1995, sec. 3)
   AbsorptionOnly,    ///< dL/dt = -sigma L: dark fog, an X-ray of the background
-  EmissionAbsorption ///< dL/dt = sigma (c - L): VTK's composite blend, done exactly
+  EmissionAbsorption, ///< dL/dt = sigma (c - L): VTK's composite blend, done exactly
+  // The scattering models (vo/Scattering.h: colour TF = albedo, opacity TF = extinction):
+  SingleScattering,        ///< the lights scattered once towards the eye, no shadows (sec. 4)
+  SingleScatteringShadows, ///< the same, each light attenuated on its way to the sample (sec. 5)
+  MultipleScattering       ///< light scattered any number of times, by Monte Carlo (sec. 6)
 };
+
+/// Whether a model is one of the scattering models (rendered by src/Scattering.cxx).
+constexpr bool IsScattering(OpticalModel m)
+{
+  return m == OpticalModel::SingleScattering || m == OpticalModel::SingleScatteringShadows ||
+    m == OpticalModel::MultipleScattering;
+}
 
 enum class CompositingOrder
 {
@@ -120,6 +133,8 @@ struct RenderSettings
   std::vector<double> IsoValues;
   /// The slice blend's plane (world; finite origin, nonzero finite normal).
   ClipPlane SlicePlane{ { 0, 0, 0 }, { 0, 0, 1 } };
+  /// The scattering models' settings (unused by the others).
+  ScatteringSettings Scattering;
 };
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
@@ -145,6 +160,13 @@ struct Scene
   /// Clipping planes and cropping regions: rays integrate only their visible parts, cut
   /// exactly at the planes.
   Clipping Clip;
+  // The scattering models only (the others ignore these):
+  std::vector<Light> Lights;
+  /// The radiance of the background: seen through the medium (as RGB + T B), and, for
+  /// multiple scattering, the environment radiance arriving from every direction.
+  double BackgroundRadiance[3] = { 0, 0, 0 };
+  /// Henyey-Greenstein anisotropy g in [-1, 1] (vtkVolumeProperty::ScatteringAnisotropy).
+  double PhaseAnisotropy = 0.0;
 };
 
 /// A float image: Radiance holds premultiplied linear RGBA (RGB = light the volume sends
@@ -208,5 +230,14 @@ std::string Validate(const Scene& scene, const RenderSettings& settings);
 /// Validate) gives a fully transparent image. Returns work counters.
 RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& image,
   const ParallelFor& parallelFor = SerialFor, const RenderControl& control = {});
+
+/// Progressive rendering of a scattering model: adds settings.Scattering.SamplesPerPixel
+/// samples per pixel to `accumulator` (reset to the ray grid's size if it differs), with
+/// sample indices continuing from accumulator.Samples(), so N passes of n samples give
+/// the same estimate as one of N n (up to the rounding of the sums). Render() of a scattering model is one such pass into a
+/// fresh accumulator, written out. An aborted pass adds nothing.
+RenderStats RenderScatteringSamples(const Scene& scene, const RenderSettings& settings,
+  RadianceAccumulator& accumulator, const ParallelFor& parallelFor = SerialFor,
+  const RenderControl& control = {});
 
 } // namespace vo

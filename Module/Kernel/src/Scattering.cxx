@@ -1,0 +1,628 @@
+// VolumeOptics kernel: the scattering optical models (Max 1995, sections 4-6).
+//
+// The medium: extinction sigma_t (per world unit) from the scalar-opacity TF, albedo from
+// the colour TF, sigma_s = albedo sigma_t. Two integrators share the medium, the majorant
+// grid, the lights and the phase function:
+//  - single scattering (with or without shadows) is deterministic: the view ray is cut
+//    into equidistant pieces, and each piece's source (the lights scattered towards the
+//    eye, per unit extinction) is composited as emission + absorption is;
+//  - multiple scattering is Monte Carlo: delta tracking for free flights, ratio tracking
+//    for transmittance, next-event estimation towards the lights, Henyey-Greenstein
+//    sampling, Russian roulette, and the background as environment radiance.
+// Both are specialised at compile time on the interpolant (the innermost lookup) and, for
+// single scattering, on whether shadows are traced; everything else is chosen at run time.
+#include "Majorant.h"
+#include "ScatteringIntegrator.h"
+#include "Traversal.h" // VisibleRanges (clipping and cropping), Interval
+
+#include "vo/Phase.h"
+#include "vo/Sampler.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace vo
+{
+
+void RadianceAccumulator::Reset(int w, int h)
+{
+  this->W = w;
+  this->H = h;
+  this->SampleCount = 0;
+  const std::size_t n = 4 * static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  this->Sum.assign(n, 0.0);
+  this->SumSquares.assign(n, 0.0);
+}
+
+void RadianceAccumulator::Merge(const RadianceAccumulator& pass, std::uint32_t samplesPerPixel)
+{
+  for (std::size_t i = 0; i < this->Sum.size(); ++i)
+  {
+    this->Sum[i] += pass.Sum[i];
+    this->SumSquares[i] += pass.SumSquares[i];
+  }
+  this->SampleCount += samplesPerPixel;
+}
+
+double RadianceAccumulator::StdError(std::size_t p, int c) const
+{
+  if (this->SampleCount < 2)
+  {
+    return 0.0;
+  }
+  // The sample variance (n - 1 in the denominator), over n: the variance of the mean.
+  const double n = this->SampleCount;
+  const double mean = this->Sum[4 * p + c] / n;
+  const double variance = std::max(this->SumSquares[4 * p + c] / n - mean * mean, 0.0) * n / (n - 1);
+  return std::sqrt(variance / n);
+}
+
+void RadianceAccumulator::Write(Image& image, std::vector<float>* radianceStdError) const
+{
+  image.Resize(this->W, this->H);
+  const std::size_t pixels = static_cast<std::size_t>(this->W) * static_cast<std::size_t>(this->H);
+  if (radianceStdError)
+  {
+    radianceStdError->assign(3 * pixels, 0.f);
+  }
+  if (this->SampleCount == 0)
+  {
+    image.Clear();
+    return;
+  }
+  const double n = this->SampleCount;
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    const double* s = &this->Sum[4 * p];
+    const double t = std::clamp(s[3] / n, 0.0, 1.0);
+    for (int c = 0; c < 3; ++c)
+    {
+      image.Radiance[4 * p + c] = SaturatedFloat(std::max(s[c] / n, 0.0));
+      if (radianceStdError)
+      {
+        (*radianceStdError)[3 * p + c] = SaturatedFloat(this->StdError(p, c));
+      }
+    }
+    image.Radiance[4 * p + 3] = static_cast<float>(1.0 - t);
+    image.Transmittance[p] = static_cast<float>(t);
+  }
+}
+
+namespace detail
+{
+
+std::string ValidateScattering(const Scene& scene, const RenderSettings& settings)
+{
+  std::ostringstream why;
+  if (scene.Classified)
+  {
+    return "the scattering models read the TFs as albedo and extinction: pre-classified voxels have neither";
+  }
+  if (settings.Walk != Traversal::Equidistant ||
+    !(settings.Rule == Quadrature::Midpoint || settings.Rule == Quadrature::Riemann))
+  {
+    return "the scattering models integrate with the equidistant traversal and the midpoint or "
+           "Riemann rule";
+  }
+  const TransferFunctionTable& tf = *scene.TransferFunction;
+  for (int i = 0; i < tf.Size(); ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      if (tf.Entry(i).Color[c] > 1.f)
+      {
+        why << "the colour TF is the single-scattering albedo, at most 1: entry " << i
+            << " has " << tf.Entry(i).Color[c];
+        return why.str();
+      }
+    }
+  }
+  if (!(scene.PhaseAnisotropy >= -1.0 && scene.PhaseAnisotropy <= 1.0))
+  {
+    why << "the phase anisotropy " << scene.PhaseAnisotropy << " is not in [-1, 1]";
+    return why.str();
+  }
+  auto finiteNonNegative = [](const double v[3]) {
+    return std::all_of(v, v + 3, [](double x) { return x >= 0 && std::isfinite(x); });
+  };
+  if (!finiteNonNegative(scene.BackgroundRadiance))
+  {
+    return "the background radiance is not finite and non-negative";
+  }
+  if (!finiteNonNegative(settings.Scattering.EmissionRadiance))
+  {
+    return "the emission radiance is not finite and non-negative";
+  }
+  for (const Light& light : scene.Lights)
+  {
+    if (!finiteNonNegative(light.Irradiance) || !IsFinite(light.Direction) ||
+      !IsFinite(light.Position) || !std::isfinite(light.SpotExponent) ||
+      !(light.ConeAngleDegrees == light.ConeAngleDegrees))
+    {
+      return "a light has a non-finite or negative irradiance, position, direction or spot setting";
+    }
+  }
+  if (settings.Scattering.SamplesPerPixel < 1)
+  {
+    why << "the samples per pixel, " << settings.Scattering.SamplesPerPixel << ", are not positive";
+    return why.str();
+  }
+  if (settings.Model == OpticalModel::SingleScatteringShadows &&
+    settings.Scattering.Shadows == ShadowMethod::LightVolume)
+  {
+    return "the light-transmittance volume is not implemented: use shadow rays";
+  }
+  return {};
+}
+
+namespace
+{
+
+constexpr std::uint32_t TransmittanceDimensions = 0x80000000u; // the view ray's own stream
+
+/// The scene as the scattering integrators see it: the medium at a point, the majorant
+/// grid, and the parts of any ray that run through the visible medium.
+template <Interpolation I>
+struct ScatteringMedium
+{
+  const Scene& S;
+  const ScalarVolume& Volume;
+  const TransferFunctionTable& Tf;
+  const MajorantGrid Majorants;
+  const HenyeyGreenstein Phase;
+  const Mat4& W2I;
+  const Vec3 BoxHi;
+
+  ScatteringMedium(const Scene& scene)
+    : S(scene)
+    , Volume(*scene.Volume)
+    , Tf(*scene.TransferFunction)
+    , Majorants(*scene.Volume, *scene.TransferFunction)
+    , Phase(scene.PhaseAnisotropy)
+    , W2I(scene.Volume->WorldToIndex())
+    , BoxHi(scene.Volume->IndexBoxMax())
+  {
+  }
+
+  /// Extinction (per world unit) and albedo (Color) at index point o + t d.
+  VO_INLINE MediumSample At(Vec3 o, Vec3 d, double t) const
+  {
+    const float p[3] = { static_cast<float>(o.x + t * d.x), static_cast<float>(o.y + t * d.y),
+      static_cast<float>(o.z + t * d.z) };
+    return this->Tf.Lookup(this->Volume.template Scalar<I>(p));
+  }
+  VO_INLINE double SigmaT(Vec3 o, Vec3 d, double t) const { return this->At(o, d, t).Extinction; }
+
+  /// The ray x + t w (world, w unit) in index space (o, d) and its parts in the visible
+  /// medium within [t0, t1]: in the volume's box, not clipped or cropped away.
+  bool Ranges(Vec3 x, Vec3 w, double t0, double t1, Vec3& o, Vec3& d, std::vector<RayRange>& out) const
+  {
+    out.clear();
+    o = TransformPoint(this->W2I, x);
+    d = TransformVector(this->W2I, w);
+    if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, { 0, 0, 0 }, this->BoxHi, t0, t1))
+    {
+      return false;
+    }
+    if (!this->S.Clip.Active())
+    {
+      out.push_back({ t0, t1 });
+      return true;
+    }
+    thread_local std::vector<Interval> visible;
+    VisibleRanges(this->S.Clip, x, w, o, d, t0, t1, visible);
+    for (const Interval& i : visible)
+    {
+      out.push_back({ i.T0, i.T1 });
+    }
+    return !out.empty();
+  }
+};
+
+/// Equidistant pieces of `step` on the lattice t = anchor + k step, over `ranges`, in
+/// ray order; visit(a, b) until it returns false. Lattice steps that lie wholly in blocks
+/// of majorant 0 (no medium, proven in Majorant.h) are skipped: they would add nothing.
+/// Shared by view and shadow rays (the same traversal and quadrature for both).
+template <class Medium, class Visit>
+void ForEachLatticePiece(const Medium& medium, Vec3 o, Vec3 d, const std::vector<RayRange>& ranges,
+  double anchor, double step, Visit&& visit)
+{
+  for (const RayRange& r : ranges)
+  {
+    // Pieces k cover [anchor + k step, anchor + (k + 1) step] intersected with the range.
+    const auto kFirst = static_cast<std::int64_t>(std::floor((r.T0 - anchor) / step));
+    const auto kLast = static_cast<std::int64_t>(std::ceil((r.T1 - anchor) / step)) - 1;
+    std::int64_t next = kFirst; // pieces before `next` are done
+    MajorantSegments segments(medium.Majorants, o, d, r.T0, r.T1);
+    for (MajorantSegment s; segments.Next(s);)
+    {
+      if (!(s.Mu > 0))
+      {
+        continue;
+      }
+      const auto kb = std::max(next, static_cast<std::int64_t>(std::floor((s.T0 - anchor) / step)));
+      const auto ke = std::min(kLast, static_cast<std::int64_t>(std::ceil((s.T1 - anchor) / step)) - 1);
+      for (std::int64_t k = kb; k <= ke; ++k)
+      {
+        const double a = std::max(r.T0, anchor + static_cast<double>(k) * step);
+        const double b = std::min(r.T1, anchor + static_cast<double>(k + 1) * step);
+        if (b > a && !visit(a, b))
+        {
+          return;
+        }
+      }
+      next = std::max(next, ke + 1);
+    }
+  }
+}
+
+/// Sums of the light arriving at a point, scattered towards -w (w the direction the view
+/// ray or path travels): sum over lights of phase(cos) E_l T_l, per unit sigma_s.
+/// transmittance(x, toLight, distance) gives T_l (1 without shadows).
+template <class Medium, class Transmittance>
+void InScattered(const Medium& medium, Vec3 x, Vec3 w, Transmittance&& transmittance, double out[3])
+{
+  out[0] = out[1] = out[2] = 0;
+  for (const Light& light : medium.S.Lights)
+  {
+    LightArrival arrival;
+    if (!Arrive(light, x, arrival))
+    {
+      continue;
+    }
+    // The light travels along -ToLight and leaves towards the eye along -w.
+    const double phase = medium.Phase.Density(Dot(arrival.ToLight, w));
+    const double t = transmittance(x, arrival.ToLight, arrival.Distance);
+    for (int c = 0; c < 3; ++c)
+    {
+      out[c] += phase * arrival.Irradiance[c] * t;
+    }
+  }
+}
+
+/// A bound on the source radiance of single scattering (per unit extinction), for early
+/// termination: max albedo times the phase maximum times the summed irradiance, plus the
+/// emission; +inf with a positional light (unbounded near it).
+double MaxSingleScatteringSource(const Scene& scene, const RenderSettings& settings)
+{
+  const TransferFunctionTable& tf = *scene.TransferFunction;
+  double albedo = 0;
+  for (int i = 0; i < tf.Size(); ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      albedo = std::max(albedo, static_cast<double>(tf.Entry(i).Color[c]));
+    }
+  }
+  double irradiance = 0;
+  for (const Light& light : scene.Lights)
+  {
+    if (light.Type == Light::Kind::Positional)
+    {
+      return std::numeric_limits<double>::infinity();
+    }
+    irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
+  }
+  const double* e = settings.Scattering.EmissionRadiance;
+  return albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance +
+    std::max(e[0], std::max(e[1], e[2]));
+}
+
+/// Renders rows [rowBegin, rowEnd) of one pass (samples [firstSample, firstSample + count)
+/// of every pixel) into `pass`; returns the pieces or collisions taken.
+using PassRows = std::function<std::int64_t(std::int64_t, std::int64_t, std::int64_t&)>;
+
+/// Single scattering: the view ray's equidistant pieces; each piece's source per unit
+/// extinction is albedo * InScattered (+ (1 - albedo) emission), composited as emission +
+/// absorption: L += T (1 - e^(-sigma l)) source, T *= e^(-sigma l).
+template <Interpolation I, bool Shadows>
+std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const RenderSettings& settings,
+  double cutoff, std::uint32_t firstSample, int samples, RadianceAccumulator& pass,
+  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+{
+  const Scene& scene = medium.S;
+  const int width = scene.Rays.Width();
+  const double step = settings.SampleDistance;
+  const bool midpoint = settings.Rule == Quadrature::Midpoint;
+  const double* emission = settings.Scattering.EmissionRadiance;
+  std::int64_t pieces = 0;
+  std::vector<RayRange> view, shadow;
+  // A shadow ray: the same lattice pieces (anchored at the sample) and quadrature, its
+  // optical depth summed and exponentiated once (exact per piece).
+  auto shadowTransmittance = [&](Vec3 x, Vec3 toLight, double distance) {
+    if constexpr (!Shadows)
+    {
+      return 1.0;
+    }
+    Vec3 o, d;
+    if (!medium.Ranges(x, toLight, 0.0, distance, o, d, shadow))
+    {
+      return 1.0;
+    }
+    double depth = 0; // optical depth
+    ForEachLatticePiece(medium, o, d, shadow, 0.0, step, [&](double a, double b) {
+      ++pieces;
+      depth += medium.SigmaT(o, d, midpoint ? 0.5 * (a + b) : a) * (b - a);
+      return depth < 746.0; // e^-746 is 0 in double
+    });
+    return std::exp(-depth);
+  };
+  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+  {
+    for (int px = 0; px < width; ++px)
+    {
+      const int py = static_cast<int>(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      const Ray ray = scene.Rays.Generate(px, py);
+      double t1 = ray.TMax;
+      if (scene.Depth && scene.Depth[pixel] < 1.0f)
+      {
+        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
+      }
+      Vec3 o, d;
+      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, view))
+      {
+        const double none[3] = { 0, 0, 0 };
+        for (int s = 0; s < samples; ++s)
+        {
+          pass.Add(pixel, none, 1.0);
+        }
+        continue;
+      }
+      ++raysHit;
+      for (int s = 0; s < samples; ++s)
+      {
+        const double jitter = settings.Jitter
+          ? CounterUniform(settings.Scattering.Seed, pixel, firstSample + s, 0)
+          : 0.0;
+        double radiance[3] = { 0, 0, 0 };
+        double transmittance = 1;
+        ForEachLatticePiece(medium, o, d, view, (jitter * step) - ray.EyeDistance, step,
+          [&](double a, double b) {
+            ++pieces;
+            const double t = midpoint ? 0.5 * (a + b) : a;
+            const MediumSample m = medium.At(o, d, t);
+            if (!(m.Extinction > 0))
+            {
+              return true;
+            }
+            double opacity, pieceT;
+            Attenuation(m.Extinction * (b - a), pieceT, opacity);
+            double light[3];
+            InScattered(medium, ray.Origin + t * ray.Direction, ray.Direction, shadowTransmittance, light);
+            for (int c = 0; c < 3; ++c)
+            {
+              const double source = m.Color[c] * light[c] + (1.0 - m.Color[c]) * emission[c];
+              radiance[c] += transmittance * opacity * source;
+            }
+            transmittance *= pieceT;
+            return transmittance >= cutoff;
+          });
+        pass.Add(pixel, radiance, transmittance);
+      }
+    }
+  }
+  return pieces;
+}
+
+/// Multiple scattering: one light path per sample, traced from the eye. The view ray's
+/// transmittance is estimated separately by ratio tracking (its own random numbers), so
+/// that the pixel keeps Render()'s meaning: RGB is the light the medium sends (scattered
+/// or emitted), and the background seen straight through is T B, added by the caller.
+template <Interpolation I>
+std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const RenderSettings& settings,
+  std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
+  std::int64_t rowEnd, std::int64_t& raysHit)
+{
+  // Russian roulette from this many scattering events on, with survival probability the
+  // path throughput's largest channel, at most 0.95; paths end after MaxEvents regardless
+  // (the light they could still carry is below 0.95^(MaxEvents - RouletteFrom): no bias
+  // that a double can show).
+  constexpr int RouletteFrom = 3, MaxEvents = 16384;
+  constexpr double MaxSurvival = 0.95;
+  const Scene& scene = medium.S;
+  const int width = scene.Rays.Width();
+  const double* background = scene.BackgroundRadiance;
+  const double* emission = settings.Scattering.EmissionRadiance;
+  const bool emits = emission[0] > 0 || emission[1] > 0 || emission[2] > 0;
+  std::int64_t collisions = 0;
+  std::vector<RayRange> view, ranges;
+  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+  {
+    for (int px = 0; px < width; ++px)
+    {
+      const int py = static_cast<int>(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      const Ray ray = scene.Rays.Generate(px, py);
+      double t1 = ray.TMax;
+      if (scene.Depth && scene.Depth[pixel] < 1.0f)
+      {
+        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
+      }
+      Vec3 viewO, viewD;
+      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, viewO, viewD, view))
+      {
+        const double none[3] = { 0, 0, 0 };
+        for (int s = 0; s < samples; ++s)
+        {
+          pass.Add(pixel, none, 1.0);
+        }
+        continue;
+      }
+      ++raysHit;
+      for (int s = 0; s < samples; ++s)
+      {
+        const std::uint32_t sample = firstSample + s;
+        PixelSampler viewT(settings.Scattering.Seed, pixel, sample, TransmittanceDimensions);
+        const double transmittance = RatioTrack(medium.Majorants, viewO, viewD, view, viewT,
+          [&](double t) { return medium.SigmaT(viewO, viewD, t); });
+
+        PixelSampler random(settings.Scattering.Seed, pixel, sample);
+        double radiance[3] = { 0, 0, 0 };
+        double throughput[3] = { 1, 1, 1 };
+        Vec3 x = ray.Origin, w = ray.Direction, o = viewO, d = viewD;
+        const std::vector<RayRange>* current = &view;
+        for (int events = 0; events < MaxEvents; ++events)
+        {
+          const double t = DeltaTrack(medium.Majorants, o, d, *current, random,
+            [&](double u) { ++collisions; return medium.SigmaT(o, d, u); });
+          if (!(t < std::numeric_limits<double>::infinity()))
+          {
+            if (events > 0) // the view ray's own escape is the caller's T B
+            {
+              for (int c = 0; c < 3; ++c)
+              {
+                radiance[c] += throughput[c] * background[c];
+              }
+            }
+            break;
+          }
+          const MediumSample m = medium.At(o, d, t);
+          x = x + t * w;
+          for (int c = 0; c < 3; ++c)
+          {
+            if (emits)
+            {
+              radiance[c] += throughput[c] * (1.0 - m.Color[c]) * emission[c];
+            }
+            throughput[c] *= m.Color[c]; // the scattered fraction: absorption is not sampled
+          }
+          // Next-event estimation: each light, attenuated by a ratio-tracked transmittance.
+          double light[3];
+          InScattered(medium, x, w,
+            [&](Vec3 at, Vec3 toLight, double distance) {
+              Vec3 lo, ld;
+              if (!medium.Ranges(at, toLight, 0.0, distance, lo, ld, ranges))
+              {
+                return 1.0;
+              }
+              return RatioTrack(medium.Majorants, lo, ld, ranges, random,
+                [&](double u) { return medium.SigmaT(lo, ld, u); });
+            },
+            light);
+          for (int c = 0; c < 3; ++c)
+          {
+            radiance[c] += throughput[c] * light[c];
+          }
+          const double carried = std::max(throughput[0], std::max(throughput[1], throughput[2]));
+          if (events + 1 >= RouletteFrom)
+          {
+            const double survival = std::min(carried, MaxSurvival);
+            if (!(random.Next() < survival))
+            {
+              break;
+            }
+            for (double& b : throughput)
+            {
+              b /= survival;
+            }
+          }
+          else if (!(carried > 0))
+          {
+            break;
+          }
+          const double u1 = random.Next(), u2 = random.Next();
+          w = medium.Phase.Sample(w, u1, u2);
+          if (!medium.Ranges(x, w, 0.0, std::numeric_limits<double>::infinity(), o, d, ranges))
+          {
+            ranges.clear(); // leaving from the box's surface: escapes
+          }
+          current = &ranges;
+        }
+        pass.Add(pixel, radiance, transmittance);
+      }
+    }
+  }
+  return collisions;
+}
+
+/// One pass over the image in RenderChunkCount chunks of rows (see RenderControl): progress
+/// after each chunk, abort polled between chunks.
+RenderStats RunPass(int height, const ParallelFor& parallelFor, const RenderControl& control,
+  const PassRows& rows)
+{
+  std::atomic<std::int64_t> work{ 0 }, rays{ 0 };
+  RenderStats stats;
+  const std::int64_t chunks = RenderChunkCount(height);
+  for (std::int64_t c = 0; c < chunks && !stats.Aborted; ++c)
+  {
+    const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
+    parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
+      std::int64_t hit = 0;
+      work += rows(first + begin, first + end, hit);
+      rays += hit;
+    });
+    if (control.Progress)
+    {
+      control.Progress(static_cast<double>(last) / height);
+    }
+    stats.Aborted = c + 1 < chunks && control.Abort && control.Abort();
+  }
+  stats.Segments = work;
+  stats.Rays = rays;
+  return stats;
+}
+
+template <Interpolation I>
+RenderStats RenderPass(const Scene& scene, const RenderSettings& settings, std::uint32_t firstSample,
+  RadianceAccumulator& pass, const ParallelFor& parallelFor, const RenderControl& control)
+{
+  const ScatteringMedium<I> medium(scene);
+  const int samples = settings.Scattering.SamplesPerPixel;
+  PassRows rows;
+  if (settings.Model == OpticalModel::MultipleScattering)
+  {
+    rows = [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return MultipleScatteringRows<I>(medium, settings, firstSample, samples, pass, begin, end, hit);
+    };
+  }
+  else
+  {
+    // Jitter off: every lattice is the same, so one is rendered and counted `samples` times.
+    const int lattices = settings.Jitter ? samples : 1;
+    const double cutoff = TerminationTransmittance(settings.EarlyTerminationError,
+      MaxSingleScatteringSource(scene, settings), settings.BackgroundRadianceBound);
+    const auto single = settings.Model == OpticalModel::SingleScatteringShadows
+      ? &SingleScatteringRows<I, true>
+      : &SingleScatteringRows<I, false>;
+    rows = [&, single, lattices, cutoff](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return single(medium, settings, cutoff, firstSample, lattices, pass, begin, end, hit);
+    };
+  }
+  return RunPass(scene.Rays.Height(), parallelFor, control, rows);
+}
+
+} // namespace
+} // namespace detail
+
+RenderStats RenderScatteringSamples(const Scene& scene, const RenderSettings& settings,
+  RadianceAccumulator& accumulator, const ParallelFor& parallelFor, const RenderControl& control)
+{
+  const int w = std::max(scene.Rays.Width(), 0), h = std::max(scene.Rays.Height(), 0);
+  if (accumulator.Width() != w || accumulator.Height() != h)
+  {
+    accumulator.Reset(w, h);
+  }
+  if (!IsScattering(settings.Model) || !Validate(scene, settings).empty())
+  {
+    return {};
+  }
+  RadianceAccumulator pass;
+  pass.Reset(w, h);
+  const std::uint32_t first = accumulator.Samples();
+  const RenderStats stats = settings.Interp == Interpolation::Nearest
+    ? detail::RenderPass<Interpolation::Nearest>(scene, settings, first, pass, parallelFor, control)
+    : detail::RenderPass<Interpolation::Trilinear>(scene, settings, first, pass, parallelFor, control);
+  if (!stats.Aborted)
+  {
+    // Single scattering without jitter is deterministic: one lattice, one sample per pass.
+    const bool deterministic = settings.Model != OpticalModel::MultipleScattering && !settings.Jitter;
+    accumulator.Merge(pass, deterministic ? 1u : static_cast<std::uint32_t>(settings.Scattering.SamplesPerPixel));
+  }
+  return stats;
+}
+
+} // namespace vo

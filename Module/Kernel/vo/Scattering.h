@@ -1,0 +1,93 @@
+// VolumeOptics kernel: settings and results of the scattering models (VTK-free).
+//
+// The scattering optical models (Max 1995, sections 4-6) read the transfer functions as
+// a participating medium: the scalar-opacity TF gives the extinction sigma_t (per world
+// unit, with VTK's unit-distance meaning), the colour TF the single-scattering albedo
+// (linear RGB in [0, 1]), sigma_s = albedo sigma_t. The light is the scene's lights (and,
+// for multiple scattering, the background as environment radiance from every direction).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vo
+{
+
+struct Image;
+
+/// How single scattering with shadows finds the transmittance from a sample to a light.
+enum class ShadowMethod
+{
+  /// a shadow ray per sample and light, with the view rays' traversal and quadrature
+  /// (equidistant pieces of SampleDistance, midpoint rule, exact exponential per piece)
+  ShadowRays,
+  /// a light-transmittance volume per light, computed once per light, TF and volume and
+  /// interpolated trilinearly at each sample (not implemented yet: refused by Validate)
+  LightVolume
+};
+
+struct ScatteringSettings
+{
+  ShadowMethod Shadows = ShadowMethod::ShadowRays;
+  /// Samples (light paths) per pixel and render of multiple scattering; for single
+  /// scattering, the number of jittered sample lattices averaged if RenderSettings::Jitter
+  /// is on (without jitter single scattering is deterministic: one lattice, counted as one
+  /// sample). At least 1.
+  int SamplesPerPixel = 1;
+  /// Key of the counter-based random numbers: a given seed gives the same image for any
+  /// thread count.
+  std::uint32_t Seed = 0;
+  /// The radiance of the light a medium emits where it absorbs (a grey body in thermal
+  /// equilibrium: emission sigma_a * EmissionRadiance, Kirchhoff's law). 0 (the default)
+  /// is the contract's "the source is scattered light only"; the grey furnace test sets
+  /// it to the environment's radiance, for which the exact answer is that radiance.
+  double EmissionRadiance[3] = { 0, 0, 0 };
+};
+
+/// Per-pixel sums of independent estimates of radiance (RGB) and view transmittance: the
+/// mean is the image, the spread of the estimates its standard error. Progressive
+/// rendering adds samples to the same accumulator while the scene is unchanged.
+class RadianceAccumulator
+{
+public:
+  /// Clears and sizes for a w x h image.
+  void Reset(int w, int h);
+  int Width() const { return this->W; }
+  int Height() const { return this->H; }
+  /// Samples taken by every pixel so far (an aborted pass adds none).
+  std::uint32_t Samples() const { return this->SampleCount; }
+
+  /// Adds one estimate of pixel p: radiance rgb and transmittance t.
+  void Add(std::size_t p, const double rgb[3], double t)
+  {
+    double* s = &this->Sum[4 * p];
+    double* q = &this->SumSquares[4 * p];
+    for (int c = 0; c < 3; ++c)
+    {
+      s[c] += rgb[c];
+      q[c] += rgb[c] * rgb[c];
+    }
+    s[3] += t;
+    q[3] += t * t;
+  }
+  /// Adds the sums and samples of `pass` (same size): a pass is merged only once
+  /// complete, so an aborted pass leaves the accumulator as it was.
+  void Merge(const RadianceAccumulator& pass, std::uint32_t samplesPerPixel);
+
+  /// The standard error of the mean of pixel p's channel c (0-2 radiance, 3 transmittance):
+  /// the sample standard deviation over sqrt(samples); 0 with fewer than two samples.
+  double StdError(std::size_t p, int c) const;
+
+  /// The mean into `image` (premultiplied RGBA, A = 1 - T, as Render() writes it) and, if
+  /// given, the standard error of the mean radiance per pixel and channel (3 per pixel; 0
+  /// with fewer than two samples).
+  void Write(Image& image, std::vector<float>* radianceStdError = nullptr) const;
+
+private:
+  int W = 0, H = 0;
+  std::uint32_t SampleCount = 0;
+  std::vector<double> Sum, SumSquares; // 4 per pixel: RGB, transmittance
+};
+
+} // namespace vo
