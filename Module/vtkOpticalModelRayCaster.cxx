@@ -11,6 +11,8 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -20,6 +22,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <vector>
 
 vtkStandardNewMacro(vtkOpticalModelRayCaster);
 vtkCxxSetObjectMacro(vtkOpticalModelRayCaster, VolumeProperty, vtkVolumeProperty);
@@ -65,6 +68,27 @@ vtkOpticalModelRayCaster::vtkOpticalModelRayCaster()
   // active cell scalars (vtkAbstractMapper's default scalar mode).
   this->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS,
     vtkDataSetAttributes::SCALARS);
+  this->Lights = vtkLightCollection::New();
+}
+
+void vtkOpticalModelRayCaster::AddLight(vtkLight* light)
+{
+  if (light)
+  {
+    this->Lights->AddItem(light);
+    this->Modified();
+  }
+}
+
+void vtkOpticalModelRayCaster::RemoveAllLights()
+{
+  this->Lights->RemoveAllItems();
+  this->Modified();
+}
+
+vtkLightCollection* vtkOpticalModelRayCaster::GetLights()
+{
+  return this->Lights;
 }
 
 vtkIdType vtkOpticalModelRayCaster::GetNumberOfVolumeBuilds() const
@@ -82,6 +106,7 @@ vtkOpticalModelRayCaster::~vtkOpticalModelRayCaster()
   this->SetVolumeProperty(nullptr);
   this->SetCamera(nullptr);
   this->SetVolumeMatrix(nullptr);
+  this->Lights->Delete();
 }
 
 vtkMTimeType vtkOpticalModelRayCaster::GetMTime()
@@ -95,6 +120,12 @@ vtkMTimeType vtkOpticalModelRayCaster::GetMTime()
     {
       t = std::max(t, o->GetMTime());
     }
+  }
+  vtkCollectionSimpleIterator it;
+  this->Lights->InitTraversal(it);
+  for (vtkLight* light = this->Lights->GetNextLight(it); light; light = this->Lights->GetNextLight(it))
+  {
+    t = std::max(t, light->GetMTime());
   }
   return t;
 }
@@ -155,6 +186,8 @@ int vtkOpticalModelRayCaster::RequestData(
   transmittance->SetNumberOfTuples(static_cast<vtkIdType>(w) * h);
   output->GetPointData()->SetScalars(radiance);
   output->GetPointData()->AddArray(transmittance);
+  std::vector<float> radianceStdError;
+  const bool scatters = this->OpticalModel >= 3;
 
   vo::Image image;
   image.Resize(w, h);
@@ -198,7 +231,19 @@ int vtkOpticalModelRayCaster::RequestData(
     vo::RenderControl control;
     control.Abort = [this]() { return this->GetAbortExecute() != 0; };
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
-    this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control).Segments;
+    this->Core->SetLighting(this->Lights, this->BackgroundRadiance);
+    this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control, nullptr,
+      scatters ? &radianceStdError : nullptr).Segments;
+  }
+  if (scatters)
+  {
+    vtkNew<vtkFloatArray> stdError;
+    stdError->SetName("RadianceStdError");
+    stdError->SetNumberOfComponents(3);
+    stdError->SetNumberOfTuples(static_cast<vtkIdType>(w) * h);
+    radianceStdError.resize(3 * static_cast<std::size_t>(w) * h, 0.f); // 0 where nothing ran
+    std::memcpy(stdError->GetPointer(0), radianceStdError.data(), radianceStdError.size() * sizeof(float));
+    output->GetPointData()->AddArray(stdError);
   }
   std::memcpy(radiance->GetPointer(0), image.Radiance.data(), image.Radiance.size() * sizeof(float));
   std::memcpy(transmittance->GetPointer(0), image.Transmittance.data(),
@@ -217,5 +262,8 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ResetClippingRange: " << this->ResetClippingRange << "\n";
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
+  os << indent << "BackgroundRadiance: " << this->BackgroundRadiance[0] << " "
+     << this->BackgroundRadiance[1] << " " << this->BackgroundRadiance[2] << "\n";
+  os << indent << "Lights: " << this->Lights->GetNumberOfItems() << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

@@ -11,6 +11,12 @@
  *   light the volume sends to the eye, A = 1 - transmittance;
  * - "Transmittance" (1 component): the fraction of the background seen through the
  *   volume. Over a background of radiance B the displayed pixel is RGB + T * B.
+ * - "RadianceStdError" (3 components, scattering models only): the standard error of
+ *   each pixel's RGB radiance estimate (0 for the deterministic single scattering).
+ *
+ * The scattering models are lit by the lights given with AddLight (in world coordinates;
+ * a light's transform, if any, is applied) and, for multiple scattering, by the
+ * background radiance SetBackgroundRadiance (default black) from every direction.
  *
  * With ResetClippingRange on (default) the camera's clipping range is replaced, on a
  * copy, by one that encloses the volume, as vtkRenderer::ResetCameraClippingRange does,
@@ -36,6 +42,8 @@
 #include <memory> // for std::unique_ptr
 
 class vtkCamera;
+class vtkLight;
+class vtkLightCollection;
 class vtkMatrix4x4;
 class vtkOpticalModelRenderCore;
 class vtkVolumeProperty;
@@ -83,8 +91,20 @@ public:
    * Rendering settings, with the meaning and values of vtkOpticalModelVolumeMapper's
    * (vtkOpticalModelVolumeMapper::EMISSION_ONLY, ..., FRONT_TO_BACK, ...).
    */
-  vtkSetClampMacro(OpticalModel, int, 0, 2);
+  vtkSetClampMacro(OpticalModel, int, 0, 5);
   vtkGetMacro(OpticalModel, int);
+  void SetOpticalModelToEmissionOnly() { this->SetOpticalModel(0); }
+  void SetOpticalModelToAbsorptionOnly() { this->SetOpticalModel(1); }
+  void SetOpticalModelToEmissionAbsorption() { this->SetOpticalModel(2); }
+  void SetOpticalModelToSingleScattering() { this->SetOpticalModel(3); }
+  void SetOpticalModelToSingleScatteringWithShadows() { this->SetOpticalModel(4); }
+  void SetOpticalModelToMultipleScattering() { this->SetOpticalModel(5); }
+  vtkSetClampMacro(SamplesPerPixel, int, 1, 1 << 20);
+  vtkGetMacro(SamplesPerPixel, int);
+  vtkSetMacro(Seed, int);
+  vtkGetMacro(Seed, int);
+  vtkSetClampMacro(ShadowMethod, int, 0, 1);
+  vtkGetMacro(ShadowMethod, int);
   vtkSetClampMacro(CompositingOrder, int, 0, 1);
   vtkGetMacro(CompositingOrder, int);
   vtkSetMacro(SampleDistance, double); ///< <= 0 (default -1): automatic, as the mapper's
@@ -128,6 +148,22 @@ public:
   vtkGetMacro(BackgroundRadianceBound, double);
   ///@}
 
+  ///@{
+  /** The lights of the scattering models (the others ignore them). */
+  void AddLight(vtkLight* light);
+  void RemoveAllLights();
+  vtkLightCollection* GetLights();
+  ///@}
+  ///@{
+  /**
+   * The background radiance (linear RGB, >= 0; default 0): what the scattering models'
+   * rays see when they leave the volume (multiple scattering: the environment radiance
+   * arriving from every direction). The output stays "over no background": RGB + T B is
+   * the displayed pixel, as for the other models.
+   */
+  vtkSetVector3Macro(BackgroundRadiance, double);
+  vtkGetVector3Macro(BackgroundRadiance, double);
+  ///@}
   /** Ray segments integrated in the last execution. */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -165,6 +201,11 @@ protected:
   bool UseSimd = true;
   double BackgroundRadianceBound = 1.0;
   vtkIdType LastNumberOfSamples = 0;
+  int SamplesPerPixel = 1;
+  int Seed = 0;
+  int ShadowMethod = 0;
+  double BackgroundRadiance[3] = { 0, 0, 0 };
+  vtkLightCollection* Lights = nullptr;
 
 private:
   vtkOpticalModelRayCaster(const vtkOpticalModelRayCaster&) = delete;

@@ -7,11 +7,14 @@
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkSMPTools.h"
+#include "vtkVersionMacros.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -665,7 +668,7 @@ void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property)
     }
   };
   warnIf(property->GetShade(0) != 0, "Shade",
-    "Shade is on, but shading is not implemented yet (it comes with the scattering models): "
+    "Shade is on, but Phong shading is not implemented yet (in any optical model): "
     "the volume is rendered unshaded.");
   warnIf(vtkVolumeOpticsInternals::UsesGradientOpacity(property), "GradientOpacity",
     "A gradient opacity function is set, but gradient opacity is not implemented: the "
@@ -686,7 +689,27 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
 {
   vo::RenderSettings& s = this->Settings;
-  s.Model = static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 2));
+  s.Model = static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 5));
+  s.Scattering.SamplesPerPixel = std::max(params.SamplesPerPixel, 1);
+  s.Scattering.Seed = static_cast<std::uint32_t>(params.Seed);
+  s.Scattering.Shadows =
+    params.ShadowMethod == 1 ? vo::ShadowMethod::LightVolume : vo::ShadowMethod::ShadowRays;
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  this->PhaseAnisotropy = property->GetScatteringAnisotropy();
+#else
+  this->PhaseAnisotropy = 0.0; // no ScatteringAnisotropy before VTK 9.2: isotropic
+#endif
+  const bool scatters = vo::IsScattering(s.Model);
+  if (scatters && params.CompositingOrder == 1)
+  {
+    this->ReportOnce("ScatteringOrder", Severity::Warning,
+      "CompositingOrder is BackToFront, but the scattering models integrate front to back "
+      "only: rendering front to back.");
+  }
+  else
+  {
+    this->ClearReport("ScatteringOrder");
+  }
   s.Order = params.CompositingOrder == 1 ? vo::CompositingOrder::BackToFront
                                          : vo::CompositingOrder::FrontToBack;
   s.Interp = property->GetInterpolationType() == VTK_NEAREST_INTERPOLATION
@@ -761,10 +784,13 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
 void vtkOpticalModelRenderCore::PrintParameters(
   const vtkOpticalModelParameters& p, ostream& os, vtkIndent indent)
 {
-  static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
+  static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption",
+    "SingleScattering", "SingleScatteringShadows", "MultipleScattering" };
   static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
   static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
-  os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
+  os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 5)] << "\n";
+  os << indent << "SamplesPerPixel: " << p.SamplesPerPixel << " (seed " << p.Seed << ")\n";
+  os << indent << "ShadowMethod: " << (p.ShadowMethod == 1 ? "LightVolume" : "ShadowRays") << "\n";
   os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
@@ -838,8 +864,55 @@ void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
   std::copy(this->WorldBounds, this->WorldBounds + 6, bounds);
 }
 
+bool vtkOpticalModelRenderCore::ToKernelLight(vtkLight* light, vo::Light& out)
+{
+  if (!light || !light->GetSwitch())
+  {
+    return false;
+  }
+  // Irradiance = intensity times colour (the diffuse colour, which vtkLight::SetColor
+  // sets); headlights and camera lights are placed in the world by their transform.
+  const double* colour = light->GetDiffuseColor();
+  for (int c = 0; c < 3; ++c)
+  {
+    out.Irradiance[c] = std::max(light->GetIntensity() * colour[c], 0.0);
+  }
+  double position[3], focal[3];
+  light->GetTransformedPosition(position);
+  light->GetTransformedFocalPoint(focal);
+  out.Position = { position[0], position[1], position[2] };
+  out.Direction = { focal[0] - position[0], focal[1] - position[1], focal[2] - position[2] };
+  out.Type = light->GetPositional() ? vo::Light::Kind::Positional : vo::Light::Kind::Directional;
+  out.ConeAngleDegrees = light->GetConeAngle();
+  out.SpotExponent = light->GetExponent();
+  return true;
+}
+
+void vtkOpticalModelRenderCore::SetLighting(vtkLightCollection* lights, const double background[3])
+{
+  this->Lights.clear();
+  if (lights)
+  {
+    vtkCollectionSimpleIterator it;
+    lights->InitTraversal(it);
+    for (vtkLight* light = lights->GetNextLight(it); light; light = lights->GetNextLight(it))
+    {
+      vo::Light l;
+      if (ToKernelLight(light, l))
+      {
+        this->Lights.push_back(l);
+      }
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    this->BackgroundRadiance[c] = background[c];
+  }
+}
+
 vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
-  vo::Image& image, const vo::RenderControl& control)
+  vo::Image& image, const vo::RenderControl& control, vo::RadianceAccumulator* accumulator,
+  std::vector<float>* radianceStdError)
 {
   vo::Scene scene;
   if (this->UseClassified)
@@ -860,6 +933,23 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   {
     this->SceneOptions->Apply(scene, settings);
   }
+  const bool scatters = vo::IsScattering(settings.Model) && settings.Blend == vo::BlendMode::Composite;
+  if (scatters)
+  {
+    scene.Lights = this->Lights;
+    std::copy(this->BackgroundRadiance, this->BackgroundRadiance + 3, scene.BackgroundRadiance);
+    scene.PhaseAnisotropy = this->PhaseAnisotropy;
+    const std::string why = vo::Validate(scene, settings);
+    if (!why.empty())
+    {
+      this->ReportOnce("Scattering", Severity::Error,
+        "The scattering model cannot render this scene: " + why + "; the image is transparent.");
+    }
+    else
+    {
+      this->ClearReport("Scattering");
+    }
+  }
 
   const vo::ParallelFor smpFor = [](std::int64_t n,
                                    const std::function<void(std::int64_t, std::int64_t)>& body) {
@@ -874,6 +964,19 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
 
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
+  if (scatters)
+  {
+    vo::RadianceAccumulator fresh;
+    vo::RadianceAccumulator& samples = accumulator ? *accumulator : fresh;
+    vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
+      [&]() { stats = vo::RenderScatteringSamples(scene, settings, samples, smpFor, control); });
+    samples.Write(image, radianceStdError);
+    return stats;
+  }
+  if (radianceStdError)
+  {
+    radianceStdError->assign(3 * static_cast<std::size_t>(rays.Width()) * rays.Height(), 0.f);
+  }
   vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
     [&]() { stats = vo::Render(scene, settings, image, smpFor, control); });
   return stats;

@@ -29,6 +29,8 @@
 
 class vtkCamera;
 class vtkImageData;
+class vtkLight;
+class vtkLightCollection;
 class vtkMatrix4x4;
 class vtkObject;
 class vtkOpticalModelSceneOptions;
@@ -54,6 +56,10 @@ struct vtkOpticalModelParameters
   double SampleDistanceScale = 1.0;
   int VectorMode = -1; ///< vtkOpticalModelVolumeMapper::DISABLED, MAGNITUDE or COMPONENT
   int VectorComponent = 0;
+  // The scattering models (vtkOpticalModelVolumeMapper::SINGLE_SCATTERING, ...):
+  int SamplesPerPixel = 1;
+  int Seed = 0;
+  int ShadowMethod = 0; ///< vtkOpticalModelVolumeMapper::SHADOW_RAYS
 
   /// The parameters of a mapper or ray caster: both have the same settings.
   template <class Renderer>
@@ -72,6 +78,9 @@ struct vtkOpticalModelParameters
     p.UseSimd = r->GetUseSimd();
     p.VectorMode = r->GetVectorMode();
     p.VectorComponent = r->GetVectorComponent();
+    p.SamplesPerPixel = r->GetSamplesPerPixel();
+    p.Seed = r->GetSeed();
+    p.ShadowMethod = r->GetShadowMethod();
     return p;
   }
 };
@@ -122,9 +131,22 @@ public:
   void GetWorldBounds(double bounds[6]) const;
 
   /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
-  /// `control` carries the caller's progress and abort hooks.
+  /// `control` carries the caller's progress and abort hooks. For the scattering models,
+  /// `accumulator` (optional) receives the samples (progressive rendering: the caller
+  /// keeps it while the scene is unchanged) and `radianceStdError` (optional) the
+  /// standard error of each pixel's radiance, 3 per pixel.
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
-    const vo::RenderControl& control = {});
+    const vo::RenderControl& control = {}, vo::RadianceAccumulator* accumulator = nullptr,
+    std::vector<float>* radianceStdError = nullptr);
+
+  /// The lights and background radiance of the scattering models (the others ignore
+  /// them): the switched-on lights of `lights` (may be null) in world coordinates, as the
+  /// radiometric contract of docs/design.md reads them.
+  void SetLighting(vtkLightCollection* lights, const double backgroundRadiance[3]);
+  /// A vtkLight as a kernel light; false if it is switched off.
+  static bool ToKernelLight(vtkLight* light, vo::Light& out);
+  /// Whether the prepared model is a scattering model.
+  bool Scatters() const { return vo::IsScattering(this->Settings.Model); }
 
   /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
   void SetSceneOptions(vtkOpticalModelSceneOptions* options) { this->SceneOptions = options; }
@@ -178,6 +200,9 @@ private:
   double ClassifiedMaxColour = 1.0;
   vo::RenderSettings Settings;
   int NumberOfThreads = 0;
+  std::vector<vo::Light> Lights;
+  double BackgroundRadiance[3] = { 0, 0, 0 };
+  double PhaseAnisotropy = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
   double SmallestWorldSpacing = 1.0;
   double WorldDiagonal = 0.0;

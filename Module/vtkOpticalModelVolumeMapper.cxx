@@ -7,6 +7,8 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpenGLQuadHelper.h"
 #include "vtkOpenGLRenderUtilities.h"
@@ -19,7 +21,11 @@
 #include "vtkTextureObject.h"
 #include "vtkTimerLog.h"
 #include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
 #include "vtk_glew.h"
+
+#include <cstdint>
+#include <cstring>
 
 
 /**
@@ -179,13 +185,57 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   };
   this->SceneOptions->Update(this, input, vol->GetProperty());
   this->Core->SetSceneOptions(this->SceneOptions.get());
-  const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
+  vo::RadianceAccumulator* accumulator = nullptr;
+  if (this->Core->Scatters())
+  {
+    this->Core->SetLighting(ren->GetLights(), ren->GetBackground());
+    accumulator = this->AccumulatorFor(ren, vol, input, width, height, interactive);
+  }
+  const vo::RenderStats stats =
+    this->Core->Render(rays, this->Depth.data(), *this->Frame, control, accumulator);
   this->LastNumberOfSamples = stats.Segments;
+  this->AccumulatedSamples = accumulator ? static_cast<int>(accumulator->Samples()) : 0;
   if (stats.Aborted)
   {
     return; // the window discards this frame
   }
   this->Display->Draw(ren, *this->Frame);
+}
+
+vo::RadianceAccumulator* vtkOpticalModelVolumeMapper::AccumulatorFor(
+  vtkRenderer* ren, vtkVolume* vol, vtkImageData* input, int width, int height, bool interactive)
+{
+  // Still frames of an unchanged scene refine the same estimate; anything that changes the
+  // image (the camera, the volume's matrix or property, the input, the lights, the
+  // background, a setting of this mapper, the viewport's size) starts again. Interactive
+  // frames are never accumulated.
+  std::vector<unsigned long long> key = { ren->GetActiveCamera()->GetMTime(), vol->GetMTime(),
+    vol->GetProperty()->GetMTime(), input->GetMTime(), this->GetMTime(),
+    static_cast<unsigned long long>(width), static_cast<unsigned long long>(height) };
+  for (double b : { ren->GetBackground()[0], ren->GetBackground()[1], ren->GetBackground()[2] })
+  {
+    unsigned long long bits;
+    std::memcpy(&bits, &b, sizeof bits);
+    key.push_back(bits);
+  }
+  vtkLightCollection* lights = ren->GetLights();
+  vtkCollectionSimpleIterator it;
+  lights->InitTraversal(it);
+  for (vtkLight* light = lights->GetNextLight(it); light; light = lights->GetNextLight(it))
+  {
+    key.push_back(reinterpret_cast<std::uintptr_t>(light));
+    key.push_back(light->GetMTime());
+  }
+  if (!this->Accumulated)
+  {
+    this->Accumulated.reset(new vo::RadianceAccumulator);
+  }
+  if (interactive || key != this->AccumulatedKey)
+  {
+    this->Accumulated->Reset(width, height);
+    this->AccumulatedKey = interactive ? std::vector<unsigned long long>() : key;
+  }
+  return this->Accumulated.get();
 }
 
 vtkIdType vtkOpticalModelVolumeMapper::GetNumberOfVolumeBuilds() const
@@ -216,4 +266,5 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << " (interactive factor " << this->InteractiveSampleDistanceFactor << ")\n";
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "AccumulatedSamples: " << this->AccumulatedSamples << "\n";
 }

@@ -42,6 +42,7 @@ class vtkOpticalModelSceneOptions;
 namespace vo
 {
 struct Image;
+class RadianceAccumulator;
 }
 class vtkOpticalModelImageDisplay;
 
@@ -57,7 +58,16 @@ public:
   {
     EMISSION_ONLY = 0,
     ABSORPTION_ONLY = 1,
-    EMISSION_ABSORPTION = 2
+    EMISSION_ABSORPTION = 2,
+    SINGLE_SCATTERING = 3,         ///< the lights scattered once towards the eye (sec. 4)
+    SINGLE_SCATTERING_SHADOWS = 4, ///< the same, each light attenuated on its way (sec. 5)
+    MULTIPLE_SCATTERING = 5        ///< any number of scattering events, Monte Carlo (sec. 6)
+  };
+  /// How single scattering with shadows attenuates the lights.
+  enum ShadowMethods
+  {
+    SHADOW_RAYS = 0, ///< a shadow ray per sample and light (exact to the quadrature)
+    LIGHT_VOLUME = 1 ///< a light-transmittance volume per light (not implemented yet: an error)
   };
   enum CompositingOrders
   {
@@ -84,13 +94,36 @@ public:
    * The optical model. EMISSION_ABSORPTION (default) reads the colour TF as the radiance
    * of the medium and the opacity TF as its extinction; EMISSION_ONLY reads
    * colour * opacity / ScalarOpacityUnitDistance as the light emitted per unit length;
-   * ABSORPTION_ONLY ignores colour and attenuates the background.
+   * ABSORPTION_ONLY ignores colour and attenuates the background. The scattering models
+   * read the colour TF as the single-scattering albedo (values above 1 are an error), the
+   * opacity TF as extinction, the property's ScatteringAnisotropy as the Henyey-Greenstein
+   * g, and are lit by the renderer's lights (and, for MULTIPLE_SCATTERING, by its
+   * background as environment radiance); see docs/design.md, "Radiometric contract".
    */
-  vtkSetClampMacro(OpticalModel, int, EMISSION_ONLY, EMISSION_ABSORPTION);
+  vtkSetClampMacro(OpticalModel, int, EMISSION_ONLY, MULTIPLE_SCATTERING);
   vtkGetMacro(OpticalModel, int);
   void SetOpticalModelToEmissionOnly() { this->SetOpticalModel(EMISSION_ONLY); }
   void SetOpticalModelToAbsorptionOnly() { this->SetOpticalModel(ABSORPTION_ONLY); }
   void SetOpticalModelToEmissionAbsorption() { this->SetOpticalModel(EMISSION_ABSORPTION); }
+  void SetOpticalModelToSingleScattering() { this->SetOpticalModel(SINGLE_SCATTERING); }
+  void SetOpticalModelToSingleScatteringWithShadows() { this->SetOpticalModel(SINGLE_SCATTERING_SHADOWS); }
+  void SetOpticalModelToMultipleScattering() { this->SetOpticalModel(MULTIPLE_SCATTERING); }
+  ///@}
+  ///@{
+  /**
+   * Multiple scattering: light paths per pixel and render (default 1). Still renders of an
+   * unchanged scene add their samples to the previous ones (progressive refinement); a
+   * change of the camera, the property, the input, the lights or any setting restarts.
+   * Seed keys the random numbers (the image does not depend on the thread count).
+   */
+  vtkSetClampMacro(SamplesPerPixel, int, 1, 1 << 20);
+  vtkGetMacro(SamplesPerPixel, int);
+  vtkSetMacro(Seed, int);
+  vtkGetMacro(Seed, int);
+  vtkSetClampMacro(ShadowMethod, int, SHADOW_RAYS, LIGHT_VOLUME);
+  vtkGetMacro(ShadowMethod, int);
+  /** Samples per pixel accumulated in the image last drawn (scattering models). */
+  vtkGetMacro(AccumulatedSamples, int);
   ///@}
 
   ///@{
@@ -237,8 +270,15 @@ protected:
   int JitterSeed = 0;
   bool UseSimd = true;
   vtkIdType LastNumberOfSamples = 0;
+  int SamplesPerPixel = 1;
+  int Seed = 0;
+  int ShadowMethod = SHADOW_RAYS;
+  int AccumulatedSamples = 0;
 
 private:
+  /// The accumulator a scattering render adds its samples to (reset when the scene changed).
+  vo::RadianceAccumulator* AccumulatorFor(
+    vtkRenderer* ren, vtkVolume* vol, vtkImageData* input, int width, int height, bool interactive);
   vtkOpticalModelVolumeMapper(const vtkOpticalModelVolumeMapper&) = delete;
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
 
@@ -247,6 +287,9 @@ private:
   std::unique_ptr<vtkOpticalModelImageDisplay> Display;
   std::unique_ptr<vo::Image> Frame;        // reused between renders
   std::vector<float> Depth;                // the window's depth under the viewport
+  // Progressive multiple scattering: the samples so far, and what they were rendered from.
+  std::unique_ptr<vo::RadianceAccumulator> Accumulated;
+  std::vector<unsigned long long> AccumulatedKey;
 };
 
 #endif

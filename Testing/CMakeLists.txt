@@ -37,6 +37,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
+  Vtk/TestScatteringVtk.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestProgressAbort.cxx
   Vtk/TestVtkAdapter.cxx)

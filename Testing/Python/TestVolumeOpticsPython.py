@@ -54,7 +54,7 @@ def check_mapper():
     check(mapper.GetOpticalModel() == vtkOpticalModelVolumeMapper.ABSORPTION_ONLY == 1,
           "SetOpticalModelToAbsorptionOnly")
     mapper.SetOpticalModel(7)
-    check(mapper.GetOpticalModel() == 2, "OpticalModel is clamped to [0, 2]")
+    check(mapper.GetOpticalModel() == 5, "OpticalModel is clamped to [0, 5] (5: MULTIPLE_SCATTERING)")
     mapper.SetCompositingOrderToBackToFront()
     check(mapper.GetCompositingOrder() == vtkOpticalModelVolumeMapper.BACK_TO_FRONT,
           "SetCompositingOrderToBackToFront")
