@@ -4,6 +4,7 @@
 #   volumeoptics-benchmark      this mapper against vtkFixedPointVolumeRayCastMapper:
 #                               time and error against a converged reference
 #   volumeoptics-compare        slices, iso-surfaces and DVR side by side (Comparison/)
+#   volumeoptics-scattering     the six optical models on the CT head and a cloud (docs/scattering.md)
 #   volumeoptics-render         command-line renderer for any volume VTK reads
 #                               (docs/render-tool.md)
 set(volumeoptics_examples_vtk_modules
@@ -34,10 +35,16 @@ add_executable(volumeoptics-benchmark Benchmark/Benchmark.cxx)
 target_link_libraries(volumeoptics-benchmark PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
 
+add_executable(volumeoptics-scattering Scattering/Scattering.cxx)
+target_link_libraries(volumeoptics-scattering PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+target_compile_definitions(volumeoptics-scattering PRIVATE
+  "VOLUMEOPTICS_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+
 # Register the OpenGL2 / VolumeOpenGL2 object factory overrides (render window, volume
 # mappers' OpenGL helpers) in the executables.
 vtk_module_autoinit(
-  TARGETS volumeoptics-render-models volumeoptics-benchmark
+  TARGETS volumeoptics-render-models volumeoptics-benchmark volumeoptics-scattering
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
           VTK::RenderingCore VTK::IOImage)
 

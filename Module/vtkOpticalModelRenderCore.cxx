@@ -939,6 +939,7 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
     scene.Lights = this->Lights;
     std::copy(this->BackgroundRadiance, this->BackgroundRadiance + 3, scene.BackgroundRadiance);
     scene.PhaseAnisotropy = this->PhaseAnisotropy;
+    scene.LightVolumes = &this->LightVolumes;
     const std::string why = vo::Validate(scene, settings);
     if (!why.empty())
     {

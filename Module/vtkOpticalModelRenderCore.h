@@ -202,6 +202,7 @@ private:
   int NumberOfThreads = 0;
   std::vector<vo::Light> Lights;
   double BackgroundRadiance[3] = { 0, 0, 0 };
+  vo::LightVolumeCache LightVolumes; // kept between renders (ShadowMethod LIGHT_VOLUME)
   double PhaseAnisotropy = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
   double SmallestWorldSpacing = 1.0;

@@ -67,7 +67,7 @@ public:
   enum ShadowMethods
   {
     SHADOW_RAYS = 0, ///< a shadow ray per sample and light (exact to the quadrature)
-    LIGHT_VOLUME = 1 ///< a light-transmittance volume per light (not implemented yet: an error)
+    LIGHT_VOLUME = 1 ///< a light-transmittance volume per light, computed once per light/TF/volume change
   };
   enum CompositingOrders
   {

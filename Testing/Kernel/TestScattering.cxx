@@ -261,6 +261,46 @@ TEST(SingleScattering, BacklitSlabClosedForms)
   }
 }
 
+TEST(SingleScattering, LightVolumeAgainstShadowRays)
+{
+  // The light volume interpolates T = e^(-sigma (D - z)) linearly between lattice points
+  // Delta apart: the interpolant of a convex function lies above it, by a factor of at most
+  // cosh(sigma Delta / 2) (at a cell's middle). So the light-volume radiance lies between
+  // the shadow rays' and that factor times it (plus float rounding, 1e-6 relative). The
+  // slab's 2-point volume gets the minimum lattice, 9 points: Delta = D / 8.
+  const double E = 2.0, step = 0.01, D = 2.0, delta = D / 8;
+  for (double tau : { 0.01, 1.0, 10.0 })
+  {
+    Slab slab = BacklitSlab(tau, 0.5, E);
+    vo::RenderSettings s = SlabSettings(vo::OpticalModel::SingleScatteringShadows, step);
+    const vo::Image rays = vo_test::RenderImage(slab.Owned->View, s);
+    s.Scattering.Shadows = vo::ShadowMethod::LightVolume;
+    vo::LightVolumeCache cache;
+    slab.Owned->View.LightVolumes = &cache;
+    const vo::Image volume = vo_test::RenderImage(slab.Owned->View, s);
+    const double bound = std::cosh(tau / D * delta / 2);
+    for (int c = 0; c < 3; ++c)
+    {
+      const double r = rays.Radiance[4 * 4 + c], v = volume.Radiance[4 * 4 + c];
+      EXPECT_GE(v, r * (1 - 1e-6)) << tau;
+      EXPECT_LE(v, r * bound * (1 + 1e-6)) << tau;
+    }
+    // Computed once: a second render, or a change of irradiance only, reuses it; a new
+    // light direction or extinction recomputes it.
+    EXPECT_EQ(cache.Builds(), 1);
+    vo_test::RenderImage(slab.Owned->View, s);
+    slab.Owned->View.Lights[0].Irradiance[1] = 5;
+    vo_test::RenderImage(slab.Owned->View, s);
+    EXPECT_EQ(cache.Builds(), 1);
+    slab.Owned->View.Lights[0].Direction = { 0.1, 0, -1 };
+    vo_test::RenderImage(slab.Owned->View, s);
+    EXPECT_EQ(cache.Builds(), 2);
+    slab.Owned->Table = vo_test::ConstantTable(OpacityOf(0.1, 1.0), { 0.5, 0.5, 0.5 }, 1.0);
+    vo_test::RenderImage(slab.Owned->View, s);
+    EXPECT_EQ(cache.Builds(), 3);
+  }
+}
+
 TEST(SingleScattering, SwitchedOffEffectsChangeNoBit)
 {
   // A light of zero irradiance, and lights or scattering settings in a scene rendered with

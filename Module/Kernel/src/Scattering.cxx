@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -150,11 +151,6 @@ std::string ValidateScattering(const Scene& scene, const RenderSettings& setting
     why << "the samples per pixel, " << settings.Scattering.SamplesPerPixel << ", are not positive";
     return why.str();
   }
-  if (settings.Model == OpticalModel::SingleScatteringShadows &&
-    settings.Scattering.Shadows == ShadowMethod::LightVolume)
-  {
-    return "the light-transmittance volume is not implemented: use shadow rays";
-  }
   return {};
 }
 
@@ -261,13 +257,15 @@ void ForEachLatticePiece(const Medium& medium, Vec3 o, Vec3 d, const std::vector
 
 /// Sums of the light arriving at a point, scattered towards -w (w the direction the view
 /// ray or path travels): sum over lights of phase(cos) E_l T_l, per unit sigma_s.
-/// transmittance(x, toLight, distance) gives T_l (1 without shadows).
+/// transmittance(l, x, toLight, distance) gives T_l of light l (1 without shadows).
 template <class Medium, class Transmittance>
 void InScattered(const Medium& medium, Vec3 x, Vec3 w, Transmittance&& transmittance, double out[3])
 {
   out[0] = out[1] = out[2] = 0;
-  for (const Light& light : medium.S.Lights)
+  const std::vector<Light>& lights = medium.S.Lights;
+  for (std::size_t l = 0; l < lights.size(); ++l)
   {
+    const Light& light = lights[l];
     LightArrival arrival;
     if (!Arrive(light, x, arrival))
     {
@@ -275,7 +273,7 @@ void InScattered(const Medium& medium, Vec3 x, Vec3 w, Transmittance&& transmitt
     }
     // The light travels along -ToLight and leaves towards the eye along -w.
     const double phase = medium.Phase.Density(Dot(arrival.ToLight, w));
-    const double t = transmittance(x, arrival.ToLight, arrival.Distance);
+    const double t = transmittance(l, x, arrival.ToLight, arrival.Distance);
     for (int c = 0; c < 3; ++c)
     {
       out[c] += phase * arrival.Irradiance[c] * t;
@@ -311,6 +309,209 @@ double MaxSingleScatteringSource(const Scene& scene, const RenderSettings& setti
     std::max(e[0], std::max(e[1], e[2]));
 }
 
+/// The transmittance from world point x to a light (direction toLight, at `distance`) by a
+/// shadow ray: the view rays' lattice pieces (anchored at x) and quadrature, its optical
+/// depth summed and exponentiated once (exact per piece); it stops at `depthLimit`.
+template <class Medium>
+double ShadowRayTransmittance(const Medium& medium, const RenderSettings& settings, Vec3 x,
+  Vec3 toLight, double distance, double depthLimit, std::vector<RayRange>& scratch, std::int64_t& pieces)
+{
+  Vec3 o, d;
+  if (!medium.Ranges(x, toLight, 0.0, distance, o, d, scratch))
+  {
+    return 1.0;
+  }
+  const bool midpoint = settings.Rule == Quadrature::Midpoint;
+  double depth = 0; // optical depth
+  ForEachLatticePiece(medium, o, d, scratch, 0.0, settings.SampleDistance, [&](double a, double b) {
+    ++pieces;
+    depth += medium.SigmaT(o, d, midpoint ? 0.5 * (a + b) : a) * (b - a);
+    return depth < depthLimit;
+  });
+  return std::exp(-depth);
+}
+
+/// How single scattering attenuates the lights (a compile-time choice: it is the inner loop).
+enum class Shadowing
+{
+  None,
+  Rays,
+  Volume
+};
+
+std::uint64_t Bits(double v)
+{
+  std::uint64_t w;
+  std::memcpy(&w, &v, sizeof w);
+  return w;
+}
+
+/// FNV-1a over 64-bit words: the light volumes' cache keys.
+struct KeyHash
+{
+  std::uint64_t H = 1469598103934665603ull;
+  void Add(std::uint64_t w)
+  {
+    for (int b = 0; b < 8; ++b)
+    {
+      this->H = (this->H ^ ((w >> (8 * b)) & 0xFF)) * 1099511628211ull;
+    }
+  }
+  void Add(double v) { this->Add(Bits(v)); }
+};
+
+/// What light l's transmittance volume depends on: the light's geometry (not its
+/// irradiance or cone: those scale what arrives, not what is attenuated), the volume's
+/// buffer, size, placement and block ranges, the TF's extinction, the traversal, the
+/// interpolant and the clipping.
+std::vector<std::uint64_t> LightVolumeKey(const Scene& scene, const RenderSettings& settings,
+  const Light& light, double depthLimit)
+{
+  const ScalarVolume& v = *scene.Volume;
+  KeyHash content;
+  const int* nb = v.BlockCounts();
+  for (std::int64_t b = 0; b < static_cast<std::int64_t>(nb[0]) * nb[1] * nb[2]; ++b)
+  {
+    content.Add(static_cast<double>(v.BlockMin(b)));
+    content.Add(static_cast<double>(v.BlockMax(b)));
+  }
+  const TransferFunctionTable& tf = *scene.TransferFunction;
+  for (int i = 0; i < tf.Size(); ++i)
+  {
+    content.Add(static_cast<double>(tf.Entry(i).Extinction));
+  }
+  content.Add(tf.Lo());
+  content.Add(tf.Hi());
+  for (double m : v.WorldToIndex().m)
+  {
+    content.Add(m);
+  }
+  for (const ClipPlane& p : scene.Clip.Planes)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      content.Add(p.Origin[a]);
+      content.Add(p.Normal[a]);
+    }
+  }
+  content.Add(static_cast<std::uint64_t>(scene.Clip.Cropping.Enabled ? scene.Clip.Cropping.Flags : -1));
+  for (double c : scene.Clip.Cropping.Planes)
+  {
+    content.Add(c);
+  }
+  KeyHash geometry;
+  geometry.Add(static_cast<std::uint64_t>(light.Type));
+  for (int a = 0; a < 3; ++a)
+  {
+    geometry.Add(light.Type == Light::Kind::Positional ? light.Position[a] : light.Direction[a] / Length(light.Direction));
+  }
+  return { reinterpret_cast<std::uintptr_t>(v.Data()), static_cast<std::uint64_t>(v.Dimensions()[0]),
+    static_cast<std::uint64_t>(v.Dimensions()[1]), static_cast<std::uint64_t>(v.Dimensions()[2]),
+    content.H, geometry.H, static_cast<std::uint64_t>(settings.Interp),
+    static_cast<std::uint64_t>(settings.Rule), Bits(settings.SampleDistance),
+    Bits(depthLimit) };
+}
+
+/// Lattice points per axis of a light volume over a volume of n points: about every second
+/// point, at least 9 (so that even a 2-point volume resolves an exponential falloff).
+int LightVolumePoints(int n)
+{
+  return std::max(9, (n - 1) / 2 + 1);
+}
+
+/// Light l's transmittance at the lattice points (shadow rays from each), in parallel over
+/// the lattice's z planes.
+template <Interpolation I>
+void BuildLightVolume(const ScatteringMedium<I>& medium, const RenderSettings& settings,
+  const Light& light, double depthLimit, LightTransmittanceGrid& grid, const ParallelFor& parallelFor)
+{
+  const int* n = medium.Volume.Dimensions();
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.Dims[a] = LightVolumePoints(n[a]);
+  }
+  grid.Transmittance.assign(static_cast<std::size_t>(grid.Dims[0]) * grid.Dims[1] * grid.Dims[2], 1.f);
+  Mat4 i2w;
+  Invert(medium.W2I, i2w);
+  parallelFor(grid.Dims[2], [&](std::int64_t k0, std::int64_t k1) {
+    std::vector<RayRange> scratch;
+    std::int64_t pieces = 0;
+    for (std::int64_t k = k0; k < k1; ++k)
+    {
+      for (int j = 0; j < grid.Dims[1]; ++j)
+      {
+        for (int i = 0; i < grid.Dims[0]; ++i)
+        {
+          const int g[3] = { i, j, static_cast<int>(k) };
+          Vec3 p;
+          for (int a = 0; a < 3; ++a)
+          {
+            p[a] = g[a] * (n[a] - 1.0) / (grid.Dims[a] - 1.0);
+          }
+          const Vec3 x = TransformPoint(i2w, p);
+          LightArrival arrival;
+          const std::size_t id = i + static_cast<std::size_t>(grid.Dims[0]) * (j + static_cast<std::size_t>(grid.Dims[1]) * k);
+          // Outside a cone the light delivers nothing: its transmittance is not needed.
+          Light unconed = light;
+          unconed.ConeAngleDegrees = 180;
+          if (Arrive(unconed, x, arrival))
+          {
+            grid.Transmittance[id] = static_cast<float>(ShadowRayTransmittance(
+              medium, settings, x, arrival.ToLight, arrival.Distance, depthLimit, scratch, pieces));
+          }
+        }
+      }
+    }
+  });
+}
+
+/// The light volumes of all lights, from the cache where their keys match.
+template <Interpolation I>
+std::vector<const LightTransmittanceGrid*> LightVolumes(const ScatteringMedium<I>& medium,
+  const RenderSettings& settings, double depthLimit, LightVolumeCache& cache, const ParallelFor& parallelFor)
+{
+  const std::vector<Light>& lights = medium.S.Lights;
+  cache.Grids.resize(lights.size());
+  std::vector<const LightTransmittanceGrid*> out;
+  for (std::size_t l = 0; l < lights.size(); ++l)
+  {
+    std::vector<std::uint64_t> key = LightVolumeKey(medium.S, settings, lights[l], depthLimit);
+    LightTransmittanceGrid& grid = cache.Grids[l];
+    if (grid.Key != key)
+    {
+      BuildLightVolume(medium, settings, lights[l], depthLimit, grid, parallelFor);
+      grid.Key = std::move(key);
+      ++cache.BuildCount;
+    }
+    out.push_back(&grid);
+  }
+  return out;
+}
+
+/// Trilinear interpolation of a light volume at index point p of the volume.
+double LightVolumeAt(const LightTransmittanceGrid& grid, const int* volumeDims, Vec3 p)
+{
+  int i0[3];
+  double f[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    const double q = std::clamp(p[a] * (grid.Dims[a] - 1.0) / (volumeDims[a] - 1.0), 0.0, grid.Dims[a] - 1.0);
+    i0[a] = std::min(static_cast<int>(q), grid.Dims[a] - 2);
+    f[a] = q - i0[a];
+  }
+  auto at = [&](int di, int dj, int dk) {
+    return static_cast<double>(grid.Transmittance[(i0[0] + di) +
+      static_cast<std::size_t>(grid.Dims[0]) * ((i0[1] + dj) + static_cast<std::size_t>(grid.Dims[1]) * (i0[2] + dk))]);
+  };
+  double r = 0;
+  for (int c = 0; c < 8; ++c)
+  {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    r += (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]) * at(di, dj, dk);
+  }
+  return r;
+}
+
 /// Renders rows [rowBegin, rowEnd) of one pass (samples [firstSample, firstSample + count)
 /// of every pixel) into `pass`; returns the pieces or collisions taken.
 using PassRows = std::function<std::int64_t(std::int64_t, std::int64_t, std::int64_t&)>;
@@ -318,10 +519,11 @@ using PassRows = std::function<std::int64_t(std::int64_t, std::int64_t, std::int
 /// Single scattering: the view ray's equidistant pieces; each piece's source per unit
 /// extinction is albedo * InScattered (+ (1 - albedo) emission), composited as emission +
 /// absorption: L += T (1 - e^(-sigma l)) source, T *= e^(-sigma l).
-template <Interpolation I, bool Shadows>
+template <Interpolation I, Shadowing Shadows>
 std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const RenderSettings& settings,
-  double cutoff, std::uint32_t firstSample, int samples, RadianceAccumulator& pass,
-  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+  double cutoff, const std::vector<const LightTransmittanceGrid*>& lightVolumes,
+  std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
+  std::int64_t rowEnd, std::int64_t& raysHit)
 {
   const Scene& scene = medium.S;
   const int width = scene.Rays.Width();
@@ -330,25 +532,24 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
   const double* emission = settings.Scattering.EmissionRadiance;
   std::int64_t pieces = 0;
   std::vector<RayRange> view, shadow;
-  // A shadow ray: the same lattice pieces (anchored at the sample) and quadrature, its
-  // optical depth summed and exponentiated once (exact per piece).
-  auto shadowTransmittance = [&](Vec3 x, Vec3 toLight, double distance) {
-    if constexpr (!Shadows)
+  // Shadow rays stop once their transmittance is below the view ray's cutoff: a sample's
+  // source then loses at most cutoff * (max source), and as the view ray's weights
+  // T (1 - e^(-sigma l)) sum to at most 1, the pixel at most the same (RenderPass halves
+  // the error allowed for each of the two terminations).
+  const double shadowDepthLimit = std::min(-std::log(cutoff), 746.0); // e^-746 is 0 in double
+  auto shadowTransmittance = [&](std::size_t l, Vec3 x, Vec3 toLight, double distance) {
+    if constexpr (Shadows == Shadowing::Rays)
+    {
+      return ShadowRayTransmittance(medium, settings, x, toLight, distance, shadowDepthLimit, shadow, pieces);
+    }
+    else if constexpr (Shadows == Shadowing::Volume)
+    {
+      return LightVolumeAt(*lightVolumes[l], medium.Volume.Dimensions(), TransformPoint(medium.W2I, x));
+    }
+    else
     {
       return 1.0;
     }
-    Vec3 o, d;
-    if (!medium.Ranges(x, toLight, 0.0, distance, o, d, shadow))
-    {
-      return 1.0;
-    }
-    double depth = 0; // optical depth
-    ForEachLatticePiece(medium, o, d, shadow, 0.0, step, [&](double a, double b) {
-      ++pieces;
-      depth += medium.SigmaT(o, d, midpoint ? 0.5 * (a + b) : a) * (b - a);
-      return depth < 746.0; // e^-746 is 0 in double
-    });
-    return std::exp(-depth);
   };
   for (std::int64_t row = rowBegin; row < rowEnd; ++row)
   {
@@ -408,7 +609,8 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
   return pieces;
 }
 
-/// Multiple scattering: one light path per sample, traced from the eye. The view ray's
+/// Multiple scattering: one light path per sample, traced from the eye; returns the
+/// tentative collisions of all its tracking (delta and ratio), i.e. the medium lookups. The view ray's
 /// transmittance is estimated separately by ratio tracking (its own random numbers), so
 /// that the pixel keeps Render()'s meaning: RGB is the light the medium sends (scattered
 /// or emitted), and the background seen straight through is T B, added by the caller.
@@ -458,7 +660,7 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
         const std::uint32_t sample = firstSample + s;
         PixelSampler viewT(settings.Scattering.Seed, pixel, sample, TransmittanceDimensions);
         const double transmittance = RatioTrack(medium.Majorants, viewO, viewD, view, viewT,
-          [&](double t) { return medium.SigmaT(viewO, viewD, t); });
+          [&](double t) { ++collisions; return medium.SigmaT(viewO, viewD, t); });
 
         PixelSampler random(settings.Scattering.Seed, pixel, sample);
         double radiance[3] = { 0, 0, 0 };
@@ -493,14 +695,14 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
           // Next-event estimation: each light, attenuated by a ratio-tracked transmittance.
           double light[3];
           InScattered(medium, x, w,
-            [&](Vec3 at, Vec3 toLight, double distance) {
+            [&](std::size_t, Vec3 at, Vec3 toLight, double distance) {
               Vec3 lo, ld;
               if (!medium.Ranges(at, toLight, 0.0, distance, lo, ld, ranges))
               {
                 return 1.0;
               }
               return RatioTrack(medium.Majorants, lo, ld, ranges, random,
-                [&](double u) { return medium.SigmaT(lo, ld, u); });
+                [&](double u) { ++collisions; return medium.SigmaT(lo, ld, u); });
             },
             light);
           for (int c = 0; c < 3; ++c)
@@ -573,6 +775,8 @@ RenderStats RenderPass(const Scene& scene, const RenderSettings& settings, std::
   const ScatteringMedium<I> medium(scene);
   const int samples = settings.Scattering.SamplesPerPixel;
   PassRows rows;
+  std::vector<const LightTransmittanceGrid*> lightVolumes;
+  LightVolumeCache kept; // the light volumes of a render without a cache
   if (settings.Model == OpticalModel::MultipleScattering)
   {
     rows = [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
@@ -583,13 +787,33 @@ RenderStats RenderPass(const Scene& scene, const RenderSettings& settings, std::
   {
     // Jitter off: every lattice is the same, so one is rendered and counted `samples` times.
     const int lattices = settings.Jitter ? samples : 1;
-    const double cutoff = TerminationTransmittance(settings.EarlyTerminationError,
+    // With shadows the view and the shadow rays each stop at the cutoff (see
+    // SingleScatteringRows): each gets half of the error allowed.
+    const bool shadows = settings.Model == OpticalModel::SingleScatteringShadows;
+    const double cutoff = TerminationTransmittance(
+      settings.EarlyTerminationError * (shadows ? 0.5 : 1.0),
       MaxSingleScatteringSource(scene, settings), settings.BackgroundRadianceBound);
-    const auto single = settings.Model == OpticalModel::SingleScatteringShadows
-      ? &SingleScatteringRows<I, true>
-      : &SingleScatteringRows<I, false>;
+    const bool volume = shadows && settings.Scattering.Shadows == ShadowMethod::LightVolume;
+    if (volume)
+    {
+      LightVolumeCache local;
+      LightVolumeCache& cache = scene.LightVolumes ? *scene.LightVolumes : local;
+      lightVolumes = LightVolumes(medium, settings, std::min(-std::log(cutoff), 746.0), cache, parallelFor);
+      if (!scene.LightVolumes)
+      {
+        kept = std::move(local); // the grids must outlive the pass
+        lightVolumes.clear();
+        for (const LightTransmittanceGrid& g : kept.Grids)
+        {
+          lightVolumes.push_back(&g);
+        }
+      }
+    }
+    const auto single = !shadows ? &SingleScatteringRows<I, Shadowing::None>
+      : volume                   ? &SingleScatteringRows<I, Shadowing::Volume>
+                                 : &SingleScatteringRows<I, Shadowing::Rays>;
     rows = [&, single, lattices, cutoff](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
-      return single(medium, settings, cutoff, firstSample, lattices, pass, begin, end, hit);
+      return single(medium, settings, cutoff, lightVolumes, firstSample, lattices, pass, begin, end, hit);
     };
   }
   return RunPass(scene.Rays.Height(), parallelFor, control, rows);

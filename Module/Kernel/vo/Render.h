@@ -167,6 +167,9 @@ struct Scene
   double BackgroundRadiance[3] = { 0, 0, 0 };
   /// Henyey-Greenstein anisotropy g in [-1, 1] (vtkVolumeProperty::ScatteringAnisotropy).
   double PhaseAnisotropy = 0.0;
+  /// Optional (ShadowMethod::LightVolume): light volumes kept between renders; null: they
+  /// are computed for this render only.
+  LightVolumeCache* LightVolumes = nullptr;
 };
 
 /// A float image: Radiance holds premultiplied linear RGBA (RGB = light the volume sends

@@ -22,8 +22,10 @@ enum class ShadowMethod
   /// a shadow ray per sample and light, with the view rays' traversal and quadrature
   /// (equidistant pieces of SampleDistance, midpoint rule, exact exponential per piece)
   ShadowRays,
-  /// a light-transmittance volume per light, computed once per light, TF and volume and
-  /// interpolated trilinearly at each sample (not implemented yet: refused by Validate)
+  /// a light-transmittance volume per light: the shadow-ray transmittance at the points of
+  /// a lattice over the volume's box (about every second point of the volume per axis, at
+  /// least 9), interpolated trilinearly at each sample; computed once per light, TF,
+  /// volume, sample distance and clipping (kept in a LightVolumeCache between renders)
   LightVolume
 };
 
@@ -43,6 +45,29 @@ struct ScatteringSettings
   /// is the contract's "the source is scattered light only"; the grey furnace test sets
   /// it to the environment's radiance, for which the exact answer is that radiance.
   double EmissionRadiance[3] = { 0, 0, 0 };
+};
+
+/// One light's transmittance lattice (ShadowMethod::LightVolume).
+struct LightTransmittanceGrid
+{
+  std::vector<std::uint64_t> Key; ///< what it was computed from (see Scattering.cxx)
+  int Dims[3] = { 0, 0, 0 };      ///< lattice points per axis, spanning the index box
+  std::vector<float> Transmittance;
+};
+
+/// Light-transmittance volumes kept between renders: give the same cache to every render of
+/// a scene (Scene::LightVolumes) and each light's volume is computed only when the light,
+/// the TF, the volume (its buffer, placement and block ranges), the sample distance or the
+/// clipping changed. A caller that rewrites voxel values in place without changing any
+/// block's value range must Clear() it.
+class LightVolumeCache
+{
+public:
+  void Clear() { this->Grids.clear(); }
+  /// Light volumes computed so far (for tests and profiling).
+  std::int64_t Builds() const { return this->BuildCount; }
+  std::vector<LightTransmittanceGrid> Grids; ///< one per light, in the scene's order
+  std::int64_t BuildCount = 0;
 };
 
 /// Per-pixel sums of independent estimates of radiance (RGB) and view transmittance: the
