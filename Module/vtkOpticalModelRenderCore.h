@@ -30,6 +30,8 @@
 
 class vtkCamera;
 class vtkImageData;
+class vtkLight;
+class vtkLightCollection;
 class vtkMatrix4x4;
 class vtkObject;
 class vtkOpticalModelEffectPlan;
@@ -58,6 +60,10 @@ struct vtkOpticalModelParameters
   double SampleDistanceScale = 1.0;
   int VectorMode = -1; ///< vtkOpticalModelVolumeMapper::DISABLED, MAGNITUDE or COMPONENT
   int VectorComponent = 0;
+  // The scattering models (vtkOpticalModelVolumeMapper::SINGLE_SCATTERING, ...):
+  int SamplesPerPixel = 1;
+  int Seed = 0;
+  int ShadowMethod = 0; ///< vtkOpticalModelVolumeMapper::SHADOW_RAYS
 
   /// The parameters of a mapper or ray caster: both have the same settings.
   template <class Renderer>
@@ -77,6 +83,9 @@ struct vtkOpticalModelParameters
     p.UseSimd = r->GetUseSimd();
     p.VectorMode = r->GetVectorMode();
     p.VectorComponent = r->GetVectorComponent();
+    p.SamplesPerPixel = r->GetSamplesPerPixel();
+    p.Seed = r->GetSeed();
+    p.ShadowMethod = r->GetShadowMethod();
     return p;
   }
 };
@@ -127,9 +136,22 @@ public:
   void GetWorldBounds(double bounds[6]) const;
 
   /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
-  /// `control` carries the caller's progress and abort hooks.
+  /// `control` carries the caller's progress and abort hooks. For the scattering models,
+  /// `accumulator` (optional) receives the samples (progressive rendering: the caller
+  /// keeps it while the scene is unchanged) and `radianceStdError` (optional) the
+  /// standard error of each pixel's radiance, 3 per pixel.
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
-    const vo::RenderControl& control = {});
+    const vo::RenderControl& control = {}, vo::RadianceAccumulator* accumulator = nullptr,
+    std::vector<float>* radianceStdError = nullptr);
+
+  /// The lights and background radiance of the scattering models (the others ignore
+  /// them): the switched-on lights of `lights` (may be null) in world coordinates, as the
+  /// radiometric contract of docs/design.md reads them.
+  void SetLighting(vtkLightCollection* lights, const double backgroundRadiance[3]);
+  /// A vtkLight as a kernel light; false if it is switched off.
+  static bool ToKernelLight(vtkLight* light, vo::Light& out);
+  /// Whether the prepared model is a scattering model.
+  bool Scatters() const { return vo::IsScattering(this->Settings.Model); }
 
   /// With OpticalModel AUTO: the plan of the last Render into `plan` (reset if none).
   void GetLastPlan(vtkOpticalModelEffectPlan* plan) const;
@@ -156,7 +178,7 @@ private:
   /// The kernel scene of the prepared volume for these rays, and the settings with the
   /// scene options applied.
   void MakeScene(const vo::PixelRays& rays, const float* depth, vo::Scene& scene,
-    vo::RenderSettings& settings) const;
+    vo::RenderSettings& settings);
 
   enum class Severity
   {
@@ -200,6 +222,10 @@ private:
   bool Planned = false;
   vo::EffectPlan LastPlan;
   int NumberOfThreads = 0;
+  std::vector<vo::Light> Lights;
+  double BackgroundRadiance[3] = { 0, 0, 0 };
+  vo::LightVolumeCache LightVolumes; // kept between renders (ShadowMethod LIGHT_VOLUME)
+  double PhaseAnisotropy = 0;
   double WorldBounds[6] = { 0, 0, 0, 0, 0, 0 };
   double SmallestWorldSpacing = 1.0;
   double WorldDiagonal = 0.0;

@@ -14,6 +14,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestNumericalRobustness.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
+  Kernel/TestScattering.cxx
+  Kernel/TestScatteringSampling.cxx
   Kernel/TestTraversals.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
@@ -36,6 +38,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
+  Vtk/TestScatteringVtk.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestEffectPlanVtk.cxx
   Vtk/TestProgressAbort.cxx
