@@ -330,4 +330,121 @@ TEST(EffectPlan, PixelEstimatesCoverAlmostEveryPixel)
   EXPECT_LT(100 * totalExceeded, totalPixels) << totalExceeded << " of " << totalPixels;
 }
 
+// The scattering models: a directional light from above-left, the Blob as the medium.
+vo::Light Sun(double irradiance = 1.0)
+{
+  vo::Light l;
+  l.Direction = { 0.3, -1.0, -0.4 };
+  l.Irradiance[0] = l.Irradiance[1] = l.Irradiance[2] = irradiance;
+  return l;
+}
+
+struct ScatteringCase
+{
+  std::unique_ptr<OwnedScene> Scene;
+  vo::RenderSettings Requested;
+};
+
+ScatteringCase Scattering(vo::OpticalModel model, double alpha, double albedo, bool light, double bg = 0)
+{
+  ScatteringCase c;
+  c.Scene = std::make_unique<OwnedScene>(Blob(),
+    Table(0, 1, 64, 0.1, [=](double s) { return alpha * s; }, [=](double) { return albedo; }), Camera(16, 16));
+  if (light)
+  {
+    c.Scene->View.Lights.push_back(Sun());
+  }
+  for (double& b : c.Scene->View.BackgroundRadiance)
+  {
+    b = bg;
+  }
+  c.Requested.Model = model;
+  c.Requested.BackgroundRadianceBound = std::max(bg, 1.0);
+  return c;
+}
+
+TEST(EffectPlan, ScatteringWithoutLightOrAlbedoIsAbsorptionOnly)
+{
+  for (bool light : { false, true })
+  {
+    auto c = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.3, light ? 0.0 : 0.8, light);
+    vo::EffectPlan plan = vo::PlanEffects(c.Scene->View, c.Requested, {});
+    EXPECT_EQ(plan.Settings.Model, vo::OpticalModel::AbsorptionOnly) << plan.Describe();
+    ASSERT_NE(Find(plan, "scattering"), nullptr);
+    EXPECT_FALSE(Find(plan, "scattering")->On);
+    // The requested model at the planned step has no source either: the same radiance
+    // (zero) and the transmittance of the same pieces, to float rounding of e^-tau.
+    vo::RenderSettings same = c.Requested;
+    same.SampleDistance = plan.Settings.SampleDistance;
+    same.EarlyTerminationError = plan.Settings.EarlyTerminationError;
+    const vo::Image a = RenderImage(c.Scene->View, plan.Settings);
+    const vo::Image b = RenderImage(c.Scene->View, same);
+    EXPECT_LE(DisplayedError(a, b, 1.0), 1e-6 + plan.EstimatedTotalError) << plan.Describe();
+  }
+}
+
+TEST(EffectPlan, ThinMediumDropsShadowsWithinItsBound)
+{
+  auto thin = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.002, 0.9, true);
+  vo::EffectPlanRequest req;
+  req.TargetError = 1e-3;
+  vo::EffectPlan plan = vo::PlanEffects(thin.Scene->View, thin.Requested, req);
+  EXPECT_EQ(plan.Settings.Model, vo::OpticalModel::SingleScattering) << plan.Describe();
+  ASSERT_NE(Find(plan, "shadows"), nullptr);
+  EXPECT_FALSE(Find(plan, "shadows")->On);
+  // Realised against the converged requested model (shadow rays, a quarter of the planned
+  // step, no termination; its own error from step doubling allowed for, as in Converged).
+  vo::RenderSettings ref = thin.Requested;
+  ref.EarlyTerminationError = 0;
+  ref.SampleDistance = plan.Settings.SampleDistance / 4;
+  const vo::Image converged = RenderImage(thin.Scene->View, ref);
+  ref.SampleDistance *= 2;
+  const double refOwn = DisplayedError(RenderImage(thin.Scene->View, ref), converged, 1.0) / 3.0;
+  const double err = DisplayedError(RenderImage(thin.Scene->View, plan.Settings), converged, 1.0);
+  EXPECT_LE(err, plan.EstimatedTotalError + refOwn) << plan.Describe();
+  EXPECT_LE(plan.EstimatedTotalError, req.TargetError);
+
+  auto thick = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.5, 0.9, true);
+  const vo::EffectPlan kept = vo::PlanEffects(thick.Scene->View, thick.Requested, req);
+  EXPECT_EQ(kept.Settings.Model, vo::OpticalModel::SingleScatteringShadows) << kept.Describe();
+}
+
+TEST(EffectPlan, MultipleScatteringKeptOnlyWhereHigherOrdersMatter)
+{
+  vo::EffectPlanRequest req;
+  req.TargetError = 1e-3;
+  // Thin and dark: orders >= 2 below the budget -> single scattering (with or without shadows).
+  auto thin = Scattering(vo::OpticalModel::MultipleScattering, 0.002, 0.3, true);
+  vo::EffectPlan plan = vo::PlanEffects(thin.Scene->View, thin.Requested, req);
+  EXPECT_TRUE(plan.Settings.Model == vo::OpticalModel::SingleScattering ||
+    plan.Settings.Model == vo::OpticalModel::SingleScatteringShadows) << plan.Describe();
+  EXPECT_FALSE(Find(plan, "multiple scattering")->On);
+  // Realised against multiple scattering itself, 4096 paths per pixel: within the estimate
+  // plus four standard errors of the reference (its noise, Gaussian to a good approximation
+  // at this count). The background is black, so the displayed pixel is the radiance.
+  vo::RenderSettings ms = thin.Requested;
+  ms.Scattering.SamplesPerPixel = 4096;
+  vo::RadianceAccumulator acc;
+  vo::RenderScatteringSamples(thin.Scene->View, ms, acc);
+  vo::Image reference;
+  std::vector<float> stdError;
+  acc.Write(reference, &stdError);
+  const vo::Image planned = RenderImage(thin.Scene->View, plan.Settings);
+  for (std::size_t p = 0; p < planned.Transmittance.size(); ++p)
+  {
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      const double d = std::abs(double(planned.Radiance[4 * p + ch]) - reference.Radiance[4 * p + ch]);
+      ASSERT_LE(d, plan.EstimatedTotalError + 4.0 * stdError[3 * p + ch])
+        << "pixel " << p << "\n" << plan.Describe();
+    }
+  }
+  // Thick and white: higher orders matter; kept, and its noise is not planned.
+  auto thick = Scattering(vo::OpticalModel::MultipleScattering, 0.5, 0.95, true, 0.5);
+  const vo::EffectPlan kept = vo::PlanEffects(thick.Scene->View, thick.Requested, req);
+  EXPECT_EQ(kept.Settings.Model, vo::OpticalModel::MultipleScattering) << kept.Describe();
+  EXPECT_TRUE(Find(kept, "multiple scattering")->On);
+  EXPECT_TRUE(std::isnan(kept.EstimatedTotalError));
+}
+
 } // namespace

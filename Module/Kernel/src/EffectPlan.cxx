@@ -1,5 +1,7 @@
 #include "vo/EffectPlan.h"
 
+#include "vo/Phase.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -148,6 +150,14 @@ double DisplayedDifference(const Image& a, const Image& b, double bg)
 // asymptotically; the estimates double that for safety.
 constexpr double StepSafety = 2.0;
 
+std::string Str(double v)
+{
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
 const char* ModelName(OpticalModel m)
 {
   switch (m)
@@ -156,17 +166,103 @@ const char* ModelName(OpticalModel m)
       return "emission only";
     case OpticalModel::AbsorptionOnly:
       return "absorption only";
+    case OpticalModel::SingleScattering:
+      return "single scattering";
+    case OpticalModel::SingleScatteringShadows:
+      return "single scattering with shadows";
+    case OpticalModel::MultipleScattering:
+      return "multiple scattering";
     default:
       return "emission + absorption";
   }
 }
 
-std::string Str(double v)
+/// The scattering models' skips (bounds from ../shared/notes/numerics.md). The source is
+/// scattered light only: albedo omega <= omega_max (the colour TF where the medium
+/// absorbs), lights of summed irradiance E (directional; a positional light is unbounded
+/// near it, so nothing is skipped then), background/environment radiance B, phase at most
+/// p_max. With tau = sigma_max chord on the longest chord and a = 1 - e^-tau:
+/// - single scattering of the lights L1 <= omega_max p_max E a (int sigma T_view <= a);
+/// - dropping shadows changes it by at most L1 a (each light's transmittance >= e^-tau);
+/// - multiple scattering adds the environment's single scattering Le <= omega_max B a and
+///   the orders >= 2 of both, at most (L1 + Le) q / (1 - q) with q = omega_max a.
+/// Returns the bound spent; sets the model and records the effects.
+double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& reach,
+  double tauMax, double budget)
 {
-  std::ostringstream s;
-  s.precision(3);
-  s << v;
-  return s.str();
+  RenderSettings& s = plan.Settings;
+  const double omega = reach.MaxSourceColour;
+  double irradiance = 0;
+  bool bounded = true;
+  for (const Light& light : scene.Lights)
+  {
+    bounded = bounded && light.Type == Light::Kind::Directional;
+    irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
+  }
+  const double b = *std::max_element(scene.BackgroundRadiance, scene.BackgroundRadiance + 3);
+  const double* emitted = s.Scattering.EmissionRadiance;
+  const bool emits = std::max(emitted[0], std::max(emitted[1], emitted[2])) > 0;
+  const bool environment = s.Model == OpticalModel::MultipleScattering && b > 0;
+  if (!emits && (omega == 0 || (irradiance == 0 && !environment)))
+  {
+    s.Model = OpticalModel::AbsorptionOnly; // no source: the background attenuated
+    plan.Effects.push_back({ "scattering", false,
+      omega == 0 ? "the albedo is zero wherever the medium absorbs"
+                 : "no light reaches the medium (no lights, no environment)",
+      0.0 });
+    return 0.0;
+  }
+  if (!bounded || emits)
+  {
+    plan.Effects.push_back({ "scattering", true,
+      !bounded ? "a positional light: its irradiance is unbounded near it, no skip is bounded"
+               : "the medium emits (EmissionRadiance): no skip is planned",
+      0.0 });
+    return 0.0;
+  }
+  const double a = -std::expm1(-tauMax);
+  const double pMax = HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity();
+  const double single = omega * pMax * irradiance * a;
+  double spent = 0;
+  if (s.Model == OpticalModel::MultipleScattering)
+  {
+    const double q = omega * a;
+    const double le = omega * b * a;
+    const double bound = q < 1 ? le + (single + le) * q / (1 - q) : std::numeric_limits<double>::infinity();
+    if (bound <= 0.5 * budget)
+    {
+      s.Model = OpticalModel::SingleScatteringShadows;
+      spent += bound;
+      plan.Effects.push_back({ "multiple scattering", false,
+        "orders >= 2 and the environment bounded by albedo " + Str(omega) + " and optical depth " + Str(tauMax),
+        bound });
+    }
+    else
+    {
+      plan.Effects.push_back({ "multiple scattering", true,
+        "orders >= 2 and the environment could add " + Str(bound) + "; Monte Carlo noise is not planned",
+        0.0 });
+      return spent;
+    }
+  }
+  if (s.Model == OpticalModel::SingleScatteringShadows)
+  {
+    const double bound = single * a;
+    if (spent + bound <= 0.5 * budget)
+    {
+      s.Model = OpticalModel::SingleScattering;
+      spent += bound;
+      plan.Effects.push_back({ "shadows", false,
+        "optical depth towards the lights <= " + Str(tauMax) + " on the longest chord", bound });
+    }
+    else
+    {
+      plan.Effects.push_back({ "shadows", true, "dropping them could change the image by " + Str(bound), 0.0 });
+    }
+  }
+  plan.Effects.push_back({ "single scattering", true,
+    "lights of irradiance " + Str(irradiance) + ", albedo up to " + Str(omega), 0.0 });
+  return spent;
 }
 
 } // namespace
@@ -224,11 +320,24 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   RenderSettings& s = plan.Settings;
   s.Walk = Traversal::Equidistant;
   s.Rule = Quadrature::Midpoint;
-  const bool emits = requested.Model != OpticalModel::AbsorptionOnly;
-  const bool absorbs = requested.Model != OpticalModel::EmissionOnly;
+  if (IsScattering(requested.Model))
+  {
+    if (reach.MaxExtinction == 0)
+    {
+      s.Model = OpticalModel::AbsorptionOnly; // L = 0, T = 1: nothing scatters
+      plan.Effects.push_back({ "medium", false,
+        "the transfer function is transparent over the data's scalar range: nothing to integrate", 0.0 });
+      s.SampleDistance = voxel;
+      s.EarlyTerminationError = 0.0;
+      return plan;
+    }
+    plan.SkippedEffectsBound = PlanScattering(plan, scene, reach, tauMax, e);
+  }
+  const bool emits = !IsScattering(requested.Model) && requested.Model != OpticalModel::AbsorptionOnly;
+  const bool absorbs = !IsScattering(requested.Model) && requested.Model != OpticalModel::EmissionOnly;
   const bool visible = (absorbs && reach.MaxExtinction > 0) ||
     (emits && (absorbs ? reach.MaxExtinction : reach.MaxGlow) > 0 && reach.MaxSourceColour > 0);
-  if (!visible)
+  if (!visible && !IsScattering(requested.Model))
   {
     // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step.
     s.Model = OpticalModel::AbsorptionOnly;
@@ -279,6 +388,14 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   }
   plan.Effects.push_back({ "gradients", false,
     "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+  if (s.Model == OpticalModel::MultipleScattering)
+  {
+    // Monte Carlo: no sampling step (tracking is exact), the error is noise, reported per
+    // pixel as RadianceStdError; the plan does not choose the samples per pixel yet.
+    plan.StepErrorEstimate = std::numeric_limits<double>::quiet_NaN();
+    plan.EstimatedTotalError = plan.StepErrorEstimate;
+    return plan;
+  }
 
   // The rest of the budget: a quarter to early termination (a rigorous bound), the rest to
   // the step (an estimate, below).
@@ -344,9 +461,10 @@ double CutoffOf(const EffectPlan& plan, const Scene& scene)
 
 void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
 {
-  if (!(plan.StepErrorEstimate >= 0) || plan.TerminationBound == 0 || !scene.TransferFunction)
+  if (!(plan.StepErrorEstimate >= 0) || plan.TerminationBound == 0 || !scene.TransferFunction ||
+    IsScattering(plan.Settings.Model))
   {
-    return;
+    return; // (the scattering models' cutoff has another source bound: kept as granted)
   }
   const double cutoff = CutoffOf(plan, scene);
   for (std::size_t p = 0; p < image.Transmittance.size(); ++p)
@@ -369,8 +487,10 @@ std::vector<float> PixelErrorEstimate(
     return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());
   }
   const double cutoff = CutoffOf(plan, scene);
+  const bool scattering = IsScattering(plan.Settings.Model); // its cutoff: another source bound
   auto exact = [&](std::size_t p) {
-    return plan.SkippedEffectsBound + (MayHaveStopped(image, p, cutoff) ? plan.TerminationBound : 0.0);
+    return plan.SkippedEffectsBound +
+      (scattering || MayHaveStopped(image, p, cutoff) ? plan.TerminationBound : 0.0);
   };
   std::vector<float> out(n);
   if (plan.CheckRayCount == 0)
