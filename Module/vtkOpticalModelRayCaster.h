@@ -109,6 +109,11 @@ public:
   void SetOpticalModelToAuto() { this->SetOpticalModel(6); }
   vtkSetClampMacro(TargetError, double, 1.0e-9, 1.0e3);
   vtkGetMacro(TargetError, double);
+  /// AUTO's reference: the model whose image it reproduces within TargetError, dropping
+  /// what the scene does not need (default EMISSION_ABSORPTION, VTK's composite meaning of
+  /// the TFs; MULTIPLE_SCATTERING for the physically based one).
+  vtkSetClampMacro(FullModel, int, 0, 5);
+  vtkGetMacro(FullModel, int);
   vtkSetClampMacro(CompositingOrder, int, 0, 1);
   vtkGetMacro(CompositingOrder, int);
   vtkSetMacro(SampleDistance, double); ///< <= 0 (default -1): automatic, as the mapper's
@@ -205,6 +210,7 @@ protected:
   bool ResetClippingRange = true;
   int OpticalModel = 2;
   double TargetError = 1.0e-3;
+  int FullModel = 2;
   vtkOpticalModelEffectPlan* LastPlan;
   bool ComputeErrorEstimate = true;
   int CompositingOrder = 0;

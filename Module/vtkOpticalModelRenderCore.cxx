@@ -690,11 +690,11 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
 {
   vo::RenderSettings& s = this->Settings;
-  // AUTO (6) plans each render from the full model of this build's optical models.
+  // AUTO (6) plans each render from FullModel: the image it must reproduce.
   constexpr int Auto = 6;
   this->PlanRequested = params.OpticalModel == Auto;
-  s.Model = this->PlanRequested ? vo::OpticalModel::EmissionAbsorption
-                                : static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 5));
+  s.Model = static_cast<vo::OpticalModel>(
+    std::clamp(this->PlanRequested ? params.FullModel : params.OpticalModel, 0, 5));
   this->TargetError = params.TargetError;
   if (this->PlanRequested && !(params.TargetError > 0 && std::isfinite(params.TargetError)))
   {
@@ -806,7 +806,8 @@ void vtkOpticalModelRenderCore::PrintParameters(
   static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
   if (p.OpticalModel == 6)
   {
-    os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ")\n";
+    os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ", FullModel "
+       << models[std::clamp(p.FullModel, 0, 5)] << ")\n";
   }
   else
   {
@@ -999,6 +1000,16 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
   this->Planned = false;
+  if (this->PlanRequested)
+  {
+    vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
+      vo::EffectPlanRequest request;
+      request.TargetError = this->TargetError;
+      this->LastPlan = vo::PlanEffects(scene, settings, request, SmpFor);
+    });
+    this->Planned = true;
+    settings = this->LastPlan.Settings;
+  }
   if (vo::IsScattering(settings.Model) && settings.Blend == vo::BlendMode::Composite)
   {
     vo::RadianceAccumulator fresh;
@@ -1012,16 +1023,7 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   {
     radianceStdError->assign(3 * static_cast<std::size_t>(rays.Width()) * rays.Height(), 0.f);
   }
-  this->Planned = false;
   vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
-    if (this->PlanRequested)
-    {
-      vo::EffectPlanRequest request;
-      request.TargetError = this->TargetError;
-      this->LastPlan = vo::PlanEffects(scene, settings, request, SmpFor);
-      this->Planned = true;
-      settings = this->LastPlan.Settings;
-    }
     stats = vo::Render(scene, settings, image, SmpFor, control);
     if (this->Planned)
     {

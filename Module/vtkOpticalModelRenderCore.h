@@ -44,6 +44,8 @@ struct vtkOpticalModelParameters
   int OpticalModel = 2; ///< vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION
   /// AUTO's target: largest absolute error per channel of the displayed pixel.
   double TargetError = 1.0e-3;
+  /// AUTO's reference: the model whose image AUTO reproduces within TargetError.
+  int FullModel = 2;
   int CompositingOrder = 0;
   double SampleDistance = -1.0; ///< world units; <= 0: automatic (AutomaticSampleDistance)
   double EarlyTerminationError = 1.0e-3;
@@ -72,6 +74,7 @@ struct vtkOpticalModelParameters
     vtkOpticalModelParameters p;
     p.OpticalModel = r->GetOpticalModel();
     p.TargetError = r->GetTargetError();
+    p.FullModel = r->GetFullModel();
     p.CompositingOrder = r->GetCompositingOrder();
     p.SampleDistance = r->GetSampleDistance();
     p.EarlyTerminationError = r->GetEarlyTerminationError();

@@ -140,6 +140,11 @@ public:
    */
   vtkSetClampMacro(TargetError, double, 1.0e-9, 1.0e3);
   vtkGetMacro(TargetError, double);
+  /// AUTO's reference: the model whose image it reproduces within TargetError, dropping
+  /// what the scene does not need (default EMISSION_ABSORPTION, VTK's composite meaning of
+  /// the TFs; MULTIPLE_SCATTERING for the physically based one).
+  vtkSetClampMacro(FullModel, int, 0, 5);
+  vtkGetMacro(FullModel, int);
   ///@}
 
   /// What AUTO decided for the last render (Valid false if it was not planned).
@@ -275,6 +280,7 @@ protected:
 
   int OpticalModel = EMISSION_ABSORPTION;
   double TargetError = 1.0e-3;
+  int FullModel = 2;
   vtkOpticalModelEffectPlan* LastPlan;
   int CompositingOrder = FRONT_TO_BACK;
   double SampleDistance = -1.0;

@@ -189,4 +189,18 @@ TEST(EffectPlanVtk, MapperAutoInAWindow)
   EXPECT_NE(printed.str().find("LastPlan"), std::string::npos);
 }
 
+TEST(EffectPlanVtk, FullModelMultipleScatteringWithoutLightsIsAbsorptionOnly)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 0.9, 0.9, 0.9 } }, { 1, { 0.9, 0.9, 0.9 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  rc->SetOpticalModelToAuto();
+  rc->SetFullModel(vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING);
+  const Output o = Execute(rc); // no lights, background radiance 0: nothing to scatter
+  vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+  ASSERT_TRUE(plan->GetValid());
+  EXPECT_EQ(plan->GetOpticalModel(), vtkOpticalModelVolumeMapper::ABSORPTION_ONLY) << plan->GetDescription();
+  EXPECT_TRUE(AllFinite(o));
+}
+
 } // namespace
