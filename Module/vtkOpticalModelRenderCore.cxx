@@ -8,11 +8,14 @@
 #include "vtkDataArray.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
+#include "vtkLightCollection.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkSMPTools.h"
+#include "vtkVersionMacros.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -666,7 +669,7 @@ void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property)
     }
   };
   warnIf(property->GetShade(0) != 0, "Shade",
-    "Shade is on, but shading is not implemented yet (it comes with the scattering models): "
+    "Shade is on, but Phong shading is not implemented yet (in any optical model): "
     "the volume is rendered unshaded.");
   warnIf(vtkVolumeOpticsInternals::UsesGradientOpacity(property), "GradientOpacity",
     "A gradient opacity function is set, but gradient opacity is not implemented: the "
@@ -687,11 +690,11 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   vtkVolumeProperty* property, const vtkOpticalModelParameters& params)
 {
   vo::RenderSettings& s = this->Settings;
-  // AUTO (6) plans each render from the full model of this build's optical models.
+  // AUTO (6) plans each render from FullModel: the image it must reproduce.
   constexpr int Auto = 6;
   this->PlanRequested = params.OpticalModel == Auto;
-  s.Model = this->PlanRequested ? vo::OpticalModel::EmissionAbsorption
-                                : static_cast<vo::OpticalModel>(std::clamp(params.OpticalModel, 0, 2));
+  s.Model = static_cast<vo::OpticalModel>(
+    std::clamp(this->PlanRequested ? params.FullModel : params.OpticalModel, 0, 5));
   this->TargetError = params.TargetError;
   if (this->PlanRequested && !(params.TargetError > 0 && std::isfinite(params.TargetError)))
   {
@@ -702,6 +705,26 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   else
   {
     this->ClearReport("TargetError");
+  }
+  s.Scattering.SamplesPerPixel = std::max(params.SamplesPerPixel, 1);
+  s.Scattering.Seed = static_cast<std::uint32_t>(params.Seed);
+  s.Scattering.Shadows =
+    params.ShadowMethod == 1 ? vo::ShadowMethod::LightVolume : vo::ShadowMethod::ShadowRays;
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  this->PhaseAnisotropy = property->GetScatteringAnisotropy();
+#else
+  this->PhaseAnisotropy = 0.0; // no ScatteringAnisotropy before VTK 9.2: isotropic
+#endif
+  const bool scatters = vo::IsScattering(s.Model);
+  if (scatters && params.CompositingOrder == 1)
+  {
+    this->ReportOnce("ScatteringOrder", Severity::Warning,
+      "CompositingOrder is BackToFront, but the scattering models integrate front to back "
+      "only: rendering front to back.");
+  }
+  else
+  {
+    this->ClearReport("ScatteringOrder");
   }
   s.Order = params.CompositingOrder == 1 ? vo::CompositingOrder::BackToFront
                                          : vo::CompositingOrder::FrontToBack;
@@ -777,17 +800,21 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
 void vtkOpticalModelRenderCore::PrintParameters(
   const vtkOpticalModelParameters& p, ostream& os, vtkIndent indent)
 {
-  static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption" };
+  static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption",
+    "SingleScattering", "SingleScatteringShadows", "MultipleScattering" };
   static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
   static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
   if (p.OpticalModel == 6)
   {
-    os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ")\n";
+    os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ", FullModel "
+       << models[std::clamp(p.FullModel, 0, 5)] << ")\n";
   }
   else
   {
-    os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 2)] << "\n";
+    os << indent << "OpticalModel: " << models[std::clamp(p.OpticalModel, 0, 5)] << "\n";
   }
+  os << indent << "SamplesPerPixel: " << p.SamplesPerPixel << " (seed " << p.Seed << ")\n";
+  os << indent << "ShadowMethod: " << (p.ShadowMethod == 1 ? "LightVolume" : "ShadowRays") << "\n";
   os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
@@ -861,8 +888,54 @@ void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
   std::copy(this->WorldBounds, this->WorldBounds + 6, bounds);
 }
 
+bool vtkOpticalModelRenderCore::ToKernelLight(vtkLight* light, vo::Light& out)
+{
+  if (!light || !light->GetSwitch())
+  {
+    return false;
+  }
+  // Irradiance = intensity times colour (the diffuse colour, which vtkLight::SetColor
+  // sets); headlights and camera lights are placed in the world by their transform.
+  const double* colour = light->GetDiffuseColor();
+  for (int c = 0; c < 3; ++c)
+  {
+    out.Irradiance[c] = std::max(light->GetIntensity() * colour[c], 0.0);
+  }
+  double position[3], focal[3];
+  light->GetTransformedPosition(position);
+  light->GetTransformedFocalPoint(focal);
+  out.Position = { position[0], position[1], position[2] };
+  out.Direction = { focal[0] - position[0], focal[1] - position[1], focal[2] - position[2] };
+  out.Type = light->GetPositional() ? vo::Light::Kind::Positional : vo::Light::Kind::Directional;
+  out.ConeAngleDegrees = light->GetConeAngle();
+  out.SpotExponent = light->GetExponent();
+  return true;
+}
+
+void vtkOpticalModelRenderCore::SetLighting(vtkLightCollection* lights, const double background[3])
+{
+  this->Lights.clear();
+  if (lights)
+  {
+    vtkCollectionSimpleIterator it;
+    lights->InitTraversal(it);
+    for (vtkLight* light = lights->GetNextLight(it); light; light = lights->GetNextLight(it))
+    {
+      vo::Light l;
+      if (ToKernelLight(light, l))
+      {
+        this->Lights.push_back(l);
+      }
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    this->BackgroundRadiance[c] = background[c];
+  }
+}
+
 void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float* depth,
-  vo::Scene& scene, vo::RenderSettings& settings) const
+  vo::Scene& scene, vo::RenderSettings& settings)
 {
   if (this->UseClassified)
   {
@@ -882,6 +955,24 @@ void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float
   {
     this->SceneOptions->Apply(scene, settings);
   }
+  const bool scatters = vo::IsScattering(settings.Model) && settings.Blend == vo::BlendMode::Composite;
+  if (scatters)
+  {
+    scene.Lights = this->Lights;
+    std::copy(this->BackgroundRadiance, this->BackgroundRadiance + 3, scene.BackgroundRadiance);
+    scene.PhaseAnisotropy = this->PhaseAnisotropy;
+    scene.LightVolumes = &this->LightVolumes;
+    const std::string why = vo::Validate(scene, settings);
+    if (!why.empty())
+    {
+      this->ReportOnce("Scattering", Severity::Error,
+        "The scattering model cannot render this scene: " + why + "; the image is transparent.");
+    }
+    else
+    {
+      this->ClearReport("Scattering");
+    }
+  }
 }
 
 namespace
@@ -900,7 +991,8 @@ void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)
 } // namespace
 
 vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
-  vo::Image& image, const vo::RenderControl& control)
+  vo::Image& image, const vo::RenderControl& control, vo::RadianceAccumulator* accumulator,
+  std::vector<float>* radianceStdError)
 {
   vo::Scene scene;
   vo::RenderSettings settings;
@@ -908,15 +1000,30 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   // Pixels are independent, so the image does not depend on the backend or thread count.
   vo::RenderStats stats;
   this->Planned = false;
-  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
-    if (this->PlanRequested)
-    {
+  if (this->PlanRequested)
+  {
+    vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
       vo::EffectPlanRequest request;
       request.TargetError = this->TargetError;
       this->LastPlan = vo::PlanEffects(scene, settings, request, SmpFor);
-      this->Planned = true;
-      settings = this->LastPlan.Settings;
-    }
+    });
+    this->Planned = true;
+    settings = this->LastPlan.Settings;
+  }
+  if (vo::IsScattering(settings.Model) && settings.Blend == vo::BlendMode::Composite)
+  {
+    vo::RadianceAccumulator fresh;
+    vo::RadianceAccumulator& samples = accumulator ? *accumulator : fresh;
+    vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
+      [&]() { stats = vo::RenderScatteringSamples(scene, settings, samples, SmpFor, control); });
+    samples.Write(image, radianceStdError);
+    return stats;
+  }
+  if (radianceStdError)
+  {
+    radianceStdError->assign(3 * static_cast<std::size_t>(rays.Width()) * rays.Height(), 0.f);
+  }
+  vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
     stats = vo::Render(scene, settings, image, SmpFor, control);
     if (this->Planned)
     {

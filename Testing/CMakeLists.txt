@@ -14,6 +14,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestNumericalRobustness.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
+  Kernel/TestScattering.cxx
+  Kernel/TestScatteringSampling.cxx
   Kernel/TestTraversals.cxx
   Kernel/TestAnalytic.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
@@ -37,6 +39,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
+  Vtk/TestScatteringVtk.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestEffectPlanVtk.cxx
   Vtk/TestProgressAbort.cxx
