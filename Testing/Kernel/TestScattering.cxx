@@ -402,24 +402,27 @@ void ExpectFurnace(const vo::Scene& scene, const vo::RenderSettings& s)
   EXPECT_GT(hit, 8);
 }
 
+/// Multiple scattering with n samples per pixel and a seed.
+vo::RenderSettings MultipleScatteringSettings(int samples, std::uint32_t seed)
+{
+  vo::RenderSettings s;
+  s.Model = vo::OpticalModel::MultipleScattering;
+  s.Scattering.SamplesPerPixel = samples;
+  s.Scattering.Seed = seed;
+  return s;
+}
+
 TEST(MultipleScattering, WhiteFurnace)
 {
   const auto scene = FurnaceScene(1.0, 4, 4);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 400;
-  s.Scattering.Seed = 9;
-  ExpectFurnace(scene->View, s);
+  ExpectFurnace(scene->View, MultipleScatteringSettings(400, 9));
 }
 
 TEST(MultipleScattering, GreyFurnace)
 {
   // Albedo 1/2: with emission sigma_a B (Kirchhoff) the answer is B again.
   const auto scene = FurnaceScene(0.5, 4, 4);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 400;
-  s.Scattering.Seed = 10;
+  vo::RenderSettings s = MultipleScatteringSettings(400, 10);
   for (int c = 0; c < 3; ++c)
   {
     s.Scattering.EmissionRadiance[c] = scene->View.BackgroundRadiance[c];
@@ -443,10 +446,7 @@ std::unique_ptr<OwnedScene> LitCloud(int w, int h)
 TEST(MultipleScattering, IndependentOfThreadsAndProgressive)
 {
   const auto scene = LitCloud(6, 5);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 8;
-  s.Scattering.Seed = 3;
+  vo::RenderSettings s = MultipleScatteringSettings(8, 3);
   const vo::Image serial = vo_test::RenderImage(scene->View, s);
   EXPECT_TRUE(vo_test::SameBits(serial, vo_test::RenderImage(scene->View, s, vo_test::ThreadedFor(3, 1))));
   // Two passes of 4 are the same samples as one of 8 (only the order of the sums differs).
@@ -470,8 +470,7 @@ TEST(MultipleScattering, IndependentOfThreadsAndProgressive)
 TEST(MultipleScattering, AbortAddsNothing)
 {
   const auto scene = LitCloud(4, 16);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
+  const vo::RenderSettings s = MultipleScatteringSettings(1, 0);
   vo::RadianceAccumulator acc;
   int progress = 0;
   vo::RenderControl control;
@@ -496,10 +495,7 @@ TEST(MultipleScattering, ErrorFallsAsInverseSquareRootOfSamples)
   // log RMSE over log N must be -1/2 within 0.05: with 8 x 8 pixels x 3 channels the RMSE
   // of each N is known to about 1 / sqrt(2 * 192) = 5%, so the slope to about 0.01.
   const auto scene = LitCloud(8, 8);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 16384;
-  s.Scattering.Seed = 1000;
+  vo::RenderSettings s = MultipleScatteringSettings(16384, 1000);
   vo::RadianceAccumulator reference;
   vo::RenderScatteringSamples(scene->View, s, reference, vo_test::ThreadedFor(2, 1));
   vo::Image ref;

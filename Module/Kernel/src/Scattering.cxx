@@ -216,7 +216,31 @@ struct ScatteringMedium
     }
     return !out.empty();
   }
+
+  /// The view ray of pixel (px, py), ended at the depth of opaque geometry, and its parts
+  /// in the visible medium; false if it meets none.
+  bool ViewRay(int px, int py, Ray& ray, Vec3& o, Vec3& d, std::vector<RayRange>& out) const
+  {
+    ray = this->S.Rays.Generate(px, py);
+    double t1 = ray.TMax;
+    const std::size_t pixel = static_cast<std::size_t>(py) * this->S.Rays.Width() + px;
+    if (this->S.Depth && this->S.Depth[pixel] < 1.0f)
+    {
+      t1 = std::min(t1, this->S.Rays.DepthToDistance(px, py, this->S.Depth[pixel]));
+    }
+    return this->Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, out);
+  }
 };
+
+/// Records `samples` estimates of a pixel whose ray meets no medium: no light, T = 1.
+void AddEmptyPixel(RadianceAccumulator& pass, std::size_t pixel, int samples)
+{
+  const double none[3] = { 0, 0, 0 };
+  for (int s = 0; s < samples; ++s)
+  {
+    pass.Add(pixel, none, 1.0);
+  }
+}
 
 /// Equidistant pieces of `step` on the lattice t = anchor + k step, over `ranges`, in
 /// ray order; visit(a, b) until it returns false. Lattice steps that lie wholly in blocks
@@ -307,6 +331,33 @@ double MaxSingleScatteringSource(const Scene& scene, const RenderSettings& setti
   const double* e = settings.Scattering.EmissionRadiance;
   return albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance +
     std::max(e[0], std::max(e[1], e[2]));
+}
+
+/// Runs body(pixel, ray, o, d) for the pixels of rows [rowBegin, rowEnd) whose view ray
+/// meets the medium (o + t d in index space, its parts in `view`), counting them in
+/// raysHit; the others get `samples` empty estimates.
+template <class Medium, class Body>
+void ForEachViewRay(const Medium& medium, std::int64_t rowBegin, std::int64_t rowEnd, int samples,
+  RadianceAccumulator& pass, std::int64_t& raysHit, std::vector<RayRange>& view, Body&& body)
+{
+  const int width = medium.S.Rays.Width();
+  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+  {
+    for (int px = 0; px < width; ++px)
+    {
+      const int py = static_cast<int>(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      Ray ray;
+      Vec3 o, d;
+      if (!medium.ViewRay(px, py, ray, o, d, view))
+      {
+        AddEmptyPixel(pass, pixel, samples);
+        continue;
+      }
+      ++raysHit;
+      body(pixel, ray, o, d);
+    }
+  }
 }
 
 /// The transmittance from world point x to a light (direction toLight, at `distance`) by a
@@ -526,7 +577,6 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
   std::int64_t rowEnd, std::int64_t& raysHit)
 {
   const Scene& scene = medium.S;
-  const int width = scene.Rays.Width();
   const double step = settings.SampleDistance;
   const bool midpoint = settings.Rule == Quadrature::Midpoint;
   const double* emission = settings.Scattering.EmissionRadiance;
@@ -551,29 +601,8 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
       return 1.0;
     }
   };
-  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
-  {
-    for (int px = 0; px < width; ++px)
-    {
-      const int py = static_cast<int>(row);
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      const Ray ray = scene.Rays.Generate(px, py);
-      double t1 = ray.TMax;
-      if (scene.Depth && scene.Depth[pixel] < 1.0f)
-      {
-        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
-      }
-      Vec3 o, d;
-      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, view))
-      {
-        const double none[3] = { 0, 0, 0 };
-        for (int s = 0; s < samples; ++s)
-        {
-          pass.Add(pixel, none, 1.0);
-        }
-        continue;
-      }
-      ++raysHit;
+  ForEachViewRay(medium, rowBegin, rowEnd, samples, pass, raysHit, view,
+    [&](std::size_t pixel, const Ray& ray, Vec3 o, Vec3 d) {
       for (int s = 0; s < samples; ++s)
       {
         const double jitter = settings.Jitter
@@ -604,8 +633,7 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
           });
         pass.Add(pixel, radiance, transmittance);
       }
-    }
-  }
+    });
   return pieces;
 }
 
@@ -626,35 +654,13 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
   constexpr int RouletteFrom = 3, MaxEvents = 16384;
   constexpr double MaxSurvival = 0.95;
   const Scene& scene = medium.S;
-  const int width = scene.Rays.Width();
   const double* background = scene.BackgroundRadiance;
   const double* emission = settings.Scattering.EmissionRadiance;
   const bool emits = emission[0] > 0 || emission[1] > 0 || emission[2] > 0;
   std::int64_t collisions = 0;
   std::vector<RayRange> view, ranges;
-  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
-  {
-    for (int px = 0; px < width; ++px)
-    {
-      const int py = static_cast<int>(row);
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      const Ray ray = scene.Rays.Generate(px, py);
-      double t1 = ray.TMax;
-      if (scene.Depth && scene.Depth[pixel] < 1.0f)
-      {
-        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
-      }
-      Vec3 viewO, viewD;
-      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, viewO, viewD, view))
-      {
-        const double none[3] = { 0, 0, 0 };
-        for (int s = 0; s < samples; ++s)
-        {
-          pass.Add(pixel, none, 1.0);
-        }
-        continue;
-      }
-      ++raysHit;
+  ForEachViewRay(medium, rowBegin, rowEnd, samples, pass, raysHit, view,
+    [&](std::size_t pixel, const Ray& ray, Vec3 viewO, Vec3 viewD) {
       for (int s = 0; s < samples; ++s)
       {
         const std::uint32_t sample = firstSample + s;
@@ -736,8 +742,7 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
         }
         pass.Add(pixel, radiance, transmittance);
       }
-    }
-  }
+    });
   return collisions;
 }
 
@@ -830,7 +835,8 @@ RenderStats RenderScatteringSamples(const Scene& scene, const RenderSettings& se
   {
     accumulator.Reset(w, h);
   }
-  if (!IsScattering(settings.Model) || !Validate(scene, settings).empty())
+  if (!IsScattering(settings.Model) || settings.Blend != BlendMode::Composite ||
+    !Validate(scene, settings).empty())
   {
     return {};
   }

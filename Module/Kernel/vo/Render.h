@@ -238,7 +238,8 @@ RenderStats Render(const Scene& scene, const RenderSettings& settings, Image& im
 /// samples per pixel to `accumulator` (reset to the ray grid's size if it differs), with
 /// sample indices continuing from accumulator.Samples(), so N passes of n samples give
 /// the same estimate as one of N n (up to the rounding of the sums). Render() of a scattering model is one such pass into a
-/// fresh accumulator, written out. An aborted pass adds nothing.
+/// fresh accumulator, written out. An aborted pass adds nothing; a non-scattering model, a
+/// non-composite blend mode or an invalid scene adds nothing either.
 RenderStats RenderScatteringSamples(const Scene& scene, const RenderSettings& settings,
   RadianceAccumulator& accumulator, const ParallelFor& parallelFor = SerialFor,
   const RenderControl& control = {});
