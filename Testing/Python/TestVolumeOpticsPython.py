@@ -62,7 +62,7 @@ def check_mapper():
     mapper.SetEarlyTerminationError(2.0)
     check(mapper.GetSampleDistance() == 0.25 and mapper.GetEarlyTerminationError() == 1.0,
           "SampleDistance set, EarlyTerminationError clamped to 1")
-    check("OpticalModel: EmissionAbsorption" in str(mapper), "PrintSelf through str()")
+    check("OpticalModel: MultipleScattering" in str(mapper), "PrintSelf through str()")
 
 
 def make_caster():
