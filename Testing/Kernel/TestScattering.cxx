@@ -261,6 +261,24 @@ TEST(SingleScattering, BacklitSlabClosedForms)
   }
 }
 
+TEST(SingleScattering, ClippedMediumIsVacuumForShadowRaysToo)
+{
+  // A clip plane keeping z < D / 2 of the backlit slab (the light comes from z > D): the
+  // clipped half is vacuum for the shadow rays as well, so the image is the closed form of
+  // a slab of half the optical depth, with the same tolerance as BacklitSlabClosedForms.
+  const double E = 2.0, step = 0.01, tau = 4.0;
+  Slab slab = BacklitSlab(tau, 0.0, E);
+  slab.Owned->View.Clip.Planes.push_back({ { 0, 0, 1.0 }, { 0, 0, -1 } });
+  const vo::Image on = vo_test::RenderImage(
+    slab.Owned->View, SlabSettings(vo::OpticalModel::SingleScatteringShadows, step));
+  const double half = tau / 2, sigma = tau / 2.0, x = sigma * step;
+  for (int c = 0; c < 3; ++c)
+  {
+    const double expected = slab.Albedo[c] * vo::InverseFourPi * E * half * std::exp(-half);
+    EXPECT_NEAR(on.Radiance[4 * 4 + c], expected, (x * x / 24 * 1.01 + 1e-6) * expected);
+  }
+}
+
 TEST(SingleScattering, LightVolumeAgainstShadowRays)
 {
   // The light volume interpolates T = e^(-sigma (D - z)) linearly between lattice points
