@@ -576,7 +576,6 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
   std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
   std::int64_t rowEnd, std::int64_t& raysHit)
 {
-  const Scene& scene = medium.S;
   const double step = settings.SampleDistance;
   const bool midpoint = settings.Rule == Quadrature::Midpoint;
   const double* emission = settings.Scattering.EmissionRadiance;
