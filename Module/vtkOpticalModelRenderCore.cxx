@@ -265,7 +265,7 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   {
     return false;
   }
-  this->WarnIgnoredSettings(property);
+  this->WarnIgnoredSettings(property, params.OpticalModel);
   this->PrepareUnitDistance(property);
   const bool ready = this->UseClassified
     ? this->PrepareClassifiedVolume(rendered, property, params.TransferFunctionTableSize)
@@ -654,7 +654,7 @@ void vtkOpticalModelRenderCore::PrepareUnitDistance(vtkVolumeProperty* property)
   }
 }
 
-void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property)
+void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property, int model)
 {
   // Each warning names the setting and what is rendered instead, once per change.
   auto warnIf = [this](bool condition, const std::string& topic, const std::string& message) {
@@ -667,9 +667,10 @@ void vtkOpticalModelRenderCore::WarnIgnoredSettings(vtkVolumeProperty* property)
       this->ClearReport(topic);
     }
   };
-  warnIf(property->GetShade(0) != 0, "Shade",
-    "Shade is on, but Phong shading is not implemented yet (in any optical model): "
-    "the volume is rendered unshaded.");
+  // Single scattering (3, 4) shades: Phong with gradient normals.
+  warnIf(property->GetShade(0) != 0 && model != 3 && model != 4, "Shade",
+    "Shade is on, but Phong shading is implemented only in the single-scattering models "
+    "(SINGLE_SCATTERING, SINGLE_SCATTERING_SHADOWS): the volume is rendered unshaded.");
   warnIf(vtkVolumeOpticsInternals::UsesGradientOpacity(property), "GradientOpacity",
     "A gradient opacity function is set, but gradient opacity is not implemented: the "
     "volume is rendered with the scalar opacity alone (as if DisableGradientOpacity were on).");
@@ -699,6 +700,13 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
 #else
   this->PhaseAnisotropy = 0.0; // no ScatteringAnisotropy before VTK 9.2: isotropic
 #endif
+  vo::PhongShading& phong = s.Scattering.Shading;
+  phong.Enabled = property->GetShade(0) != 0 &&
+    (s.Model == vo::OpticalModel::SingleScattering || s.Model == vo::OpticalModel::SingleScatteringShadows);
+  phong.Ambient = property->GetAmbient(0);
+  phong.Diffuse = property->GetDiffuse(0);
+  phong.Specular = property->GetSpecular(0);
+  phong.SpecularPower = property->GetSpecularPower(0);
   const bool scatters = vo::IsScattering(s.Model);
   if (scatters && params.CompositingOrder == 1)
   {

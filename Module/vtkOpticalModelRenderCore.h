@@ -174,7 +174,7 @@ private:
   void ReportOnce(const std::string& topic, Severity severity, const std::string& message);
   /// The condition of `topic` is gone: its next message is reported again.
   void ClearReport(const std::string& topic) { this->Reported.IsNew(topic, std::string()); }
-  void WarnIgnoredSettings(vtkVolumeProperty* property);
+  void WarnIgnoredSettings(vtkVolumeProperty* property, int opticalModel);
   /// Whether the scalars can be read in place (one-component float in VTK's standard
   /// layout); anything else is converted to a kernel-owned copy.
   bool ScalarsReadInPlace(vtkDataArray* scalars) const;

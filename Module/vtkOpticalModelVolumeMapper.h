@@ -19,7 +19,8 @@
  *   EarlyTerminationError, the largest error it may add to any pixel channel.
  * - Both compositing orders are available (SetCompositingOrder); they agree to rounding.
  *
- * Limitations: shading, gradient opacity, 2-D transfer functions and label maps are not
+ * Limitations: shading (except in the single-scattering models, where Shade on is Phong
+ * with gradient normals), gradient opacity, 2-D transfer functions and label maps are not
  * implemented; each is warned about once per change and rendered without it (Shade on
  * renders unshaded). Cell scalars are rendered as point scalars averaged from the cells
  * around each point (as vtkCellDataToPointData). docs/settings.md lists what is done

@@ -279,6 +279,54 @@ TEST(SingleScattering, ClippedMediumIsVacuumForShadowRaysToo)
   }
 }
 
+TEST(SingleScattering, PhongShadingWithGradientNormals)
+{
+  // The backlit slab's geometry, but the scalar rises with z (normal -z, towards the eye,
+  // exact for a linear field) and the TF is constant; a directional light on the eye's side
+  // at theta = 30 degrees off the normal. Shade on replaces the phase function by Phong:
+  // source = omega (Ka B + Kd cos(theta) E) + Ks cos(theta / 2)^p E (the half vector is
+  // theta / 2 off the normal). Without shadows L = source (1 - e^-tau) (telescoping: float
+  // rounding only, 1e-5). With shadow rays the lit part is attenuated by e^(-sigma z / cos):
+  // L = omega Ka B (1 - e^-tau) + S_lit (1 - e^(-tau k)) / k, k = 1 + 1 / cos(theta), to the
+  // midpoint rule's (k sigma h)^2 / 24 (each view piece sees an exponential of rate k sigma).
+  const double D = 2.0, tau = 1.5, sigma = tau / D, E = 2.0, step = 0.01, theta = vo::Pi / 6;
+  const double albedo[3] = { 0.8, 0.5, 0.2 }, B = 0.25;
+  const vo::Vec3 size{ 4, 4, D };
+  OwnedScene slab(MakeVolume(2, 2, 9, size, [&](double, double, double z) { return static_cast<float>(z / D); }),
+    vo_test::ConstantTable(OpacityOf(sigma, 1.0), { albedo[0], albedo[1], albedo[2] }, 1.0),
+    vo::PixelRays::LookAt({ 2, 2, -10 }, { 2, 2, 0 }, { 0, 1, 0 }, 30, true, 0.5, 1.0, 30.0, 3, 3));
+  vo::Light light;
+  light.Direction = { -std::sin(theta), 0, std::cos(theta) }; // travels up, away from the eye
+  light.Irradiance[0] = light.Irradiance[1] = light.Irradiance[2] = E;
+  slab.View.Lights = { light };
+  for (double& b : slab.View.BackgroundRadiance)
+  {
+    b = B;
+  }
+  vo::RenderSettings s = SlabSettings(vo::OpticalModel::SingleScattering, step);
+  s.Scattering.Shading.Enabled = true;
+  const vo::PhongShading& ph = s.Scattering.Shading;
+  const vo::Image off = vo_test::RenderImage(slab.View, s);
+  s.Model = vo::OpticalModel::SingleScatteringShadows;
+  const vo::Image on = vo_test::RenderImage(slab.View, s);
+  const double k = 1 + 1 / std::cos(theta), x = k * sigma * step;
+  for (int c = 0; c < 3; ++c)
+  {
+    const double ambient = albedo[c] * ph.Ambient * B;
+    const double lit = albedo[c] * ph.Diffuse * std::cos(theta) * E +
+      ph.Specular * std::pow(std::cos(theta / 2), ph.SpecularPower) * E;
+    const double unshadowed = (ambient + lit) * -std::expm1(-tau);
+    EXPECT_NEAR(off.Radiance[4 * 4 + c], unshadowed, 1e-5 * unshadowed) << c;
+    const double shadowed = ambient * -std::expm1(-tau) + lit * -std::expm1(-tau * k) / k;
+    EXPECT_NEAR(on.Radiance[4 * 4 + c], shadowed, (x * x / 24 * 1.01 + 1e-5) * shadowed) << c;
+  }
+  // A light behind the surface (n . l < 0) adds nothing but the ambient term.
+  slab.View.Lights[0].Direction = { 0, 0, -1 };
+  s.Model = vo::OpticalModel::SingleScattering;
+  const vo::Image behind = vo_test::RenderImage(slab.View, s);
+  EXPECT_NEAR(behind.Radiance[4 * 4], albedo[0] * ph.Ambient * B * -std::expm1(-tau), 1e-6);
+}
+
 TEST(SingleScattering, LightVolumeAgainstShadowRays)
 {
   // The light volume interpolates T = e^(-sigma (D - z)) linearly between lattice points

@@ -213,3 +213,43 @@ TEST(ScatteringVtk, MapperUsesRendererLightsAndAccumulates)
   renWin->Render();
   EXPECT_EQ(mapper->GetAccumulatedSamples(), 2);
 }
+
+// Shade on in single scattering: Phong with gradient normals and the property's
+// coefficients, and no "Shade" warning. Field f = z, light straight down onto the slab
+// from the eye's side (normal and half vector along the light): with Ka = 0, Kd = 0.6,
+// Ks = 0.3, L = (omega Kd E + Ks E) (1 - e^-tau), float rounding only (1e-5 relative).
+TEST(ScatteringVtk, ShadeOnIsPhongInSingleScattering)
+{
+  const double alpha = 0.5, intensity = 2.0;
+  const std::array<double, 3> albedo{ 0.2, 0.6, 1.0 };
+  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double z) { return z; });
+  auto p = MakeProperty({ { 0, alpha }, { 2, alpha } }, { { 0, albedo }, { 2, albedo } }, 1.0);
+  p->ShadeOn();
+  p->SetAmbient(0.0);
+  p->SetDiffuse(0.6);
+  p->SetSpecular(0.3);
+  p->SetSpecularPower(20);
+  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  rc->SetInputData(img);
+  rc->SetVolumeProperty(p);
+  rc->SetCamera(TopDown(1.0, 1.0, 2.0));
+  rc->SetOutputSize(5, 5);
+  rc->SetSampleDistance(0.02);
+  rc->SetEarlyTerminationError(0.0);
+  rc->SetOpticalModelToSingleScattering();
+  auto light = vtkSmartPointer<vtkLight>::New();
+  light->SetPositional(false);
+  light->SetPosition(1, 1, 10);
+  light->SetFocalPoint(1, 1, 0);
+  light->SetIntensity(intensity);
+  rc->AddLight(light);
+  MessageLog log(rc);
+  const Output o = Execute(rc);
+  EXPECT_EQ(log.Count("Shade"), 0u) << log.All();
+  const double tau = -2.0 * std::log1p(-alpha);
+  for (int c = 0; c < 3; ++c)
+  {
+    const double expected = (albedo[c] * 0.6 + 0.3) * intensity * -std::expm1(-tau);
+    EXPECT_NEAR(o.Rgba[4 * 12 + c], expected, 1e-5 * expected) << c;
+  }
+}

@@ -146,6 +146,13 @@ std::string ValidateScattering(const Scene& scene, const RenderSettings& setting
       return "a light has a non-finite or negative irradiance, position, direction or spot setting";
     }
   }
+  const PhongShading& phong = settings.Scattering.Shading;
+  if (phong.Enabled &&
+    !(phong.Ambient >= 0 && phong.Diffuse >= 0 && phong.Specular >= 0 && phong.SpecularPower >= 0 &&
+      std::isfinite(phong.Ambient + phong.Diffuse + phong.Specular + phong.SpecularPower)))
+  {
+    return "the Phong coefficients (ambient, diffuse, specular, specular power) are not finite and non-negative";
+  }
   if (settings.Scattering.SamplesPerPixel < 1)
   {
     why << "the samples per pixel, " << settings.Scattering.SamplesPerPixel << ", are not positive";
@@ -215,6 +222,38 @@ struct ScatteringMedium
       out.push_back({ i.T0, i.T1 });
     }
     return !out.empty();
+  }
+
+  /// The unit normal -grad f / |grad f| (world) at index point p, from central differences
+  /// of the interpolated field one index unit either side (one-sided at the box); false
+  /// where the gradient is zero or not finite (no normal: the caller does not shade).
+  bool NormalAt(Vec3 p, Vec3& n) const
+  {
+    double indexGradient[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      Vec3 lo = p, hi = p;
+      lo[a] = std::max(p[a] - 1.0, 0.0);
+      hi[a] = std::min(p[a] + 1.0, this->BoxHi[a]);
+      const float fl[3] = { float(lo.x), float(lo.y), float(lo.z) };
+      const float fh[3] = { float(hi.x), float(hi.y), float(hi.z) };
+      indexGradient[a] = (static_cast<double>(this->Volume.template Scalar<I>(fh)) -
+                           this->Volume.template Scalar<I>(fl)) / (hi[a] - lo[a]);
+    }
+    // index = W2I x: the world gradient is W2I^T times the index-space one.
+    Vec3 g;
+    for (int c = 0; c < 3; ++c)
+    {
+      g[c] = this->W2I(0, c) * indexGradient[0] + this->W2I(1, c) * indexGradient[1] +
+        this->W2I(2, c) * indexGradient[2];
+    }
+    const double length = Length(g);
+    if (!(length > 0) || !std::isfinite(length))
+    {
+      return false;
+    }
+    n = (-1.0 / length) * g;
+    return true;
   }
 
   /// The view ray of pixel (px, py), ended at the depth of opaque geometry, and its parts
@@ -305,6 +344,50 @@ void InScattered(const Medium& medium, Vec3 x, Vec3 w, Transmittance&& transmitt
   }
 }
 
+/// Phong with gradient normals (Shade on): the source per unit extinction at x for a view
+/// ray travelling along w, normal n, albedo a: a (Ka B + sum Kd max(n.l, 0) E_l T_l) +
+/// sum Ks max(n.h, 0)^p E_l T_l, with n turned towards the eye (two-sided lighting, as
+/// VTK's volume mappers light), l the direction to the light, h the half vector of l and
+/// the direction to the eye, B the background radiance (the ambient light).
+template <class Medium, class Transmittance>
+void PhongSource(const Medium& medium, const PhongShading& phong, Vec3 x, Vec3 w, Vec3 n,
+  const float albedo[3], Transmittance&& transmittance, double out[3])
+{
+  const Vec3 toEye = -1.0 * w;
+  if (Dot(n, toEye) < 0)
+  {
+    n = -1.0 * n;
+  }
+  double diffuse[3] = { 0, 0, 0 }, specular[3] = { 0, 0, 0 };
+  const std::vector<Light>& lights = medium.S.Lights;
+  for (std::size_t l = 0; l < lights.size(); ++l)
+  {
+    LightArrival arrival;
+    if (!Arrive(lights[l], x, arrival))
+    {
+      continue;
+    }
+    const double cosine = Dot(n, arrival.ToLight);
+    if (!(cosine > 0))
+    {
+      continue;
+    }
+    const double t = transmittance(l, x, arrival.ToLight, arrival.Distance);
+    Vec3 h = arrival.ToLight + toEye;
+    const double hl = Length(h);
+    const double highlight = hl > 0 ? std::pow(std::max(Dot(n, (1.0 / hl) * h), 0.0), phong.SpecularPower) : 0.0;
+    for (int c = 0; c < 3; ++c)
+    {
+      diffuse[c] += phong.Diffuse * cosine * arrival.Irradiance[c] * t;
+      specular[c] += phong.Specular * highlight * arrival.Irradiance[c] * t;
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    out[c] = albedo[c] * (phong.Ambient * medium.S.BackgroundRadiance[c] + diffuse[c]) + specular[c];
+  }
+}
+
 /// A bound on the source radiance of single scattering (per unit extinction), for early
 /// termination: max albedo times the phase maximum times the summed irradiance, plus the
 /// emission; +inf with a positional light (unbounded near it).
@@ -329,8 +412,16 @@ double MaxSingleScatteringSource(const Scene& scene, const RenderSettings& setti
     irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
   }
   const double* e = settings.Scattering.EmissionRadiance;
-  return albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance +
-    std::max(e[0], std::max(e[1], e[2]));
+  double scattered = albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance;
+  const PhongShading& phong = settings.Scattering.Shading;
+  if (phong.Enabled) // where a normal is defined the Phong source applies instead
+  {
+    const double* b = scene.BackgroundRadiance;
+    const double ambient = phong.Ambient * std::max(b[0], std::max(b[1], b[2]));
+    scattered = std::max(scattered,
+      albedo * (ambient + phong.Diffuse * irradiance) + phong.Specular * irradiance);
+  }
+  return scattered + std::max(e[0], std::max(e[1], e[2]));
 }
 
 /// Runs body(pixel, ray, o, d) for the pixels of rows [rowBegin, rowEnd) whose view ray
@@ -570,7 +661,7 @@ using PassRows = std::function<std::int64_t(std::int64_t, std::int64_t, std::int
 /// Single scattering: the view ray's equidistant pieces; each piece's source per unit
 /// extinction is albedo * InScattered (+ (1 - albedo) emission), composited as emission +
 /// absorption: L += T (1 - e^(-sigma l)) source, T *= e^(-sigma l).
-template <Interpolation I, Shadowing Shadows>
+template <Interpolation I, Shadowing Shadows, bool Shade>
 std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const RenderSettings& settings,
   double cutoff, const std::vector<const LightTransmittanceGrid*>& lightVolumes,
   std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
@@ -620,11 +711,26 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
             }
             double opacity, pieceT;
             Attenuation(m.Extinction * (b - a), pieceT, opacity);
-            double light[3];
-            InScattered(medium, ray.Origin + t * ray.Direction, ray.Direction, shadowTransmittance, light);
+            const Vec3 x = ray.Origin + t * ray.Direction;
+            double scattered[3]; // per unit extinction
+            Vec3 n;
+            if (Shade && medium.NormalAt(o + t * d, n))
+            {
+              PhongSource(medium, settings.Scattering.Shading, x, ray.Direction, n, m.Color,
+                shadowTransmittance, scattered);
+            }
+            else
+            {
+              double light[3];
+              InScattered(medium, x, ray.Direction, shadowTransmittance, light);
+              for (int c = 0; c < 3; ++c)
+              {
+                scattered[c] = m.Color[c] * light[c];
+              }
+            }
             for (int c = 0; c < 3; ++c)
             {
-              const double source = m.Color[c] * light[c] + (1.0 - m.Color[c]) * emission[c];
+              const double source = scattered[c] + (1.0 - m.Color[c]) * emission[c];
               radiance[c] += transmittance * opacity * source;
             }
             transmittance *= pieceT;
@@ -813,9 +919,14 @@ RenderStats RenderPass(const Scene& scene, const RenderSettings& settings, std::
         }
       }
     }
-    const auto single = !shadows ? &SingleScatteringRows<I, Shadowing::None>
-      : volume                   ? &SingleScatteringRows<I, Shadowing::Volume>
-                                 : &SingleScatteringRows<I, Shadowing::Rays>;
+    // Gradients cost six lookups per sample: only a shaded render computes them.
+    const bool shade = settings.Scattering.Shading.Enabled;
+    const auto single = !shadows ? (shade ? &SingleScatteringRows<I, Shadowing::None, true>
+                                          : &SingleScatteringRows<I, Shadowing::None, false>)
+      : volume ? (shade ? &SingleScatteringRows<I, Shadowing::Volume, true>
+                        : &SingleScatteringRows<I, Shadowing::Volume, false>)
+               : (shade ? &SingleScatteringRows<I, Shadowing::Rays, true>
+                        : &SingleScatteringRows<I, Shadowing::Rays, false>);
     rows = [&, single, lattices, cutoff](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
       return single(medium, settings, cutoff, lightVolumes, firstSample, lattices, pass, begin, end, hit);
     };

@@ -29,6 +29,15 @@ enum class ShadowMethod
   LightVolume
 };
 
+/// vtkVolumeProperty's Shade on in the single-scattering models: the surface-like variant
+/// of single scattering, Phong with gradient normals instead of the phase function (see
+/// docs/design.md, "Radiometric contract").
+struct PhongShading
+{
+  bool Enabled = false;
+  double Ambient = 0.1, Diffuse = 0.7, Specular = 0.2, SpecularPower = 10.0;
+};
+
 struct ScatteringSettings
 {
   ShadowMethod Shadows = ShadowMethod::ShadowRays;
@@ -45,6 +54,8 @@ struct ScatteringSettings
   /// is the contract's "the source is scattered light only"; the grey furnace test sets
   /// it to the environment's radiance, for which the exact answer is that radiance.
   double EmissionRadiance[3] = { 0, 0, 0 };
+  /// Single scattering only (multiple scattering ignores it).
+  PhongShading Shading;
 };
 
 /// One light's transmittance lattice (ShadowMethod::LightVolume).
