@@ -27,12 +27,10 @@ const double SlabSpacing[3] = { 1.0, 1.0, 0.5 }; // [0, 2]^3
 const double Zero[3] = { 0, 0, 0 };
 constexpr double Pi = 3.14159265358979323846;
 
-/// A homogeneous slab seen from above (TopDown), its opacity `alpha` per unit distance 1,
-/// albedo `albedo`.
-vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std::array<double, 3>& albedo)
+/// A ray caster of the slab volume `img` seen from above (TopDown), 5 x 5 pixels, no
+/// early termination.
+vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
-  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 5.0; });
-  auto p = MakeProperty({ { 0, alpha }, { 10, alpha } }, { { 0, albedo }, { 10, albedo } }, 1.0);
   auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
   rc->SetInputData(img);
   rc->SetVolumeProperty(p);
@@ -41,6 +39,14 @@ vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std
   rc->SetSampleDistance(0.02);
   rc->SetEarlyTerminationError(0.0);
   return rc;
+}
+
+/// A homogeneous slab, its opacity `alpha` per unit distance 1, albedo `albedo`.
+vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std::array<double, 3>& albedo)
+{
+  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 5.0; });
+  auto p = MakeProperty({ { 0, alpha }, { 10, alpha } }, { { 0, albedo }, { 10, albedo } }, 1.0);
+  return SlabCaster(img, p);
 }
 
 /// A directional vtkLight below the slab shining up (+z), towards the camera.
@@ -229,13 +235,7 @@ TEST(ScatteringVtk, ShadeOnIsPhongInSingleScattering)
   p->SetDiffuse(0.6);
   p->SetSpecular(0.3);
   p->SetSpecularPower(20);
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(img);
-  rc->SetVolumeProperty(p);
-  rc->SetCamera(TopDown(1.0, 1.0, 2.0));
-  rc->SetOutputSize(5, 5);
-  rc->SetSampleDistance(0.02);
-  rc->SetEarlyTerminationError(0.0);
+  auto rc = SlabCaster(img, p);
   rc->SetOpticalModelToSingleScattering();
   auto light = vtkSmartPointer<vtkLight>::New();
   light->SetPositional(false);
