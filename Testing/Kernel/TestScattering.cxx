@@ -261,6 +261,72 @@ TEST(SingleScattering, BacklitSlabClosedForms)
   }
 }
 
+TEST(SingleScattering, ClippedMediumIsVacuumForShadowRaysToo)
+{
+  // A clip plane keeping z < D / 2 of the backlit slab (the light comes from z > D): the
+  // clipped half is vacuum for the shadow rays as well, so the image is the closed form of
+  // a slab of half the optical depth, with the same tolerance as BacklitSlabClosedForms.
+  const double E = 2.0, step = 0.01, tau = 4.0;
+  Slab slab = BacklitSlab(tau, 0.0, E);
+  slab.Owned->View.Clip.Planes.push_back({ { 0, 0, 1.0 }, { 0, 0, -1 } });
+  const vo::Image on = vo_test::RenderImage(
+    slab.Owned->View, SlabSettings(vo::OpticalModel::SingleScatteringShadows, step));
+  const double half = tau / 2, sigma = tau / 2.0, x = sigma * step;
+  for (int c = 0; c < 3; ++c)
+  {
+    const double expected = slab.Albedo[c] * vo::InverseFourPi * E * half * std::exp(-half);
+    EXPECT_NEAR(on.Radiance[4 * 4 + c], expected, (x * x / 24 * 1.01 + 1e-6) * expected);
+  }
+}
+
+TEST(SingleScattering, PhongShadingWithGradientNormals)
+{
+  // The backlit slab's geometry, but the scalar rises with z (normal -z, towards the eye,
+  // exact for a linear field) and the TF is constant; a directional light on the eye's side
+  // at theta = 30 degrees off the normal. Shade on replaces the phase function by Phong:
+  // source = omega (Ka B + Kd cos(theta) E) + Ks cos(theta / 2)^p E (the half vector is
+  // theta / 2 off the normal). Without shadows L = source (1 - e^-tau) (telescoping: float
+  // rounding only, 1e-5). With shadow rays the lit part is attenuated by e^(-sigma z / cos):
+  // L = omega Ka B (1 - e^-tau) + S_lit (1 - e^(-tau k)) / k, k = 1 + 1 / cos(theta), to the
+  // midpoint rule's (k sigma h)^2 / 24 (each view piece sees an exponential of rate k sigma).
+  const double D = 2.0, tau = 1.5, sigma = tau / D, E = 2.0, step = 0.01, theta = vo::Pi / 6;
+  const double albedo[3] = { 0.8, 0.5, 0.2 }, B = 0.25;
+  const vo::Vec3 size{ 4, 4, D };
+  OwnedScene slab(MakeVolume(2, 2, 9, size, [&](double, double, double z) { return static_cast<float>(z / D); }),
+    vo_test::ConstantTable(OpacityOf(sigma, 1.0), { albedo[0], albedo[1], albedo[2] }, 1.0),
+    vo::PixelRays::LookAt({ 2, 2, -10 }, { 2, 2, 0 }, { 0, 1, 0 }, 30, true, 0.5, 1.0, 30.0, 3, 3));
+  vo::Light light;
+  light.Direction = { -std::sin(theta), 0, std::cos(theta) }; // travels up, away from the eye
+  light.Irradiance[0] = light.Irradiance[1] = light.Irradiance[2] = E;
+  slab.View.Lights = { light };
+  for (double& b : slab.View.BackgroundRadiance)
+  {
+    b = B;
+  }
+  vo::RenderSettings s = SlabSettings(vo::OpticalModel::SingleScattering, step);
+  s.Scattering.Shading.Enabled = true;
+  const vo::PhongShading& ph = s.Scattering.Shading;
+  const vo::Image off = vo_test::RenderImage(slab.View, s);
+  s.Model = vo::OpticalModel::SingleScatteringShadows;
+  const vo::Image on = vo_test::RenderImage(slab.View, s);
+  const double k = 1 + 1 / std::cos(theta), x = k * sigma * step;
+  for (int c = 0; c < 3; ++c)
+  {
+    const double ambient = albedo[c] * ph.Ambient * B;
+    const double lit = albedo[c] * ph.Diffuse * std::cos(theta) * E +
+      ph.Specular * std::pow(std::cos(theta / 2), ph.SpecularPower) * E;
+    const double unshadowed = (ambient + lit) * -std::expm1(-tau);
+    EXPECT_NEAR(off.Radiance[4 * 4 + c], unshadowed, 1e-5 * unshadowed) << c;
+    const double shadowed = ambient * -std::expm1(-tau) + lit * -std::expm1(-tau * k) / k;
+    EXPECT_NEAR(on.Radiance[4 * 4 + c], shadowed, (x * x / 24 * 1.01 + 1e-5) * shadowed) << c;
+  }
+  // A light behind the surface (n . l < 0) adds nothing but the ambient term.
+  slab.View.Lights[0].Direction = { 0, 0, -1 };
+  s.Model = vo::OpticalModel::SingleScattering;
+  const vo::Image behind = vo_test::RenderImage(slab.View, s);
+  EXPECT_NEAR(behind.Radiance[4 * 4], albedo[0] * ph.Ambient * B * -std::expm1(-tau), 1e-6);
+}
+
 TEST(SingleScattering, LightVolumeAgainstShadowRays)
 {
   // The light volume interpolates T = e^(-sigma (D - z)) linearly between lattice points
@@ -402,24 +468,27 @@ void ExpectFurnace(const vo::Scene& scene, const vo::RenderSettings& s)
   EXPECT_GT(hit, 8);
 }
 
+/// Multiple scattering with n samples per pixel and a seed.
+vo::RenderSettings MultipleScatteringSettings(int samples, std::uint32_t seed)
+{
+  vo::RenderSettings s;
+  s.Model = vo::OpticalModel::MultipleScattering;
+  s.Scattering.SamplesPerPixel = samples;
+  s.Scattering.Seed = seed;
+  return s;
+}
+
 TEST(MultipleScattering, WhiteFurnace)
 {
   const auto scene = FurnaceScene(1.0, 4, 4);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 400;
-  s.Scattering.Seed = 9;
-  ExpectFurnace(scene->View, s);
+  ExpectFurnace(scene->View, MultipleScatteringSettings(400, 9));
 }
 
 TEST(MultipleScattering, GreyFurnace)
 {
   // Albedo 1/2: with emission sigma_a B (Kirchhoff) the answer is B again.
   const auto scene = FurnaceScene(0.5, 4, 4);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 400;
-  s.Scattering.Seed = 10;
+  vo::RenderSettings s = MultipleScatteringSettings(400, 10);
   for (int c = 0; c < 3; ++c)
   {
     s.Scattering.EmissionRadiance[c] = scene->View.BackgroundRadiance[c];
@@ -443,10 +512,7 @@ std::unique_ptr<OwnedScene> LitCloud(int w, int h)
 TEST(MultipleScattering, IndependentOfThreadsAndProgressive)
 {
   const auto scene = LitCloud(6, 5);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 8;
-  s.Scattering.Seed = 3;
+  vo::RenderSettings s = MultipleScatteringSettings(8, 3);
   const vo::Image serial = vo_test::RenderImage(scene->View, s);
   EXPECT_TRUE(vo_test::SameBits(serial, vo_test::RenderImage(scene->View, s, vo_test::ThreadedFor(3, 1))));
   // Two passes of 4 are the same samples as one of 8 (only the order of the sums differs).
@@ -470,8 +536,7 @@ TEST(MultipleScattering, IndependentOfThreadsAndProgressive)
 TEST(MultipleScattering, AbortAddsNothing)
 {
   const auto scene = LitCloud(4, 16);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
+  const vo::RenderSettings s = MultipleScatteringSettings(1, 0);
   vo::RadianceAccumulator acc;
   int progress = 0;
   vo::RenderControl control;
@@ -496,10 +561,7 @@ TEST(MultipleScattering, ErrorFallsAsInverseSquareRootOfSamples)
   // log RMSE over log N must be -1/2 within 0.05: with 8 x 8 pixels x 3 channels the RMSE
   // of each N is known to about 1 / sqrt(2 * 192) = 5%, so the slope to about 0.01.
   const auto scene = LitCloud(8, 8);
-  vo::RenderSettings s;
-  s.Model = vo::OpticalModel::MultipleScattering;
-  s.Scattering.SamplesPerPixel = 16384;
-  s.Scattering.Seed = 1000;
+  vo::RenderSettings s = MultipleScatteringSettings(16384, 1000);
   vo::RadianceAccumulator reference;
   vo::RenderScatteringSamples(scene->View, s, reference, vo_test::ThreadedFor(2, 1));
   vo::Image ref;

@@ -27,12 +27,10 @@ const double SlabSpacing[3] = { 1.0, 1.0, 0.5 }; // [0, 2]^3
 const double Zero[3] = { 0, 0, 0 };
 constexpr double Pi = 3.14159265358979323846;
 
-/// A homogeneous slab seen from above (TopDown), its opacity `alpha` per unit distance 1,
-/// albedo `albedo`.
-vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std::array<double, 3>& albedo)
+/// A ray caster of the slab volume `img` seen from above (TopDown), 5 x 5 pixels, no
+/// early termination.
+vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
-  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 5.0; });
-  auto p = MakeProperty({ { 0, alpha }, { 10, alpha } }, { { 0, albedo }, { 10, albedo } }, 1.0);
   auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
   rc->SetInputData(img);
   rc->SetVolumeProperty(p);
@@ -41,6 +39,14 @@ vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std
   rc->SetSampleDistance(0.02);
   rc->SetEarlyTerminationError(0.0);
   return rc;
+}
+
+/// A homogeneous slab, its opacity `alpha` per unit distance 1, albedo `albedo`.
+vtkSmartPointer<vtkOpticalModelRayCaster> ScatteringSlab(double alpha, const std::array<double, 3>& albedo)
+{
+  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double) { return 5.0; });
+  auto p = MakeProperty({ { 0, alpha }, { 10, alpha } }, { { 0, albedo }, { 10, albedo } }, 1.0);
+  return SlabCaster(img, p);
 }
 
 /// A directional vtkLight below the slab shining up (+z), towards the camera.
@@ -212,4 +218,38 @@ TEST(ScatteringVtk, MapperUsesRendererLightsAndAccumulates)
   ren->GetActiveCamera()->Azimuth(10);
   renWin->Render();
   EXPECT_EQ(mapper->GetAccumulatedSamples(), 2);
+}
+
+// Shade on in single scattering: Phong with gradient normals and the property's
+// coefficients, and no "Shade" warning. Field f = z, light straight down onto the slab
+// from the eye's side (normal and half vector along the light): with Ka = 0, Kd = 0.6,
+// Ks = 0.3, L = (omega Kd E + Ks E) (1 - e^-tau), float rounding only (1e-5 relative).
+TEST(ScatteringVtk, ShadeOnIsPhongInSingleScattering)
+{
+  const double alpha = 0.5, intensity = 2.0;
+  const std::array<double, 3> albedo{ 0.2, 0.6, 1.0 };
+  auto img = MakeImage(SlabDims, SlabSpacing, Zero, [](double, double, double z) { return z; });
+  auto p = MakeProperty({ { 0, alpha }, { 2, alpha } }, { { 0, albedo }, { 2, albedo } }, 1.0);
+  p->ShadeOn();
+  p->SetAmbient(0.0);
+  p->SetDiffuse(0.6);
+  p->SetSpecular(0.3);
+  p->SetSpecularPower(20);
+  auto rc = SlabCaster(img, p);
+  rc->SetOpticalModelToSingleScattering();
+  auto light = vtkSmartPointer<vtkLight>::New();
+  light->SetPositional(false);
+  light->SetPosition(1, 1, 10);
+  light->SetFocalPoint(1, 1, 0);
+  light->SetIntensity(intensity);
+  rc->AddLight(light);
+  MessageLog log(rc);
+  const Output o = Execute(rc);
+  EXPECT_EQ(log.Count("Shade"), 0u) << log.All();
+  const double tau = -2.0 * std::log1p(-alpha);
+  for (int c = 0; c < 3; ++c)
+  {
+    const double expected = (albedo[c] * 0.6 + 0.3) * intensity * -std::expm1(-tau);
+    EXPECT_NEAR(o.Rgba[4 * 12 + c], expected, 1e-5 * expected) << c;
+  }
 }

@@ -146,6 +146,13 @@ std::string ValidateScattering(const Scene& scene, const RenderSettings& setting
       return "a light has a non-finite or negative irradiance, position, direction or spot setting";
     }
   }
+  const PhongShading& phong = settings.Scattering.Shading;
+  if (phong.Enabled &&
+    !(phong.Ambient >= 0 && phong.Diffuse >= 0 && phong.Specular >= 0 && phong.SpecularPower >= 0 &&
+      std::isfinite(phong.Ambient + phong.Diffuse + phong.Specular + phong.SpecularPower)))
+  {
+    return "the Phong coefficients (ambient, diffuse, specular, specular power) are not finite and non-negative";
+  }
   if (settings.Scattering.SamplesPerPixel < 1)
   {
     why << "the samples per pixel, " << settings.Scattering.SamplesPerPixel << ", are not positive";
@@ -216,7 +223,63 @@ struct ScatteringMedium
     }
     return !out.empty();
   }
+
+  /// The unit normal -grad f / |grad f| (world) at index point p, from central differences
+  /// of the interpolated field one index unit either side (one-sided at the box); false
+  /// where the gradient is zero or not finite (no normal: the caller does not shade).
+  bool NormalAt(Vec3 p, Vec3& n) const
+  {
+    double indexGradient[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      Vec3 lo = p, hi = p;
+      lo[a] = std::max(p[a] - 1.0, 0.0);
+      hi[a] = std::min(p[a] + 1.0, this->BoxHi[a]);
+      const float fl[3] = { float(lo.x), float(lo.y), float(lo.z) };
+      const float fh[3] = { float(hi.x), float(hi.y), float(hi.z) };
+      indexGradient[a] = (static_cast<double>(this->Volume.template Scalar<I>(fh)) -
+                           this->Volume.template Scalar<I>(fl)) / (hi[a] - lo[a]);
+    }
+    // index = W2I x: the world gradient is W2I^T times the index-space one.
+    Vec3 g;
+    for (int c = 0; c < 3; ++c)
+    {
+      g[c] = this->W2I(0, c) * indexGradient[0] + this->W2I(1, c) * indexGradient[1] +
+        this->W2I(2, c) * indexGradient[2];
+    }
+    const double length = Length(g);
+    if (!(length > 0) || !std::isfinite(length))
+    {
+      return false;
+    }
+    n = (-1.0 / length) * g;
+    return true;
+  }
+
+  /// The view ray of pixel (px, py), ended at the depth of opaque geometry, and its parts
+  /// in the visible medium; false if it meets none.
+  bool ViewRay(int px, int py, Ray& ray, Vec3& o, Vec3& d, std::vector<RayRange>& out) const
+  {
+    ray = this->S.Rays.Generate(px, py);
+    double t1 = ray.TMax;
+    const std::size_t pixel = static_cast<std::size_t>(py) * this->S.Rays.Width() + px;
+    if (this->S.Depth && this->S.Depth[pixel] < 1.0f)
+    {
+      t1 = std::min(t1, this->S.Rays.DepthToDistance(px, py, this->S.Depth[pixel]));
+    }
+    return this->Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, out);
+  }
 };
+
+/// Records `samples` estimates of a pixel whose ray meets no medium: no light, T = 1.
+void AddEmptyPixel(RadianceAccumulator& pass, std::size_t pixel, int samples)
+{
+  const double none[3] = { 0, 0, 0 };
+  for (int s = 0; s < samples; ++s)
+  {
+    pass.Add(pixel, none, 1.0);
+  }
+}
 
 /// Equidistant pieces of `step` on the lattice t = anchor + k step, over `ranges`, in
 /// ray order; visit(a, b) until it returns false. Lattice steps that lie wholly in blocks
@@ -281,6 +344,50 @@ void InScattered(const Medium& medium, Vec3 x, Vec3 w, Transmittance&& transmitt
   }
 }
 
+/// Phong with gradient normals (Shade on): the source per unit extinction at x for a view
+/// ray travelling along w, normal n, albedo a: a (Ka B + sum Kd max(n.l, 0) E_l T_l) +
+/// sum Ks max(n.h, 0)^p E_l T_l, with n turned towards the eye (two-sided lighting, as
+/// VTK's volume mappers light), l the direction to the light, h the half vector of l and
+/// the direction to the eye, B the background radiance (the ambient light).
+template <class Medium, class Transmittance>
+void PhongSource(const Medium& medium, const PhongShading& phong, Vec3 x, Vec3 w, Vec3 n,
+  const float albedo[3], Transmittance&& transmittance, double out[3])
+{
+  const Vec3 toEye = -1.0 * w;
+  if (Dot(n, toEye) < 0)
+  {
+    n = -1.0 * n;
+  }
+  double diffuse[3] = { 0, 0, 0 }, specular[3] = { 0, 0, 0 };
+  const std::vector<Light>& lights = medium.S.Lights;
+  for (std::size_t l = 0; l < lights.size(); ++l)
+  {
+    LightArrival arrival;
+    if (!Arrive(lights[l], x, arrival))
+    {
+      continue;
+    }
+    const double cosine = Dot(n, arrival.ToLight);
+    if (!(cosine > 0))
+    {
+      continue;
+    }
+    const double t = transmittance(l, x, arrival.ToLight, arrival.Distance);
+    Vec3 h = arrival.ToLight + toEye;
+    const double hl = Length(h);
+    const double highlight = hl > 0 ? std::pow(std::max(Dot(n, (1.0 / hl) * h), 0.0), phong.SpecularPower) : 0.0;
+    for (int c = 0; c < 3; ++c)
+    {
+      diffuse[c] += phong.Diffuse * cosine * arrival.Irradiance[c] * t;
+      specular[c] += phong.Specular * highlight * arrival.Irradiance[c] * t;
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    out[c] = albedo[c] * (phong.Ambient * medium.S.BackgroundRadiance[c] + diffuse[c]) + specular[c];
+  }
+}
+
 /// A bound on the source radiance of single scattering (per unit extinction), for early
 /// termination: max albedo times the phase maximum times the summed irradiance, plus the
 /// emission; +inf with a positional light (unbounded near it).
@@ -305,8 +412,43 @@ double MaxSingleScatteringSource(const Scene& scene, const RenderSettings& setti
     irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
   }
   const double* e = settings.Scattering.EmissionRadiance;
-  return albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance +
-    std::max(e[0], std::max(e[1], e[2]));
+  double scattered = albedo * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance;
+  const PhongShading& phong = settings.Scattering.Shading;
+  if (phong.Enabled) // where a normal is defined the Phong source applies instead
+  {
+    const double* b = scene.BackgroundRadiance;
+    const double ambient = phong.Ambient * std::max(b[0], std::max(b[1], b[2]));
+    scattered = std::max(scattered,
+      albedo * (ambient + phong.Diffuse * irradiance) + phong.Specular * irradiance);
+  }
+  return scattered + std::max(e[0], std::max(e[1], e[2]));
+}
+
+/// Runs body(pixel, ray, o, d) for the pixels of rows [rowBegin, rowEnd) whose view ray
+/// meets the medium (o + t d in index space, its parts in `view`), counting them in
+/// raysHit; the others get `samples` empty estimates.
+template <class Medium, class Body>
+void ForEachViewRay(const Medium& medium, std::int64_t rowBegin, std::int64_t rowEnd, int samples,
+  RadianceAccumulator& pass, std::int64_t& raysHit, std::vector<RayRange>& view, Body&& body)
+{
+  const int width = medium.S.Rays.Width();
+  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+  {
+    for (int px = 0; px < width; ++px)
+    {
+      const int py = static_cast<int>(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      Ray ray;
+      Vec3 o, d;
+      if (!medium.ViewRay(px, py, ray, o, d, view))
+      {
+        AddEmptyPixel(pass, pixel, samples);
+        continue;
+      }
+      ++raysHit;
+      body(pixel, ray, o, d);
+    }
+  }
 }
 
 /// The transmittance from world point x to a light (direction toLight, at `distance`) by a
@@ -519,14 +661,12 @@ using PassRows = std::function<std::int64_t(std::int64_t, std::int64_t, std::int
 /// Single scattering: the view ray's equidistant pieces; each piece's source per unit
 /// extinction is albedo * InScattered (+ (1 - albedo) emission), composited as emission +
 /// absorption: L += T (1 - e^(-sigma l)) source, T *= e^(-sigma l).
-template <Interpolation I, Shadowing Shadows>
+template <Interpolation I, Shadowing Shadows, bool Shade>
 std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const RenderSettings& settings,
   double cutoff, const std::vector<const LightTransmittanceGrid*>& lightVolumes,
   std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
   std::int64_t rowEnd, std::int64_t& raysHit)
 {
-  const Scene& scene = medium.S;
-  const int width = scene.Rays.Width();
   const double step = settings.SampleDistance;
   const bool midpoint = settings.Rule == Quadrature::Midpoint;
   const double* emission = settings.Scattering.EmissionRadiance;
@@ -551,29 +691,8 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
       return 1.0;
     }
   };
-  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
-  {
-    for (int px = 0; px < width; ++px)
-    {
-      const int py = static_cast<int>(row);
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      const Ray ray = scene.Rays.Generate(px, py);
-      double t1 = ray.TMax;
-      if (scene.Depth && scene.Depth[pixel] < 1.0f)
-      {
-        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
-      }
-      Vec3 o, d;
-      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, view))
-      {
-        const double none[3] = { 0, 0, 0 };
-        for (int s = 0; s < samples; ++s)
-        {
-          pass.Add(pixel, none, 1.0);
-        }
-        continue;
-      }
-      ++raysHit;
+  ForEachViewRay(medium, rowBegin, rowEnd, samples, pass, raysHit, view,
+    [&](std::size_t pixel, const Ray& ray, Vec3 o, Vec3 d) {
       for (int s = 0; s < samples; ++s)
       {
         const double jitter = settings.Jitter
@@ -592,11 +711,26 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
             }
             double opacity, pieceT;
             Attenuation(m.Extinction * (b - a), pieceT, opacity);
-            double light[3];
-            InScattered(medium, ray.Origin + t * ray.Direction, ray.Direction, shadowTransmittance, light);
+            const Vec3 x = ray.Origin + t * ray.Direction;
+            double scattered[3]; // per unit extinction
+            Vec3 n;
+            if (Shade && medium.NormalAt(o + t * d, n))
+            {
+              PhongSource(medium, settings.Scattering.Shading, x, ray.Direction, n, m.Color,
+                shadowTransmittance, scattered);
+            }
+            else
+            {
+              double light[3];
+              InScattered(medium, x, ray.Direction, shadowTransmittance, light);
+              for (int c = 0; c < 3; ++c)
+              {
+                scattered[c] = m.Color[c] * light[c];
+              }
+            }
             for (int c = 0; c < 3; ++c)
             {
-              const double source = m.Color[c] * light[c] + (1.0 - m.Color[c]) * emission[c];
+              const double source = scattered[c] + (1.0 - m.Color[c]) * emission[c];
               radiance[c] += transmittance * opacity * source;
             }
             transmittance *= pieceT;
@@ -604,8 +738,7 @@ std::int64_t SingleScatteringRows(const ScatteringMedium<I>& medium, const Rende
           });
         pass.Add(pixel, radiance, transmittance);
       }
-    }
-  }
+    });
   return pieces;
 }
 
@@ -626,35 +759,13 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
   constexpr int RouletteFrom = 3, MaxEvents = 16384;
   constexpr double MaxSurvival = 0.95;
   const Scene& scene = medium.S;
-  const int width = scene.Rays.Width();
   const double* background = scene.BackgroundRadiance;
   const double* emission = settings.Scattering.EmissionRadiance;
   const bool emits = emission[0] > 0 || emission[1] > 0 || emission[2] > 0;
   std::int64_t collisions = 0;
   std::vector<RayRange> view, ranges;
-  for (std::int64_t row = rowBegin; row < rowEnd; ++row)
-  {
-    for (int px = 0; px < width; ++px)
-    {
-      const int py = static_cast<int>(row);
-      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
-      const Ray ray = scene.Rays.Generate(px, py);
-      double t1 = ray.TMax;
-      if (scene.Depth && scene.Depth[pixel] < 1.0f)
-      {
-        t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
-      }
-      Vec3 viewO, viewD;
-      if (!medium.Ranges(ray.Origin, ray.Direction, ray.TMin, t1, viewO, viewD, view))
-      {
-        const double none[3] = { 0, 0, 0 };
-        for (int s = 0; s < samples; ++s)
-        {
-          pass.Add(pixel, none, 1.0);
-        }
-        continue;
-      }
-      ++raysHit;
+  ForEachViewRay(medium, rowBegin, rowEnd, samples, pass, raysHit, view,
+    [&](std::size_t pixel, const Ray& ray, Vec3 viewO, Vec3 viewD) {
       for (int s = 0; s < samples; ++s)
       {
         const std::uint32_t sample = firstSample + s;
@@ -736,8 +847,7 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
         }
         pass.Add(pixel, radiance, transmittance);
       }
-    }
-  }
+    });
   return collisions;
 }
 
@@ -809,9 +919,14 @@ RenderStats RenderPass(const Scene& scene, const RenderSettings& settings, std::
         }
       }
     }
-    const auto single = !shadows ? &SingleScatteringRows<I, Shadowing::None>
-      : volume                   ? &SingleScatteringRows<I, Shadowing::Volume>
-                                 : &SingleScatteringRows<I, Shadowing::Rays>;
+    // Gradients cost six lookups per sample: only a shaded render computes them.
+    const bool shade = settings.Scattering.Shading.Enabled;
+    const auto single = !shadows ? (shade ? &SingleScatteringRows<I, Shadowing::None, true>
+                                          : &SingleScatteringRows<I, Shadowing::None, false>)
+      : volume ? (shade ? &SingleScatteringRows<I, Shadowing::Volume, true>
+                        : &SingleScatteringRows<I, Shadowing::Volume, false>)
+               : (shade ? &SingleScatteringRows<I, Shadowing::Rays, true>
+                        : &SingleScatteringRows<I, Shadowing::Rays, false>);
     rows = [&, single, lattices, cutoff](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
       return single(medium, settings, cutoff, lightVolumes, firstSample, lattices, pass, begin, end, hit);
     };
@@ -830,7 +945,8 @@ RenderStats RenderScatteringSamples(const Scene& scene, const RenderSettings& se
   {
     accumulator.Reset(w, h);
   }
-  if (!IsScattering(settings.Model) || !Validate(scene, settings).empty())
+  if (!IsScattering(settings.Model) || settings.Blend != BlendMode::Composite ||
+    !Validate(scene, settings).empty())
   {
     return {};
   }
