@@ -54,7 +54,8 @@ def check_mapper():
     check(mapper.GetOpticalModel() == vtkOpticalModelVolumeMapper.ABSORPTION_ONLY == 1,
           "SetOpticalModelToAbsorptionOnly")
     mapper.SetOpticalModel(7)
-    check(mapper.GetOpticalModel() == 5, "OpticalModel is clamped to [0, 5] (5: MULTIPLE_SCATTERING)")
+    check(mapper.GetOpticalModel() == vtkOpticalModelVolumeMapper.AUTO == 6,
+          "OpticalModel is clamped to [0, 6] (6: AUTO)")
     mapper.SetCompositingOrderToBackToFront()
     check(mapper.GetCompositingOrder() == vtkOpticalModelVolumeMapper.BACK_TO_FRONT,
           "SetCompositingOrderToBackToFront")
@@ -62,7 +63,7 @@ def check_mapper():
     mapper.SetEarlyTerminationError(2.0)
     check(mapper.GetSampleDistance() == 0.25 and mapper.GetEarlyTerminationError() == 1.0,
           "SampleDistance set, EarlyTerminationError clamped to 1")
-    check("OpticalModel: MultipleScattering" in str(mapper), "PrintSelf through str()")
+    check("OpticalModel: Auto" in str(mapper), "PrintSelf through str()")
 
 
 def make_caster():
