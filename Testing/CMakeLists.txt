@@ -11,6 +11,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestBlendModes.cxx
   Kernel/TestClipping.cxx
   Kernel/TestNumericalRobustness.cxx
+  Kernel/TestProgressive.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
   Kernel/TestTraversals.cxx)

@@ -139,6 +139,12 @@ std::string Validate(const Scene& scene, const RenderSettings& settings)
       }
     }
   }
+  if (settings.ProgressiveLevels < 0 || settings.ProgressiveLevels > MaxProgressiveLevels)
+  {
+    why << "the progressive level count " << settings.ProgressiveLevels << " is not in [0, "
+        << MaxProgressiveLevels << "]";
+    return why.str();
+  }
   for (int a = 0; a < 3; ++a)
   {
     if (dims[a] < 2)
@@ -205,6 +211,28 @@ bool PixelRay(const Scene& scene, const Mat4& w2i, Vec3 boxHi, int px, int py, R
   return !scratch.Visible.empty();
 }
 
+/// The pixels (Col0 + ColStep i, Row0 + RowStep j) of an image: one pass of progressive
+/// refinement (the whole image is { 0, 1, 0, 1 }). Renderers take a range of its rows j.
+struct PixelLattice
+{
+  int Col0 = 0;
+  int ColStep = 1;
+  int Row0 = 0;
+  int RowStep = 1;
+
+  /// The image row of lattice row j.
+  int Row(std::int64_t j) const { return static_cast<int>(this->Row0 + this->RowStep * j); }
+  /// How many lattice rows (and columns) an image `height` rows high (`width` wide) holds.
+  std::int64_t Rows(int height) const { return Count(this->Row0, this->RowStep, height); }
+  std::int64_t Columns(int width) const { return Count(this->Col0, this->ColStep, width); }
+
+private:
+  static std::int64_t Count(int first, int step, int size)
+  {
+    return first < size ? (size - 1 - first) / step + 1 : 0;
+  }
+};
+
 /// Cuts each visible range of a ray (o + t d, index space) into pieces with the chosen
 /// traversal, in compositing order O, and hands them to visit(a, b) until it returns
 /// false. Every range is cut on the same eye-anchored lattice (equidistant) or the same
@@ -244,7 +272,7 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
 template <class Medium, CompositingOrder O, Quadrature R>
 std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
   const Occupancy<typename Medium::Grid>* occupancy, double cutoff, Image& out,
-  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+  const PixelLattice& lattice, std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
 {
   const auto& volume = medium.Volume;
   const Mat4& w2i = volume.WorldToIndex();
@@ -258,11 +286,11 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 
   // Column by column within the block of rows: neighbouring rays in both directions
   // follow each other, so the voxels one ray loads are still in cache for the next.
-  for (int px = 0; px < width; ++px)
+  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
   {
     for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
-      const int py = static_cast<int>(row);
+      const int py = lattice.Row(row);
       const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
       float* rgba = &out.Radiance[4 * pixel];
       Ray ray;
@@ -361,7 +389,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 /// (no empty-space skipping and no termination: a transparent scalar can be the extreme).
 template <BlendMode B, Interpolation I>
 std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Image& out,
-  std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
+  const PixelLattice& lattice, std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
 {
   const ScalarVolume& volume = *scene.Volume;
   const Mat4& w2i = volume.WorldToIndex();
@@ -369,11 +397,11 @@ std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Ima
   const int width = scene.Rays.Width();
   std::int64_t segments = 0;
   TraversalScratch scratch;
-  for (int px = 0; px < width; ++px)
+  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
   {
     for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
-      const int py = static_cast<int>(row);
+      const int py = lattice.Row(row);
       const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
       ProjectionAccumulator<B> acc(
         *scene.TransferFunction, settings, volume.RangeMin(), volume.RangeMax());
@@ -433,40 +461,105 @@ std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Ima
   return segments;
 }
 
-/// Renders rows [begin, end) into the image, counting the rays that met the volume;
-/// returns the pieces integrated.
-using RowRenderer = std::function<std::int64_t(std::int64_t, std::int64_t, std::int64_t&)>;
+/// Renders rows [begin, end) of a lattice into the image, counting the rays that met the
+/// volume; returns the pieces integrated.
+using RowRenderer =
+  std::function<std::int64_t(const PixelLattice&, std::int64_t, std::int64_t, std::int64_t&)>;
 
-/// Runs `rows` over the image in RenderChunkCount chunks, each one parallelFor; between
-/// chunks, on the calling thread, reports progress and polls abort (see RenderControl).
-/// Pixels are independent, so the chunking changes no bit.
-RenderStats RenderInChunks(
-  Image& image, const ParallelFor& parallelFor, const RenderControl& control, const RowRenderer& rows)
+/// The passes of progressive level `level` of `levels`: level 0 casts the lattice of stride
+/// 2^(levels - 1); a later one, of stride s, the pixels of the s lattice not on the 2s one
+/// already cast: its new rows (all s columns), then the new columns of the old rows.
+std::vector<PixelLattice> LevelPasses(int level, int levels)
+{
+  const int s = 1 << (levels - 1 - level);
+  if (level == 0)
+  {
+    return { { 0, s, 0, s } };
+  }
+  return { { 0, s, s, 2 * s }, { s, 2 * s, 0, 2 * s } };
+}
+
+/// Sets every pixel off the lattice of stride s to a copy of the lattice pixel at the
+/// lower-left corner of its s x s square (the intermediate image of a progressive render).
+/// Rows are written in parallel; they read only lattice pixels, which none writes.
+void FillFromLattice(Image& image, int s, const ParallelFor& parallelFor)
+{
+  const std::size_t w = static_cast<std::size_t>(image.Width);
+  parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t y = begin; y < end; ++y)
+    {
+      const std::size_t row = static_cast<std::size_t>(y), anchorRow = row / s * s;
+      for (std::size_t x = 0; x < w; ++x)
+      {
+        const std::size_t from = anchorRow * w + x / s * s, to = row * w + x;
+        if (from != to)
+        {
+          std::copy_n(&image.Radiance[4 * from], 4, &image.Radiance[4 * to]);
+          image.Transmittance[to] = image.Transmittance[from];
+        }
+      }
+    }
+  });
+}
+
+/// Runs `rows` over the image level by level (one level unless progressive), each pass of
+/// a level in RenderChunkCount chunks of its rows, each chunk one parallelFor; between
+/// chunks, on the calling thread, reports progress and polls abort, and after each level
+/// fills the pixels not cast yet and calls Level (see RenderControl). Pixels are
+/// independent and each is cast once, so neither chunks nor levels change a bit.
+RenderStats RenderInChunks(Image& image, int progressiveLevels, const ParallelFor& parallelFor,
+  const RenderControl& control, const RowRenderer& rows)
 {
   std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
   RenderStats stats;
-  const std::int64_t height = image.Height;
-  const std::int64_t chunks = RenderChunkCount(image.Height);
-  for (std::int64_t c = 0; c < chunks && !stats.Aborted; ++c)
+  const int levels = progressiveLevels + 1;
+  const double pixels = static_cast<double>(image.Width) * image.Height;
+  std::int64_t pixelsDone = 0;
+  for (int level = 0; level < levels && !stats.Aborted; ++level)
   {
-    const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
-    parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
-      std::int64_t hit = 0;
-      segments += rows(first + begin, first + end, hit);
-      rays += hit;
-    });
-    if (control.Progress)
+    const std::vector<PixelLattice> passes = LevelPasses(level, levels);
+    for (std::size_t p = 0; p < passes.size() && !stats.Aborted; ++p)
     {
-      control.Progress(static_cast<double>(last) / height);
+      const PixelLattice& lattice = passes[p];
+      const std::int64_t height = lattice.Rows(image.Height);
+      const std::int64_t columns = lattice.Columns(image.Width);
+      const std::int64_t chunks = RenderChunkCount(static_cast<int>(height));
+      const bool lastPass = level + 1 == levels && p + 1 == passes.size();
+      for (std::int64_t c = 0; c < chunks && height > 0 && !stats.Aborted; ++c)
+      {
+        const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
+        parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
+          std::int64_t hit = 0;
+          segments += rows(lattice, first + begin, first + end, hit);
+          rays += hit;
+        });
+        pixelsDone += (last - first) * columns;
+        if (control.Progress)
+        {
+          control.Progress(pixelsDone / pixels);
+        }
+        // After the last chunk the image is complete: an abort then changes nothing.
+        stats.Aborted = !(lastPass && c + 1 == chunks) && control.Abort && control.Abort();
+      }
     }
-    // After the last chunk the image is complete: an abort then changes nothing.
-    stats.Aborted = c + 1 < chunks && control.Abort && control.Abort();
+    if (!stats.Aborted)
+    {
+      if (level + 1 < levels)
+      {
+        FillFromLattice(image, 1 << (levels - 1 - level), parallelFor);
+      }
+      stats.LevelsDone = level + 1;
+      if (control.Level)
+      {
+        control.Level(image, level, levels);
+      }
+    }
   }
   stats.Segments = segments;
   stats.Rays = rays;
-  if (stats.Aborted)
+  if (stats.Aborted && stats.LevelsDone == 0)
   {
-    image.Clear(); // rows that were skipped hold nothing defined
+    image.Clear(); // pixels that were skipped hold nothing defined
   }
   return stats;
 }
@@ -487,9 +580,9 @@ RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const
     : settings.Rule == Quadrature::Trapezoid           ? &RenderRows<Medium, O, Quadrature::Trapezoid>
     : settings.Rule == Quadrature::Analytic            ? &RenderRows<Medium, O, Quadrature::Analytic>
                                                        : &RenderRows<Medium, O, Quadrature::Midpoint>;
-  return RenderInChunks(image, parallelFor, control,
-    [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
-      return rows(scene, settings, medium, occupancy.get(), cutoff, image, begin, end, hit);
+  return RenderInChunks(image, settings.ProgressiveLevels, parallelFor, control,
+    [&](const PixelLattice& lattice, std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return rows(scene, settings, medium, occupancy.get(), cutoff, image, lattice, begin, end, hit);
     });
 }
 
@@ -506,9 +599,9 @@ RenderStats RenderProjection(const Scene& scene, const RenderSettings& s, Image&
   RenderSettings sorted = s; // iso values sorted and unique, for the crossing search
   std::sort(sorted.IsoValues.begin(), sorted.IsoValues.end());
   sorted.IsoValues.erase(std::unique(sorted.IsoValues.begin(), sorted.IsoValues.end()), sorted.IsoValues.end());
-  return RenderInChunks(image, pf, control,
-    [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
-      return rows(scene, sorted, image, begin, end, hit);
+  return RenderInChunks(image, s.ProgressiveLevels, pf, control,
+    [&](const PixelLattice& lattice, std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+      return rows(scene, sorted, image, lattice, begin, end, hit);
     });
 }
 

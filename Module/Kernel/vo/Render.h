@@ -120,7 +120,18 @@ struct RenderSettings
   std::vector<double> IsoValues;
   /// The slice blend's plane (world; finite origin, nonzero finite normal).
   ClipPlane SlicePlane{ { 0, 0, 0 }, { 0, 0, 1 } };
+  /// Progressive refinement (the lecture's scheme): 0 renders every pixel in one pass;
+  /// n in [1, MaxProgressiveLevels] renders n + 1 levels, first every 2^n-th pixel in x and
+  /// y, then at each level the pixels halfway between those done, down to every pixel.
+  /// Each pixel is cast once, with the ray and the code of a one-pass render, so the
+  /// finished image is bit for bit the same; after each level the pixels not yet cast hold
+  /// a copy of a cast one (RenderControl::Level).
+  int ProgressiveLevels = 0;
 };
+
+/// Largest RenderSettings::ProgressiveLevels: a first level of every 2^16-th pixel is one
+/// pixel for any image this renderer can hold.
+constexpr int MaxProgressiveLevels = 16;
 
 /// The remaining transmittance below which a front-to-back ray may stop: the unseen rest
 /// of the ray can change radiance by at most T * (maxSource + background) and
@@ -165,7 +176,10 @@ struct RenderStats
 {
   std::int64_t Rays = 0;     ///< rays that met the volume
   std::int64_t Segments = 0; ///< ray segments integrated (samples taken)
-  bool Aborted = false;      ///< the render was stopped; the image is transparent
+  /// The render was stopped: the image is transparent, or, if a progressive level was
+  /// completed first, that level's filled image (see RenderControl).
+  bool Aborted = false;
+  int LevelsDone = 0; ///< progressive levels completed (1 for a finished one-pass render)
 };
 
 /// The number of chunks the rows of an image `height` rows high are rendered in: 8 to 16,
@@ -180,13 +194,22 @@ inline int RenderChunkCount(int height)
 /// Optional hooks, called only on the thread that called Render() (VTK's progress and
 /// abort machinery is not thread-safe, and a thread pool may never run work on the
 /// caller): the rows are rendered in RenderChunkCount chunks, each one ParallelFor over its
-/// rows; after each chunk Progress(fraction of rows done) is called, then Abort() polled
+/// rows; after each chunk Progress(fraction of pixels done) is called, then Abort() polled
 /// (except after the last: the image is complete). Once Abort() returns true the
 /// remaining chunks are skipped and the image is transparent.
+///
+/// With RenderSettings::ProgressiveLevels n > 0 each level's pixels are rendered so
+/// (level 0 in one pass, each later one in two: its new rows, then its new columns in the
+/// old rows). When level k (of n + 1) is complete, every pixel not cast yet is set to a
+/// copy of the cast pixel at the lower-left corner of its 2^(n-k) square, and
+/// Level(image, k, n + 1) is called; the last call holds the finished image. An abort
+/// after level k leaves that filled image (with any pixels of level k + 1 already cast);
+/// an abort before level 0 is complete leaves a transparent image.
 struct RenderControl
 {
   std::function<void(double)> Progress;
   std::function<bool()> Abort;
+  std::function<void(const Image& image, int level, int levels)> Level;
 };
 
 /// Runs body(begin, end) over disjoint sub-ranges covering [0, n), possibly in parallel.
