@@ -6,6 +6,8 @@
 #   volumeoptics-compare        slices, iso-surfaces and DVR side by side (Comparison/)
 #   volumeoptics-render         command-line renderer for any volume VTK reads
 #                               (docs/render-tool.md)
+#   volumeoptics-interactive-timing  progressive levels, level of detail, window path
+#                               (docs/progressive.md)
 set(volumeoptics_examples_vtk_modules
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
   VTK::IOImage VTK::ImagingCore VTK::RenderingCore VTK::RenderingVolume
@@ -49,3 +51,12 @@ add_subdirectory(Render)
 add_subdirectory(AccuracyStudy)
 add_subdirectory(ClassificationOrderStudy)
 add_subdirectory(Comparison)
+
+# Progressive refinement, level of detail and the window path's cost (docs/progressive.md).
+add_executable(volumeoptics-interactive-timing Interactive/InteractiveTiming.cxx)
+target_link_libraries(volumeoptics-interactive-timing PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+vtk_module_autoinit(
+  TARGETS volumeoptics-interactive-timing
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
+          VTK::RenderingCore VTK::IOImage)

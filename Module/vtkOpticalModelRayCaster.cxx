@@ -193,16 +193,30 @@ int vtkOpticalModelRayCaster::RequestData(
       this->Core->RaysFromCamera(
         camera, static_cast<double>(w) / h, w, h, this->ResetClippingRange, rays);
   }
+  auto copyOut = [&](const vo::Image& from) {
+    std::memcpy(radiance->GetPointer(0), from.Radiance.data(), from.Radiance.size() * sizeof(float));
+    std::memcpy(transmittance->GetPointer(0), from.Transmittance.data(),
+      from.Transmittance.size() * sizeof(float));
+    radiance->Modified();
+    transmittance->Modified();
+  };
   if (visible)
   {
     vo::RenderControl control;
     control.Abort = [this]() { return this->GetAbortExecute() != 0; };
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
-    this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control).Segments;
+    control.Level = [&](const vo::Image& level, int k, int levels) {
+      if (k + 1 < levels) // the last level is the output itself, announced by EndEvent
+      {
+        copyOut(level);
+        int which[2] = { k, levels };
+        this->InvokeEvent(LevelEvent, which);
+      }
+    };
+    this->LastNumberOfSamples =
+      this->Core->Render(rays, nullptr, image, control, this->ProgressiveLevels).Segments;
   }
-  std::memcpy(radiance->GetPointer(0), image.Radiance.data(), image.Radiance.size() * sizeof(float));
-  std::memcpy(transmittance->GetPointer(0), image.Transmittance.data(),
-    image.Transmittance.size() * sizeof(float));
+  copyOut(image);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -217,5 +231,6 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ResetClippingRange: " << this->ResetClippingRange << "\n";
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
+  os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

@@ -31,6 +31,7 @@
 #define vtkOpticalModelRayCaster_h
 
 #include "VolumeOpticsModule.h" // for export macro
+#include "vtkCommand.h" // for vtkCommand::UserEvent
 #include "vtkImageAlgorithm.h"
 
 #include <memory> // for std::unique_ptr
@@ -128,6 +129,25 @@ public:
   vtkGetMacro(BackgroundRadianceBound, double);
   ///@}
 
+  ///@{
+  /**
+   * Progressive refinement (0, the default, is off): n > 0 casts first every 2^n-th pixel
+   * each way, then the pixels in between, level by level (n + 1 levels). After each level
+   * but the last the output arrays hold the image so far (each pixel not cast yet a copy
+   * of a cast one) and LevelEvent is invoked with an int[2] { level, n + 1 } as call data.
+   * The finished output is bit for bit that of a one-pass render. An abort
+   * (SetAbortExecute) after a level leaves that level's image in the output; before the
+   * first, a transparent one.
+   */
+  vtkSetClampMacro(ProgressiveLevels, int, 0, 16); // 16: vo::MaxProgressiveLevels
+  vtkGetMacro(ProgressiveLevels, int);
+  ///@}
+  /** Invoked after each progressive level but the last (see ProgressiveLevels). */
+  enum
+  {
+    LevelEvent = vtkCommand::UserEvent + 1100
+  };
+
   /** Ray segments integrated in the last execution. */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -164,6 +184,7 @@ protected:
   int JitterSeed = 0;
   bool UseSimd = true;
   double BackgroundRadianceBound = 1.0;
+  int ProgressiveLevels = 0;
   vtkIdType LastNumberOfSamples = 0;
 
 private:

@@ -839,7 +839,7 @@ void vtkOpticalModelRenderCore::GetWorldBounds(double bounds[6]) const
 }
 
 vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
-  vo::Image& image, const vo::RenderControl& control)
+  vo::Image& image, const vo::RenderControl& control, int progressiveLevels)
 {
   vo::Scene scene;
   if (this->UseClassified)
@@ -856,6 +856,7 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   scene.Rays = rays;
   scene.Depth = depth;
   vo::RenderSettings settings = this->Settings;
+  settings.ProgressiveLevels = progressiveLevels;
   if (this->SceneOptions)
   {
     this->SceneOptions->Apply(scene, settings);

@@ -122,9 +122,10 @@ public:
   void GetWorldBounds(double bounds[6]) const;
 
   /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
-  /// `control` carries the caller's progress and abort hooks.
+  /// `control` carries the caller's progress, abort and level hooks; `progressiveLevels`
+  /// as vo::RenderSettings::ProgressiveLevels.
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
-    const vo::RenderControl& control = {});
+    const vo::RenderControl& control = {}, int progressiveLevels = 0);
 
   /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
   void SetSceneOptions(vtkOpticalModelSceneOptions* options) { this->SceneOptions = options; }

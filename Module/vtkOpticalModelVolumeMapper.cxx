@@ -13,6 +13,7 @@
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLShaderCache.h"
 #include "vtkOpenGLState.h"
+#include "vtkPropCollection.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkShaderProgram.h"
@@ -21,13 +22,22 @@
 #include "vtkVolume.h"
 #include "vtk_glew.h"
 
+#include <algorithm>
+#include <cmath>
+
 
 /**
  * Draws the kernel's premultiplied float image over the renderer's viewport: one texel
- * per pixel with nearest filtering (no resampling, no half-pixel shift), blended as
- * dst = src.rgb + (1 - src.a) dst, which is L + T * background for every optical model
- * (emission only has a = 0, absorption only rgb = 0). Depth is neither tested nor
- * written: the rays already stopped at the geometry's depth.
+ * per ray with nearest filtering (no resampling, no half-pixel shift; a coarse
+ * interactive image is magnified to blocks), blended as dst = src.rgb + (1 - src.a) dst,
+ * which is L + T * background for every optical model (emission only has a = 0,
+ * absorption only rgb = 0). Depth is neither tested nor written: the rays already stopped
+ * at the geometry's depth.
+ *
+ * For progressive refinement it can also keep what the renderer drew before the volume
+ * (SaveBackground, an exact 8-bit copy) and put it back (RestoreBackground), so that each
+ * level is blended over the same pixels and the last one gives the window the bits of a
+ * one-pass render.
  */
 class vtkOpticalModelImageDisplay
 {
@@ -35,22 +45,83 @@ public:
   void Draw(vtkRenderer* ren, const vo::Image& image)
   {
     auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
-    if (!renWin)
+    if (!renWin || !this->ReadyQuad(renWin))
     {
       return;
     }
-    if (!this->Texture)
-    {
-      this->Texture = vtkSmartPointer<vtkTextureObject>::New();
-    }
-    this->Texture->SetContext(renWin);
-    this->Texture->SetMinificationFilter(vtkTextureObject::Nearest);
-    this->Texture->SetMagnificationFilter(vtkTextureObject::Nearest);
-    this->Texture->SetWrapS(vtkTextureObject::ClampToEdge);
-    this->Texture->SetWrapT(vtkTextureObject::ClampToEdge);
-    this->Texture->Create2DFromRaw(image.Width, image.Height, 4, VTK_FLOAT,
+    this->Ready(this->Radiance, renWin);
+    this->Radiance->Create2DFromRaw(image.Width, image.Height, 4, VTK_FLOAT,
       const_cast<float*>(image.Radiance.data()));
+    vtkOpenGLState* state = renWin->GetState();
+    vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
+    vtkOpenGLState::ScopedglBlendFuncSeparate blendFunc(state);
+    state->vtkglEnable(GL_BLEND);
+    state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    this->DrawTexture(renWin, this->Radiance);
+  }
 
+  /// Copies the renderer's viewport of the window's colour buffer (what was drawn
+  /// before the volume); false if the window cannot give an exact copy.
+  bool SaveBackground(vtkRenderer* ren)
+  {
+    auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+    if (!renWin || renWin->GetMultiSamples() > 1 || !this->ReadyQuad(renWin))
+    {
+      return false; // a multisampled buffer cannot be copied to a texture
+    }
+    int width, height, x0, y0;
+    ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
+    this->Ready(this->Background, renWin);
+    if (!this->Background->Allocate2D(width, height, 4, VTK_UNSIGNED_CHAR))
+    {
+      return false;
+    }
+    this->Background->CopyFromFrameBuffer(x0, y0, 0, 0, width, height);
+    return true;
+  }
+
+  /// Puts the saved pixels back (unblended).
+  void RestoreBackground(vtkRenderer* ren)
+  {
+    auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+    if (!renWin || !this->Background || !this->ReadyQuad(renWin))
+    {
+      return;
+    }
+    vtkOpenGLState* state = renWin->GetState();
+    vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
+    state->vtkglDisable(GL_BLEND);
+    this->DrawTexture(renWin, this->Background);
+  }
+
+  void Release(vtkWindow* window)
+  {
+    this->Quad.reset();
+    for (vtkTextureObject* t : { this->Radiance.Get(), this->Background.Get() })
+    {
+      if (t)
+      {
+        t->ReleaseGraphicsResources(window);
+      }
+    }
+  }
+
+private:
+  void Ready(vtkSmartPointer<vtkTextureObject>& texture, vtkOpenGLRenderWindow* renWin)
+  {
+    if (!texture)
+    {
+      texture = vtkSmartPointer<vtkTextureObject>::New();
+    }
+    texture->SetContext(renWin);
+    texture->SetMinificationFilter(vtkTextureObject::Nearest);
+    texture->SetMagnificationFilter(vtkTextureObject::Nearest);
+    texture->SetWrapS(vtkTextureObject::ClampToEdge);
+    texture->SetWrapT(vtkTextureObject::ClampToEdge);
+  }
+
+  bool ReadyQuad(vtkOpenGLRenderWindow* renWin)
+  {
     if (!this->Quad)
     {
       std::string fs = vtkOpenGLRenderUtilities::GetFullScreenQuadFragmentShaderTemplate();
@@ -64,40 +135,48 @@ public:
     {
       renWin->GetShaderCache()->ReadyShaderProgram(this->Quad->Program);
     }
-    if (!this->Quad->Program || !this->Quad->Program->GetCompiled())
-    {
-      return;
-    }
+    return this->Quad->Program && this->Quad->Program->GetCompiled();
+  }
 
+  /// The texture over the viewport, depth neither tested nor written; blending as set.
+  void DrawTexture(vtkOpenGLRenderWindow* renWin, vtkTextureObject* texture)
+  {
     vtkOpenGLState* state = renWin->GetState();
-    vtkOpenGLState::ScopedglEnableDisable blend(state, GL_BLEND);
     vtkOpenGLState::ScopedglEnableDisable depthTest(state, GL_DEPTH_TEST);
-    vtkOpenGLState::ScopedglBlendFuncSeparate blendFunc(state);
     vtkOpenGLState::ScopedglDepthMask depthMask(state);
-    state->vtkglEnable(GL_BLEND);
     state->vtkglDisable(GL_DEPTH_TEST);
     state->vtkglDepthMask(GL_FALSE);
-    state->vtkglBlendFuncSeparate(GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-
-    this->Texture->Activate();
-    this->Quad->Program->SetUniformi("radiance", this->Texture->GetTextureUnit());
+    texture->Activate();
+    this->Quad->Program->SetUniformi("radiance", texture->GetTextureUnit());
     this->Quad->Render();
-    this->Texture->Deactivate();
+    texture->Deactivate();
   }
 
-  void Release(vtkWindow* window)
-  {
-    this->Quad.reset();
-    if (this->Texture)
-    {
-      this->Texture->ReleaseGraphicsResources(window);
-    }
-  }
-
-private:
-  vtkSmartPointer<vtkTextureObject> Texture;
+  vtkSmartPointer<vtkTextureObject> Radiance;
+  vtkSmartPointer<vtkTextureObject> Background;
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
 };
+
+namespace
+{
+/// Whether a prop of the renderer other than volumes and 2-D overlays may have written
+/// depth under the volume (then the depth buffer is read to stop the rays there).
+bool OpaqueGeometryDrawn(vtkRenderer* ren)
+{
+  vtkPropCollection* props = ren->GetViewProps();
+  vtkCollectionSimpleIterator it;
+  props->InitTraversal(it);
+  while (vtkProp* prop = props->GetNextProp(it))
+  {
+    if (prop->GetVisibility() && !prop->IsA("vtkVolume") && !prop->IsA("vtkActor2D") &&
+      prop->HasOpaqueGeometry())
+    {
+      return true;
+    }
+  }
+  return false;
+}
+}
 
 vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 
@@ -110,6 +189,21 @@ vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
 }
 
 vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
+
+double vtkOpticalModelVolumeMapper::NextImageSampleDistance(double budgetSeconds, double sampleScale) const
+{
+  // A frame's cost is taken as proportional to its rays times its samples per ray,
+  // pixels / f^2 / sampleScale: the last frame's time at its f and scale predicts the f
+  // that fills the budget. Each interactive frame corrects the estimate again, so a fixed
+  // overhead (which does not shrink with f) is absorbed after a few frames.
+  if (!(this->LastFrameSeconds > 0) || !(budgetSeconds > 0))
+  {
+    return this->LastImageSampleDistance > 0 ? this->LastImageSampleDistance : 1.0;
+  }
+  const double f = this->LastFrameImageSampleDistance *
+    std::sqrt(this->LastFrameSeconds / budgetSeconds * (this->LastFrameSampleScale / sampleScale));
+  return std::clamp(std::isfinite(f) ? f : 1.0, 1.0, this->MaximumImageSampleDistance);
+}
 
 void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
 {
@@ -125,8 +219,10 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     }
   } drawTimer{ this, {} };
   drawTimer.Timer->StartTimer();
+  const double startSeconds = vtkTimerLog::GetUniversalTime();
   this->LastNumberOfSamples = 0;
   this->LastSampleDistance = 0;
+  this->LastImageSampleDistance = 0;
 
   vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
   if (!input && this->GetInput())
@@ -141,8 +237,11 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
                                 : nullptr;
   vtkOpticalModelParameters params = vtkOpticalModelParameters::Of(this);
   params.BackgroundRadianceBound = 1.0; // an 8-bit framebuffer holds radiance <= 1
-  const bool interactive = vol->GetAllocatedRenderTime() < 1.0;
-  if (this->AutoAdjustSampleDistances && interactive)
+  // The renderer gives the volume 1 / DesiredUpdateRate seconds (shared among its props);
+  // VTK's mappers take less than a second as an interactive frame.
+  const double budget = vol->GetAllocatedRenderTime();
+  const bool lod = this->AutoAdjustSampleDistances && budget < 1.0;
+  if (lod)
   {
     params.SampleDistanceScale = this->InteractiveSampleDistanceFactor;
   }
@@ -160,16 +259,43 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     return; // nothing of the volume can be seen
   }
+  // An interactive frame casts one ray per f x f pixels, drawn as a block.
+  const double imageStep = lod ? this->NextImageSampleDistance(budget, params.SampleDistanceScale) : 1.0;
+  const int raysX = std::max(1, static_cast<int>(std::ceil(width / imageStep)));
+  const int raysY = std::max(1, static_cast<int>(std::ceil(height / imageStep)));
   vo::PixelRays rays;
-  if (!this->Core->RaysFromCamera(camera, ren->GetTiledAspectRatio(), width, height, false, rays))
+  if (!this->Core->RaysFromCamera(camera, ren->GetTiledAspectRatio(), raysX, raysY, false, rays))
   {
     return;
   }
+  this->LastImageSampleDistance = imageStep;
 
-  // Opaque geometry has been drawn already; its depth ends the rays.
-  this->Depth.resize(static_cast<std::size_t>(width) * height);
-  ren->GetRenderWindow()->GetZbufferData(
-    x0, y0, x0 + width - 1, y0 + height - 1, this->Depth.data());
+  // Opaque geometry drawn already ends the rays at its depth; with none, the buffer holds
+  // the far plane everywhere, where the rays end anyway, so it is not read back.
+  const float* depth = nullptr;
+  if (OpaqueGeometryDrawn(ren))
+  {
+    this->Depth.resize(static_cast<std::size_t>(width) * height);
+    ren->GetRenderWindow()->GetZbufferData(
+      x0, y0, x0 + width - 1, y0 + height - 1, this->Depth.data());
+    if (raysX != width || raysY != height)
+    {
+      // The depth under each coarse ray's centre.
+      std::vector<float> coarse(static_cast<std::size_t>(raysX) * raysY);
+      for (int y = 0; y < raysY; ++y)
+      {
+        const int py = std::min(height - 1, static_cast<int>((y + 0.5) * height / raysY));
+        for (int x = 0; x < raysX; ++x)
+        {
+          const int px = std::min(width - 1, static_cast<int>((x + 0.5) * width / raysX));
+          coarse[static_cast<std::size_t>(y) * raysX + x] =
+            this->Depth[static_cast<std::size_t>(py) * width + px];
+        }
+      }
+      this->Depth.swap(coarse);
+    }
+    depth = this->Depth.data();
+  }
 
   vtkRenderWindow* renWin = ren->GetRenderWindow();
   vo::RenderControl control;
@@ -177,15 +303,39 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   control.Progress = [this](double fraction) {
     this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
   };
+  // A still frame refines progressively: each level is shown in the window (over the
+  // pixels drawn before the volume, kept aside) while the next one is cast.
+  const bool progressive = !lod && this->ProgressiveLevels > 0 && this->Display->SaveBackground(ren);
+  if (progressive)
+  {
+    control.Level = [this, ren, renWin](const vo::Image& image, int level, int levels) {
+      if (level + 1 < levels)
+      {
+        this->Display->Draw(ren, image);
+        {
+          // Frame() leaves the whole window's viewport set: keep the renderer's.
+          vtkOpenGLState* state = static_cast<vtkOpenGLRenderWindow*>(renWin)->GetState();
+          vtkOpenGLState::ScopedglViewport viewport(state);
+          vtkOpenGLState::ScopedglScissor scissor(state);
+          renWin->Frame();
+        }
+        this->Display->RestoreBackground(ren);
+      }
+    };
+  }
   this->SceneOptions->Update(this, input, vol->GetProperty());
   this->Core->SetSceneOptions(this->SceneOptions.get());
-  const vo::RenderStats stats = this->Core->Render(rays, this->Depth.data(), *this->Frame, control);
+  const vo::RenderStats stats = this->Core->Render(rays, depth, *this->Frame, control,
+    progressive ? this->ProgressiveLevels : 0);
   this->LastNumberOfSamples = stats.Segments;
   if (stats.Aborted)
   {
     return; // the window discards this frame
   }
   this->Display->Draw(ren, *this->Frame);
+  this->LastFrameSeconds = vtkTimerLog::GetUniversalTime() - startSeconds;
+  this->LastFrameImageSampleDistance = imageStep;
+  this->LastFrameSampleScale = params.SampleDistanceScale;
 }
 
 vtkIdType vtkOpticalModelVolumeMapper::GetNumberOfVolumeBuilds() const
@@ -214,6 +364,9 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "AutoAdjustSampleDistances: " << (this->AutoAdjustSampleDistances ? "On" : "Off")
      << " (interactive factor " << this->InteractiveSampleDistanceFactor << ")\n";
+  os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
+  os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
+  os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

@@ -114,22 +114,44 @@ public:
 
   ///@{
   /**
-   * Coarser sampling while the render window asks for speed (default on, as in VTK's
-   * ray-cast mappers): when the time the renderer allocates to the volume is below one
-   * second (an interactor sets the window's DesiredUpdateRate to its interactive rate,
-   * 15 frames/s by default, during interaction), the sample distance is multiplied by
-   * InteractiveSampleDistanceFactor (default 2). Still renders (DesiredUpdateRate at its
-   * still value) are not affected, so images do not depend on this setting.
+   * Level of detail while the render window asks for speed (default on, as in VTK's
+   * ray-cast mappers): when the time the renderer allocates to the volume (its share of
+   * 1 / vtkRenderWindow::GetDesiredUpdateRate()) is below one second, as an interactor
+   * sets it during interaction (15 frames/s by default), the frame is interactive: the
+   * sample distance is multiplied by InteractiveSampleDistanceFactor (default 2) and one
+   * ray is cast per f x f pixels (an image sample distance f in [1,
+   * MaximumImageSampleDistance], drawn as blocks), f chosen from the measured time of the
+   * last frame so that the frame takes the allocated time. Still renders (DesiredUpdateRate
+   * at its still value) are full quality: their images do not depend on these settings.
    */
   vtkSetMacro(AutoAdjustSampleDistances, bool);
   vtkGetMacro(AutoAdjustSampleDistances, bool);
   vtkBooleanMacro(AutoAdjustSampleDistances, bool);
   vtkSetClampMacro(InteractiveSampleDistanceFactor, double, 1.0, 64.0);
   vtkGetMacro(InteractiveSampleDistanceFactor, double);
+  /** Largest image sample distance of an interactive frame, pixels (default 10, as VTK's). */
+  vtkSetClampMacro(MaximumImageSampleDistance, double, 1.0, 64.0);
+  vtkGetMacro(MaximumImageSampleDistance, double);
   ///@}
 
   /** The sample distance the last render used, in world units (0 if none). */
   vtkGetMacro(LastSampleDistance, double);
+  /** The image sample distance the last render used, pixels per ray each way (0 if none). */
+  vtkGetMacro(LastImageSampleDistance, double);
+
+  ///@{
+  /**
+   * Progressive refinement of still frames (the lecture's scheme; 0, the default, is off):
+   * n > 0 casts first every 2^n-th pixel each way, then the pixels in between, level by
+   * level; after each level but the last the window shows the image so far (each pixel not
+   * cast yet a copy of a cast one, vtkRenderWindow::Frame()), and the render window's abort
+   * check is polled between chunks of rows. The finished frame is bit for bit that of a
+   * one-pass render. Interactive (level-of-detail) frames and windows with multisampling
+   * are rendered in one pass.
+   */
+  vtkSetClampMacro(ProgressiveLevels, int, 0, 16); // 16: vo::MaxProgressiveLevels
+  vtkGetMacro(ProgressiveLevels, int);
+  ///@}
 
   /// How multi-component scalars (IndependentComponents on, or not 4 components) are
   /// reduced to the one scalar the transfer functions classify (as vtkSmartVolumeMapper).
@@ -231,6 +253,9 @@ protected:
   bool AutoAdjustSampleDistances = true;
   double InteractiveSampleDistanceFactor = 2.0;
   double LastSampleDistance = 0.0;
+  double MaximumImageSampleDistance = 10.0;
+  double LastImageSampleDistance = 0.0;
+  int ProgressiveLevels = 0;
   int Traversal = EQUIDISTANT;
   int Quadrature = MIDPOINT;
   bool Jitter = false;
@@ -241,6 +266,15 @@ protected:
 private:
   vtkOpticalModelVolumeMapper(const vtkOpticalModelVolumeMapper&) = delete;
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
+
+  /// The image sample distance of an interactive frame with `budgetSeconds` and the sample
+  /// distance scaled by `sampleScale`, predicted from the last frame.
+  double NextImageSampleDistance(double budgetSeconds, double sampleScale) const;
+
+  // The last completed frame: its time, image sample distance and sample-distance scale.
+  double LastFrameSeconds = 0.0;
+  double LastFrameImageSampleDistance = 1.0;
+  double LastFrameSampleScale = 1.0;
 
   std::unique_ptr<vtkOpticalModelRenderCore> Core;
   std::unique_ptr<vtkOpticalModelSceneOptions> SceneOptions; ///< blend mode, clipping, cropping

@@ -38,6 +38,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestRayCaster.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestProgressAbort.cxx
+  Vtk/TestProgressiveLod.cxx
   Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
   VolumeOptics::VolumeOptics
