@@ -160,7 +160,8 @@ private:
 namespace
 {
 /// Whether a prop of the renderer other than volumes and 2-D overlays may have written
-/// depth under the volume (then the depth buffer is read to stop the rays there).
+/// depth under the volume (then the depth buffer is read to stop the rays there). A prop
+/// with no bounds (an actor of empty data, as a host's hidden helpers) draws nothing.
 bool OpaqueGeometryDrawn(vtkRenderer* ren)
 {
   vtkPropCollection* props = ren->GetViewProps();
@@ -168,8 +169,14 @@ bool OpaqueGeometryDrawn(vtkRenderer* ren)
   props->InitTraversal(it);
   while (vtkProp* prop = props->GetNextProp(it))
   {
-    if (prop->GetVisibility() && !prop->IsA("vtkVolume") && !prop->IsA("vtkActor2D") &&
-      prop->HasOpaqueGeometry())
+    if (!prop->GetVisibility() || prop->IsA("vtkVolume") || prop->IsA("vtkActor2D"))
+    {
+      continue;
+    }
+    const double* bounds = prop->GetBounds();
+    const bool drawsSomething = bounds && bounds[0] <= bounds[1] && bounds[2] <= bounds[3] &&
+      bounds[4] <= bounds[5];
+    if (drawsSomething && prop->HasOpaqueGeometry())
     {
       return true;
     }
@@ -190,18 +197,19 @@ vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
 
 vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
 
-double vtkOpticalModelVolumeMapper::NextImageSampleDistance(double budgetSeconds, double sampleScale) const
+double vtkOpticalModelVolumeMapper::NextImageSampleDistance(
+  double budgetSeconds, double lastSeconds, double sampleScale) const
 {
   // A frame's cost is taken as proportional to its rays times its samples per ray,
   // pixels / f^2 / sampleScale: the last frame's time at its f and scale predicts the f
   // that fills the budget. Each interactive frame corrects the estimate again, so a fixed
   // overhead (which does not shrink with f) is absorbed after a few frames.
-  if (!(this->LastFrameSeconds > 0) || !(budgetSeconds > 0))
+  if (!(lastSeconds > 0) || !(budgetSeconds > 0))
   {
     return this->LastImageSampleDistance > 0 ? this->LastImageSampleDistance : 1.0;
   }
   const double f = this->LastFrameImageSampleDistance *
-    std::sqrt(this->LastFrameSeconds / budgetSeconds * (this->LastFrameSampleScale / sampleScale));
+    std::sqrt(lastSeconds / budgetSeconds * (this->LastFrameSampleScale / sampleScale));
   return std::clamp(std::isfinite(f) ? f : 1.0, 1.0, this->MaximumImageSampleDistance);
 }
 
@@ -260,7 +268,9 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return; // nothing of the volume can be seen
   }
   // An interactive frame casts one ray per f x f pixels, drawn as a block.
-  const double imageStep = lod ? this->NextImageSampleDistance(budget, params.SampleDistanceScale) : 1.0;
+  const double imageStep = lod
+    ? this->NextImageSampleDistance(budget, this->LastFrameSeconds, params.SampleDistanceScale)
+    : 1.0;
   const int raysX = std::max(1, static_cast<int>(std::ceil(width / imageStep)));
   const int raysY = std::max(1, static_cast<int>(std::ceil(height / imageStep)));
   vo::PixelRays rays;

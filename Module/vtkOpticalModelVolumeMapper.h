@@ -268,8 +268,9 @@ private:
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
 
   /// The image sample distance of an interactive frame with `budgetSeconds` and the sample
-  /// distance scaled by `sampleScale`, predicted from the last frame.
-  double NextImageSampleDistance(double budgetSeconds, double sampleScale) const;
+  /// distance scaled by `sampleScale`, predicted from the last frame, which took
+  /// `lastSeconds`.
+  double NextImageSampleDistance(double budgetSeconds, double lastSeconds, double sampleScale) const;
 
   // The last completed frame: its time, image sample distance and sample-distance scale.
   double LastFrameSeconds = 0.0;

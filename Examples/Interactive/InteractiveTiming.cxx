@@ -156,7 +156,7 @@ void Levels(vtkImageData* head, vtkVolumeProperty* property, int size, int level
   {
     const int s = 1 << (levels - k);
     const double pixels = 100.0 * ((size + s - 1) / s) * ((size + s - 1) / s) / (double(size) * size);
-    std::printf("| %d (every %d-th) | %.2f %% | %.1f | %s |\n", k, s, pixels,
+    std::printf("| %d (stride %d) | %.2f %% | %.1f | %s |\n", k, s, pixels,
       voex::Median(fraction[k]), levels == 5 ? lecture[k] : "-");
   }
   std::printf("one-pass %.1f ms, progressive %.1f ms (ratio %.3f)\n", voex::Median(onePassMs),

@@ -96,11 +96,15 @@ def main():
         results[representation] = (still, interactive)
         print("| %s | %.0f | %.0f | %.1fx |" % (representation, still, interactive,
                                                 still / interactive))
+    # ParaView's own cost of a frame: the same view with nothing shown.
+    Hide(head, view)
+    empty_still = timed_frames(view, view.SMProxy.StillRender, args.frames)
+    empty_interactive = timed_frames(view, view.SMProxy.InteractiveRender, args.frames)
+    print("| (nothing shown) | %.0f | %.0f | - |" % (empty_still, empty_interactive))
     ours = results["Optical Model Volume"][1]
     stock = results["Volume"][1]
     print("interactive: this representation / stock Volume = %.2f (<= 1 is as fast or faster)"
           % (ours / stock))
-    Hide(head, view)
 
 
 if __name__ == "__main__":
