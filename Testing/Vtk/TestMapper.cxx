@@ -53,26 +53,17 @@ struct Window
 
 vtkSmartPointer<vtkImageData> Blob()
 {
-  const int n[3] = { 24, 20, 18 };
-  const double sp[3] = { 0.5, 0.6, 0.7 };
-  return MakeImage(n, sp, Zero, [](double x, double y, double z) {
-    const double dx = x - 5.5, dy = y - 5.5, dz = z - 6.0;
-    return 100.0 * std::exp(-(dx * dx + dy * dy + dz * dz) / 12.0);
-  });
+  return MapperBlob();
 }
 
 vtkSmartPointer<vtkVolumeProperty> BlobProperty()
 {
-  return MakeProperty({ { 0, 0.0 }, { 20, 0.05 }, { 60, 0.4 }, { 100, 0.9 } },
-    { { 0, { 0.1, 0.2, 1.0 } }, { 50, { 1.0, 0.6, 0.2 } }, { 100, { 1.0, 1.0, 0.9 } } }, 1.0);
+  return MapperBlobProperty();
 }
 
 void LookAtBlob(vtkCamera* cam)
 {
-  cam->SetFocalPoint(5.8, 5.7, 6.0);
-  cam->SetPosition(18, 14, 30);
-  cam->SetViewUp(0, 1, 0);
-  cam->SetViewAngle(30);
+  LookAtMapperBlob(cam);
 }
 }
 

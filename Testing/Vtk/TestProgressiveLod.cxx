@@ -24,31 +24,6 @@ using namespace vo_vtk_test;
 namespace
 {
 constexpr int W = 150, H = 110;
-const double Zero[3] = { 0, 0, 0 };
-
-vtkSmartPointer<vtkImageData> Blob()
-{
-  const int n[3] = { 24, 20, 18 };
-  const double sp[3] = { 0.5, 0.6, 0.7 };
-  return MakeImage(n, sp, Zero, [](double x, double y, double z) {
-    const double dx = x - 5.5, dy = y - 5.5, dz = z - 6.0;
-    return 100.0 * std::exp(-(dx * dx + dy * dy + dz * dz) / 12.0);
-  });
-}
-
-vtkSmartPointer<vtkVolumeProperty> BlobProperty()
-{
-  return MakeProperty({ { 0, 0.0 }, { 20, 0.05 }, { 60, 0.4 }, { 100, 0.9 } },
-    { { 0, { 0.1, 0.2, 1.0 } }, { 50, { 1.0, 0.6, 0.2 } }, { 100, { 1.0, 1.0, 0.9 } } }, 1.0);
-}
-
-void LookAtBlob(vtkCamera* cam)
-{
-  cam->SetFocalPoint(5.8, 5.7, 6.0);
-  cam->SetPosition(18, 14, 30);
-  cam->SetViewUp(0, 1, 0);
-  cam->SetViewAngle(30);
-}
 
 /// The pixel at the lower-left corner of (x, y)'s s x s square.
 int Anchor(int x, int y, int s)
@@ -65,11 +40,11 @@ struct Caster
 {
   vtkNew<vtkOpticalModelRayCaster> Filter;
   vtkNew<vtkCamera> Camera;
-  vtkSmartPointer<vtkVolumeProperty> Property = BlobProperty();
+  vtkSmartPointer<vtkVolumeProperty> Property = MapperBlobProperty();
   Caster()
   {
-    LookAtBlob(this->Camera);
-    this->Filter->SetInputData(Blob());
+    LookAtMapperBlob(this->Camera);
+    this->Filter->SetInputData(MapperBlob());
     this->Filter->SetVolumeProperty(this->Property);
     this->Filter->SetCamera(this->Camera);
     this->Filter->SetOutputSize(W, H);
@@ -196,10 +171,10 @@ struct Window
     this->RenWin->OffScreenRenderingOn();
     this->RenWin->AddRenderer(this->Ren);
     this->Ren->SetBackground(0.2, 0.3, 0.1);
-    this->Mapper->SetInputData(Blob());
+    this->Mapper->SetInputData(MapperBlob());
     this->Mapper->SetSampleDistance(0.2);
     this->Volume->SetMapper(this->Mapper);
-    this->Volume->SetProperty(BlobProperty());
+    this->Volume->SetProperty(MapperBlobProperty());
     this->Ren->AddVolume(this->Volume);
     if (withGeometry)
     {
@@ -216,7 +191,7 @@ struct Window
       actor->GetProperty()->SetColor(0, 0.8, 0.3);
       this->Ren->AddActor(actor);
     }
-    LookAtBlob(this->Ren->GetActiveCamera());
+    LookAtMapperBlob(this->Ren->GetActiveCamera());
     this->Ren->ResetCameraClippingRange();
   }
   std::vector<float> Pixels() { return RenderedRgb(this->RenWin, W, H); }

@@ -233,4 +233,31 @@ inline bool Transparent(const Output& o)
   return !o.T.empty();
 }
 
+/// The mapper tests' scene: a Gaussian blob on an anisotropic 24 x 20 x 18 grid, its
+/// transfer functions (opaque core, faint rim) and a perspective camera looking at it.
+inline vtkSmartPointer<vtkImageData> MapperBlob()
+{
+  const int n[3] = { 24, 20, 18 };
+  const double sp[3] = { 0.5, 0.6, 0.7 };
+  const double origin[3] = { 0, 0, 0 };
+  return MakeImage(n, sp, origin, [](double x, double y, double z) {
+    const double dx = x - 5.5, dy = y - 5.5, dz = z - 6.0;
+    return 100.0 * std::exp(-(dx * dx + dy * dy + dz * dz) / 12.0);
+  });
+}
+
+inline vtkSmartPointer<vtkVolumeProperty> MapperBlobProperty()
+{
+  return MakeProperty({ { 0, 0.0 }, { 20, 0.05 }, { 60, 0.4 }, { 100, 0.9 } },
+    { { 0, { 0.1, 0.2, 1.0 } }, { 50, { 1.0, 0.6, 0.2 } }, { 100, { 1.0, 1.0, 0.9 } } }, 1.0);
+}
+
+inline void LookAtMapperBlob(vtkCamera* cam)
+{
+  cam->SetFocalPoint(5.8, 5.7, 6.0);
+  cam->SetPosition(18, 14, 30);
+  cam->SetViewUp(0, 1, 0);
+  cam->SetViewAngle(30);
+}
+
 } // namespace vo_vtk_test
