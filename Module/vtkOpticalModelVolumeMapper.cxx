@@ -208,8 +208,13 @@ double vtkOpticalModelVolumeMapper::NextImageSampleDistance(
   {
     return this->LastImageSampleDistance > 0 ? this->LastImageSampleDistance : 1.0;
   }
-  const double f = this->LastFrameImageSampleDistance *
+  const double predicted = this->LastFrameImageSampleDistance *
     std::sqrt(lastSeconds / budgetSeconds * (this->LastFrameSampleScale / sampleScale));
+  // Between interactive frames, go halfway (in log scale) to the prediction: on a loaded
+  // machine one frame's time is noisy, and the full step overreacts to it (alternating
+  // between too coarse and too slow frames). From a still frame, the full step.
+  const double f =
+    this->LastFrameInteractive ? std::sqrt(this->LastFrameImageSampleDistance * predicted) : predicted;
   return std::clamp(std::isfinite(f) ? f : 1.0, 1.0, this->MaximumImageSampleDistance);
 }
 
@@ -346,6 +351,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastFrameSeconds = vtkTimerLog::GetUniversalTime() - startSeconds;
   this->LastFrameImageSampleDistance = imageStep;
   this->LastFrameSampleScale = params.SampleDistanceScale;
+  this->LastFrameInteractive = lod;
 }
 
 vtkIdType vtkOpticalModelVolumeMapper::GetNumberOfVolumeBuilds() const

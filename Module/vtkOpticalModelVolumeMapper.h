@@ -272,10 +272,12 @@ private:
   /// `lastSeconds`.
   double NextImageSampleDistance(double budgetSeconds, double lastSeconds, double sampleScale) const;
 
-  // The last completed frame: its time, image sample distance and sample-distance scale.
+  // The last completed frame: its time, image sample distance, sample-distance scale and
+  // whether it was an interactive (level-of-detail) frame.
   double LastFrameSeconds = 0.0;
   double LastFrameImageSampleDistance = 1.0;
   double LastFrameSampleScale = 1.0;
+  bool LastFrameInteractive = false;
 
   std::unique_ptr<vtkOpticalModelRenderCore> Core;
   std::unique_ptr<vtkOpticalModelSceneOptions> SceneOptions; ///< blend mode, clipping, cropping

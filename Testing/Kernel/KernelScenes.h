@@ -3,6 +3,7 @@
 
 #include "vo/Render.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -201,6 +202,13 @@ inline bool SameBits(const vo::Image& a, const vo::Image& b)
     a.Transmittance.size() == b.Transmittance.size() &&
     std::memcmp(a.Radiance.data(), b.Radiance.data(), a.Radiance.size() * sizeof(float)) == 0 &&
     std::memcmp(a.Transmittance.data(), b.Transmittance.data(), a.Transmittance.size() * sizeof(float)) == 0;
+}
+
+/// Radiance 0 and transmittance 1 in every pixel.
+inline bool Transparent(const vo::Image& img)
+{
+  return std::all_of(img.Radiance.begin(), img.Radiance.end(), [](float r) { return r == 0.f; }) &&
+    std::all_of(img.Transmittance.begin(), img.Transmittance.end(), [](float t) { return t == 1.f; });
 }
 
 inline vo::Image RenderImage(const vo::Scene& scene, const vo::RenderSettings& s,

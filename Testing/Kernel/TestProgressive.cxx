@@ -196,14 +196,7 @@ TEST(Progressive, AbortBeforeTheFirstLevelIsTransparent)
   EXPECT_TRUE(stats.Aborted);
   EXPECT_EQ(stats.LevelsDone, 0);
   EXPECT_EQ(levelCalls, 0);
-  for (float t : img.Transmittance)
-  {
-    ASSERT_EQ(t, 1.f);
-  }
-  for (float r : img.Radiance)
-  {
-    ASSERT_EQ(r, 0.f);
-  }
+  EXPECT_TRUE(Transparent(img)) << "an abort before level 0 leaves a transparent image";
 }
 
 TEST(Progressive, LevelCountOutOfRangeIsRejected)

@@ -85,14 +85,7 @@ TEST(RenderControl, AbortAfterTheFirstChunkStopsTheRender)
   // One chunk of H / RenderChunkCount(H) rows was rendered: fewer pieces than the whole image.
   EXPECT_GT(stats.Segments, 0);
   EXPECT_LT(stats.Segments, full.Segments / 4);
-  for (float t : img.Transmittance)
-  {
-    ASSERT_EQ(t, 1.f);
-  }
-  for (float r : img.Radiance)
-  {
-    ASSERT_EQ(r, 0.f);
-  }
+  EXPECT_TRUE(Transparent(img)) << "an aborted render is transparent";
 }
 
 TEST(RenderControl, FewerRowsThanChunks)
