@@ -2,6 +2,7 @@
 
 #include "vtkVolumeOpticsInternals.h"
 
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRenderCore.h"
 
 #include "vtkDataSetAttributes.h"
@@ -57,7 +58,8 @@ bool EnclosingClippingRange(vtkCamera* camera, const double bounds[6], double ra
 }
 
 vtkOpticalModelRayCaster::vtkOpticalModelRayCaster()
-  : Core(new vtkOpticalModelRenderCore(this))
+  : LastPlan(vtkOpticalModelEffectPlan::New())
+  , Core(new vtkOpticalModelRenderCore(this))
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
@@ -79,6 +81,7 @@ bool vtkOpticalModelRayCaster::GetReadsInputInPlace() const
 
 vtkOpticalModelRayCaster::~vtkOpticalModelRayCaster()
 {
+  this->LastPlan->Delete();
   this->SetVolumeProperty(nullptr);
   this->SetCamera(nullptr);
   this->SetVolumeMatrix(nullptr);
@@ -127,6 +130,11 @@ int vtkOpticalModelRayCaster::RequestUpdateExtent(
   // about which part of the volume is needed, so ask for all of it.
   vtkVolumeOpticsInternals::RequestWholeInputExtent(inputVector);
   return 1;
+}
+
+vtkOpticalModelEffectPlan* vtkOpticalModelRayCaster::GetLastPlan()
+{
+  return this->LastPlan;
 }
 
 int vtkOpticalModelRayCaster::RequestData(
@@ -216,6 +224,21 @@ int vtkOpticalModelRayCaster::RequestData(
     this->LastNumberOfSamples =
       this->Core->Render(rays, nullptr, image, control, this->ProgressiveLevels).Segments;
   }
+  this->Core->GetLastPlan(this->LastPlan);
+  if (!visible)
+  {
+    this->LastPlan->Reset(); // a plan of an earlier execution
+  }
+  std::vector<float> estimate;
+  if (visible && this->ComputeErrorEstimate &&
+    this->Core->PixelErrorEstimate(rays, nullptr, image, estimate))
+  {
+    vtkNew<vtkFloatArray> error;
+    error->SetName("ErrorEstimate");
+    error->SetNumberOfTuples(static_cast<vtkIdType>(w) * h);
+    std::copy(estimate.begin(), estimate.end(), error->GetPointer(0));
+    output->GetPointData()->AddArray(error);
+  }
   copyOut(image);
   this->UpdateProgress(1.0);
   return 1;
@@ -233,4 +256,7 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BackgroundRadianceBound: " << this->BackgroundRadianceBound << "\n";
   os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "ComputeErrorEstimate: " << (this->ComputeErrorEstimate ? "On" : "Off") << "\n";
+  os << indent << "LastPlan:\n";
+  this->LastPlan->PrintSelf(os, indent.GetNextIndent());
 }

@@ -1,5 +1,6 @@
 #include "vtkOpticalModelVolumeMapper.h"
 
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRenderCore.h"
 #include "vtkOpticalModelSceneOptions.h"
 
@@ -188,14 +189,23 @@ bool OpaqueGeometryDrawn(vtkRenderer* ren)
 vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 
 vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
-  : Core(new vtkOpticalModelRenderCore(this))
+  : LastPlan(vtkOpticalModelEffectPlan::New())
+  , Core(new vtkOpticalModelRenderCore(this))
   , SceneOptions(new vtkOpticalModelSceneOptions(this))
   , Display(new vtkOpticalModelImageDisplay)
   , Frame(new vo::Image)
 {
 }
 
-vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper() = default;
+vtkOpticalModelVolumeMapper::~vtkOpticalModelVolumeMapper()
+{
+  this->LastPlan->Delete();
+}
+
+vtkOpticalModelEffectPlan* vtkOpticalModelVolumeMapper::GetLastPlan()
+{
+  return this->LastPlan;
+}
 
 double vtkOpticalModelVolumeMapper::NextImageSampleDistance(
   double budgetSeconds, double lastSeconds, double sampleScale) const
@@ -343,6 +353,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   const vo::RenderStats stats = this->Core->Render(rays, depth, *this->Frame, control,
     progressive ? this->ProgressiveLevels : 0);
   this->LastNumberOfSamples = stats.Segments;
+  this->Core->GetLastPlan(this->LastPlan);
   if (stats.Aborted)
   {
     return; // the window discards this frame
@@ -385,4 +396,6 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
+  os << indent << "LastPlan:\n";
+  this->LastPlan->PrintSelf(os, indent.GetNextIndent());
 }
