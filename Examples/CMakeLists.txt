@@ -7,6 +7,8 @@
 #   volumeoptics-scattering     the six optical models on the CT head and a cloud (docs/scattering.md)
 #   volumeoptics-render         command-line renderer for any volume VTK reads
 #                               (docs/render-tool.md)
+#   volumeoptics-interactive-timing  progressive levels, level of detail, window path
+#                               (docs/progressive.md)
 set(volumeoptics_examples_vtk_modules
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::CommonSystem
   VTK::IOImage VTK::ImagingCore VTK::RenderingCore VTK::RenderingVolume
@@ -71,3 +73,12 @@ vtk_module_autoinit(TARGETS volumeoptics-effect-plan-study
 # kernel only, so that it also builds against an earlier kernel for before/after figures.
 add_executable(volumeoptics-analytic-benchmark AnalyticBenchmark/AnalyticBenchmark.cxx)
 target_link_libraries(volumeoptics-analytic-benchmark PRIVATE VolumeOpticsKernel)
+
+# Progressive refinement, level of detail and the window path's cost (docs/progressive.md).
+add_executable(volumeoptics-interactive-timing Interactive/InteractiveTiming.cxx)
+target_link_libraries(volumeoptics-interactive-timing PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+vtk_module_autoinit(
+  TARGETS volumeoptics-interactive-timing
+  MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
+          VTK::RenderingCore VTK::IOImage)

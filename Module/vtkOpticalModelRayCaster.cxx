@@ -234,14 +234,29 @@ int vtkOpticalModelRayCaster::RequestData(
       this->Core->RaysFromCamera(
         camera, static_cast<double>(w) / h, w, h, this->ResetClippingRange, rays);
   }
+  auto copyOut = [&](const vo::Image& from) {
+    std::memcpy(radiance->GetPointer(0), from.Radiance.data(), from.Radiance.size() * sizeof(float));
+    std::memcpy(transmittance->GetPointer(0), from.Transmittance.data(),
+      from.Transmittance.size() * sizeof(float));
+    radiance->Modified();
+    transmittance->Modified();
+  };
   if (visible)
   {
     vo::RenderControl control;
     control.Abort = [this]() { return this->GetAbortExecute() != 0; };
     control.Progress = [this](double fraction) { this->UpdateProgress(fraction); };
+    control.Level = [&](const vo::Image& level, int k, int levels) {
+      if (k + 1 < levels) // the last level is the output itself, announced by EndEvent
+      {
+        copyOut(level);
+        int which[2] = { k, levels };
+        this->InvokeEvent(LevelEvent, which);
+      }
+    };
     this->Core->SetLighting(this->Lights, this->BackgroundRadiance);
     this->LastNumberOfSamples = this->Core->Render(rays, nullptr, image, control, nullptr,
-      scatters ? &radianceStdError : nullptr).Segments;
+      scatters ? &radianceStdError : nullptr, this->ProgressiveLevels).Segments;
   }
   if (scatters)
   {
@@ -268,9 +283,7 @@ int vtkOpticalModelRayCaster::RequestData(
     std::copy(estimate.begin(), estimate.end(), error->GetPointer(0));
     output->GetPointData()->AddArray(error);
   }
-  std::memcpy(radiance->GetPointer(0), image.Radiance.data(), image.Radiance.size() * sizeof(float));
-  std::memcpy(transmittance->GetPointer(0), image.Transmittance.data(),
-    image.Transmittance.size() * sizeof(float));
+  copyOut(image);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -288,6 +301,7 @@ void vtkOpticalModelRayCaster::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BackgroundRadiance: " << this->BackgroundRadiance[0] << " "
      << this->BackgroundRadiance[1] << " " << this->BackgroundRadiance[2] << "\n";
   os << indent << "Lights: " << this->Lights->GetNumberOfItems() << "\n";
+  os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
   os << indent << "ComputeErrorEstimate: " << (this->ComputeErrorEstimate ? "On" : "Off") << "\n";
   os << indent << "LastPlan:\n";

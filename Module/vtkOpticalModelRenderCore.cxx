@@ -1000,7 +1000,7 @@ void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)
 
 vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
   vo::Image& image, const vo::RenderControl& control, vo::RadianceAccumulator* accumulator,
-  std::vector<float>* radianceStdError)
+  std::vector<float>* radianceStdError, int progressiveLevels)
 {
   vo::Scene scene;
   vo::RenderSettings settings;
@@ -1031,6 +1031,7 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   {
     radianceStdError->assign(3 * static_cast<std::size_t>(rays.Width()) * rays.Height(), 0.f);
   }
+  settings.ProgressiveLevels = progressiveLevels;
   vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
     stats = vo::Render(scene, settings, image, SmpFor, control);
     if (this->Planned)

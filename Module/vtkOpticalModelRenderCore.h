@@ -139,13 +139,14 @@ public:
   void GetWorldBounds(double bounds[6]) const;
 
   /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
-  /// `control` carries the caller's progress and abort hooks. For the scattering models,
-  /// `accumulator` (optional) receives the samples (progressive rendering: the caller
-  /// keeps it while the scene is unchanged) and `radianceStdError` (optional) the
-  /// standard error of each pixel's radiance, 3 per pixel.
+  /// `control` carries the caller's progress, abort and level hooks. For the scattering
+  /// models, `accumulator` (optional) receives the samples (progressive rendering: the
+  /// caller keeps it while the scene is unchanged) and `radianceStdError` (optional) the
+  /// standard error of each pixel's radiance, 3 per pixel. `progressiveLevels` as
+  /// vo::RenderSettings::ProgressiveLevels.
   vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
     const vo::RenderControl& control = {}, vo::RadianceAccumulator* accumulator = nullptr,
-    std::vector<float>* radianceStdError = nullptr);
+    std::vector<float>* radianceStdError = nullptr, int progressiveLevels = 0);
 
   /// The lights and background radiance of the scattering models (the others ignore
   /// them): the switched-on lights of `lights` (may be null) in world coordinates, as the

@@ -12,6 +12,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestBlendModes.cxx
   Kernel/TestClipping.cxx
   Kernel/TestNumericalRobustness.cxx
+  Kernel/TestProgressive.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx
   Kernel/TestScattering.cxx
@@ -43,6 +44,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestEffectPlanVtk.cxx
   Vtk/TestProgressAbort.cxx
+  Vtk/TestProgressiveLod.cxx
   Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
   VolumeOptics::VolumeOptics
