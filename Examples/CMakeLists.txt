@@ -33,11 +33,15 @@ target_link_libraries(volumeoptics-render-models PRIVATE
 add_executable(volumeoptics-benchmark Benchmark/Benchmark.cxx)
 target_link_libraries(volumeoptics-benchmark PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+# Samples per second inside the integrator (window-free ray caster), docs/benchmark.md.
+add_executable(volumeoptics-kernel-speed Benchmark/KernelSpeed.cxx)
+target_link_libraries(volumeoptics-kernel-speed PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
 
 # Register the OpenGL2 / VolumeOpenGL2 object factory overrides (render window, volume
 # mappers' OpenGL helpers) in the executables.
 vtk_module_autoinit(
-  TARGETS volumeoptics-render-models volumeoptics-benchmark
+  TARGETS volumeoptics-render-models volumeoptics-benchmark volumeoptics-kernel-speed
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
           VTK::RenderingCore VTK::IOImage)
 

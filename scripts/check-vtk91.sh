@@ -8,13 +8,26 @@
 # 2 GB and 5 minutes the first time, kept for the next run). The committed tree (HEAD)
 # is what gets built. Not part of .ci/run.
 #
-#   scripts/check-vtk91.sh [--benchmark]      chroot in $VOLUMEOPTICS_VTK91_ROOT
-#                                              (default /var/tmp/volumeoptics-vtk91)
+#   scripts/check-vtk91.sh [--benchmark] [--no-tests] [-- benchmark options]
+#     chroot in $VOLUMEOPTICS_VTK91_ROOT (default /var/tmp/volumeoptics-vtk91); the CT
+#     head from $VOLUMEOPTICS_DATA_DIR (default <repo>/data); options after -- go to
+#     volumeoptics-benchmark (default --frames 21); --no-tests skips the test suite.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 root="${VOLUMEOPTICS_VTK91_ROOT:-/var/tmp/volumeoptics-vtk91}"
+data="${VOLUMEOPTICS_DATA_DIR:-$repo/data}"
 benchmark=0
-[ "${1:-}" = "--benchmark" ] && benchmark=1
+tests=1
+while [ $# -gt 0 ]; do
+  case $1 in
+    --benchmark) benchmark=1 ;;
+    --no-tests) tests=0 ;;
+    --) shift; break ;;
+    *) echo "check-vtk91: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+benchmark_args="${*:---frames 21}"
 [ "$(id -u)" -eq 0 ] || { echo "check-vtk91: needs root (debootstrap, chroot)" >&2; exit 1; }
 
 packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
@@ -55,14 +68,17 @@ in_root "dpkg-query -W $packages > /dev/null 2>&1 || { apt-get update -q &&
 rm -rf "$root/src"
 mkdir -p "$root/src"
 git -C "$repo" archive HEAD | tar -x -C "$root/src"
-if [ -d "$repo/data" ]; then
-  cp -r "$repo/data" "$root/src/data"
+if [ -d "$data" ]; then
+  cp -rL "$data" "$root/src/data"
 fi
+echo "check-vtk91: building $(git -C "$repo" rev-parse --short HEAD) of $repo"
 
 in_root "cmake -S /src -B /src/build -DCMAKE_BUILD_TYPE=Release -DVOLUMEOPTICS_BUILD_PLUGIN=OFF \
   -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build /src/build -j\$(nproc)"
-in_root "cd /src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
+if [ "$tests" -eq 1 ]; then
+  in_root "cd /src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
+fi
 if [ "$benchmark" -eq 1 ]; then
   in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-benchmark \
-    --frames 21 --data /src/data"
+    $benchmark_args --data /src/data"
 fi

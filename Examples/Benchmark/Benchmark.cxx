@@ -1,14 +1,17 @@
 // volumeoptics-benchmark: vtkOpticalModelVolumeMapper against VTK's
 // vtkFixedPointVolumeRayCastMapper of the same VTK build, on the CT head.
 //
-// Same scene (Examples/Common: 512x512, emission + absorption, trilinear, the standard
-// skin-and-bone transfer functions and camera), same render window, same sample distances.
-// For each mapper and sample distance it reports the median wall time of a frame (after
+// Same scene (Examples/Common: emission + absorption, trilinear, the standard camera),
+// same render window, same sample distances, for three transfer functions (the standard
+// faint skin-and-bone one, one with opaque bone where early termination dominates, and a
+// sparse iso-like one where empty-space skipping dominates), image sizes and thread counts.
+// For each mapper and setting it reports the median wall time of a frame (after
 // warm-up, the camera rocking by half a degree between frames so every frame is a new
 // view), and the error of the 8-bit window read-back against a converged reference from
 // vtkOpticalModelRayCaster (a step of 1/16 voxel, no early termination) with the
 // renderer's own camera. Run it under xvfb-run -a -s "-screen 0 1024x768x24" if there is
 // no display.
+#include "BenchmarkTransferFunctions.h"
 #include "CTHeadScene.h"
 
 #include "vtkCamera.h"
@@ -28,6 +31,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -41,11 +45,14 @@ void Usage()
        "  --data DIR          directory holding ct-head/matrix.dat (default\n"
        "                      $VOLUMEOPTICS_DATA_DIR or <repo>/data)\n"
        "  --distances LIST    sample distances in mm, comma separated (default 1,0.5)\n"
+       "  --tfs LIST          transfer functions: faint, bone, iso (default all three)\n"
+       "  --sizes LIST        image sizes in pixels (square), comma separated (default 512)\n"
        "  --frames N          timed frames per mapper and distance (default 15, at least 10)\n"
        "  --warmup N          untimed frames first (default 3)\n"
        "  --reference-fraction F  reference step = smallest voxel spacing / F (default 16)\n"
        "  --no-reference-check    skip the convergence check of the reference (F/2 vs F)\n"
-       "  --threads N         threads for both mappers (default 0: all cores)\n"
+       "  --threads LIST      thread counts for both mappers, comma separated (default 0:\n"
+       "                      all cores)\n"
        "  --error E           EarlyTerminationError of vtkOpticalModelVolumeMapper (default 1e-3)\n"
        "  --no-simd           vtkOpticalModelVolumeMapper with UseSimd off (the portable\n"
        "                      scalar path a CPU without AVX2 runs; same image)\n"
@@ -57,22 +64,32 @@ void Usage()
        "  --onscreen          map the window (default offscreen; X is needed either way)\n";
 }
 
-std::vector<double> ParseList(const std::string& s)
+std::vector<std::string> SplitList(const std::string& s)
+{
+  std::vector<std::string> r;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+  {
+    r.push_back(item);
+  }
+  return r;
+}
+
+/// The numbers of a comma-separated list that are at least `minimum` (others warned about).
+std::vector<double> ParseList(const std::string& s, const char* what, double minimum)
 {
   std::vector<double> r;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
+  for (const std::string& item : SplitList(s))
   {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
-    if (end && !*end && v > 0)
+    if (end && !*end && v >= minimum)
     {
       r.push_back(v);
     }
     else
     {
-      std::cerr << "warning: ignoring sample distance '" << item << "'\n";
+      std::cerr << "warning: ignoring " << what << " '" << item << "'\n";
     }
   }
   return r;
@@ -81,6 +98,9 @@ std::vector<double> ParseList(const std::string& s)
 struct Result
 {
   std::string Mapper;
+  std::string Tf;
+  int Size = 0;
+  int Kind = 0; // 0 this mapper, 1 fixed point
   double SampleDistance = 0;
   int Threads = 0;
   double MedianMs = 0;
@@ -108,26 +128,37 @@ int main(int argc, char* argv[])
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "data", "distances", "frames", "warmup", "reference-fraction",
-        "no-reference-check", "threads", "error", "fp-lock", "no-simd", "csv", "images", "onscreen" }) ||
+  if (!opt.CheckKnown({ "data", "distances", "tfs", "sizes", "frames", "warmup",
+        "reference-fraction", "no-reference-check", "threads", "error", "fp-lock", "no-simd",
+        "csv", "images", "onscreen" }) ||
     !opt.Positional().empty())
   {
     Usage();
     return 2;
   }
   const std::string dataDir = opt.Get("data", voex::DefaultDataDirectory());
-  const std::vector<double> distances = ParseList(opt.Get("distances", "1,0.5"));
+  const std::vector<double> distances = ParseList(opt.Get("distances", "1,0.5"), "sample distance", 1e-6);
+  const std::vector<std::string> tfs = SplitList(opt.Get("tfs", "faint,bone,iso"));
+  const std::vector<double> sizes = ParseList(opt.Get("sizes", "512"), "image size", 16);
+  const std::vector<double> threadCounts = ParseList(opt.Get("threads", "0"), "thread count", 0);
   const int frames = std::max(opt.GetInt("frames", 15), 10);
   const int warmup = std::max(opt.GetInt("warmup", 3), 1);
   const double fraction = opt.GetDouble("reference-fraction", 16);
-  const int threads = std::max(opt.GetInt("threads", 0), 0);
   const double terminationError = opt.GetDouble("error", 1e-3);
   const bool fpLock = opt.Has("fp-lock");
   const std::string imagesDir = opt.Get("images", "");
-  if (distances.empty() || !(fraction > 0))
+  if (distances.empty() || tfs.empty() || sizes.empty() || threadCounts.empty() || !(fraction > 0))
   {
     Usage();
     return 2;
+  }
+  for (const std::string& tf : tfs)
+  {
+    if (!voex::MakeBenchmarkProperty(tf))
+    {
+      std::cerr << "error: unknown transfer function '" << tf << "' (faint, bone, iso)\n";
+      return 2;
+    }
   }
 
   if (!std::getenv("DISPLAY"))
@@ -153,11 +184,9 @@ int main(int argc, char* argv[])
   {
     return 1;
   }
-  vtkSmartPointer<vtkVolumeProperty> property = voex::MakeCTHeadProperty();
-  const int size = voex::ImageSize;
 
   vtkNew<vtkRenderWindow> renWin;
-  renWin->SetSize(size, size);
+  renWin->SetSize(static_cast<int>(sizes[0]), static_cast<int>(sizes[0]));
   renWin->SetMultiSamples(0);
   renWin->SetOffScreenRendering(opt.Has("onscreen") ? 0 : 1);
   renWin->SetDesiredUpdateRate(0.0001); // still renders: no interactive LOD anywhere
@@ -169,7 +198,6 @@ int main(int argc, char* argv[])
   omMapper->SetInputData(volume);
   omMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   omMapper->SetEarlyTerminationError(terminationError);
-  omMapper->SetNumberOfThreads(threads);
   omMapper->SetUseSimd(!opt.Has("no-simd"));
 
   vtkNew<vtkFixedPointVolumeRayCastMapper> fpMapper;
@@ -180,18 +208,30 @@ int main(int argc, char* argv[])
   fpMapper->SetMinimumImageSampleDistance(1.0f);
   fpMapper->SetMaximumImageSampleDistance(1.0f);
   fpMapper->SetLockSampleDistanceToInputSpacing(fpLock ? 1 : 0);
-  if (threads > 0)
-  {
-    fpMapper->SetNumberOfThreads(threads);
-  }
+  const int fpDefaultThreads = fpMapper->GetNumberOfThreads();
 
+  // Two volumes, one per mapper, sharing the data and the property; only one is visible
+  // at a time. Frames of the two mappers alternate (ABBA...), so load from other processes
+  // on a shared machine falls on both alike; the per-pair time ratio is reported too.
+  vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tfs[0]);
   vtkNew<vtkVolume> actor;
   actor->SetProperty(property);
   actor->SetMapper(omMapper);
   ren->AddVolume(actor);
+  vtkNew<vtkVolume> fpActor;
+  fpActor->SetProperty(property);
+  fpActor->SetMapper(fpMapper);
+  fpActor->VisibilityOff();
+  ren->AddVolume(fpActor);
+  vtkVolume* actors[2] = { actor, fpActor };
+  vtkVolumeMapper* mappers[2] = { omMapper, fpMapper };
+  auto show = [&](int kind) {
+    actors[kind]->VisibilityOn();
+    actors[1 - kind]->VisibilityOff();
+  };
 
   // The standard camera, with the clipping range the renderer itself picks; the reference
-  // uses exactly this camera.
+  // uses exactly this camera (the aspect is 1 at every size, so the view is the same).
   vtkCamera* camera = ren->GetActiveCamera();
   voex::SetupCTHeadCamera(camera, volume);
   ren->ResetCameraClippingRange();
@@ -208,23 +248,23 @@ int main(int argc, char* argv[])
 
   const int nproc = voex::LogicalCpuCount();
   const std::string loadBefore = voex::LoadAverage();
-  std::cout << "# VolumeOptics benchmark: CT head, " << size << "x" << size
-            << ", emission + absorption\n\n"
+  std::cout << "# VolumeOptics benchmark: CT head, emission + absorption\n\n"
             << "## Machine and build\n\n"
             << "- CPU: " << voex::CpuModel() << "; nproc " << nproc << "\n"
             << "- VTK " << voex::VtkVersion() << " (the VTK this program is linked "
             << "to; both mappers come from it)\n"
             << "- OpenGL renderer: " << voex::GLRendererName(renWin) << "\n"
             << "- vtkSMPTools backend " << vtkSMPTools::GetBackend() << ", "
-            << vtkSMPTools::GetEstimatedNumberOfThreads()
-            << " threads (vtkOpticalModelVolumeMapper NumberOfThreads " << threads
-            << (threads == 0 ? " = all" : "") << ")\n"
-            << "- vtkFixedPointVolumeRayCastMapper: vtkMultiThreader, "
-            << fpMapper->GetNumberOfThreads() << " threads\n\n"
+            << vtkSMPTools::GetEstimatedNumberOfThreads() << " threads by default\n"
+            << "- vtkFixedPointVolumeRayCastMapper: vtkMultiThreader, " << fpDefaultThreads
+            << " threads by default\n\n"
             << "## Settings\n\n"
             << "- CT head 256x256x108 int16, spacing " << spacing[0] << " x " << spacing[1] << " x "
             << spacing[2] << " mm; trilinear, Shade off, ScalarOpacityUnitDistance "
             << voex::CTHeadOpacityUnitDistance() << " mm\n"
+            << "- transfer functions: faint (the standard one: skin 0.08, bone up to 0.08), "
+               "bone (skin 0.02, bone opaque up to 0.9 from 600 HU), iso (a 40 HU tent at "
+               "500 HU up to 0.9, nothing else)\n"
             << "- vtkOpticalModelVolumeMapper: EarlyTerminationError " << terminationError
             << ", front-to-back, Traversal " << omMapper->GetTraversal() << ", Quadrature "
             << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults), UseSimd "
@@ -239,148 +279,152 @@ int main(int argc, char* argv[])
                "azimuth between views, both mappers rendering every view in alternating order "
                "(two vtkVolumes, one visible); errors from the read-back at the standard camera\n";
 
-  // The converged reference.
-  auto renderReference = [&](double step, double& ms, long long& samples) {
-    // The renderer's own clipping range (copied with its camera).
-    return voex::RenderReference(volume, property, refCamera, size, step, threads, false, ms, samples);
-  };
-  const double refStep = smallestSpacing / fraction;
-  double refMs = 0;
-  long long refSamples = 0;
-  const voex::FloatImage reference = renderReference(refStep, refMs, refSamples);
-  std::cout << "- reference: vtkOpticalModelRayCaster, step " << refStep << " mm (1/" << fraction
-            << " of the smallest spacing), EarlyTerminationError 0, the renderer's camera after "
-               "ResetCameraClippingRange: "
-            << Fmt("%.0f", refMs) << " ms, " << refSamples << " samples\n";
-  const double black[3] = { 0, 0, 0 };
-  const voex::ImageError floor =
-    voex::CompareToReference(voex::ToneMap(reference, black), reference);
-  std::cout << "- 8-bit rounding floor (reference rounded to 8 bits vs itself): RMSE "
-            << Fmt("%.5f", floor.Rmse) << ", max " << Fmt("%.5f", floor.MaxAbs) << "\n";
-  if (!opt.Has("no-reference-check"))
-  {
-    double ms = 0;
-    long long samples = 0;
-    const voex::FloatImage coarser = renderReference(2 * refStep, ms, samples);
-    const voex::ImageError e = voex::CompareFloat(coarser, reference);
-    std::cout << "- reference convergence: step " << 2 * refStep << " mm vs " << refStep
-              << " mm differ by RMSE " << Fmt("%.2e", e.Rmse) << ", max " << Fmt("%.2e", e.MaxAbs)
-              << "\n";
-  }
-  if (!imagesDir.empty())
-  {
-    voex::WritePNG(voex::ToneMap(reference, black), imagesDir + "/benchmark-reference.png");
-  }
-
-  // Two volumes, one per mapper, sharing the data and the property; only one is visible
-  // at a time. Frames of the two mappers alternate (ABBA...), so load from other processes
-  // on a shared machine falls on both alike; the per-pair time ratio is reported too.
-  vtkNew<vtkVolume> fpActor;
-  fpActor->SetProperty(property);
-  fpActor->SetMapper(fpMapper);
-  fpActor->VisibilityOff();
-  ren->AddVolume(fpActor);
-  vtkVolume* actors[2] = { actor, fpActor };
-  vtkVolumeMapper* mappers[2] = { omMapper, fpMapper };
-  auto show = [&](int kind)
-  {
-    actors[kind]->VisibilityOn();
-    actors[1 - kind]->VisibilityOff();
-  };
-
   std::vector<Result> results;
-  std::vector<double> pairRatios; // per distance: median of fixed-point / this, frame pairs
-  for (double d : distances)
+  std::vector<double> pairRatios; // per (tf, size, threads, distance): median of fixed-point / this
+  for (const std::string& tf : tfs)
   {
-    omMapper->SetSampleDistance(d);
-    fpMapper->SetSampleDistance(static_cast<float>(d));
-    fpMapper->SetInteractiveSampleDistance(static_cast<float>(d));
-    Result r[2];
-    for (int kind = 0; kind < 2; ++kind)
+    property = voex::MakeBenchmarkProperty(tf);
+    actor->SetProperty(property);
+    fpActor->SetProperty(property);
+    for (double sizeValue : sizes)
     {
-      r[kind].SampleDistance = d;
-      r[kind].Mapper = kind == 1 ? "vtkFixedPointVolumeRayCastMapper"
-        : omMapper->GetUseSimd() ? "vtkOpticalModelVolumeMapper"
-                                 : "vtkOpticalModelVolumeMapper (UseSimd off)";
-      r[kind].Threads = kind == 0
-        ? (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
-        : fpMapper->GetNumberOfThreads();
-      show(kind);
-      camera->DeepCopy(refCamera);
-      for (int i = 0; i < warmup; ++i)
+      const int size = static_cast<int>(sizeValue);
+      renWin->SetSize(size, size);
+      // The converged reference, at the renderer's own camera and clipping range.
+      const int refThreads = static_cast<int>(*std::max_element(threadCounts.begin(), threadCounts.end()));
+      auto renderReference = [&](double step, double& ms, long long& samples) {
+        return voex::RenderReference(volume, property, refCamera, size, step, refThreads, false, ms, samples);
+      };
+      const double refStep = smallestSpacing / fraction;
+      double refMs = 0;
+      long long refSamples = 0;
+      const voex::FloatImage reference = renderReference(refStep, refMs, refSamples);
+      std::cout << "- reference (" << tf << ", " << size << "x" << size
+                << "): vtkOpticalModelRayCaster, step " << refStep << " mm (1/" << fraction
+                << " of the smallest spacing), EarlyTerminationError 0: " << Fmt("%.0f", refMs)
+                << " ms, " << refSamples << " samples";
+      const double black[3] = { 0, 0, 0 };
+      const voex::ImageError floor = voex::CompareToReference(voex::ToneMap(reference, black), reference);
+      std::cout << "; 8-bit rounding floor RMSE " << Fmt("%.5f", floor.Rmse);
+      if (!opt.Has("no-reference-check"))
       {
-        renWin->Render();
+        double ms = 0;
+        long long samples = 0;
+        const voex::FloatImage coarser = renderReference(2 * refStep, ms, samples);
+        const voex::ImageError e = voex::CompareFloat(coarser, reference);
+        std::cout << "; step x2 differs by RMSE " << Fmt("%.2e", e.Rmse) << ", max " << Fmt("%.2e", e.MaxAbs);
       }
-      renWin->WaitForCompletion();
-      // Accuracy at the reference camera.
-      const voex::Rgb8Image shot = voex::ReadWindow(renWin);
-      r[kind].Error = voex::CompareToReference(shot, reference);
+      std::cout << "\n" << std::flush;
+      const std::string tag = tf + "-" + std::to_string(size);
       if (!imagesDir.empty())
       {
-        char name[256];
-        std::snprintf(name, sizeof name, "/benchmark-%s-%gmm.png",
-          kind == 0 ? "opticalmodel" : "fixedpoint", d);
-        voex::WritePNG(shot, imagesDir + name);
-        std::snprintf(name, sizeof name, "/benchmark-%s-%gmm-error.png",
-          kind == 0 ? "opticalmodel" : "fixedpoint", d);
-        voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), imagesDir + name);
+        voex::WritePNG(voex::ToneMap(reference, black), imagesDir + "/benchmark-" + tag + "-reference.png");
       }
-    }
 
-    // Speed: a new view every frame (the camera rocks by 0.5 degree), both mappers at
-    // each view, in alternating order.
-    std::vector<double> wall[2], cpu[2], own[2], ratios;
-    camera->DeepCopy(refCamera);
-    for (int i = 0; i < frames; ++i)
-    {
-      camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
-      ren->ResetCameraClippingRange();
-      double frameMs[2] = { 0, 0 };
-      for (int j = 0; j < 2; ++j)
+      for (double threadValue : threadCounts)
       {
-        const int kind = (i % 2 == 0) ? j : 1 - j;
-        show(kind);
-        const double c0 = voex::CpuMs();
-        const double t0 = voex::NowMs();
-        renWin->Render();
-        renWin->WaitForCompletion();
-        frameMs[kind] = voex::NowMs() - t0;
-        wall[kind].push_back(frameMs[kind]);
-        cpu[kind].push_back(voex::CpuMs() - c0);
-        own[kind].push_back(1000.0 * mappers[kind]->GetTimeToDraw());
-        if (kind == 0)
+        const int threads = static_cast<int>(threadValue);
+        omMapper->SetNumberOfThreads(threads);
+        fpMapper->SetNumberOfThreads(threads > 0 ? threads : fpDefaultThreads);
+        for (double d : distances)
         {
-          r[0].Samples = static_cast<long long>(omMapper->GetLastNumberOfSamples());
+          omMapper->SetSampleDistance(d);
+          fpMapper->SetSampleDistance(static_cast<float>(d));
+          fpMapper->SetInteractiveSampleDistance(static_cast<float>(d));
+          Result r[2];
+          for (int kind = 0; kind < 2; ++kind)
+          {
+            r[kind].Kind = kind;
+            r[kind].Tf = tf;
+            r[kind].Size = size;
+            r[kind].SampleDistance = d;
+            r[kind].Mapper = kind == 1 ? "vtkFixedPointVolumeRayCastMapper"
+              : omMapper->GetUseSimd() ? "vtkOpticalModelVolumeMapper"
+                                       : "vtkOpticalModelVolumeMapper (UseSimd off)";
+            r[kind].Threads = kind == 0
+              ? (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
+              : fpMapper->GetNumberOfThreads();
+            show(kind);
+            camera->DeepCopy(refCamera);
+            for (int i = 0; i < warmup; ++i)
+            {
+              renWin->Render();
+            }
+            renWin->WaitForCompletion();
+            // Accuracy at the reference camera.
+            const voex::Rgb8Image shot = voex::ReadWindow(renWin);
+            r[kind].Error = voex::CompareToReference(shot, reference);
+            if (!imagesDir.empty())
+            {
+              char name[256];
+              std::snprintf(name, sizeof name, "/benchmark-%s-%s-%gmm", tag.c_str(),
+                kind == 0 ? "opticalmodel" : "fixedpoint", d);
+              voex::WritePNG(shot, imagesDir + name + ".png");
+              voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), imagesDir + name + "-error.png");
+            }
+          }
+
+          // Speed: a new view every frame (the camera rocks by 0.5 degree), both mappers at
+          // each view, in alternating order.
+          std::vector<double> wall[2], cpu[2], own[2], ratios;
+          camera->DeepCopy(refCamera);
+          for (int i = 0; i < frames; ++i)
+          {
+            camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
+            ren->ResetCameraClippingRange();
+            double frameMs[2] = { 0, 0 };
+            for (int j = 0; j < 2; ++j)
+            {
+              const int kind = (i % 2 == 0) ? j : 1 - j;
+              show(kind);
+              const double c0 = voex::CpuMs();
+              const double t0 = voex::NowMs();
+              renWin->Render();
+              renWin->WaitForCompletion();
+              frameMs[kind] = voex::NowMs() - t0;
+              wall[kind].push_back(frameMs[kind]);
+              cpu[kind].push_back(voex::CpuMs() - c0);
+              own[kind].push_back(1000.0 * mappers[kind]->GetTimeToDraw());
+              if (kind == 0)
+              {
+                r[0].Samples = static_cast<long long>(omMapper->GetLastNumberOfSamples());
+              }
+            }
+            ratios.push_back(frameMs[1] / frameMs[0]);
+          }
+          for (int kind = 0; kind < 2; ++kind)
+          {
+            r[kind].MedianMs = voex::Median(wall[kind]);
+            r[kind].MinMs = *std::min_element(wall[kind].begin(), wall[kind].end());
+            r[kind].MaxMs = *std::max_element(wall[kind].begin(), wall[kind].end());
+            r[kind].CpuMs = voex::Median(cpu[kind]);
+            r[kind].MapperMs = voex::Median(own[kind]);
+            results.push_back(r[kind]);
+          }
+          pairRatios.push_back(voex::Median(ratios));
+          camera->DeepCopy(refCamera);
+          std::cout << "  measured " << tag << " threads " << r[0].Threads << " / " << r[1].Threads
+                    << ", " << d << " mm: " << Fmt("%.1f", r[0].MedianMs) << " / "
+                    << Fmt("%.1f", r[1].MedianMs) << " ms\n"
+                    << std::flush;
         }
       }
-      ratios.push_back(frameMs[1] / frameMs[0]);
     }
-    for (int kind = 0; kind < 2; ++kind)
-    {
-      r[kind].MedianMs = voex::Median(wall[kind]);
-      r[kind].MinMs = *std::min_element(wall[kind].begin(), wall[kind].end());
-      r[kind].MaxMs = *std::max_element(wall[kind].begin(), wall[kind].end());
-      r[kind].CpuMs = voex::Median(cpu[kind]);
-      r[kind].MapperMs = voex::Median(own[kind]);
-      results.push_back(r[kind]);
-    }
-    pairRatios.push_back(voex::Median(ratios));
-    camera->DeepCopy(refCamera);
   }
   show(0);
   const std::string loadAfter = voex::LoadAverage();
 
   std::cout << "\n## Results\n\n"
-            << "| mapper | sample distance (mm) | threads | ms/frame (median) | min..max ms | "
+            << "| TF | size | mapper | sample distance (mm) | threads | ms/frame (median) | min..max ms | "
                "CPU ms/frame | mapper's own ms | samples | ns/sample | RMSE | max abs error | "
                "> 2/255 |\n"
-            << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+            << "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const Result& r : results)
   {
-    std::cout << "| " << r.Mapper << " | " << r.SampleDistance << " | " << r.Threads << " | "
-              << Fmt("%.1f", r.MedianMs) << " | " << Fmt("%.1f", r.MinMs) << ".."
-              << Fmt("%.1f", r.MaxMs) << " | " << Fmt("%.1f", r.CpuMs) << " | "
-              << Fmt("%.1f", r.MapperMs) << " | "
+    std::cout << "| " << r.Tf << " | " << r.Size << " | " << r.Mapper << " | " << r.SampleDistance
+              << " | " << r.Threads << " | " << Fmt("%.1f", r.MedianMs) << " | "
+              << Fmt("%.1f", r.MinMs) << ".." << Fmt("%.1f", r.MaxMs) << " | "
+              << Fmt("%.1f", r.CpuMs) << " | " << Fmt("%.1f", r.MapperMs) << " | "
               << (r.Samples >= 0 ? std::to_string(r.Samples) : "n/a") << " | "
               << (r.Samples > 0 ? Fmt("%.2f", r.MedianMs * 1e6 / r.Samples) : "n/a") << " | "
               << Fmt("%.5f", r.Error.Rmse) << " | " << Fmt("%.4f", r.Error.MaxAbs) << " | "
@@ -391,48 +435,94 @@ int main(int argc, char* argv[])
                "whole process (all threads, llvmpipe's included) in that frame; ns/sample: wall "
                "ms / ray segments.\n"
             << "Load average " << loadBefore << " before, " << loadAfter << " after.\n"
-            << "\n| sample distance (mm) | time ratio fixed-point / this (of medians) | median "
-               "of per-view ratios | CPU time ratio | RMSE ratio fixed-point / this | 2x faster "
-               "and lower error? |\n"
-            << "|---:|---:|---:|---:|---:|---|\n";
-  bool allHold = true;
+            << "\n### Same sample distance\n\n"
+            << "| TF | size | threads | sample distance (mm) | time ratio fixed-point / this (of "
+               "medians) | median of per-view ratios | CPU time ratio | RMSE ratio fixed-point / "
+               "this | 2x faster and lower error? |\n"
+            << "|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  // Worst case over the TFs, per (size, threads, distance): the smallest time ratio.
+  std::map<std::string, std::pair<double, std::string>> worst;
+  std::map<std::string, bool> worstError; // whether every TF there had lower error
   for (std::size_t i = 0; i + 1 < results.size(); i += 2)
   {
     const Result& om = results[i];
     const Result& fp = results[i + 1];
     const double speedup = fp.MedianMs / om.MedianMs;
-    const double pairSpeedup = pairRatios[i / 2];
-    const double cpuSpeedup = fp.CpuMs / om.CpuMs;
     const double errRatio = fp.Error.Rmse / om.Error.Rmse;
     const bool holds = speedup >= 2.0 && om.Error.Rmse < fp.Error.Rmse;
-    allHold = allHold && holds;
-    std::cout << "| " << om.SampleDistance << " | " << Fmt("%.2f", speedup) << " | "
-              << Fmt("%.2f", pairSpeedup) << " | " << Fmt("%.2f", cpuSpeedup) << " | "
-              << Fmt("%.2f", errRatio) << " | " << (holds ? "yes" : "no")
-              << (speedup < 2.0 ? " (speed)" : "")
-              << (om.Error.Rmse >= fp.Error.Rmse ? " (error)" : "") << " |\n";
+    std::cout << "| " << om.Tf << " | " << om.Size << " | " << om.Threads << " | "
+              << om.SampleDistance << " | " << Fmt("%.2f", speedup) << " | "
+              << Fmt("%.2f", pairRatios[i / 2]) << " | " << Fmt("%.2f", fp.CpuMs / om.CpuMs)
+              << " | " << Fmt("%.2f", errRatio) << " | " << (holds ? "yes" : "no")
+              << (speedup < 2.0 ? " (speed)" : "") << (om.Error.Rmse >= fp.Error.Rmse ? " (error)" : "")
+              << " |\n";
+    char key[128];
+    std::snprintf(key, sizeof key, "| %d | %d | %g |", om.Size, om.Threads, om.SampleDistance);
+    auto w = worst.find(key);
+    if (w == worst.end() || speedup < w->second.first)
+    {
+      worst[key] = { speedup, om.Tf };
+    }
+    worstError[key] = (worstError.count(key) ? worstError[key] : true) && om.Error.Rmse < fp.Error.Rmse;
   }
-  std::cout << "\nTarget (this mapper >= 2x faster than vtkFixedPointVolumeRayCastMapper of the "
-               "same VTK build, at lower error): "
-            << (allHold ? "holds at every sample distance measured"
-                        : "does NOT hold at every sample distance measured (see the table)")
-            << ".\n";
+  std::cout << "\n### Worst case over the transfer functions\n\n"
+            << "| size | threads | sample distance (mm) | worst time ratio fixed-point / this | "
+               "its TF | lower error at every TF? |\n"
+            << "|---:|---:|---:|---:|---|---|\n";
+  for (const auto& w : worst)
+  {
+    std::cout << w.first << " " << Fmt("%.2f", w.second.first) << " | " << w.second.second << " | "
+              << (worstError[w.first] ? "yes" : "no") << " |\n";
+  }
+  // At equal error: for each fixed-point result, the fastest run of this mapper with the
+  // same TF, size and threads whose RMSE is at most the fixed-point one's (any of the
+  // distances measured).
+  std::cout << "\n### At equal error (this mapper at the fastest measured distance whose RMSE is "
+               "at most the fixed-point mapper's)\n\n"
+            << "| TF | size | threads | fixed-point distance (mm) | fixed-point ms / RMSE | this "
+               "mapper's distance | its ms / RMSE | time ratio |\n"
+            << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (std::size_t i = 0; i + 1 < results.size(); i += 2)
+  {
+    const Result& fp = results[i + 1];
+    const int threads = results[i].Threads; // this mapper's count in the fixed-point run's pair
+    const Result* best = nullptr;
+    for (const Result& om : results)
+    {
+      if (om.Kind == 0 && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
+        om.Error.Rmse <= fp.Error.Rmse && (!best || om.MedianMs < best->MedianMs))
+      {
+        best = &om;
+      }
+    }
+    std::cout << "| " << fp.Tf << " | " << fp.Size << " | " << fp.Threads << " | " << fp.SampleDistance
+              << " | " << Fmt("%.1f", fp.MedianMs) << " / " << Fmt("%.5f", fp.Error.Rmse) << " | ";
+    if (best)
+    {
+      std::cout << best->SampleDistance << " | " << Fmt("%.1f", best->MedianMs) << " / "
+                << Fmt("%.5f", best->Error.Rmse) << " | " << Fmt("%.2f", fp.MedianMs / best->MedianMs)
+                << " |\n";
+    }
+    else
+    {
+      std::cout << "none measured | | |\n";
+    }
+  }
 
   const std::string csv = opt.Get("csv", "");
   if (!csv.empty())
   {
     std::ofstream out(csv);
-    out << "mapper,sample_distance_mm,threads,median_ms,min_ms,max_ms,cpu_ms,mapper_ms,samples,"
-           "ns_per_sample,rmse,max_abs_error,fraction_above_2_255,vtk_version,cpu,nproc\n";
+    out << "tf,size,mapper,sample_distance_mm,threads,median_ms,min_ms,max_ms,cpu_ms,mapper_ms,"
+           "samples,ns_per_sample,rmse,max_abs_error,fraction_above_2_255,vtk_version,cpu,nproc\n";
     for (const Result& r : results)
     {
-      out << r.Mapper << "," << r.SampleDistance << "," << r.Threads << "," << r.MedianMs << ","
-          << r.MinMs << "," << r.MaxMs << "," << r.CpuMs << "," << r.MapperMs << ","
-          << (r.Samples >= 0 ? std::to_string(r.Samples) : "") << ","
+      out << r.Tf << "," << r.Size << "," << r.Mapper << "," << r.SampleDistance << ","
+          << r.Threads << "," << r.MedianMs << "," << r.MinMs << "," << r.MaxMs << "," << r.CpuMs
+          << "," << r.MapperMs << "," << (r.Samples >= 0 ? std::to_string(r.Samples) : "") << ","
           << (r.Samples > 0 ? std::to_string(r.MedianMs * 1e6 / r.Samples) : "") << ","
           << r.Error.Rmse << "," << r.Error.MaxAbs << "," << r.Error.FractionAbove2 << ",\""
-          << voex::VtkVersion() << "\",\"" << voex::CpuModel() << "\"," << nproc
-          << "\n";
+          << voex::VtkVersion() << "\",\"" << voex::CpuModel() << "\"," << nproc << "\n";
     }
     if (!out)
     {

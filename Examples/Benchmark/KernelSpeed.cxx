@@ -1,0 +1,157 @@
+// volumeoptics-kernel-speed: samples per second inside the integrator, without a window.
+//
+// vtkOpticalModelRayCaster renders the CT head (emission + absorption, trilinear, the
+// standard camera, front to back) with the benchmark's transfer functions; the volume is
+// built once, then each timed frame is a new view (the camera rocks by half a degree) and
+// costs only the kernel's Render(). Reported: the median wall time, the samples (ray
+// segments) integrated, and samples per second per core, for each thread count and for
+// the AVX2 and the portable paths (the same image either way). Per core is samples per
+// second of process CPU time: on a machine shared with other work the wall time counts
+// the time other processes held the cores, the CPU time does not (it still counts the
+// cache and memory bandwidth they take).
+#include "BenchmarkTransferFunctions.h"
+#include "CTHeadScene.h"
+
+#include "vtkCamera.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkOpticalModelRayCaster.h"
+#include "vtkOpticalModelVolumeMapper.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+std::vector<std::string> Split(const std::string& s)
+{
+  std::vector<std::string> r;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+  {
+    r.push_back(item);
+  }
+  return r;
+}
+
+void Usage()
+{
+  std::cout << "usage: volumeoptics-kernel-speed [options]\n"
+               "  --data DIR        directory holding the CT head (default as the benchmark)\n"
+               "  --tfs LIST        faint, bone, iso (default all three)\n"
+               "  --distances LIST  sample distances in mm (default 0.125,1)\n"
+               "  --size N          image size in pixels (default 512)\n"
+               "  --threads LIST    thread counts (default 1,2)\n"
+               "  --frames N        timed frames per setting (default 7)\n"
+               "  --paths LIST      simd, portable (default both)\n";
+}
+}
+
+int main(int argc, char* argv[])
+{
+  voex::Options opt(argc, argv, { "help" });
+  if (opt.Has("help"))
+  {
+    Usage();
+    return 0;
+  }
+  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths" }) ||
+    !opt.Positional().empty())
+  {
+    Usage();
+    return 2;
+  }
+  vtkSmartPointer<vtkImageData> volume = voex::ReadCTHead(opt.Get("data", voex::DefaultDataDirectory()));
+  if (!volume)
+  {
+    return 1;
+  }
+  const int size = std::max(opt.GetInt("size", 512), 16);
+  const int frames = std::max(opt.GetInt("frames", 7), 1);
+  std::vector<int> threadCounts;
+  for (const std::string& t : Split(opt.Get("threads", "1,2")))
+  {
+    threadCounts.push_back(std::max(std::atoi(t.c_str()), 1));
+  }
+  std::vector<double> distances;
+  for (const std::string& d : Split(opt.Get("distances", "0.125,1")))
+  {
+    const double v = std::atof(d.c_str());
+    if (v > 0)
+    {
+      distances.push_back(v);
+    }
+  }
+  const std::vector<std::string> paths = Split(opt.Get("paths", "simd,portable"));
+
+  std::cout << "# Kernel speed: CT head, " << size << "x" << size
+            << ", emission + absorption, trilinear, EarlyTerminationError 1e-3\n\n"
+            << "- CPU: " << voex::CpuModel() << "; nproc " << voex::LogicalCpuCount()
+            << "; AVX2 " << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "yes" : "no")
+            << "; load average " << voex::LoadAverage() << " before\n\n"
+            << "| TF | distance (mm) | path | threads | wall ms/frame (median) | CPU ms/frame "
+               "(median) | samples | M samples/s per core (CPU time) | wall speed-up over 1 "
+               "thread |\n"
+            << "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const std::string& tf : Split(opt.Get("tfs", "faint,bone,iso")))
+  {
+    vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tf);
+    if (!property)
+    {
+      std::cerr << "error: unknown transfer function '" << tf << "'\n";
+      return 2;
+    }
+    vtkNew<vtkCamera> camera;
+    voex::SetupCTHeadCamera(camera, volume);
+    vtkNew<vtkOpticalModelRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(property);
+    caster->SetCamera(camera);
+    caster->SetOutputSize(size, size);
+    caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+    caster->SetEarlyTerminationError(1e-3);
+    for (double d : distances)
+    {
+      caster->SetSampleDistance(d);
+      for (const std::string& path : paths)
+      {
+        caster->SetUseSimd(path == "simd");
+        double oneThread = 0;
+        for (int threads : threadCounts)
+        {
+          caster->SetNumberOfThreads(threads);
+          caster->Update(); // warm-up (and the volume build, once)
+          std::vector<double> ms, cpuMs;
+          long long samples = 0;
+          for (int i = 0; i < frames; ++i)
+          {
+            camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
+            caster->Modified();
+            const double c0 = voex::CpuMs();
+            const double t0 = voex::NowMs();
+            caster->Update();
+            ms.push_back(voex::NowMs() - t0);
+            cpuMs.push_back(voex::CpuMs() - c0);
+            samples = static_cast<long long>(caster->GetLastNumberOfSamples());
+          }
+          const double median = voex::Median(ms), cpu = voex::Median(cpuMs);
+          const double perCore = samples / (cpu * 1e-3) / 1e6;
+          if (threads == threadCounts.front())
+          {
+            oneThread = median * threads;
+          }
+          char line[256];
+          std::snprintf(line, sizeof line, "| %s | %g | %s | %d | %.1f | %.1f | %lld | %.1f | %.2f |\n",
+            tf.c_str(), d, path.c_str(), threads, median, cpu, samples, perCore, oneThread / median);
+          std::cout << line << std::flush;
+        }
+      }
+    }
+  }
+  std::cout << "\nLoad average " << voex::LoadAverage() << " after.\n";
+  return 0;
+}
