@@ -32,7 +32,7 @@ benchmark_args="${*:---frames 21}"
 
 packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
 
-if [ ! -x "$root/usr/bin/cmake" ]; then
+if [ ! -x "$root/usr/bin/apt-get" ]; then # debootstrap done (the packages come below)
   command -v debootstrap > /dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -q debootstrap
   # The first Debian archive this machine's apt uses (deb822 or one-line sources).
   mirror="$(awk '/^URIs:/ { print $2; exit }' /etc/apt/sources.list.d/*.sources 2> /dev/null || true)"

@@ -87,6 +87,7 @@ struct TransferFunctionView
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
   bool HalveValues = false; // GridVolume::InterpolatesHalved()
+  const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
   TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
   std::int32_t Size = 0;  // table entries (>= 2)

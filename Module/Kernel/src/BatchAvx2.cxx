@@ -111,17 +111,9 @@ VO_AVX2 __m256 Scalar8(const TransferFunctionView& v, const __m256 p[3])
   }
 }
 
-/// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
-/// field f of every lane. One aligned load per lane and an 8 x 8 transpose.
-VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8])
+/// An 8 x 8 transpose: out[f] holds element f of every row r[l].
+VO_AVX2 void Transpose8(const __m256 r[8], __m256 out[8])
 {
-  alignas(32) std::int32_t index[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(index), i);
-  __m256 r[8];
-  for (int l = 0; l < 8; ++l)
-  {
-    r[l] = _mm256_load_ps(v.Entries + TransferFunctionView::EntryFloats * index[l]);
-  }
   __m256 t[8], u[8];
   for (int l = 0; l < 8; l += 2)
   {
@@ -140,6 +132,50 @@ VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8]
     out[f] = _mm256_permute2f128_ps(u[f], u[f + 4], 0x20);
     out[f + 4] = _mm256_permute2f128_ps(u[f], u[f + 4], 0x31);
   }
+}
+
+/// GridVolume<1>::SampleTrilinear for eight positions from the corner layout
+/// (GridVolume::CornerQuads): per lane one 128-bit load of the cell's eight int16 corners
+/// (exact as floats), an 8 x 8 transpose, then the scalar lerps in the scalar order.
+VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
+{
+  __m256i i0[3];
+  __m256 f[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
+    f[a] = _mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a]));
+  }
+  const __m256i o = _mm256_add_epi32(_mm256_add_epi32(i0[0], _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideY), i0[1])),
+    _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideZ), i0[2]));
+  alignas(32) std::int32_t offset[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(offset), o);
+  __m256 corners[8], c[8];
+  for (int l = 0; l < 8; ++l)
+  {
+    // [v(i) v(i,j+1) v(i,k+1) v(i,j+1,k+1) | the same at i + 1]
+    const __m128i q = _mm_loadu_si128(reinterpret_cast<const __m128i*>(v.Quads + 4 * static_cast<std::int64_t>(offset[l])));
+    corners[l] = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(q));
+  }
+  Transpose8(corners, c);
+  // c[0..3]: c000 c010 c001 c011 of every lane; c[4..7]: the same at i + 1.
+  const __m256 c00 = Lerp8(c[0], c[4], f[0]), c10 = Lerp8(c[1], c[5], f[0]);
+  const __m256 c01 = Lerp8(c[2], c[6], f[0]), c11 = Lerp8(c[3], c[7], f[0]);
+  return Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]);
+}
+
+/// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
+/// field f of every lane. One aligned load per lane and an 8 x 8 transpose.
+VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8])
+{
+  alignas(32) std::int32_t index[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(index), i);
+  __m256 r[8];
+  for (int l = 0; l < 8; ++l)
+  {
+    r[l] = _mm256_load_ps(v.Entries + TransferFunctionView::EntryFloats * index[l]);
+  }
+  Transpose8(r, out);
 }
 
 VO_AVX2 __m256d Low(__m256 x)
@@ -224,7 +260,9 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     }
 
     // TableCoordinateMap, then SplitTableCoordinate (NaN: empty space).
-    const __m256 s = v.HalveValues ? Scalar8<I, true>(v, p) : Scalar8<I, false>(v, p);
+    const __m256 s = I == Interpolation::Trilinear && v.Quads ? QuadScalar8(v, p)
+      : v.HalveValues                                      ? Scalar8<I, true>(v, p)
+                                                           : Scalar8<I, false>(v, p);
     __m256 x = _mm256_mul_ps(
       _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
       _mm256_set1_ps(v.Map.Scale));

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 namespace vo
@@ -415,6 +416,10 @@ private:
     this->View.StrideY = dims[0];
     this->View.StrideZ = dims[0] * dims[1];
     this->View.HalveValues = this->Volume.InterpolatesHalved();
+    if constexpr (I == Interpolation::Trilinear)
+    {
+      this->View.Quads = std::getenv("VO_NO_QUADS") ? nullptr : this->Volume.CornerQuads(); // TEMP A/B
+    }
     this->View.Map = this->Tf.CoordinateMap();
     this->View.Size = n;
   }

@@ -195,6 +195,61 @@ void GridVolume<C>::ComputeBlockRanges()
   }
 }
 
+template <int C>
+const std::int16_t* GridVolume<C>::CornerQuads() const
+{
+  if constexpr (C != 1)
+  {
+    return nullptr;
+  }
+  else if (!this->Corners)
+  {
+    return nullptr; // a moved-from volume
+  }
+  else
+  {
+    std::call_once(this->Corners->Once, [this] {
+      const std::int64_t nx = this->Dims[0], ny = this->Dims[1], nz = this->Dims[2];
+      const std::int64_t points = nx * ny * nz;
+      if (!this->Ptr || points == 0 || this->NumNonFinite > 0)
+      {
+        return;
+      }
+      for (std::int64_t p = 0; p < points; ++p)
+      {
+        const float v = this->Ptr[p];
+        // In range first: the cast of an out-of-range float is undefined.
+        if (!(v >= -32768.f && v <= 32767.f) || static_cast<float>(static_cast<std::int16_t>(v)) != v)
+        {
+          return;
+        }
+      }
+      std::vector<std::int16_t>& q = this->Corners->Quads;
+      q.assign(4 * (points + 1), 0); // + 1: the load at the last point reads one quad beyond
+      const std::int64_t sy = this->Stride[1], sz = this->Stride[2];
+      for (std::int64_t k = 0; k < nz; ++k)
+      {
+        for (std::int64_t j = 0; j < ny; ++j)
+        {
+          for (std::int64_t i = 0; i < nx; ++i)
+          {
+            const std::int64_t o = i + sy * j + sz * k;
+            auto at = [&](std::int64_t offset, bool inside) {
+              return inside ? static_cast<std::int16_t>(this->Ptr[o + offset]) : std::int16_t(0);
+            };
+            std::int16_t* out = &q[4 * o];
+            out[0] = at(0, true);
+            out[1] = at(sy, j + 1 < ny);
+            out[2] = at(sz, k + 1 < nz);
+            out[3] = at(sy + sz, j + 1 < ny && k + 1 < nz);
+          }
+        }
+      }
+    });
+    return this->Corners->Quads.empty() ? nullptr : this->Corners->Quads.data();
+  }
+}
+
 double MaxUnweightedColour(const ClassifiedVolume& volume)
 {
   // ClassifiedMedium reads the colour (alpha C)_i / min(alpha_i, 1) of interpolated

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #if defined(__GNUC__) || defined(__clang__)
@@ -101,6 +103,16 @@ public:
       out[c] = v[c];
     }
   }
+
+  /// The corner layout of the AVX2 path: for every point (i, j, k) its own value and those
+  /// of (i, j+1, k), (i, j, k+1) and (i, j+1, k+1) as int16 (zero beyond the grid), so
+  /// that the eight corners of cell (i, j, k) are the 16 bytes at
+  /// CornerQuads() + 4 * (i + Nx j + Nx Ny k): one 128-bit load, one cache line, where the
+  /// float grid needs four. Exact (the same floats after conversion) only for volumes whose
+  /// values are all integers in the int16 range, such as CT and 8- or 16-bit data: null for
+  /// any other volume, and for C > 1. Built on first use, once (thread-safe); it takes 8
+  /// bytes per point, twice the float volume's memory.
+  const std::int16_t* CornerQuads() const;
 
   /// Whether values span more than FLT_MAX (e.g. -3e38 next to 3e38), so that the
   /// difference b - a in a linear interpolation would overflow float (and 0 * inf give
@@ -200,6 +212,14 @@ private:
   double Min = 0, Max = 0;
   std::int64_t NumNonFinite = 0;
   bool Halved = false;
+  struct CornerCache
+  {
+    std::once_flag Once;
+    std::vector<std::int16_t> Quads; // empty: the volume is not int16-exact
+  };
+  // Behind a pointer: once_flag cannot move, the volume can. Rebuilt by no setter (the
+  // values never change after construction).
+  std::unique_ptr<CornerCache> Corners = std::make_unique<CornerCache>();
 };
 
 using ScalarVolume = GridVolume<1>;
