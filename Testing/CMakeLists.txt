@@ -6,6 +6,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClassified.cxx
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
+  Kernel/TestCornerLayout.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
   Kernel/TestBlendModes.cxx

@@ -8,47 +8,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <vector>
 
 namespace vo
 {
 namespace detail
 {
-
-/// The optics of a segment of length l through a medium of constant properties m under
-/// model M: exact for piecewise-constant media.
-/// - emission + absorption: L = c (1 - e^{-sigma l}), T = e^{-sigma l};
-/// - emission only: L = c g l with the glow g = alpha / u, T = 1;
-/// - absorption only: L = 0, T = e^{-sigma l}.
-template <OpticalModel M>
-VO_INLINE SegmentOptics ConstantOptics(const MediumSample& m, double l)
-{
-  SegmentOptics s;
-  if constexpr (M == OpticalModel::EmissionOnly)
-  {
-    const double gl = static_cast<double>(m.Glow) * l;
-    for (int c = 0; c < 3; ++c)
-    {
-      s.Radiance[c] = SaturatedFloat(m.Color[c] * gl);
-    }
-  }
-  else if constexpr (M == OpticalModel::AbsorptionOnly)
-  {
-    const double x = static_cast<double>(m.Extinction) * l;
-    s.Transmittance = std::exp(-x);
-    s.Opacity = -std::expm1(-x);
-  }
-  else
-  {
-    Attenuation(static_cast<double>(m.Extinction) * l, s.Transmittance, s.Opacity);
-    for (int c = 0; c < 3; ++c)
-    {
-      s.Radiance[c] = SaturatedFloat(m.Color[c] * s.Opacity);
-    }
-  }
-  return s;
-}
 
 /// The optics of a piece of length l from the media at its two ends: optical depth by the
 /// trapezoid rule (exact for linear extinction), source radiance the extinction-weighted
@@ -262,6 +227,10 @@ public:
     {
       this->Nonzero[i + 1] = this->Nonzero[i] + (tf.Entry(i).Extinction > 0.f);
     }
+    if constexpr (I == Interpolation::Trilinear)
+    {
+      this->Quads = v.CornerQuads();
+    }
     const int* dims = v.Dimensions();
     const double points = static_cast<double>(dims[0]) * dims[1] * dims[2];
     this->Simd = simd && CpuHasAvx2() && points < 2147483648.0 && n >= 2;
@@ -290,7 +259,20 @@ public:
     }
   }
 
-  VO_INLINE MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->Volume.template Scalar<I>(p)); }
+  /// The interpolated scalar at p (from the corner layout where the volume has one: the
+  /// same bits, fewer cache lines).
+  VO_INLINE float ScalarAt(const float p[3]) const
+  {
+    if constexpr (I == Interpolation::Trilinear)
+    {
+      if (this->Quads)
+      {
+        return this->Volume.TrilinearFromCorners(this->Quads, p);
+      }
+    }
+    return this->Volume.template Scalar<I>(p);
+  }
+  VO_INLINE MediumSample At(const float p[3]) const { return this->Tf.Lookup(this->ScalarAt(p)); }
   /// The medium at p, constant over a piece of the given length. Reads only the table
   /// fields model M uses (the hot path of every renderer setting but the trapezoid).
   VO_INLINE SegmentOptics Piece(const float p[3], double length) const
@@ -298,7 +280,7 @@ public:
     int i;
     float w;
     SegmentOptics s;
-    if (!SplitTableCoordinate(this->Tf.Coordinate(this->Volume.template Scalar<I>(p)), this->Tf.Size(), i, w))
+    if (!SplitTableCoordinate(this->Tf.Coordinate(this->ScalarAt(p)), this->Tf.Size(), i, w))
     {
       return s; // NaN: empty space
     }
@@ -418,7 +400,7 @@ private:
     this->View.HalveValues = this->Volume.InterpolatesHalved();
     if constexpr (I == Interpolation::Trilinear)
     {
-      this->View.Quads = std::getenv("VO_NO_QUADS") ? nullptr : this->Volume.CornerQuads(); // TEMP A/B
+      this->View.Quads = this->Quads;
     }
     this->View.Map = this->Tf.CoordinateMap();
     this->View.Size = n;
@@ -426,6 +408,7 @@ private:
 
   const TransferFunctionTable& Tf;
   std::vector<int> Nonzero;
+  const std::int16_t* Quads = nullptr; // Volume.CornerQuads() for trilinear, or null
   bool Simd = false;
   std::vector<float> Entries;
   TransferFunctionView View;

@@ -114,6 +114,24 @@ public:
   /// bytes per point, twice the float volume's memory.
   const std::int16_t* CornerQuads() const;
 
+  /// SampleTrilinear of a one-component volume read from its CornerQuads() `quads`: the
+  /// same operations on the same floats, so the same bits, from one cache line.
+  VO_INLINE float TrilinearFromCorners(const std::int16_t* quads, const float p[3]) const
+  {
+    int i0[3];
+    float f[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const int c = static_cast<int>(p[a]); // as in Trilinear()
+      i0[a] = c > this->Dims[a] - 2 ? this->Dims[a] - 2 : c;
+      f[a] = p[a] - static_cast<float>(i0[a]);
+    }
+    const std::int16_t* q = quads + 4 * this->Offset(i0[0], i0[1], i0[2]);
+    const float c00 = Lerp(q[0], q[4], f[0]), c10 = Lerp(q[1], q[5], f[0]);
+    const float c01 = Lerp(q[2], q[6], f[0]), c11 = Lerp(q[3], q[7], f[0]);
+    return Lerp(Lerp(c00, c10, f[1]), Lerp(c01, c11, f[1]), f[2]);
+  }
+
   /// Whether values span more than FLT_MAX (e.g. -3e38 next to 3e38), so that the
   /// difference b - a in a linear interpolation would overflow float (and 0 * inf give
   /// NaN): such volumes interpolate halved values and double the result, which is exact
