@@ -11,7 +11,7 @@
 // vtkOpticalModelRayCaster (a step of 1/16 voxel, no early termination) with the
 // renderer's own camera. Run it under xvfb-run -a -s "-screen 0 1024x768x24" if there is
 // no display.
-#include "BenchmarkTransferFunctions.h"
+#include "BenchmarkCommon.h"
 #include "CTHeadScene.h"
 
 #include "vtkCamera.h"
@@ -64,22 +64,11 @@ void Usage()
        "  --onscreen          map the window (default offscreen; X is needed either way)\n";
 }
 
-std::vector<std::string> SplitList(const std::string& s)
-{
-  std::vector<std::string> r;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-  {
-    r.push_back(item);
-  }
-  return r;
-}
-
 /// The numbers of a comma-separated list that are at least `minimum` (others warned about).
 std::vector<double> ParseList(const std::string& s, const char* what, double minimum)
 {
   std::vector<double> r;
-  for (const std::string& item : SplitList(s))
+  for (const std::string& item : voex::SplitList(s))
   {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
@@ -138,7 +127,7 @@ int main(int argc, char* argv[])
   }
   const std::string dataDir = opt.Get("data", voex::DefaultDataDirectory());
   const std::vector<double> distances = ParseList(opt.Get("distances", "1,0.5"), "sample distance", 1e-6);
-  const std::vector<std::string> tfs = SplitList(opt.Get("tfs", "faint,bone,iso"));
+  const std::vector<std::string> tfs = voex::SplitList(opt.Get("tfs", "faint,bone,iso"));
   const std::vector<double> sizes = ParseList(opt.Get("sizes", "512"), "image size", 16);
   const std::vector<double> threadCounts = ParseList(opt.Get("threads", "0"), "thread count", 0);
   const int frames = std::max(opt.GetInt("frames", 15), 10);

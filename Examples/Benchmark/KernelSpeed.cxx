@@ -9,7 +9,7 @@
 // second of process CPU time: on a machine shared with other work the wall time counts
 // the time other processes held the cores, the CPU time does not (it still counts the
 // cache and memory bandwidth they take).
-#include "BenchmarkTransferFunctions.h"
+#include "BenchmarkCommon.h"
 #include "CTHeadScene.h"
 
 #include "vtkCamera.h"
@@ -27,17 +27,6 @@
 
 namespace
 {
-std::vector<std::string> Split(const std::string& s)
-{
-  std::vector<std::string> r;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-  {
-    r.push_back(item);
-  }
-  return r;
-}
-
 void Usage()
 {
   std::cout << "usage: volumeoptics-kernel-speed [options]\n"
@@ -73,12 +62,12 @@ int main(int argc, char* argv[])
   const int size = std::max(opt.GetInt("size", 512), 16);
   const int frames = std::max(opt.GetInt("frames", 7), 1);
   std::vector<int> threadCounts;
-  for (const std::string& t : Split(opt.Get("threads", "1,2")))
+  for (const std::string& t : voex::SplitList(opt.Get("threads", "1,2")))
   {
     threadCounts.push_back(std::max(std::atoi(t.c_str()), 1));
   }
   std::vector<double> distances;
-  for (const std::string& d : Split(opt.Get("distances", "0.125,1")))
+  for (const std::string& d : voex::SplitList(opt.Get("distances", "0.125,1")))
   {
     const double v = std::atof(d.c_str());
     if (v > 0)
@@ -86,7 +75,7 @@ int main(int argc, char* argv[])
       distances.push_back(v);
     }
   }
-  const std::vector<std::string> paths = Split(opt.Get("paths", "simd,portable"));
+  const std::vector<std::string> paths = voex::SplitList(opt.Get("paths", "simd,portable"));
 
   std::cout << "# Kernel speed: CT head, " << size << "x" << size
             << ", emission + absorption, trilinear, EarlyTerminationError 1e-3\n\n"
@@ -97,7 +86,7 @@ int main(int argc, char* argv[])
                "(median) | samples | M samples/s per core (CPU time) | wall speed-up over 1 "
                "thread |\n"
             << "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
-  for (const std::string& tf : Split(opt.Get("tfs", "faint,bone,iso")))
+  for (const std::string& tf : voex::SplitList(opt.Get("tfs", "faint,bone,iso")))
   {
     vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tf);
     if (!property)

@@ -1,5 +1,5 @@
-// The benchmarks' transfer functions on the CT head (shared by volumeoptics-benchmark and
-// volumeoptics-kernel-speed).
+// What volumeoptics-benchmark and volumeoptics-kernel-speed share: the transfer functions
+// on the CT head and the parsing of comma-separated lists.
 #pragma once
 
 #include "CTHeadScene.h"
@@ -9,10 +9,24 @@
 #include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace voex
 {
+
+/// The items of a comma-separated list.
+inline std::vector<std::string> SplitList(const std::string& s)
+{
+  std::vector<std::string> r;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+  {
+    r.push_back(item);
+  }
+  return r;
+}
 
 /// The benchmarks' transfer functions on the CT head (Hounsfield units), all with the
 /// standard colours and ScalarOpacityUnitDistance 1 mm:
