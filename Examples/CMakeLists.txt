@@ -36,6 +36,10 @@ target_link_libraries(volumeoptics-render-models PRIVATE
 add_executable(volumeoptics-benchmark Benchmark/Benchmark.cxx)
 target_link_libraries(volumeoptics-benchmark PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+# Samples per second inside the integrator (window-free ray caster), docs/benchmark.md.
+add_executable(volumeoptics-kernel-speed Benchmark/KernelSpeed.cxx)
+target_link_libraries(volumeoptics-kernel-speed PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
 
 add_executable(volumeoptics-scattering Scattering/Scattering.cxx)
 target_link_libraries(volumeoptics-scattering PRIVATE
@@ -47,6 +51,7 @@ target_compile_definitions(volumeoptics-scattering PRIVATE
 # mappers' OpenGL helpers) in the executables.
 vtk_module_autoinit(
   TARGETS volumeoptics-render-models volumeoptics-benchmark volumeoptics-scattering
+          volumeoptics-kernel-speed
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
           VTK::RenderingCore VTK::IOImage)
 
