@@ -4,4 +4,6 @@ paraview_add_plugin(VolumeOpticsPlugin
   MODULES VolumeOptics::OpticalModelRepresentation
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
   SERVER_MANAGER_XML VolumeOpticsRepresentation.xml
+  REQUIRED_ON_SERVER
+  REQUIRED_ON_CLIENT
   XML_DOCUMENTATION OFF)

@@ -45,3 +45,14 @@ set_tests_properties(
 set_tests_properties(VolumeOptics.Python.OpticalModelPlugin
   PROPERTIES
     LABELS "Python;Plugin;Rendering")
+
+# A pvserver started by the test on a free port renders what a built-in session renders.
+add_test(NAME VolumeOptics.Python.PluginClientServer
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginClientServer.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginClientServer
+  PROPERTIES
+    LABELS "Python;Plugin;Rendering"
+    SKIP_RETURN_CODE 125
+    TIMEOUT 120)

@@ -1,0 +1,96 @@
+"""Client-server test of VolumeOpticsPlugin: a pvserver renders what built-in renders.
+
+Starts `pvserver` (next to this pvpython) on a free port, connects, loads the plugin on
+both sides (the call documented in docs/paraview.md), renders the Wavelet scene of
+plugin_testing with each optical model, then disconnects, renders the same scene in a
+built-in session and compares.
+
+Expected: the same mapper renders the same data on the same camera in both sessions,
+and ParaView sends the server's screenshot to the client losslessly, so the images are
+equal up to the 8-bit rounding of one composite (tolerance 1 level per channel).
+
+Usage: pvpython TestPluginClientServer.py PLUGIN   (under xvfb-run)
+"""
+
+import os
+import subprocess
+import sys
+import time
+
+from paraview import servermanager
+from paraview.simple import Connect, Disconnect, LoadPlugin
+
+import plugin_testing as pt
+
+SIZE = 96
+
+
+def start_server():
+    """Starts pvserver on a free port; returns (process, port) once it accepts."""
+    exe = os.path.join(os.path.dirname(sys.executable), "pvserver")
+    if not os.path.exists(exe):
+        exe = "pvserver"
+    for _ in range(3):  # another process may take the port between pick and bind
+        port = pt.free_port()
+        server = subprocess.Popen([exe, "--server-port=%d" % port], stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, text=True)
+        deadline = time.time() + 60
+        for line in server.stdout:
+            if "Accepting connection" in line:
+                return server, port
+            if time.time() > deadline:
+                break
+        server.kill()
+        server.wait()
+    sys.exit("pvserver did not start")
+
+
+def render_models(plugin, remote):
+    """Loads the plugin as the session needs and renders each model; {model: pixels}."""
+    LoadPlugin(plugin, remote=False, ns=globals())
+    if remote:
+        LoadPlugin(plugin, remote=True, ns=globals())
+    view = pt.render_view(SIZE)
+    _, display = pt.wavelet_scene(view)
+    pt.parallel_camera(view)
+    images = {}
+    for model in pt.MODELS:
+        display.OpticalModel = model
+        view.Background = pt.background_for(model)
+        images[model] = pt.capture(view, "%s-%s" % ("cs" if remote else "builtin",
+                                                     model.replace(" ", "")), SIZE)
+    return images
+
+
+def main():
+    plugin = pt.plugin_path()
+    x_connection = pt.hold_x_connection()  # noqa: F841 (kept open until exit)
+    server, port = start_server()
+    try:
+        Disconnect()
+        Connect("localhost", port)
+        pt.check(servermanager.ActiveConnection.IsRemote(), "connected to pvserver on port %d"
+                 % port)
+        remote_images = render_models(plugin, remote=True)
+        Disconnect()
+    finally:
+        server.terminate()
+        try:
+            server.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            server.kill()
+    Connect()
+    builtin_images = render_models(plugin, remote=False)
+    for model, image in builtin_images.items():
+        background = [255 * c for c in pt.background_for(model)]
+        lit = (abs(image - background).max(axis=2) > 8).mean()
+        pt.check(lit > 0.2, "%s built-in: the volume covers %.0f%% of the view (> 20%%)"
+                 % (model, 100 * lit))
+        diff = abs(remote_images[model] - image).max()
+        pt.check(diff <= 1, "%s: client-server image equals built-in (max diff %d <= 1)"
+                 % (model, diff))
+    pt.finish()
+
+
+if __name__ == "__main__":
+    main()
