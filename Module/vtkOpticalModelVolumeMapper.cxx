@@ -99,6 +99,24 @@ private:
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
 };
 
+namespace
+{
+/// Gives every pixel with light an alpha that survives 8-bit storage and sort-last
+/// compositing (see SetSortLastCompositing): alpha 1/255 where it is below.
+void KeepLightForSortLastCompositing(vo::Image& image)
+{
+  constexpr float smallestAlpha = 1.0f / 255.0f; // one level of an 8-bit alpha channel
+  float* pixel = image.Radiance.data();
+  for (std::size_t i = 0, n = image.Radiance.size() / 4; i < n; ++i, pixel += 4)
+  {
+    if (pixel[3] < smallestAlpha && (pixel[0] > 0.0f || pixel[1] > 0.0f || pixel[2] > 0.0f))
+    {
+      pixel[3] = smallestAlpha;
+    }
+  }
+}
+}
+
 vtkStandardNewMacro(vtkOpticalModelVolumeMapper);
 
 vtkOpticalModelVolumeMapper::vtkOpticalModelVolumeMapper()
@@ -185,6 +203,10 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     return; // the window discards this frame
   }
+  if (this->SortLastCompositing)
+  {
+    KeepLightForSortLastCompositing(*this->Frame);
+  }
   this->Display->Draw(ren, *this->Frame);
 }
 
@@ -214,6 +236,7 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   vtkOpticalModelRenderCore::PrintParameters(vtkOpticalModelParameters::Of(this), os, indent);
   os << indent << "AutoAdjustSampleDistances: " << (this->AutoAdjustSampleDistances ? "On" : "Off")
      << " (interactive factor " << this->InteractiveSampleDistanceFactor << ")\n";
+  os << indent << "SortLastCompositing: " << (this->SortLastCompositing ? "On" : "Off") << "\n";
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";
 }

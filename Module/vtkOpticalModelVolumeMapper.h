@@ -203,6 +203,21 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   ///@}
 
+  ///@{
+  /**
+   * Whether the image drawn is composited afterwards with other processes' images by
+   * sort-last compositing (IceT in ParaView's parallel and client-server rendering;
+   * default off). Such compositing treats pixels of alpha 0 as empty, and an 8-bit
+   * framebuffer stores alphas below 1/510 as 0, which would drop emission-only light
+   * (alpha 0 by definition) and faint emission-absorption light. When on, every pixel
+   * with light and an alpha below 1/255 is drawn with alpha 1/255: what lies behind it,
+   * in this image or composited later, is dimmed by at most 1/255 of its value.
+   */
+  vtkSetMacro(SortLastCompositing, bool);
+  vtkGetMacro(SortLastCompositing, bool);
+  vtkBooleanMacro(SortLastCompositing, bool);
+  ///@}
+
   /** Ray segments integrated in the last render (for ns/sample measurements). */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -236,6 +251,7 @@ protected:
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
+  bool SortLastCompositing = false;
   vtkIdType LastNumberOfSamples = 0;
 
 private:

@@ -11,10 +11,11 @@
       <Documentation short_help="Volume rendering with N. Max's optical models.">
         Volume rendering of image data by CPU ray casting with a selectable optical
         model (N. Max, "Optical Models for Direct Volume Rendering", 1995). The colour
-        and opacity transfer functions, the scalar opacity unit distance and the
-        interpolation type are those of the Volume representation. Shading, gradient
-        opacity, blend modes other than composite, cropping and 2D transfer functions
-        are not supported by this mapper and are ignored.
+        and opacity transfer functions, the scalar opacity unit distance, the
+        interpolation type, the blend mode (with its isosurfaces and slice plane) and
+        cropping act as in the Volume representation. Shading, gradient opacity, 2D
+        transfer functions and a separate opacity array are not supported: the mapper
+        warns and renders without them.
       </Documentation>
 
       <IntVectorProperty name="OpticalModel"
@@ -79,6 +80,99 @@
           termination).
         </Documentation>
       </DoubleVectorProperty>
+
+      <IntVectorProperty name="Traversal"
+                         label="Traversal"
+                         command="SetTraversal"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Equidistant" />
+          <Entry value="1" text="Voxel Walk" />
+          <Entry value="2" text="Cell Walk" />
+        </EnumerationDomain>
+        <Documentation>
+          How each ray is cut into pieces. Equidistant: Sample Distance apart, anchored at
+          the eye. Voxel Walk: every voxel once, weighted by the length of the ray in its
+          cell. Cell Walk: every cell once, between exact entry and exit points.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Quadrature"
+                         label="Quadrature"
+                         command="SetQuadrature"
+                         number_of_elements="1"
+                         default_values="1"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Riemann" />
+          <Entry value="1" text="Midpoint" />
+          <Entry value="2" text="Trapezoid" />
+          <Entry value="3" text="Analytic" />
+        </EnumerationDomain>
+        <Documentation>
+          Where each piece's medium is taken. Riemann: at the piece's start (first order,
+          standard compositing). Midpoint (default) and Trapezoid: second order.
+          Analytic: the field linear between the ends, integrated exactly.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Jitter"
+                         label="Jitter"
+                         command="SetJitter"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Shift every ray's samples by a reproducible pseudo-random fraction of a step
+          (Equidistant only): trades wood-grain artefacts for noise.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="JitterSeed"
+                         label="Jitter Seed"
+                         command="SetJitterSeed"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>Seed of the jitter's pseudo-random shifts.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Jitter" value="1" />
+        </Hints>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="AutoAdjustSampleDistances"
+                         label="Coarser Sampling While Interacting"
+                         command="SetAutoAdjustSampleDistances"
+                         number_of_elements="1"
+                         default_values="1"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          While the view is being interacted with, multiply the sample distance by the
+          Interactive Sample Distance Factor. Still renders are not affected.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="InteractiveSampleDistanceFactor"
+                            label="Interactive Sample Distance Factor"
+                            command="SetInteractiveSampleDistanceFactor"
+                            number_of_elements="1"
+                            default_values="2"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1" max="64" />
+        <Documentation>Factor on the sample distance during interaction (1 to 64).</Documentation>
+      </DoubleVectorProperty>
+
+
+      <!-- Settings being added by other work (each: a property here, then a line in the
+           "Optical Model" group below): TargetError, ShadowsMethod, SamplesPerPixel,
+           ProgressiveRefinement; the scattering models and Auto go into OpticalModel's
+           EnumerationDomain. -->
       <!-- End of OpticalModelVolumeRepresentation -->
     </RepresentationProxy>
 
@@ -99,11 +193,35 @@
           <Exception name="Visibility" />
         </ShareProperties>
         <ExposedProperties>
+          <!-- Shown only for "Optical Model Volume". ParaView's own "Volume Rendering"
+               group is shown only for Volume and NVIDIA IndeX, so the base proxy's
+               settings this mapper honours are exposed again here, from this subproxy,
+               under names prefixed "OpticalModel" (an exposed name must be unique).
+               Changes of the Volume representation's values reach this subproxy
+               (ShareProperties); changes made here stay here. -->
           <PropertyGroup label="Optical Model">
             <Property name="OpticalModel" />
             <Property name="SampleDistance" />
+            <Property name="ScalarOpacityUnitDistance"
+                      exposed_name="OpticalModelScalarOpacityUnitDistance" />
+            <Property name="BlendMode" exposed_name="OpticalModelBlendMode" />
+            <Property name="IsosurfaceValues" exposed_name="OpticalModelIsosurfaceValues" />
+            <Property name="SliceFunction" exposed_name="OpticalModelSliceFunction" />
+            <Property name="InterpolationType" exposed_name="OpticalModelInterpolationType"
+                      panel_visibility="advanced" />
+            <Property name="Traversal" />
+            <Property name="Quadrature" />
             <Property name="CompositingOrder" />
             <Property name="EarlyTerminationError" />
+            <Property name="Jitter" />
+            <Property name="JitterSeed" />
+            <Property name="AutoAdjustSampleDistances" />
+            <Property name="InteractiveSampleDistanceFactor" />
+            <Property name="UseCropping" exposed_name="OpticalModelUseCropping" />
+            <Property name="CroppingOrigin" exposed_name="OpticalModelCroppingOrigin"
+                      panel_visibility="advanced" />
+            <Property name="CroppingScale" exposed_name="OpticalModelCroppingScale"
+                      panel_visibility="advanced" />
             <Hints>
               <PropertyWidgetDecorator type="GenericDecorator"
                                        mode="visibility"

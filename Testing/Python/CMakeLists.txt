@@ -56,3 +56,20 @@ set_tests_properties(VolumeOptics.Python.PluginClientServer
     LABELS "Python;Plugin;Rendering"
     SKIP_RETURN_CODE 125
     TIMEOUT 120)
+
+# The "Optical Model" panel group: every property reaches the mapper.
+add_test(NAME VolumeOptics.Python.PluginPanel
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginPanel.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+# mpiexec -n 1, 2, 3 pvbatch: every optical model composites to the 1-rank image.
+add_test(NAME VolumeOptics.Python.PluginParallel
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginParallel.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
+  PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath}"
+    LABELS "Python;Plugin;Rendering"
+    SKIP_RETURN_CODE 125
+    TIMEOUT 300)

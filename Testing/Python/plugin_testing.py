@@ -43,9 +43,11 @@ def finish():
     shutil.rmtree(TEMP_DIR, ignore_errors=True)
     if FAILURES:
         print("%d check(s) failed" % len(FAILURES))
-        sys.exit(1)
-    print("all checks passed")
-    sys.exit(0)
+    else:
+        print("all checks passed")
+    sys.stdout.flush()
+    # os._exit: ParaView 5.11's interpreter teardown with views alive crashes now and then.
+    os._exit(1 if FAILURES else 0)
 
 
 def plugin_path(argv=None):
@@ -142,7 +144,7 @@ def parallel_camera(view, direction=(0.0, 0.0, -1.0), distance=40.0):
     view.CameraFocalPoint = [0.0, 0.0, 0.0]
     view.CameraViewUp = [0.0, 1.0, 0.0] if abs(direction[1]) < 0.9 else [0.0, 0.0, 1.0]
     view.CameraParallelProjection = 1
-    view.CameraParallelScale = 12.0
+    view.CameraParallelScale = 12.1  # the volume's sides fall inside pixels, not on their edges
 
 
 def render_view(size, background=(0.0, 0.0, 0.0)):

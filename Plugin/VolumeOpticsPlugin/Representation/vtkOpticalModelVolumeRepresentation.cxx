@@ -1,7 +1,10 @@
 #include "vtkOpticalModelVolumeRepresentation.h"
 
+#include "vtkColorTransferFunction.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
+#include "vtkPVRenderView.h"
+#include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkOpticalModelVolumeRepresentation);
 
@@ -23,47 +26,50 @@ vtkOpticalModelVolumeMapper* vtkOpticalModelVolumeRepresentation::GetOpticalMode
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetOpticalModel(int model)
-{
-  this->GetOpticalModelMapper()->SetOpticalModel(model);
-}
+// Each setting is a setter that writes the mapper and a getter that reads it.
+#define vtkOpticalModelForwardMacro(name, type)                                                \
+  void vtkOpticalModelVolumeRepresentation::Set##name(type value)                              \
+  {                                                                                            \
+    this->GetOpticalModelMapper()->Set##name(value);                                           \
+  }                                                                                            \
+  type vtkOpticalModelVolumeRepresentation::Get##name()                                        \
+  {                                                                                            \
+    return this->GetOpticalModelMapper()->Get##name();                                         \
+  }
 
-int vtkOpticalModelVolumeRepresentation::GetOpticalModel()
-{
-  return this->GetOpticalModelMapper()->GetOpticalModel();
-}
-
-//------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetCompositingOrder(int order)
-{
-  this->GetOpticalModelMapper()->SetCompositingOrder(order);
-}
-
-int vtkOpticalModelVolumeRepresentation::GetCompositingOrder()
-{
-  return this->GetOpticalModelMapper()->GetCompositingOrder();
-}
-
-//------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetSampleDistance(double distance)
-{
-  this->GetOpticalModelMapper()->SetSampleDistance(distance);
-}
-
-double vtkOpticalModelVolumeRepresentation::GetSampleDistance()
-{
-  return this->GetOpticalModelMapper()->GetSampleDistance();
-}
+vtkOpticalModelForwardMacro(OpticalModel, int);
+vtkOpticalModelForwardMacro(CompositingOrder, int);
+vtkOpticalModelForwardMacro(SampleDistance, double);
+vtkOpticalModelForwardMacro(EarlyTerminationError, double);
+vtkOpticalModelForwardMacro(Traversal, int);
+vtkOpticalModelForwardMacro(Quadrature, int);
+vtkOpticalModelForwardMacro(Jitter, bool);
+vtkOpticalModelForwardMacro(JitterSeed, int);
+vtkOpticalModelForwardMacro(AutoAdjustSampleDistances, bool);
+vtkOpticalModelForwardMacro(InteractiveSampleDistanceFactor, double);
+#undef vtkOpticalModelForwardMacro
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetEarlyTerminationError(double error)
+void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
 {
-  this->GetOpticalModelMapper()->SetEarlyTerminationError(error);
-}
+  this->Superclass::UpdateMapperParameters();
+  vtkOpticalModelVolumeMapper* mapper = this->GetOpticalModelMapper();
 
-double vtkOpticalModelVolumeRepresentation::GetEarlyTerminationError()
-{
-  return this->GetOpticalModelMapper()->GetEarlyTerminationError();
+  // The superclass sets these on vtkSmartVolumeMapper / vtkMultiBlockVolumeMapper only.
+  // vtkScalarsToColors' MAGNITUDE (0) and COMPONENT (1) are the mapper's VectorModes;
+  // without independent components (Map Scalars off) ParaView reads component 0 as the
+  // superclass does.
+  vtkColorTransferFunction* colors = this->Property->GetRGBTransferFunction(0);
+  const bool independent = this->Property->GetIndependentComponents() != 0;
+  const int mode = independent && colors ? colors->GetVectorMode() : vtkScalarsToColors::COMPONENT;
+  mapper->SetVectorMode(mode == vtkScalarsToColors::MAGNITUDE
+      ? vtkOpticalModelVolumeMapper::MAGNITUDE
+      : vtkOpticalModelVolumeMapper::COMPONENT);
+  mapper->SetVectorComponent(independent && colors ? colors->GetVectorComponent() : 0);
+
+  // IceT composites this process's image with the others' (parallel or client-server).
+  auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
+  mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
 }
 
 //------------------------------------------------------------------------------

@@ -8,10 +8,13 @@
  * the outline shown on ranks without data, ordered compositing) is the superclass's.
  * The mapper's settings are forwarded: the setters write the mapper, the getters read it.
  *
- * The superclass's forwards to vtkSmartVolumeMapper / vtkMultiBlockVolumeMapper
- * (render mode, vector mode, 2D transfer functions, partitioned data sets) do not
- * apply to this mapper and are ignored; see vtkOpticalModelVolumeMapper for what it
- * renders (single-component point or cell scalars of vtkImageData, no shading).
+ * Before each render it also gives the mapper what the superclass gives its own mappers
+ * only: the colour map's vector mode and component (magnitude or one component of a
+ * vector array), and whether the view composites the image sort-last (IceT), which the
+ * mapper needs to keep emission-only light from being dropped as empty pixels.
+ *
+ * Partitioned data sets are not rendered (the superclass warns); see
+ * vtkOpticalModelVolumeMapper for what the mapper renders.
  *
  * @sa vtkOpticalModelVolumeMapper vtkImageVolumeRepresentation
  */
@@ -41,6 +44,18 @@ public:
   double GetSampleDistance();
   void SetEarlyTerminationError(double error);
   double GetEarlyTerminationError();
+  void SetTraversal(int traversal);
+  int GetTraversal();
+  void SetQuadrature(int quadrature);
+  int GetQuadrature();
+  void SetJitter(bool jitter);
+  bool GetJitter();
+  void SetJitterSeed(int seed);
+  int GetJitterSeed();
+  void SetAutoAdjustSampleDistances(bool adjust);
+  bool GetAutoAdjustSampleDistances();
+  void SetInteractiveSampleDistanceFactor(double factor);
+  double GetInteractiveSampleDistanceFactor();
   ///@}
 
   /** The mapper this representation renders with (never null). */
@@ -49,6 +64,9 @@ public:
 protected:
   vtkOpticalModelVolumeRepresentation();
   ~vtkOpticalModelVolumeRepresentation() override;
+
+  /** The superclass's update, then what it gives only its own mappers (see above). */
+  void UpdateMapperParameters() override;
 
 private:
   vtkOpticalModelVolumeRepresentation(const vtkOpticalModelVolumeRepresentation&) = delete;

@@ -1,0 +1,110 @@
+"""Sort-last parallel test of VolumeOpticsPlugin: 2 and 3 ranks render what 1 rank does.
+
+Driver (pvpython): TestPluginParallel.py PLUGIN
+  runs `mpiexec -n K pvbatch TestPluginParallel.py PLUGIN --render DIR` for K = 1, 2, 3
+  and compares the images of every optical model with the 1-rank ones.
+Renderer (pvbatch, every rank): renders the Wavelet scene of plugin_testing with each
+  optical model into DIR/<model>.png.
+
+ParaView splits the Wavelet between ranks along z; each rank ray casts its piece, and
+IceT composites the pieces front to back with the over operator on premultiplied
+8-bit RGBA. The camera looks down z with the eye plane at an integer distance, so the
+piece boundaries lie on every ray's sample lattice and each rank integrates exactly the
+samples 1 rank integrates on its part of the ray (see plugin_testing.parallel_camera).
+
+Tolerance, in 8-bit levels per channel, for K ranks:
+- each rank's image is rounded to 8 bits before compositing (<= 0.5 each), IceT rounds
+  each of its K - 1 over operations (<= 0.5 each), the 1-rank image is rounded once
+  (<= 0.5): K/2 + (K-1)/2 + 1/2 = K levels;
+- a pixel with light and an alpha below one 8-bit level is sent with alpha = 1/255
+  (vtkOpticalModelVolumeMapper::SortLastCompositing: IceT drops alpha-0 pixels), so the
+  light of every piece behind it is scaled by 1 - 1/255 instead of 1: the light behind a
+  piece is <= 1, and with 3 ranks two pieces can be in front of the last one: up to
+  K - 1 levels more.
+Total 2K - 1: 3 levels for 2 ranks, 5 for 3. The test also checks that the images are
+not empty (so black-on-black cannot pass) and reports the largest difference measured.
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import plugin_testing as pt
+
+SIZE = 96
+
+
+def render(plugin, out):
+    from paraview.simple import LoadPlugin
+    LoadPlugin(plugin, remote=False, ns=globals())
+    view = pt.render_view(SIZE)
+    _, display = pt.wavelet_scene(view)
+    pt.parallel_camera(view)
+    for model in pt.MODELS:
+        display.OpticalModel = model
+        view.Background = pt.background_for(model)
+        pt.capture(view, model.replace(" ", ""), SIZE)
+
+
+def run_ranks(plugin, ranks, out):
+    exe_dir = os.path.dirname(sys.executable)
+    pvbatch = os.path.join(exe_dir, "pvbatch")
+    if not os.path.exists(pvbatch):
+        pvbatch = "pvbatch"
+    mpiexec = os.environ.get("MPIEXEC", "mpiexec")
+    command = [mpiexec, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), pvbatch,
+               os.path.abspath(__file__), plugin, "--render", out]
+    # pvpython runs as an MPI singleton: its OMPI_/PMIX_ variables would make mpiexec
+    # think it is nested in a job.
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    env["VOLUMEOPTICS_TEST_OUTPUT"] = out
+    result = subprocess.run(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, timeout=240)
+    if result.returncode != 0:
+        print(result.stdout[-3000:])
+    pt.check(result.returncode == 0, "mpiexec -n %d pvbatch exits with 0 (got %d)"
+             % (ranks, result.returncode))
+
+
+def main():
+    if "--render" in sys.argv:
+        # No sys.exit() here: pvbatch crashes when a script exits with views alive.
+        render(sys.argv[1], sys.argv[sys.argv.index("--render") + 1])
+        return
+    plugin = pt.plugin_path()
+    root = tempfile.mkdtemp(prefix="TestPluginParallel-")
+    keep = os.environ.get("VOLUMEOPTICS_TEST_OUTPUT")
+    try:
+        images = {}
+        for ranks in (1, 2, 3):
+            out = os.path.join(keep or root, "ranks%d" % ranks)
+            os.makedirs(out, exist_ok=True)
+            run_ranks(plugin, ranks, out)
+            images[ranks] = {m: pt.read_png(os.path.join(out, m.replace(" ", "") + ".png"))
+                             for m in pt.MODELS
+                             if os.path.exists(os.path.join(out, m.replace(" ", "") + ".png"))}
+        for model in pt.MODELS:
+            one = images[1].get(model)
+            if not pt.check(one is not None, "%s: 1-rank image written" % model):
+                continue
+            background = [255 * c for c in pt.background_for(model)]
+            lit = (abs(one - background).max(axis=2) > 8).mean()
+            pt.check(lit > 0.2, "%s, 1 rank: the volume covers %.0f%% of the view (> 20%%)"
+                     % (model, 100 * lit))
+            for ranks in (2, 3):
+                other = images[ranks].get(model)
+                if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):
+                    continue
+                diff = abs(other - one).max()
+                bound = 2 * ranks - 1
+                pt.check(diff <= bound, "%s: %d ranks vs 1, max diff %d <= %d levels"
+                         % (model, ranks, diff, bound))
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    pt.finish()
+
+
+if __name__ == "__main__":
+    main()
