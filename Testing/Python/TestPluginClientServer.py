@@ -52,7 +52,8 @@ def render_models(plugin, remote):
         LoadPlugin(plugin, remote=True, ns=globals())
     view = pt.render_view(SIZE)
     _, display = pt.wavelet_scene(view)
-    pt.parallel_camera(view)
+    pt.exact_per_cell(display)
+    pt.front_camera(view)
     images = {}
     for model in pt.MODELS:
         display.OpticalModel = model

@@ -6,11 +6,16 @@ Driver (pvpython): TestPluginParallel.py PLUGIN
 Renderer (pvbatch, every rank): renders the Wavelet scene of plugin_testing with each
   optical model into DIR/<model>.png.
 
-ParaView splits the Wavelet between ranks along z; each rank ray casts its piece, and
-IceT composites the pieces front to back with the over operator on premultiplied
-8-bit RGBA. The camera looks down z with the eye plane at an integer distance, so the
-piece boundaries lie on every ray's sample lattice and each rank integrates exactly the
-samples 1 rank integrates on its part of the ray (see plugin_testing.parallel_camera).
+ParaView splits the Wavelet between ranks along z on cell faces; each rank ray casts
+its piece, and IceT composites the pieces front to back with the over operator on
+premultiplied 8-bit RGBA. The mapper walks cells with analytic quadrature, so each rank
+integrates exactly the cells 1 rank integrates on its part of every ray
+(plugin_testing.exact_per_cell).
+
+Emission only is rendered with a 4x larger Scalar Opacity Unit Distance (a quarter of
+the light) so that no channel reaches 255: IceT's 8-bit over operator does not
+saturate, and light of several pieces that sums past 255 wraps around (a known
+limitation, docs/paraview.md). The test checks that precondition.
 
 Tolerance, in 8-bit levels per channel, for K ranks:
 - each rank's image is rounded to 8 bits before compositing (<= 0.5 each), IceT rounds
@@ -41,10 +46,12 @@ def render(plugin, out):
     LoadPlugin(plugin, remote=False, ns=globals())
     view = pt.render_view(SIZE)
     _, display = pt.wavelet_scene(view)
-    pt.parallel_camera(view)
+    pt.exact_per_cell(display)
+    pt.front_camera(view)
     for model in pt.MODELS:
         display.OpticalModel = model
         view.Background = pt.background_for(model)
+        display.ScalarOpacityUnitDistance = 8.0 if model == "Emission Only" else 2.0
         pt.capture(view, model.replace(" ", ""), SIZE)
 
 
@@ -93,6 +100,9 @@ def main():
             lit = (abs(one - background).max(axis=2) > 8).mean()
             pt.check(lit > 0.2, "%s, 1 rank: the volume covers %.0f%% of the view (> 20%%)"
                      % (model, 100 * lit))
+            if model == "Emission Only":  # the only model whose light exceeds its alpha
+                pt.check(one.max() < 255, "%s, 1 rank: no channel saturates (max %d)"
+                         % (model, one.max()))
             for ranks in (2, 3):
                 other = images[ranks].get(model)
                 if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):

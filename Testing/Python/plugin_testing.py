@@ -113,8 +113,7 @@ def capture(view, name, size):
 def wavelet_scene(view, source=None):
     """Shows `source` (default: a new Wavelet) in `view` as "Optical Model Volume".
 
-    Returns (source, display). The camera looks down -z with a parallel projection
-    through the whole volume; see parallel_camera().
+    Returns (source, display).
     """
     source = source or Wavelet()
     lo, hi = 37.35310363769531, 276.8288269042969  # RTData's range on the default Wavelet
@@ -132,19 +131,29 @@ def wavelet_scene(view, source=None):
     return source, display
 
 
-def parallel_camera(view, direction=(0.0, 0.0, -1.0), distance=40.0):
-    """Parallel projection along `direction` at `distance` from the volume's centre.
+def front_camera(view):
+    """A perspective camera looking down -z at the whole volume (ParaView's reset camera).
 
-    The mapper anchors its sample lattice at the eye plane: with the eye 40 units from
-    the centre (an integer) and SampleDistance 0.5, every plane z = integer, where
-    ParaView splits a Wavelet between ranks, lies on the lattice of every ray.
+    (A parallel projection set through the view's properties is not used by pvserver or
+    by the ranks of pvbatch in ParaView 5.11: their images are perspective. The tests
+    therefore compare perspective images.)
     """
     Render(view)  # paraview.simple resets the camera on a view's first render: do it now
-    view.CameraPosition = [-distance * c for c in direction]
+    view.CameraPosition = [0.0, 0.0, 70.0]
     view.CameraFocalPoint = [0.0, 0.0, 0.0]
-    view.CameraViewUp = [0.0, 1.0, 0.0] if abs(direction[1]) < 0.9 else [0.0, 0.0, 1.0]
-    view.CameraParallelProjection = 1
-    view.CameraParallelScale = 12.1  # the volume's sides fall inside pixels, not on their edges
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.CameraViewAngle = 30.0
+    view.CameraParallelProjection = 0
+
+
+def exact_per_cell(display):
+    """Cell Walk with Analytic quadrature: every cell is integrated exactly between the
+    ray's entry and exit points on its faces. ParaView splits image data between ranks
+    on cell faces, so a rank integrates exactly the cells 1 rank integrates on its part
+    of the ray, whatever the camera: images differ only by rounding.
+    """
+    display.Traversal = "Cell Walk"
+    display.Quadrature = "Analytic"
 
 
 def render_view(size, background=(0.0, 0.0, 0.0)):
