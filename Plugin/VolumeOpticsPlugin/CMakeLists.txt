@@ -1,9 +1,10 @@
 # Entered by paraview_plugin_build() in ../CMakeLists.txt.
 paraview_add_plugin(VolumeOpticsPlugin
   VERSION "${PROJECT_VERSION}"
-  MODULES VolumeOptics::OpticalModelRepresentation
+  # VolumeOptics::VolumeOptics for the client-server wrapping of the Levoy filters.
+  MODULES VolumeOptics::OpticalModelRepresentation VolumeOptics::VolumeOptics
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
-  SERVER_MANAGER_XML VolumeOpticsRepresentation.xml
+  SERVER_MANAGER_XML VolumeOpticsRepresentation.xml VolumeOpticsFilters.xml
   REQUIRED_ON_SERVER
   REQUIRED_ON_CLIENT
   XML_DOCUMENTATION OFF)

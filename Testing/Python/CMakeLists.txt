@@ -67,7 +67,13 @@ add_test(NAME VolumeOptics.Python.PluginParallel
   COMMAND "${volumeoptics_pvpython}"
           "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginParallel.py"
           "$<TARGET_FILE:VolumeOpticsPlugin>")
+# The Levoy filters: same arrays as the module's classes, renderable with the representation.
+add_test(NAME VolumeOptics.Python.PluginFilters
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginFilters.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
 set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
+  VolumeOptics.Python.PluginFilters
   PROPERTIES
     ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath}"
     LABELS "Python;Plugin;Rendering"
