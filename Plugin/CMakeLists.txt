@@ -34,8 +34,9 @@ paraview_plugin_build(
 # Tests find the plugin as $<TARGET_FILE:VolumeOpticsPlugin>.
 
 # Python wrapping of VolumeOptics::VolumeOptics against ParaView's VTK: the package
-# `volumeoptics` (from volumeoptics import vtkOpticalModelVolumeMapper), importable in
-# pvpython once its directory is on PYTHONPATH. The plugin itself does not need it.
+# `volumeoptics` (from volumeoptics import vtkOpticalModelVolumeMapper). The plugin
+# embeds the package's __init__.py (PYTHON_MODULES), which finds the compiled module
+# relative to the plugin's library: `import volumeoptics` works after LoadPlugin.
 option(VOLUMEOPTICS_WRAP_PYTHON "Wrap the VolumeOptics module for ParaView's Python" ON)
 if (VOLUMEOPTICS_WRAP_PYTHON AND TARGET VTK::WrapPython AND TARGET VTK::Python)
   vtk_module_python_default_destination(volumeoptics_python_destination)
@@ -51,7 +52,7 @@ if (VOLUMEOPTICS_WRAP_PYTHON AND TARGET VTK::WrapPython AND TARGET VTK::Python)
 
   set(volumeoptics_python_package_dir
     "${CMAKE_BINARY_DIR}/${volumeoptics_python_destination}/volumeoptics")
-  configure_file(Python/volumeoptics/__init__.py
+  configure_file(VolumeOpticsPlugin/volumeoptics/__init__.py
     "${volumeoptics_python_package_dir}/__init__.py" COPYONLY)
   install(FILES "${volumeoptics_python_package_dir}/__init__.py"
     DESTINATION "${volumeoptics_python_destination}/volumeoptics"

@@ -5,6 +5,8 @@ paraview_add_plugin(VolumeOpticsPlugin
   MODULES VolumeOptics::OpticalModelRepresentation VolumeOptics::VolumeOptics
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
   SERVER_MANAGER_XML VolumeOpticsRepresentation.xml VolumeOpticsFilters.xml
+  # `import volumeoptics` after LoadPlugin (it finds the compiled module, see there).
+  PYTHON_MODULES volumeoptics/__init__.py
   REQUIRED_ON_SERVER
   REQUIRED_ON_CLIENT
   XML_DOCUMENTATION OFF)

@@ -79,3 +79,13 @@ set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginP
     LABELS "Python;Plugin;Rendering"
     SKIP_RETURN_CODE 125
     TIMEOUT 300)
+
+# `import volumeoptics` after LoadPlugin with PYTHONPATH cleared.
+add_test(NAME VolumeOptics.Python.PluginPythonImport
+  COMMAND "${CMAKE_COMMAND}" -E env --unset=PYTHONPATH "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginPythonImport.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginPythonImport
+  PROPERTIES
+    LABELS "Python;Plugin"
+    TIMEOUT 120)
