@@ -72,8 +72,13 @@ add_test(NAME VolumeOptics.Python.PluginFilters
   COMMAND "${volumeoptics_pvpython}"
           "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginFilters.py"
           "$<TARGET_FILE:VolumeOpticsPlugin>")
+# Cell data, vector arrays by magnitude and component, Use Separate Opacity Array.
+add_test(NAME VolumeOptics.Python.PluginInputs
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginInputs.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
 set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
-  VolumeOptics.Python.PluginFilters
+  VolumeOptics.Python.PluginFilters VolumeOptics.Python.PluginInputs
   PROPERTIES
     ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath}"
     LABELS "Python;Plugin;Rendering"

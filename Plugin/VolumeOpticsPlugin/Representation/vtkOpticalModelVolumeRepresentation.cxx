@@ -1,6 +1,8 @@
 #include "vtkOpticalModelVolumeRepresentation.h"
 
 #include "vtkColorTransferFunction.h"
+#include "vtkDataObject.h"
+#include "vtkInformation.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPVRenderView.h"
@@ -67,9 +69,41 @@ void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
       : vtkOpticalModelVolumeMapper::COMPONENT);
   mapper->SetVectorComponent(independent && colors ? colors->GetVectorComponent() : 0);
 
+  this->WarnAboutSeparateOpacityArray();
+
   // IceT composites this process's image with the others' (parallel or client-server).
   auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
   mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::WarnAboutSeparateOpacityArray()
+{
+  // The superclass appends the opacity array to the colour array as a second component
+  // (dependent components); the mapper classifies one scalar, component 0 of that
+  // array, through both transfer functions (see UpdateMapperParameters).
+  std::string message;
+  if (this->UseSeparateOpacityArray)
+  {
+    const char* colors = nullptr;
+    if (vtkInformation* info = this->GetInputArrayInformation(0))
+    {
+      colors = info->Get(vtkDataObject::FIELD_NAME());
+    }
+    message = "Use Separate Opacity Array (opacity array '" + this->OpacityArrayName +
+      "') is not supported by the Optical Model Volume representation: its mapper classifies "
+      "one scalar through both transfer functions, so the opacity is taken from the colour "
+      "array '" +
+      std::string(colors ? colors : "") + "' instead.";
+  }
+  if (message != this->SeparateOpacityWarning)
+  {
+    this->SeparateOpacityWarning = message;
+    if (!message.empty())
+    {
+      vtkWarningMacro(<< message);
+    }
+  }
 }
 
 //------------------------------------------------------------------------------

@@ -13,7 +13,9 @@
  * vector array), and whether the view composites the image sort-last (IceT), which the
  * mapper needs to keep emission-only light from being dropped as empty pixels.
  *
- * Partitioned data sets are not rendered (the superclass warns); see
+ * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
+ * with a warning naming both arrays. Partitioned data sets are not rendered (the
+ * superclass warns); see
  * vtkOpticalModelVolumeMapper for what the mapper renders.
  *
  * @sa vtkOpticalModelVolumeMapper vtkImageVolumeRepresentation
@@ -23,6 +25,8 @@
 
 #include "VolumeOpticsRepresentationModule.h" // for export macro
 #include "vtkImageVolumeRepresentation.h"
+
+#include <string> // for std::string
 
 class vtkOpticalModelVolumeMapper;
 
@@ -69,6 +73,10 @@ protected:
   void UpdateMapperParameters() override;
 
 private:
+  /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
+  void WarnAboutSeparateOpacityArray();
+  std::string SeparateOpacityWarning; ///< the last warning given ("" for none)
+
   vtkOpticalModelVolumeRepresentation(const vtkOpticalModelVolumeRepresentation&) = delete;
   void operator=(const vtkOpticalModelVolumeRepresentation&) = delete;
 };
