@@ -170,5 +170,133 @@
       </DoubleVectorProperty>
       <Hints><ShowInMenu category="VolumeOptics" /></Hints>
     </SourceProxy>
+
+    <SourceProxy name="OpticalModelRayCaster" class="vtkPVOpticalModelRayCaster"
+                 label="Optical Model Ray Caster">
+      <Documentation short_help="Window-free volume rendering into a Radiance image.">
+        Renders the input volume as the Optical Model Volume representation does, with no
+        render window: the camera and the transfer functions are settings. The output is
+        a 2-D image of Output Size pixels with the point arrays "Radiance" (premultiplied
+        linear RGBA) and "Transmittance" (the fraction of the background seen through
+        the volume): show it in a render view as a Slice coloured by Radiance with Map
+        Scalars off, or in a spreadsheet view.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups"><Group name="sources" /><Group name="filters" /></ProxyGroupDomain>
+        <DataTypeDomain name="input_type"><DataType value="vtkImageData" /></DataTypeDomain>
+        <InputArrayDomain name="input_array" number_of_components="1" />
+        <Documentation>Image data with a one-component point or cell scalar array.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars"
+                            command="SetInputArrayToProcess" number_of_elements="5"
+                            element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties><Property name="Input" function="Input" /></RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The scalar array rendered.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="OpticalModel" label="Optical Model" command="SetOpticalModel"
+                         number_of_elements="1" default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Emission Only" />
+          <Entry value="1" text="Absorption Only" />
+          <Entry value="2" text="Emission and Absorption" />
+        </EnumerationDomain>
+        <Documentation>As the representation's Optical Model.</Documentation>
+      </IntVectorProperty>
+      <ProxyProperty name="ColorTransferFunction" label="Color Transfer Function"
+                     command="SetColorTransferFunction">
+        <ProxyGroupDomain name="groups"><Group name="lookup_tables" /></ProxyGroupDomain>
+        <Documentation>The colour transfer function (required).</Documentation>
+      </ProxyProperty>
+      <ProxyProperty name="ScalarOpacityFunction" label="Scalar Opacity Function"
+                     command="SetScalarOpacityFunction">
+        <ProxyGroupDomain name="groups"><Group name="piecewise_functions" /></ProxyGroupDomain>
+        <Documentation>The opacity transfer function (required).</Documentation>
+      </ProxyProperty>
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance" label="Scalar Opacity Unit Distance"
+                            command="SetScalarOpacityUnitDistance" number_of_elements="1"
+                            default_values="1">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>World length over which the opacity function's value applies.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="InterpolationType" label="Interpolation Type"
+                         command="SetInterpolationType" number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Nearest" />
+          <Entry value="1" text="Linear" />
+        </EnumerationDomain>
+        <Documentation>How the scalar is interpolated between points (as the Volume's).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="OutputSize" label="Output Size" command="SetOutputSize"
+                         number_of_elements="2" default_values="256 256">
+        <IntRangeDomain name="range" min="1 1" />
+        <Documentation>Width and height of the output image in pixels.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraPosition" label="Camera Position"
+                            command="SetCameraPosition" number_of_elements="3"
+                            default_values="0 0 1">
+        <Documentation>The eye, world coordinates.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraFocalPoint" label="Camera Focal Point"
+                            command="SetCameraFocalPoint" number_of_elements="3"
+                            default_values="0 0 0">
+        <Documentation>The point looked at, world coordinates.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraViewUp" label="Camera View Up"
+                            command="SetCameraViewUp" number_of_elements="3"
+                            default_values="0 1 0">
+        <Documentation>The up direction of the image.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CameraViewAngle" label="Camera View Angle"
+                            command="SetCameraViewAngle" number_of_elements="1"
+                            default_values="30">
+        <DoubleRangeDomain name="range" min="0" max="180" />
+        <Documentation>Vertical view angle in degrees (perspective).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="CameraParallelProjection" label="Camera Parallel Projection"
+                         command="SetCameraParallelProjection" number_of_elements="1"
+                         default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>Parallel instead of perspective projection.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CameraParallelScale" label="Camera Parallel Scale"
+                            command="SetCameraParallelScale" number_of_elements="1"
+                            default_values="1" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Half the image height in world units (parallel projection).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SampleDistance" label="Sample Distance"
+                            command="SetSampleDistance" number_of_elements="1" default_values="-1">
+        <DoubleRangeDomain name="range" min="-1" />
+        <Documentation>As the representation's (-1: automatic, half the smallest spacing).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Traversal" label="Traversal" command="SetTraversal"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Equidistant" />
+          <Entry value="1" text="Voxel Walk" />
+          <Entry value="2" text="Cell Walk" />
+        </EnumerationDomain>
+        <Documentation>As the representation's Traversal.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Quadrature" label="Quadrature" command="SetQuadrature"
+                         number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Riemann" />
+          <Entry value="1" text="Midpoint" />
+          <Entry value="2" text="Trapezoid" />
+          <Entry value="3" text="Analytic" />
+        </EnumerationDomain>
+        <Documentation>As the representation's Quadrature.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="EarlyTerminationError" label="Early Termination Error"
+                            command="SetEarlyTerminationError" number_of_elements="1"
+                            default_values="0.001" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1" />
+        <Documentation>As the representation's Early Termination Error.</Documentation>
+      </DoubleVectorProperty>
+      <Hints><ShowInMenu category="VolumeOptics" /></Hints>
+    </SourceProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

@@ -4,14 +4,17 @@ Applies Levoy Classifier and Levoy Shader (category "VolumeOptics") to a Wavelet
 that their outputs equal, value for value, what the module's own classes (imported from
 the `volumeoptics` package) compute on the same image with the same settings, and
 renders the shader's RGBA output with the "Optical Model Volume" representation
-(Map Scalars off: pre-classified colour and opacity), which must light the view.
+(Map Scalars off: pre-classified colour and opacity), which must light the view; and
+runs the Optical Model Ray Caster with the view's camera, whose Radiance must be the
+representation's image of the same scene.
 
 Usage: pvpython TestPluginFilters.py PLUGIN   (under xvfb-run; `volumeoptics` on
 PYTHONPATH)
 """
 
 from paraview import servermanager
-from paraview.simple import (GetColorTransferFunction, LoadPlugin, Render, Show, Wavelet)
+from paraview.simple import (GetColorTransferFunction, Hide, LoadPlugin, Render, Show,
+                             Wavelet)
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import plugin_testing as pt
@@ -77,6 +80,39 @@ def main():
     pixels = pt.capture(view, "levoy", SIZE)
     lit = (pixels.max(axis=2) > 8).mean()
     pt.check(lit > 0.1, "the shaded RGBA volume lights %.0f%% of the view (> 10%%)" % (100 * lit))
+    Hide(shader, view)
+
+    # The ray caster with the view's camera and the representation's transfer functions
+    # gives the image the representation renders over black: Radiance's RGB rounded to
+    # 8 bits (1 level). Both images have their pixel (0, 0) at the lower left.
+    _, display = pt.wavelet_scene(view, wavelet)
+    image = pt.capture(view, "representation", SIZE)
+    caster = OpticalModelRayCaster(Input=wavelet)  # noqa: F821 (defined by LoadPlugin)
+    caster.Scalars = ["POINTS", "RTData"]
+    caster.ColorTransferFunction = display.LookupTable
+    caster.ScalarOpacityFunction = display.ScalarOpacityFunction
+    caster.ScalarOpacityUnitDistance = display.ScalarOpacityUnitDistance
+    caster.InterpolationType = "Linear"
+    caster.SampleDistance = display.SampleDistance
+    caster.OutputSize = [SIZE, SIZE]
+    caster.CameraPosition = view.CameraPosition
+    caster.CameraFocalPoint = view.CameraFocalPoint
+    caster.CameraViewUp = view.CameraViewUp
+    caster.CameraViewAngle = view.CameraViewAngle
+    output = servermanager.Fetch(caster)
+    pt.check(output.GetDimensions()[:2] == (SIZE, SIZE), "the ray caster's image is %s"
+             % (output.GetDimensions(),))
+    radiance = array(output, "Radiance").reshape(SIZE, SIZE, 4)
+    transmittance = array(output, "Transmittance").reshape(SIZE, SIZE)
+    expected = (255 * radiance[:, :, :3].clip(0, 1) + 0.5).astype(int)
+    diff = abs(expected - image).max()
+    pt.check(diff <= 1, "Radiance equals the representation's image (max diff %d <= 1)" % diff)
+    alpha_error = abs(1 - transmittance - radiance[:, :, 3]).max()
+    pt.check(alpha_error < 1e-6, "Transmittance = 1 - Radiance alpha (max error %.2g)"
+             % alpha_error)
+    caster_display = Show(caster, view)
+    caster_display.Representation = "Slice"
+    pt.check(caster_display.Representation == "Slice", "the Radiance image shows as a Slice")
     pt.finish()
 
 

@@ -1,2 +1,2 @@
 vtk_module_add_module(VolumeOptics::OpticalModelRepresentation
-  CLASSES vtkOpticalModelVolumeRepresentation)
+  CLASSES vtkOpticalModelVolumeRepresentation vtkPVOpticalModelRayCaster)
