@@ -77,8 +77,14 @@ add_test(NAME VolumeOptics.Python.PluginInputs
   COMMAND "${volumeoptics_pvpython}"
           "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginInputs.py"
           "$<TARGET_FILE:VolumeOpticsPlugin>")
+# A translucent sphere behind and in front of the volume under ParaView's depth peeling.
+add_test(NAME VolumeOptics.Python.PluginTranslucent
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginTranslucent.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
 set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
   VolumeOptics.Python.PluginFilters VolumeOptics.Python.PluginInputs
+  VolumeOptics.Python.PluginTranslucent
   PROPERTIES
     ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath}"
     LABELS "Python;Plugin;Rendering"

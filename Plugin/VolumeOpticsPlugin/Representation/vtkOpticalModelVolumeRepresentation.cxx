@@ -6,6 +6,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPVRenderView.h"
+#include "vtkRenderer.h"
 #include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkOpticalModelVolumeRepresentation);
@@ -74,6 +75,43 @@ void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
   // IceT composites this process's image with the others' (parallel or client-server).
   auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
   mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
+  this->KeepVolumesOutOfDepthPeeling(view ? view->GetRenderer() : nullptr);
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer)
+{
+  // With DepthPeelingForVolumes, vtkDualDepthPeelingPass calls the volume mapper once per
+  // peel into its own framebuffers; this mapper draws a whole image each time and the
+  // view fills with garbage. Without it the volume is drawn after the translucent
+  // geometry (rays still stop at opaque depth): right for translucent surfaces behind
+  // the volume, while surfaces in front of it are shown behind it.
+  if (!renderer || !renderer->GetUseDepthPeeling() || !renderer->GetUseDepthPeelingForVolumes())
+  {
+    return;
+  }
+  renderer->SetUseDepthPeelingForVolumes(false);
+  this->PeelingRenderer = renderer;
+  if (!this->WarnedAboutDepthPeeling)
+  {
+    this->WarnedAboutDepthPeeling = true;
+    vtkWarningMacro(<< "Depth Peeling For Volumes is not supported by the Optical Model Volume "
+                       "representation: it is turned off in this view while the "
+                       "representation renders. Translucent geometry is drawn before the "
+                       "volume: correct behind the volume, but shown behind it when it is in "
+                       "front.");
+  }
+}
+
+//------------------------------------------------------------------------------
+bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
+{
+  if (this->PeelingRenderer)
+  {
+    this->PeelingRenderer->SetUseDepthPeelingForVolumes(true); // what was turned off above
+    this->PeelingRenderer = nullptr;
+  }
+  return this->Superclass::RemoveFromView(view);
 }
 
 //------------------------------------------------------------------------------

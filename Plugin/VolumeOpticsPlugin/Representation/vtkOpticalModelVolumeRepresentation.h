@@ -13,6 +13,10 @@
  * vector array), and whether the view composites the image sort-last (IceT), which the
  * mapper needs to keep emission-only light from being dropped as empty pixels.
  *
+ * Depth peeling for volumes is not supported: the representation turns it off in its
+ * view (warning once) so that the volume is drawn after the translucent geometry, and
+ * gives it back when removed from the view.
+ *
  * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
  * with a warning naming both arrays. Partitioned data sets are not rendered (the
  * superclass warns); see
@@ -26,9 +30,12 @@
 #include "VolumeOpticsRepresentationModule.h" // for export macro
 #include "vtkImageVolumeRepresentation.h"
 
+#include "vtkWeakPointer.h" // for vtkWeakPointer
+
 #include <string> // for std::string
 
 class vtkOpticalModelVolumeMapper;
+class vtkRenderer;
 
 class VOLUMEOPTICSREPRESENTATION_EXPORT vtkOpticalModelVolumeRepresentation
   : public vtkImageVolumeRepresentation
@@ -72,7 +79,15 @@ protected:
   /** The superclass's update, then what it gives only its own mappers (see above). */
   void UpdateMapperParameters() override;
 
+  /** Gives the view back the depth peeling for volumes this representation turned off. */
+  bool RemoveFromView(vtkView* view) override;
+
 private:
+  /** Turns the view's depth peeling for volumes off (with a warning, once). */
+  void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
+  vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
+  bool WarnedAboutDepthPeeling = false;
+
   /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
   void WarnAboutSeparateOpacityArray();
   std::string SeparateOpacityWarning; ///< the last warning given ("" for none)

@@ -1,0 +1,61 @@
+"""pvpython test: a volume with a translucent sphere, under ParaView's default depth
+peeling (Depth Peeling and Depth Peeling For Volumes on).
+
+The representation turns depth peeling for volumes off in its view (documented fallback,
+docs/paraview.md): the translucent sphere is drawn first, then the volume over it,
+rays stopping at opaque depth only. So with C the volume's image over black, T its
+transmittance (from its images over black and over white) and S the sphere's image
+alone over black, the view must show C + T S, for the sphere behind the volume (which
+is physically right) and in front of it (the fallback's known error: the sphere is
+shown behind the volume), instead of the peeling passes' garbage.
+
+Tolerance 3 levels per channel: C, S and the image are rounded to 8 bits (0.5 each) and
+T comes from two rounded images (error <= 1/255, times S <= 1 level).
+
+Usage: pvpython TestPluginTranslucent.py PLUGIN   (under xvfb-run)
+"""
+
+from paraview.simple import Hide, LoadPlugin, Show, Sphere
+
+import plugin_testing as pt
+
+SIZE = 96
+
+
+def main():
+    plugin = pt.plugin_path()
+    x_connection = pt.hold_x_connection()  # noqa: F841 (kept open until exit)
+    LoadPlugin(plugin, remote=False, ns=globals())
+    view = pt.render_view(SIZE)
+    pt.check(view.DepthPeeling == 1 and view.DepthPeelingForVolumes == 1,
+             "ParaView's defaults: depth peeling on, also for volumes")
+    wavelet, volume = pt.wavelet_scene(view)
+    pt.front_camera(view)
+    C = pt.capture(view, "volume-black", SIZE)
+    view.Background = [1.0, 1.0, 1.0]
+    W = pt.capture(view, "volume-white", SIZE)
+    view.Background = [0.0, 0.0, 0.0]
+    T = (W - C) / 255.0
+    for where, z in (("behind", -14.0), ("in front of", 14.0)):
+        sphere = Sphere(Radius=5.0, Center=[0.0, 0.0, z], ThetaResolution=32, PhiResolution=32)
+        surface = Show(sphere, view)
+        surface.ColorArrayName = ["POINTS", ""]
+        surface.DiffuseColor = [0.2, 0.4, 1.0]
+        surface.Opacity = 0.5
+        Hide(wavelet, view)
+        S = pt.capture(view, "sphere-alone-%d" % z, SIZE)
+        Show(wavelet, view)
+        both = pt.capture(view, "sphere-%s-volume" % where.replace(" ", "-"), SIZE)
+        expected = C + T * S
+        diff = abs(both - expected).max()
+        covered = (S.max(axis=2) > 8).mean()
+        pt.check(covered > 0.02, "the sphere %s the volume covers %.0f%% of the view"
+                 % (where, 100 * covered))
+        pt.check(diff <= 3, "sphere %s the volume: the view is the volume over the sphere "
+                 "(max diff %.1f <= 3 levels)" % (where, diff))
+        Hide(sphere, view)
+    pt.finish()
+
+
+if __name__ == "__main__":
+    main()
