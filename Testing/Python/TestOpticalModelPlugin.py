@@ -20,30 +20,18 @@ Set VOLUMEOPTICS_TEST_OUTPUT=DIR to keep screenshots.
 Needs an X display (run under xvfb-run).
 """
 
-import ctypes
 import math
 import os
 import re
 import shutil
 import sys
-import tempfile
-import time
 
-from paraview.simple import (CreateView, GetColorTransferFunction,
-                             GetOpacityTransferFunction, LoadPlugin, Render,
-                             SaveScreenshot, Show, Wavelet)
-from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkIOImage import vtkPNGReader
+from paraview.simple import CreateView, LoadPlugin, Render, Show, Wavelet
+
+import plugin_testing
+from plugin_testing import FAILURES, check, hold_x_connection
 
 SIZE = 160
-FAILURES = []
-TEMP_DIR = tempfile.mkdtemp(prefix="TestOpticalModelPlugin-")
-
-
-def check(condition, message):
-    print(("ok    " if condition else "FAIL  ") + message)
-    if not condition:
-        FAILURES.append(message)
 
 
 def plugin_path():
@@ -69,19 +57,7 @@ def import_wrapped_mapper():
 
 def capture(view, name):
     """Renders the view through SaveScreenshot; returns (height, width, 3) int pixels."""
-    Render(view)
-    out = os.environ.get("VOLUMEOPTICS_TEST_OUTPUT") or TEMP_DIR
-    os.makedirs(out, exist_ok=True)
-    filename = os.path.join(out, name + ".png")
-    SaveScreenshot(filename, view, ImageResolution=[SIZE, SIZE], TransparentBackground=0)
-    reader = vtkPNGReader()
-    reader.SetFileName(filename)
-    reader.Update()
-    image = reader.GetOutput()
-    width, height, _ = image.GetDimensions()
-    check((width, height) == (SIZE, SIZE), "%s: screenshot is %dx%d" % (name, width, height))
-    pixels = vtk_to_numpy(image.GetPointData().GetScalars())
-    return pixels.reshape(height, width, -1)[:, :, :3].astype(int)
+    return plugin_testing.capture(view, name, SIZE)
 
 
 def centre(pixels, half=4):
@@ -93,29 +69,6 @@ def corners(pixels, n=6):
     return [pixels[:n, :n], pixels[:n, -n:], pixels[-n:, :n], pixels[-n:, -n:]]
 
 
-def hold_x_connection():
-    """Keeps one X connection open for the whole test; returns it (or None).
-
-    Xvfb resets when its last client disconnects (unless started with -noreset), and
-    a connection attempted during the reset fails. ParaView opens and closes a probe
-    window before it opens the view's window, so without this the view's window fails
-    now and then with "bad X server connection". Retries cover a reset in progress.
-    """
-    if not os.environ.get("DISPLAY"):
-        return None
-    try:
-        xlib = ctypes.CDLL("libX11.so.6")
-    except OSError:
-        return None
-    xlib.XOpenDisplay.restype = ctypes.c_void_p
-    for _ in range(50):
-        display = xlib.XOpenDisplay(None)
-        if display:
-            return display
-        time.sleep(0.1)
-    return None
-
-
 def main():
     path = plugin_path()
     x_connection = hold_x_connection()  # noqa: F841 (kept open until exit)
@@ -123,28 +76,16 @@ def main():
     mapper_class = import_wrapped_mapper()
 
     wavelet = Wavelet()  # 21^3 points of RTData in [-10, 10]^3, values ~37..277
-    lo, hi = wavelet.PointData["RTData"].GetRange()
 
     view = CreateView("RenderView")
     view.ViewSize = [SIZE, SIZE]
     view.OrientationAxesVisibility = 0
     view.UseColorPaletteForBackground = 0
 
-    display = Show(wavelet, view)
-    check("Optical Model Volume" in display.Representation.Available,
+    check("Optical Model Volume" in Show(wavelet, view).Representation.Available,
           "'Optical Model Volume' is a representation type of image data")
-    display.Representation = "Optical Model Volume"
-    display.ColorArrayName = ["POINTS", "RTData"]
-
     # Orange-to-yellow colour, opacity rising with the data; the volume is translucent.
-    lut = GetColorTransferFunction("RTData")
-    lut.RGBPoints = [lo, 1.0, 0.3, 0.0, hi, 1.0, 1.0, 0.2]
-    pwf = GetOpacityTransferFunction("RTData")
-    pwf.Points = [lo, 0.0, 0.5, 0.0, hi, 0.15, 0.5, 0.0]
-    display.LookupTable = lut
-    display.ScalarOpacityFunction = pwf
-    display.ScalarOpacityUnitDistance = 2.0
-    display.SampleDistance = 0.5
+    _, display = plugin_testing.wavelet_scene(view, wavelet)
 
     view.ResetCamera()
     Render(view)
@@ -259,4 +200,4 @@ if __name__ == "__main__":
     try:
         main()
     finally:
-        shutil.rmtree(TEMP_DIR, ignore_errors=True)
+        shutil.rmtree(plugin_testing.TEMP_DIR, ignore_errors=True)

@@ -6,6 +6,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPVRenderView.h"
+#include "vtkPropCollection.h"
 #include "vtkRenderer.h"
 #include "vtkVolumeProperty.h"
 
@@ -92,7 +93,18 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRender
   }
   renderer->SetUseDepthPeelingForVolumes(false);
   this->PeelingRenderer = renderer;
-  if (!this->WarnedAboutDepthPeeling)
+  // Without translucent geometry the change makes no difference: say nothing then.
+  bool translucent = false;
+  vtkCollectionSimpleIterator it;
+  vtkPropCollection* props = renderer->GetViewProps();
+  props->InitTraversal(it);
+  while (vtkProp* prop = props->GetNextProp(it))
+  {
+    translucent = translucent ||
+      (prop->GetVisibility() && prop->HasTranslucentPolygonalGeometry() &&
+        prop != this->GetRenderedProp());
+  }
+  if (translucent && !this->WarnedAboutDepthPeeling)
   {
     this->WarnedAboutDepthPeeling = true;
     vtkWarningMacro(<< "Depth Peeling For Volumes is not supported by the Optical Model Volume "
