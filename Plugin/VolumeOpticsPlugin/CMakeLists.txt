@@ -1,7 +1,12 @@
 # Entered by paraview_plugin_build() in ../CMakeLists.txt.
 paraview_add_plugin(VolumeOpticsPlugin
   VERSION "${PROJECT_VERSION}"
-  MODULES VolumeOptics::OpticalModelRepresentation
+  # VolumeOptics::VolumeOptics for the client-server wrapping of the Levoy filters.
+  MODULES VolumeOptics::OpticalModelRepresentation VolumeOptics::VolumeOptics
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
-  SERVER_MANAGER_XML VolumeOpticsRepresentation.xml
+  SERVER_MANAGER_XML VolumeOpticsRepresentation.xml VolumeOpticsFilters.xml
+  # `import volumeoptics` after LoadPlugin (it finds the compiled module, see there).
+  PYTHON_MODULES volumeoptics/__init__.py
+  REQUIRED_ON_SERVER
+  REQUIRED_ON_CLIENT
   XML_DOCUMENTATION OFF)

@@ -45,3 +45,58 @@ set_tests_properties(
 set_tests_properties(VolumeOptics.Python.OpticalModelPlugin
   PROPERTIES
     LABELS "Python;Plugin;Rendering")
+
+# A pvserver started by the test on a free port renders what a built-in session renders.
+add_test(NAME VolumeOptics.Python.PluginClientServer
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginClientServer.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginClientServer
+  PROPERTIES
+    LABELS "Python;Plugin;Rendering"
+    SKIP_RETURN_CODE 125
+    TIMEOUT 120)
+
+# The "Optical Model" panel group: every property reaches the mapper.
+add_test(NAME VolumeOptics.Python.PluginPanel
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginPanel.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+# mpiexec -n 1, 2, 3 pvbatch: every optical model composites to the 1-rank image.
+add_test(NAME VolumeOptics.Python.PluginParallel
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginParallel.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+# The Levoy filters: same arrays as the module's classes, renderable with the representation.
+add_test(NAME VolumeOptics.Python.PluginFilters
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginFilters.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+# Cell data, vector arrays by magnitude and component, Use Separate Opacity Array.
+add_test(NAME VolumeOptics.Python.PluginInputs
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginInputs.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+# A translucent sphere behind and in front of the volume under ParaView's depth peeling.
+add_test(NAME VolumeOptics.Python.PluginTranslucent
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginTranslucent.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
+  VolumeOptics.Python.PluginFilters VolumeOptics.Python.PluginInputs
+  VolumeOptics.Python.PluginTranslucent
+  PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${volumeoptics_pythonpath}"
+    LABELS "Python;Plugin;Rendering"
+    SKIP_RETURN_CODE 125
+    TIMEOUT 300)
+
+# `import volumeoptics` after LoadPlugin with PYTHONPATH cleared.
+add_test(NAME VolumeOptics.Python.PluginPythonImport
+  COMMAND "${CMAKE_COMMAND}" -E env --unset=PYTHONPATH "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginPythonImport.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
+set_tests_properties(VolumeOptics.Python.PluginPythonImport
+  PROPERTIES
+    LABELS "Python;Plugin"
+    TIMEOUT 120)

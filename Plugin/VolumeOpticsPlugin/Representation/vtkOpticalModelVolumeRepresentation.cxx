@@ -1,7 +1,14 @@
 #include "vtkOpticalModelVolumeRepresentation.h"
 
+#include "vtkColorTransferFunction.h"
+#include "vtkDataObject.h"
+#include "vtkInformation.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
+#include "vtkPVRenderView.h"
+#include "vtkPropCollection.h"
+#include "vtkRenderer.h"
+#include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkOpticalModelVolumeRepresentation);
 
@@ -23,47 +30,130 @@ vtkOpticalModelVolumeMapper* vtkOpticalModelVolumeRepresentation::GetOpticalMode
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetOpticalModel(int model)
-{
-  this->GetOpticalModelMapper()->SetOpticalModel(model);
-}
+// Each setting is a setter that writes the mapper and a getter that reads it.
+#define vtkOpticalModelForwardMacro(name, type)                                                \
+  void vtkOpticalModelVolumeRepresentation::Set##name(type value)                              \
+  {                                                                                            \
+    this->GetOpticalModelMapper()->Set##name(value);                                           \
+  }                                                                                            \
+  type vtkOpticalModelVolumeRepresentation::Get##name()                                        \
+  {                                                                                            \
+    return this->GetOpticalModelMapper()->Get##name();                                         \
+  }
 
-int vtkOpticalModelVolumeRepresentation::GetOpticalModel()
+vtkOpticalModelForwardMacro(OpticalModel, int);
+vtkOpticalModelForwardMacro(CompositingOrder, int);
+vtkOpticalModelForwardMacro(SampleDistance, double);
+vtkOpticalModelForwardMacro(EarlyTerminationError, double);
+vtkOpticalModelForwardMacro(Traversal, int);
+vtkOpticalModelForwardMacro(Quadrature, int);
+vtkOpticalModelForwardMacro(Jitter, bool);
+vtkOpticalModelForwardMacro(JitterSeed, int);
+vtkOpticalModelForwardMacro(AutoAdjustSampleDistances, bool);
+vtkOpticalModelForwardMacro(InteractiveSampleDistanceFactor, double);
+#undef vtkOpticalModelForwardMacro
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
 {
-  return this->GetOpticalModelMapper()->GetOpticalModel();
+  this->Superclass::UpdateMapperParameters();
+  vtkOpticalModelVolumeMapper* mapper = this->GetOpticalModelMapper();
+
+  // The superclass sets these on vtkSmartVolumeMapper / vtkMultiBlockVolumeMapper only.
+  // vtkScalarsToColors' MAGNITUDE (0) and COMPONENT (1) are the mapper's VectorModes;
+  // without independent components (Map Scalars off) ParaView reads component 0 as the
+  // superclass does.
+  vtkColorTransferFunction* colors = this->Property->GetRGBTransferFunction(0);
+  const bool independent = this->Property->GetIndependentComponents() != 0;
+  const int mode = independent && colors ? colors->GetVectorMode() : vtkScalarsToColors::COMPONENT;
+  mapper->SetVectorMode(mode == vtkScalarsToColors::MAGNITUDE
+      ? vtkOpticalModelVolumeMapper::MAGNITUDE
+      : vtkOpticalModelVolumeMapper::COMPONENT);
+  mapper->SetVectorComponent(independent && colors ? colors->GetVectorComponent() : 0);
+
+  this->WarnAboutSeparateOpacityArray();
+
+  // IceT composites this process's image with the others' (parallel or client-server).
+  auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
+  mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
+  this->KeepVolumesOutOfDepthPeeling(view ? view->GetRenderer() : nullptr);
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetCompositingOrder(int order)
+void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer)
 {
-  this->GetOpticalModelMapper()->SetCompositingOrder(order);
-}
-
-int vtkOpticalModelVolumeRepresentation::GetCompositingOrder()
-{
-  return this->GetOpticalModelMapper()->GetCompositingOrder();
+  // With DepthPeelingForVolumes, vtkDualDepthPeelingPass calls the volume mapper once per
+  // peel into its own framebuffers; this mapper draws a whole image each time and the
+  // view fills with garbage. Without it the volume is drawn after the translucent
+  // geometry (rays still stop at opaque depth): right for translucent surfaces behind
+  // the volume, while surfaces in front of it are shown behind it.
+  if (!renderer || !renderer->GetUseDepthPeeling() || !renderer->GetUseDepthPeelingForVolumes())
+  {
+    return;
+  }
+  renderer->SetUseDepthPeelingForVolumes(false);
+  this->PeelingRenderer = renderer;
+  // Without translucent geometry the change makes no difference: say nothing then.
+  bool translucent = false;
+  vtkCollectionSimpleIterator it;
+  vtkPropCollection* props = renderer->GetViewProps();
+  props->InitTraversal(it);
+  while (vtkProp* prop = props->GetNextProp(it))
+  {
+    translucent = translucent ||
+      (prop->GetVisibility() && prop->HasTranslucentPolygonalGeometry() &&
+        prop != this->GetRenderedProp());
+  }
+  if (translucent && !this->WarnedAboutDepthPeeling)
+  {
+    this->WarnedAboutDepthPeeling = true;
+    vtkWarningMacro(<< "Depth Peeling For Volumes is not supported by the Optical Model Volume "
+                       "representation: it is turned off in this view while the "
+                       "representation renders. Translucent geometry is drawn before the "
+                       "volume: correct behind the volume, but shown behind it when it is in "
+                       "front.");
+  }
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetSampleDistance(double distance)
+bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
 {
-  this->GetOpticalModelMapper()->SetSampleDistance(distance);
-}
-
-double vtkOpticalModelVolumeRepresentation::GetSampleDistance()
-{
-  return this->GetOpticalModelMapper()->GetSampleDistance();
+  if (this->PeelingRenderer)
+  {
+    this->PeelingRenderer->SetUseDepthPeelingForVolumes(true); // what was turned off above
+    this->PeelingRenderer = nullptr;
+  }
+  return this->Superclass::RemoveFromView(view);
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::SetEarlyTerminationError(double error)
+void vtkOpticalModelVolumeRepresentation::WarnAboutSeparateOpacityArray()
 {
-  this->GetOpticalModelMapper()->SetEarlyTerminationError(error);
-}
-
-double vtkOpticalModelVolumeRepresentation::GetEarlyTerminationError()
-{
-  return this->GetOpticalModelMapper()->GetEarlyTerminationError();
+  // The superclass appends the opacity array to the colour array as a second component
+  // (dependent components); the mapper classifies one scalar, component 0 of that
+  // array, through both transfer functions (see UpdateMapperParameters).
+  std::string message;
+  if (this->UseSeparateOpacityArray)
+  {
+    const char* colors = nullptr;
+    if (vtkInformation* info = this->GetInputArrayInformation(0))
+    {
+      colors = info->Get(vtkDataObject::FIELD_NAME());
+    }
+    message = "Use Separate Opacity Array (opacity array '" + this->OpacityArrayName +
+      "') is not supported by the Optical Model Volume representation: its mapper classifies "
+      "one scalar through both transfer functions, so the opacity is taken from the colour "
+      "array '" +
+      std::string(colors ? colors : "") + "' instead.";
+  }
+  if (message != this->SeparateOpacityWarning)
+  {
+    this->SeparateOpacityWarning = message;
+    if (!message.empty())
+    {
+      vtkWarningMacro(<< message);
+    }
+  }
 }
 
 //------------------------------------------------------------------------------

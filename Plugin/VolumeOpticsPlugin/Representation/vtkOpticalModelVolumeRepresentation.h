@@ -8,10 +8,19 @@
  * the outline shown on ranks without data, ordered compositing) is the superclass's.
  * The mapper's settings are forwarded: the setters write the mapper, the getters read it.
  *
- * The superclass's forwards to vtkSmartVolumeMapper / vtkMultiBlockVolumeMapper
- * (render mode, vector mode, 2D transfer functions, partitioned data sets) do not
- * apply to this mapper and are ignored; see vtkOpticalModelVolumeMapper for what it
- * renders (single-component point or cell scalars of vtkImageData, no shading).
+ * Before each render it also gives the mapper what the superclass gives its own mappers
+ * only: the colour map's vector mode and component (magnitude or one component of a
+ * vector array), and whether the view composites the image sort-last (IceT), which the
+ * mapper needs to keep emission-only light from being dropped as empty pixels.
+ *
+ * Depth peeling for volumes is not supported: the representation turns it off in its
+ * view (warning once) so that the volume is drawn after the translucent geometry, and
+ * gives it back when removed from the view.
+ *
+ * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
+ * with a warning naming both arrays. Partitioned data sets are not rendered (the
+ * superclass warns); see
+ * vtkOpticalModelVolumeMapper for what the mapper renders.
  *
  * @sa vtkOpticalModelVolumeMapper vtkImageVolumeRepresentation
  */
@@ -21,7 +30,12 @@
 #include "VolumeOpticsRepresentationModule.h" // for export macro
 #include "vtkImageVolumeRepresentation.h"
 
+#include "vtkWeakPointer.h" // for vtkWeakPointer
+
+#include <string> // for std::string
+
 class vtkOpticalModelVolumeMapper;
+class vtkRenderer;
 
 class VOLUMEOPTICSREPRESENTATION_EXPORT vtkOpticalModelVolumeRepresentation
   : public vtkImageVolumeRepresentation
@@ -41,6 +55,18 @@ public:
   double GetSampleDistance();
   void SetEarlyTerminationError(double error);
   double GetEarlyTerminationError();
+  void SetTraversal(int traversal);
+  int GetTraversal();
+  void SetQuadrature(int quadrature);
+  int GetQuadrature();
+  void SetJitter(bool jitter);
+  bool GetJitter();
+  void SetJitterSeed(int seed);
+  int GetJitterSeed();
+  void SetAutoAdjustSampleDistances(bool adjust);
+  bool GetAutoAdjustSampleDistances();
+  void SetInteractiveSampleDistanceFactor(double factor);
+  double GetInteractiveSampleDistanceFactor();
   ///@}
 
   /** The mapper this representation renders with (never null). */
@@ -50,7 +76,22 @@ protected:
   vtkOpticalModelVolumeRepresentation();
   ~vtkOpticalModelVolumeRepresentation() override;
 
+  /** The superclass's update, then what it gives only its own mappers (see above). */
+  void UpdateMapperParameters() override;
+
+  /** Gives the view back the depth peeling for volumes this representation turned off. */
+  bool RemoveFromView(vtkView* view) override;
+
 private:
+  /** Turns the view's depth peeling for volumes off (with a warning, once). */
+  void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
+  vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
+  bool WarnedAboutDepthPeeling = false;
+
+  /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
+  void WarnAboutSeparateOpacityArray();
+  std::string SeparateOpacityWarning; ///< the last warning given ("" for none)
+
   vtkOpticalModelVolumeRepresentation(const vtkOpticalModelVolumeRepresentation&) = delete;
   void operator=(const vtkOpticalModelVolumeRepresentation&) = delete;
 };
