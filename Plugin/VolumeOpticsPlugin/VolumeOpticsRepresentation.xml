@@ -27,6 +27,10 @@
           <Entry value="0" text="Emission Only" />
           <Entry value="1" text="Absorption Only" />
           <Entry value="2" text="Emission and Absorption" />
+          <Entry value="3" text="Single Scattering" />
+          <Entry value="4" text="Single Scattering with Shadows" />
+          <Entry value="5" text="Multiple Scattering" />
+          <Entry value="6" text="Auto" />
         </EnumerationDomain>
         <Documentation>
           How the medium interacts with light along each ray. Emission Only: the medium
@@ -35,8 +39,118 @@
           opacity and the colour transfer function is ignored (an X-ray). Emission and
           Absorption: the colour transfer function is the radiance of the medium and the
           opacity transfer function its extinction (the usual composite volume rendering).
+          The scattering models read the colour transfer function as the single-scattering
+          albedo and the opacity as extinction, lit by the view's lights (Single
+          Scattering; with Shadows: each light attenuated on its way; Multiple Scattering:
+          Monte Carlo, the background as environment light). Auto: the cheapest model and
+          sampling that reproduce Full Model within Target Error (docs/effect-plan.md).
         </Documentation>
       </IntVectorProperty>
+
+      <DoubleVectorProperty name="TargetError"
+                            label="Target Error"
+                            command="SetTargetError"
+                            number_of_elements="1"
+                            default_values="0.001">
+        <DoubleRangeDomain name="range" min="1e-9" max="1000" />
+        <Documentation>
+          Auto only: the largest absolute error per channel of the displayed pixel
+          (radiance units) that the plan allows.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" value="6" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="FullModel"
+                         label="Full Model"
+                         command="SetFullModel"
+                         number_of_elements="1"
+                         default_values="2"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Emission Only" />
+          <Entry value="1" text="Absorption Only" />
+          <Entry value="2" text="Emission and Absorption" />
+          <Entry value="3" text="Single Scattering" />
+          <Entry value="4" text="Single Scattering with Shadows" />
+          <Entry value="5" text="Multiple Scattering" />
+        </EnumerationDomain>
+        <Documentation>
+          Auto only: the model whose image Auto reproduces, dropping what the scene does
+          not need.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" value="6" />
+        </Hints>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SamplesPerPixel"
+                         label="Samples Per Pixel"
+                         command="SetSamplesPerPixel"
+                         number_of_elements="1"
+                         default_values="1">
+        <IntRangeDomain name="range" min="1" max="1048576" />
+        <Documentation>
+          Multiple Scattering: light paths per pixel and render; still renders of an
+          unchanged scene add up.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Seed"
+                         label="Seed"
+                         command="SetSeed"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" />
+        <Documentation>Key of the scattering models' random numbers.</Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ShadowMethod"
+                         label="Shadow Method"
+                         command="SetShadowMethod"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Shadow Rays" />
+          <Entry value="1" text="Light Volume" />
+        </EnumerationDomain>
+        <Documentation>
+          Single Scattering with Shadows: a shadow ray per sample and light, or a
+          light-transmittance volume per light computed once per light, transfer function
+          or volume change (faster, its error in docs/scattering.md).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ProgressiveLevels"
+                         label="Progressive Levels"
+                         command="SetProgressiveLevels"
+                         number_of_elements="1"
+                         default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="16" />
+        <Documentation>
+          Progressive refinement of still renders: first every 2^n-th pixel, then the
+          pixels in between, level by level (0: off). The finished image is the same.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="MaximumImageSampleDistance"
+                            label="Maximum Image Sample Distance"
+                            command="SetMaximumImageSampleDistance"
+                            number_of_elements="1"
+                            default_values="10"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1" max="64" />
+        <Documentation>
+          While interacting: the coarsest image sampling (pixels per ray, each way) the
+          level of detail may use to meet the view's interactive frame rate.
+        </Documentation>
+      </DoubleVectorProperty>
 
       <IntVectorProperty name="CompositingOrder"
                          label="Compositing Order"
@@ -201,6 +315,13 @@
                (ShareProperties); changes made here stay here. -->
           <PropertyGroup label="Optical Model">
             <Property name="OpticalModel" />
+            <Property name="TargetError" />
+            <Property name="FullModel" />
+            <Property name="SamplesPerPixel" />
+            <Property name="Seed" />
+            <Property name="ShadowMethod" />
+            <Property name="ProgressiveLevels" />
+            <Property name="MaximumImageSampleDistance" />
             <Property name="SampleDistance" />
             <Property name="ScalarOpacityUnitDistance"
                       exposed_name="OpticalModelScalarOpacityUnitDistance" />

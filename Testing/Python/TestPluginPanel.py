@@ -39,6 +39,14 @@ EXPECTED = {
                                                               0.01)),
     "Jitter": (1, lambda m, p: m.GetJitter()),
     "JitterSeed": (7, lambda m, p: m.GetJitterSeed() == 7),
+    "TargetError": (0.01, lambda m, p: math.isclose(m.GetTargetError(), 0.01)),
+    "FullModel": (5, lambda m, p: m.GetFullModel() == 5),
+    "SamplesPerPixel": (4, lambda m, p: m.GetSamplesPerPixel() == 4),
+    "Seed": (3, lambda m, p: m.GetSeed() == 3),
+    "ShadowMethod": (1, lambda m, p: m.GetShadowMethod() == 1),
+    "ProgressiveLevels": (2, lambda m, p: m.GetProgressiveLevels() == 2),
+    "MaximumImageSampleDistance":
+        (4.0, lambda m, p: math.isclose(m.GetMaximumImageSampleDistance(), 4.0)),
     "AutoAdjustSampleDistances": (0, lambda m, p: not m.GetAutoAdjustSampleDistances()),
     "InteractiveSampleDistanceFactor":
         (4.0, lambda m, p: math.isclose(m.GetInteractiveSampleDistanceFactor(), 4.0)),

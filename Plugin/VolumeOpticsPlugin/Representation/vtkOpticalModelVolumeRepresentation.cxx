@@ -51,6 +51,13 @@ vtkOpticalModelForwardMacro(Jitter, bool);
 vtkOpticalModelForwardMacro(JitterSeed, int);
 vtkOpticalModelForwardMacro(AutoAdjustSampleDistances, bool);
 vtkOpticalModelForwardMacro(InteractiveSampleDistanceFactor, double);
+vtkOpticalModelForwardMacro(TargetError, double);
+vtkOpticalModelForwardMacro(FullModel, int);
+vtkOpticalModelForwardMacro(SamplesPerPixel, int);
+vtkOpticalModelForwardMacro(Seed, int);
+vtkOpticalModelForwardMacro(ShadowMethod, int);
+vtkOpticalModelForwardMacro(ProgressiveLevels, int);
+vtkOpticalModelForwardMacro(MaximumImageSampleDistance, double);
 #undef vtkOpticalModelForwardMacro
 
 //------------------------------------------------------------------------------

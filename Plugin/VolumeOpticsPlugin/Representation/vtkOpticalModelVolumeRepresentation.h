@@ -67,6 +67,20 @@ public:
   bool GetAutoAdjustSampleDistances();
   void SetInteractiveSampleDistanceFactor(double factor);
   double GetInteractiveSampleDistanceFactor();
+  void SetTargetError(double error);
+  double GetTargetError();
+  void SetFullModel(int model);
+  int GetFullModel();
+  void SetSamplesPerPixel(int samples);
+  int GetSamplesPerPixel();
+  void SetSeed(int seed);
+  int GetSeed();
+  void SetShadowMethod(int method);
+  int GetShadowMethod();
+  void SetProgressiveLevels(int levels);
+  int GetProgressiveLevels();
+  void SetMaximumImageSampleDistance(double distance);
+  double GetMaximumImageSampleDistance();
   ///@}
 
   /** The mapper this representation renders with (never null). */

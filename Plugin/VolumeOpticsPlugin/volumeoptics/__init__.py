@@ -8,6 +8,8 @@ The VTK classes of the VolumeOptics module, wrapped against ParaView's VTK:
   images of a camera's view);
 - vtkLevoyClassifier: Levoy's gradient-based opacity classification;
 - vtkLevoyShader: Levoy's per-voxel Phong shading into a pre-classified RGBA volume.
+- vtkOpticalModelEffectPlan: what an OpticalModel of AUTO decided for the last render
+  (effects kept and skipped, step, error bounds and estimate).
 
 In pvpython / pvbatch, `import volumeoptics` works once the plugin is loaded
 (LoadPlugin): the plugin carries this file and finds the compiled module next to its
