@@ -374,7 +374,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   if (this->Core->Scatters())
   {
     this->Core->SetLighting(ren->GetLights(), ren->GetBackground());
-    accumulator = this->AccumulatorFor(ren, vol, input, raysX, raysY, interactive);
+    accumulator = this->AccumulatorFor(ren, vol, input, raysX, raysY, lod);
   }
   const vo::RenderStats stats = this->Core->Render(rays, depth, *this->Frame, control,
     accumulator, nullptr, progressive ? this->ProgressiveLevels : 0);
