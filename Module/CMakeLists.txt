@@ -3,8 +3,10 @@ add_subdirectory(Kernel)
 set(classes
   vtkLevoyClassifier
   vtkLevoyShader
+  vtkOpenDXReader
   vtkOpticalModelRayCaster
-  vtkOpticalModelVolumeMapper)
+  vtkOpticalModelVolumeMapper
+  vtkTornadoSource)
 
 # The kernel's objects go in through SOURCES (vtk_module_sources exists only from VTK 9.2).
 vtk_module_add_module(VolumeOptics::VolumeOptics

@@ -32,6 +32,7 @@ gtest_discover_tests(volumeoptics-kernel-tests
 # VTK-level tests: the ray caster without a window, the mapper in a render window (the
 # suite runs under Xvfb, see scripts/test.sh).
 add_executable(volumeoptics-vtk-tests
+  Vtk/TestGalleryInputs.cxx
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx

@@ -10,9 +10,22 @@
 #   data/mri-head/brainsmall.den
 #                              MRI head (UNC SoftLab, VolPack's example): 62-byte header,
 #                              then uint8 128 x 128 x 84, x fastest
+# The gallery's further scenes (docs/gallery.md):
+#   data/electron-density/1jzv.ccp4
+#                              X-ray electron density map of PDB 1JZV (GridDataFormats'
+#                              test file), CCP4 float32 96 x 76 x 70
+#   data/storm/cloudwater.dx   severe-storm simulation's cloud water (OpenDX sample),
+#                              big-endian binary float32 25 x 14 x 8
+#   data/storm/watermolecule.dx
+#                              water molecule electron density (OpenDX sample), ASCII
+#   data/ocean/levitus_climatology.cdf
+#                              Levitus ocean temperature/salinity climatology (Ferret's
+#                              data sets), netCDF-3, 360 x 180 x 20, land = -1e10
 #
 # Packages (downloaded with `apt-get download`, never installed):
-#   invesalius-examples 3.1.99998-4 (GPL-2), libvolpack1-dev 1.0b3-9 (BSD-3).
+#   invesalius-examples 3.1.99998-4 (GPL-2), libvolpack1-dev 1.0b3-9 (BSD-3),
+#   python3-griddataformats 1.0.1-1 (LGPL-3; PDB data public), dxsamples 4.4.0-5
+#   (IBM Public License 1.0), ferret-datasets 7.6.0-5 (NOAA Ferret, permissive).
 # If a package cannot be downloaded (offline machine), put its .deb into
 # $VOLUMEOPTICS_DEB_DIR and run again; it is checked against the same checksum.
 set -euo pipefail
@@ -33,6 +46,25 @@ MRI_VER=1.0b3-9
 MRI_DEB_SHA=4a44a0b82e73bc9bcc9b1de70cb0ab8411b3fa2b48ddb11a0b1f5d326ed86c08
 MRI_DEN_PATH=./usr/share/doc/libvolpack1-dev/examples/brainsmall.den
 MRI_DEN_SHA=eebfa050a1775f556718c2c9716cb624bc2270392e82176b1ce4812b36d4f286
+
+DENSITY_PKG=python3-griddataformats
+DENSITY_VER=1.0.1-1
+DENSITY_DEB_SHA=f73b38221edffb76b1868c48a2e8ded04582fdfe3fbe74d72d0bc0742b615a8a
+DENSITY_PATH=./usr/lib/python3/dist-packages/gridData/tests/datafiles/1jzv.ccp4
+DENSITY_SHA=0c8c43074ad5b9e4be76a5ddbfae72b6f6c39eb10fa7352600e0abb0c66c0314
+
+DX_PKG=dxsamples
+DX_VER=4.4.0-5
+DX_DEB_SHA=be23657da3ea2ba39aca5806f4fd9a583f73264d5bb562dcc655be1b711631ca
+DX_DIR=./usr/share/dx/samples/data
+CLOUD_SHA=657d514bf638bd7c0943adf9a0cd53649f58ddeb66034e3772cfd449e551dca6
+WATER_SHA=de92370ba0a520fd34acced1480f3bee9aafe3ac3370a2d3646e30ac9bda9a90
+
+OCEAN_PKG=ferret-datasets
+OCEAN_VER=7.6.0-5
+OCEAN_DEB_SHA=e5770222647ebfe2ab77b845e07a7e05cb6fed7b12dec9ae287a1f8046031744
+OCEAN_PATH=./usr/share/ferret-vis/data/levitus_climatology.cdf
+OCEAN_SHA=6cf0c43e2b5b790a25547eb90194c0468ab508a40636c1e67b42e892c3b7596b
 
 die() {
   echo "fetch-data.sh: error: $*" >&2
@@ -142,5 +174,38 @@ else
   mv "$tmp/brainsmall.den" "$mri/"
   echo "fetch-data.sh: wrote $mri/brainsmall.den"
 fi
+
+# --- The gallery's files: one .deb each, every file checked ------------------------------
+# fetch_files package version deb-sha dir (path-in-package sha destination-name)...
+fetch_files() {
+  local pkg="$1" ver="$2" debsha="$3" dir="$4" all=1 deb="" path sha name
+  shift 4
+  local args=("$@") i
+  for ((i = 0; i < ${#args[@]}; i += 3)); do
+    sha_ok "$dir/${args[i + 2]}" "${args[i + 1]}" || all=0
+  done
+  if [[ $all == 1 ]]; then
+    echo "fetch-data.sh: $pkg files present in $dir, checksums OK"
+    return
+  fi
+  mkdir -p "$dir"
+  deb="$(fetch_deb "$pkg" "$ver" "$debsha")"
+  for ((i = 0; i < ${#args[@]}; i += 3)); do
+    path="${args[i]}" sha="${args[i + 1]}" name="${args[i + 2]}"
+    extract_from_deb "$deb" "$path" "$tmp/$name"
+    check "$tmp/$name" "$sha"
+    chmod 0644 "$tmp/$name"
+    mv "$tmp/$name" "$dir/$name"
+    echo "fetch-data.sh: wrote $dir/$name"
+  done
+}
+
+fetch_files "$DENSITY_PKG" "$DENSITY_VER" "$DENSITY_DEB_SHA" "$data/electron-density" \
+  "$DENSITY_PATH" "$DENSITY_SHA" 1jzv.ccp4
+fetch_files "$DX_PKG" "$DX_VER" "$DX_DEB_SHA" "$data/storm" \
+  "$DX_DIR/cloudwater.dx" "$CLOUD_SHA" cloudwater.dx \
+  "$DX_DIR/watermolecule.dx" "$WATER_SHA" watermolecule.dx
+fetch_files "$OCEAN_PKG" "$OCEAN_VER" "$OCEAN_DEB_SHA" "$data/ocean" \
+  "$OCEAN_PATH" "$OCEAN_SHA" levitus_climatology.cdf
 
 echo "fetch-data.sh: data in $data"

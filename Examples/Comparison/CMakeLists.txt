@@ -6,13 +6,13 @@ if (NOT TARGET VolumeOpticsExamplesCommon)
   message(WARNING "volumeoptics-compare needs Examples/Common; not building it.")
   return ()
 endif ()
-# Beyond the examples' modules: the outline and the contour filter, the text labels and
-# the interactor style.
+# Beyond the examples' modules: the outline and the contour filter, the text labels, the
+# interactor style, and the gallery scenes' readers (vtkMRCReader is in IOImage).
 find_package(VTK QUIET COMPONENTS FiltersCore FiltersModeling FiltersSources
-  InteractionStyle RenderingFreeType)
+  InteractionStyle RenderingFreeType IONetCDF)
 set(volumeoptics_compare_vtk_modules
   VTK::FiltersCore VTK::FiltersModeling VTK::FiltersSources VTK::InteractionStyle
-  VTK::RenderingFreeType)
+  VTK::RenderingFreeType VTK::IONetCDF)
 foreach (_module IN LISTS volumeoptics_compare_vtk_modules)
   if (NOT TARGET "${_module}")
     message(WARNING "volumeoptics-compare needs ${_module}; not building it.")
@@ -20,7 +20,7 @@ foreach (_module IN LISTS volumeoptics_compare_vtk_modules)
   endif ()
 endforeach ()
 
-add_executable(volumeoptics-compare Comparison.cxx)
+add_executable(volumeoptics-compare Comparison.cxx ComparisonScenes.cxx ComparisonScenes.h)
 target_link_libraries(volumeoptics-compare PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics ${volumeoptics_compare_vtk_modules})
 vtk_module_autoinit(
@@ -40,4 +40,20 @@ if (VOLUMEOPTICS_BUILD_TESTING)
     COMMAND volumeoptics-compare --synthetic 16 --size 12by3)
   set_tests_properties(examples.comparison.bad_size PROPERTIES LABELS examples
     PASS_REGULAR_EXPRESSION "error: --size 12by3 is not WxH with 120 <= W <= 8192")
+  # The gallery's scenes (docs/gallery.md) on the fetched data, small: each renders
+  # headless and no view is empty. Without the data (scripts/fetch-data.sh) the program
+  # exits with 4 and a message naming the missing file, and CTest reports the test as
+  # skipped. The data directory is VOLUMEOPTICS_DATA_DIR at test time, else <repo>/data.
+  foreach (_scene IN ITEMS ct-head-levoy mri-head electron-density cloud-water
+      ocean-temperature tornado)
+    add_test(NAME examples.gallery.${_scene}
+      COMMAND volumeoptics-compare --scene ${_scene} --size 480x360 --check-nonempty
+        --out "${CMAKE_CURRENT_BINARY_DIR}/gallery-${_scene}.png")
+    set_tests_properties(examples.gallery.${_scene} PROPERTIES LABELS "examples;gallery"
+      SKIP_RETURN_CODE 4 TIMEOUT 300)
+  endforeach ()
+  add_test(NAME examples.comparison.unknown_scene
+    COMMAND volumeoptics-compare --scene moon)
+  set_tests_properties(examples.comparison.unknown_scene PROPERTIES LABELS examples
+    PASS_REGULAR_EXPRESSION "error: --scene moon is not a scene; the scenes are: ct-head ")
 endif ()

@@ -12,6 +12,7 @@
 // properties of the views against values computed independently from the data (see
 // CheckViews); the test runs it on the analytic --synthetic volume.
 #include "CTHeadScene.h"
+#include "ComparisonScenes.h"
 
 #include "vtkActor.h"
 #include "vtkCamera.h"
@@ -60,6 +61,7 @@ constexpr int ExitOk = 0;
 constexpr int ExitFailure = 1;  // data missing or unreadable, no display, PNG not written
 constexpr int ExitUsage = 2;    // bad command line
 constexpr int ExitCheckFailed = 3;
+constexpr int ExitDataMissing = 4; // the scene's files are absent (CTest skips on it)
 
 /// Display names and backgrounds of the optical models, indexed by the mapper's enum. A
 /// model the table does not know yet is still rendered, as "optical model N".
@@ -81,138 +83,8 @@ std::string ModelName(int model)
     : "optical model " + std::to_string(model);
 }
 
-/// One dataset with what each view needs: the slice (index along z, clip range), the
-/// iso value and three transfer functions. Scalar values are in the data's unit (`Unit`).
-struct Scene
-{
-  std::string Name;
-  std::string Unit;
-  vtkSmartPointer<vtkImageData> Volume;
-  int SliceZ = 0;              ///< index of the axial slice
-  double ClipRange[2] = { 0, 1 }; ///< only values in this range are coloured on the slice
-  double IsoValue = 0;         ///< f0
-  double CameraZoom = 1;       ///< on the examples' camera, to frame what the data shows
-  vtkSmartPointer<vtkVolumeProperty> Good, Sparse, Dense;
-  /// For --check: per TF, the value below which its opacity is zero, and a level above
-  /// which its opacity is at least the TF's minimum there (see CheckViews).
-  double GoodZeroBelow = 0, SparseZeroBelow = 0, DenseZeroBelow = 0;
-  double GoodVisibleAbove = 0, DenseVisibleAbove = 0;
-};
-
-vtkSmartPointer<vtkVolumeProperty> MakeProperty(vtkColorTransferFunction* color,
-  const std::vector<std::pair<double, double>>& opacityPoints, double unitDistance)
-{
-  vtkNew<vtkPiecewiseFunction> opacity;
-  for (const auto& p : opacityPoints)
-  {
-    opacity->AddPoint(p.first, p.second);
-  }
-  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetScalarOpacityUnitDistance(unitDistance);
-  property->SetInterpolationTypeToLinear();
-  property->ShadeOff();
-  return property;
-}
-
-/// The CT head (Hounsfield units): bone is coloured on the slice, the iso-surface is the
-/// skull, the good TF is the examples' skin-and-bone one.
-bool MakeCTHeadScene(const std::string& dataDir, Scene& scene)
-{
-  scene.Volume = voex::ReadCTHead(dataDir);
-  if (!scene.Volume)
-  {
-    return false;
-  }
-  scene.Name = "CT head";
-  scene.Unit = "HU";
-  scene.SliceZ = 62; // z = 93 mm: through the cranium above the orbits, brain inside
-  scene.ClipRange[0] = -120; // soft tissue (fat -100, brain and muscle 20..80 HU): air and
-  scene.ClipRange[1] = 120;  // bone are clipped away
-  scene.IsoValue = 400;
-  scene.Good = voex::MakeCTHeadProperty();
-  const double u = voex::CTHeadOpacityUnitDistance();
-  vtkColorTransferFunction* color = scene.Good->GetRGBTransferFunction();
-  // Too sparse: only the densest bone (teeth, petrous bone): skin and skull are missed.
-  scene.Sparse = MakeProperty(color, { { -1024, 0 }, { 1400, 0 }, { 3000, 0.5 } }, u);
-  // Too dense: everything above air is nearly opaque, the skin hides all inside (the DVR
-  // degenerates into an iso-surface of the skin).
-  scene.Dense = MakeProperty(color, { { -1024, 0 }, { -600, 0 }, { -400, 0.9 }, { 3000, 0.9 } }, u);
-  scene.GoodZeroBelow = -500;
-  scene.SparseZeroBelow = 1400;
-  scene.DenseZeroBelow = -600;
-  scene.GoodVisibleAbove = -350;
-  scene.DenseVisibleAbove = -400;
-  return true;
-}
-
-/// A few Gaussian blobs on an n^3 grid of spacing 1 (values in [0, about 1.1], unitless):
-/// analytic, small, and with every blob well inside the box, so that the field at the
-/// box's faces is below 0.02 (the checks rely on rays entering and leaving below f0).
-void MakeSyntheticScene(int n, Scene& scene)
-{
-  struct Blob
-  {
-    double Centre[3], Sigma, Amplitude; // centre and sigma in units of the box edge
-  };
-  const Blob blobs[] = {
-    { { 0.38, 0.42, 0.45 }, 0.12, 1.0 },
-    { { 0.64, 0.55, 0.52 }, 0.10, 0.85 },
-    { { 0.50, 0.62, 0.70 }, 0.08, 0.7 },
-  };
-  auto volume = vtkSmartPointer<vtkImageData>::New();
-  volume->SetDimensions(n, n, n);
-  volume->SetSpacing(1, 1, 1);
-  volume->SetOrigin(0, 0, 0);
-  vtkNew<vtkFloatArray> values;
-  values->SetName("blobs");
-  values->SetNumberOfTuples(static_cast<vtkIdType>(n) * n * n);
-  vtkIdType id = 0;
-  for (int k = 0; k < n; ++k)
-  {
-    for (int j = 0; j < n; ++j)
-    {
-      for (int i = 0; i < n; ++i, ++id)
-      {
-        const double u[3] = { i / (n - 1.0), j / (n - 1.0), k / (n - 1.0) };
-        double f = 0;
-        for (const Blob& b : blobs)
-        {
-          double r2 = 0;
-          for (int a = 0; a < 3; ++a)
-          {
-            r2 += (u[a] - b.Centre[a]) * (u[a] - b.Centre[a]);
-          }
-          f += b.Amplitude * std::exp(-r2 / (2 * b.Sigma * b.Sigma));
-        }
-        values->SetValue(id, static_cast<float>(f));
-      }
-    }
-  }
-  volume->GetPointData()->SetScalars(values);
-  scene.Volume = volume;
-  scene.Name = "synthetic blobs " + std::to_string(n) + "^3";
-  scene.Unit = "(unitless)";
-  scene.SliceZ = n / 2;
-  scene.ClipRange[0] = 0.3; // partly outside the iso-surface (f0 = 0.5): seen in 3-D
-  scene.ClipRange[1] = 0.6;
-  scene.IsoValue = 0.5;
-  scene.CameraZoom = 1.6; // the blobs fill the middle of the box
-  vtkNew<vtkColorTransferFunction> color; // red >= 0.6 wherever the opacity is not zero
-  color->AddRGBPoint(0.0, 0.6, 0.1, 0.1);
-  color->AddRGBPoint(0.5, 0.9, 0.5, 0.1);
-  color->AddRGBPoint(1.2, 1.0, 1.0, 0.7);
-  // The good TF starts at f0 so that its footprint is the iso-surface's (CheckViews).
-  scene.Good = MakeProperty(color, { { 0, 0 }, { 0.5, 0 }, { 0.6, 0.3 }, { 1.2, 0.6 } }, 1.0);
-  scene.Sparse = MakeProperty(color, { { 0, 0 }, { 0.85, 0 }, { 1.2, 0.5 } }, 1.0);
-  scene.Dense = MakeProperty(color, { { 0, 0 }, { 0.1, 0 }, { 0.15, 1.0 }, { 1.2, 1.0 } }, 1.0);
-  scene.GoodZeroBelow = 0.5;
-  scene.SparseZeroBelow = 0.85;
-  scene.DenseZeroBelow = 0.1;
-  scene.GoodVisibleAbove = 0.6;
-  scene.DenseVisibleAbove = 0.15;
-}
+using vocmp::Dvr;
+using vocmp::Scene;
 
 /// A viewport: where it is, what it shows, and its render time.
 struct View
@@ -296,16 +168,17 @@ vtkSmartPointer<vtkActor> MakeIsoSurface(vtkAlgorithm* surface)
   return actor;
 }
 
-vtkSmartPointer<vtkVolume> MakeVolume(const Scene& scene, vtkVolumeProperty* property,
-  int model, vtkSmartPointer<vtkOpticalModelVolumeMapper>& mapperOut)
+vtkSmartPointer<vtkVolume> MakeVolume(const Scene& scene, const Dvr& dvr, int model,
+  vtkSmartPointer<vtkOpticalModelVolumeMapper>& mapperOut)
 {
   mapperOut = vtkSmartPointer<vtkOpticalModelVolumeMapper>::New();
-  mapperOut->SetInputData(scene.Volume);
+  // A pre-classified scene renders its RGBA volume; slice and iso-surface keep the scalars.
+  mapperOut->SetInputData(dvr.Classified ? dvr.Classified.Get() : scene.Volume.Get());
   mapperOut->SetOpticalModel(model);
   // SampleDistance stays automatic: half the smallest voxel spacing.
   auto volume = vtkSmartPointer<vtkVolume>::New();
   volume->SetMapper(mapperOut);
-  volume->SetProperty(property);
+  volume->SetProperty(dvr.Property);
   return volume;
 }
 
@@ -452,17 +325,22 @@ void Usage()
     << "usage: volumeoptics-compare [options]\n"
        "Slices, iso-surfaces and direct volume rendering of one dataset, one shared camera,\n"
        "one window of viewports, written to one PNG; a table of render times on stdout.\n"
-       "  --data DIR       directory holding ct-head/matrix.dat (default $VOLUMEOPTICS_DATA_DIR\n"
-       "                   or <repo>/data; scripts/fetch-data.sh fetches it)\n"
-       "  --synthetic N    instead of the CT head, N^3 analytic Gaussian blobs (8 <= N <= 256)\n"
+       "  --scene NAME     the dataset (default ct-head; --list-scenes lists them; the\n"
+       "                   gallery, docs/gallery.md, renders each)\n"
+       "  --data DIR       directory holding the scenes' data (default $VOLUMEOPTICS_DATA_DIR\n"
+       "                   or <repo>/data; scripts/fetch-data.sh DIR fetches it)\n"
+       "  --synthetic N    instead of a scene, N^3 analytic Gaussian blobs (8 <= N <= 256)\n"
        "  --out FILE.png   output image (default <repo>/output/comparison.png)\n"
        "  --size WxH       window size in pixels (default 1600x1200; 120x90 .. 8192x8192)\n"
        "  --interactive    after writing the PNG, open the window with the usual VTK\n"
        "                   interaction (trackball camera; q quits); needs a display\n"
        "  --check          read the PNG back and check the views against the data\n"
-       "                   (exit code 3 if a check fails)\n"
+       "                   (exit code 3 if a check fails; scalar-TF scenes only)\n"
+       "  --check-nonempty read the PNG back and check only that no view is empty\n"
+       "  --list-scenes    print the scene names, their titles and data files\n"
        "  --help           this text\n"
-       "Exit codes: 0 success, 1 data/display/output failure, 2 bad command line, 3 check failed.\n"
+       "Exit codes: 0 success, 1 data unreadable/display/output failure, 2 bad command line,\n"
+       "3 check failed, 4 the scene's data files are not in the data directory.\n"
        "Headless: run under xvfb-run -a -s \"-screen 0 1024x768x24\" (VTK needs an X server).\n";
 }
 
@@ -726,6 +604,32 @@ bool IsBackground(const unsigned char* px, const double bg[3])
   return true;
 }
 
+/// Every view shows something: not all its pixels are the background colour. PNG values
+/// are 8-bit, hence finite.
+bool CheckNonEmpty(Window& w, const Rgb8& image, int labelBand)
+{
+  bool ok = true;
+  for (View& v : w.Views)
+  {
+    PixelRays r(v, image.Width, image.Height);
+    long long shown = 0;
+    for (int y = r.Y0; y < r.Y1 - labelBand; ++y)
+    {
+      for (int x = r.X0; x < r.X1; ++x)
+      {
+        shown += IsBackground(image.At(x, y), v.Background) ? 0 : 1;
+      }
+    }
+    std::cout << "check: " << v.Label << ": " << shown << " non-background pixels\n";
+    if (shown == 0)
+    {
+      std::cout << "check FAILED: view \"" << v.Label << "\" is empty\n";
+      ok = false;
+    }
+  }
+  return ok;
+}
+
 /// Where the ray eye + t dir meets the slice plane z = zPlane, as continuous (i, j) point
 /// indices of `field`, and how many of the 4 points around it lie in [lo, hi]; false if
 /// the ray runs along the plane, meets it behind the eye, or within the outer half voxel
@@ -811,26 +715,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     minimumPixels = std::min<long long>(minimumPixels, (r.X1 - r.X0) * (r.Y1 - r.Y0 - labelBand) / 400);
   }
 
-  // Every view shows something: not all pixels the background colour (non-empty), and
-  // PNG values are 8-bit, hence finite.
-  for (View& v : w.Views)
-  {
-    PixelRays r(v, image.Width, image.Height);
-    long long shown = 0;
-    for (int y = r.Y0; y < r.Y1 - labelBand; ++y)
-    {
-      for (int x = r.X0; x < r.X1; ++x)
-      {
-        shown += IsBackground(image.At(x, y), v.Background) ? 0 : 1;
-    }
-      }
-    std::cout << "check: " << v.Label << ": " << shown << " non-background pixels\n";
-    if (shown == 0)
-    {
-      std::cout << "check FAILED: view \"" << v.Label << "\" is empty\n";
-      ok = false;
-    }
-  }
+  ok = CheckNonEmpty(w, image, labelBand) && ok;
 
   // 1. The slice: a pixel whose ray hits the slice rectangle at in-plane index point q
   // shows, with nearest interpolation, the colour of the voxel nearest to q. Where the
@@ -992,9 +877,9 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
       counters.push_back(some);
     }
   };
-  footprint(*w.Sparse, scene.Sparse, scene.SparseZeroBelow, 0, false, "DVR too sparse");
-  footprint(*w.Good, scene.Good, scene.GoodZeroBelow, scene.GoodVisibleAbove, true, "DVR good");
-  footprint(*w.Dense, scene.Dense, scene.DenseZeroBelow, scene.DenseVisibleAbove, true,
+  footprint(*w.Sparse, scene.Sparse.Property, scene.Sparse.ZeroBelow, 0, false, "DVR too sparse");
+  footprint(*w.Good, scene.Good.Property, scene.Good.ZeroBelow, scene.Good.VisibleAbove, true, "DVR good");
+  footprint(*w.Dense, scene.Dense.Property, scene.Dense.ZeroBelow, scene.Dense.VisibleAbove, true,
     "DVR too dense");
   // The optical-model row (all with the good TF). Where the opacity is zero there is no
   // medium, so every model, also one added later, gives background. The visible bound
@@ -1008,7 +893,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     const bool known = model == vtkOpticalModelVolumeMapper::EMISSION_ONLY ||
       model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ||
       model == vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION;
-    footprint(*m, scene.Good, scene.GoodZeroBelow, scene.GoodVisibleAbove, known, m->Label,
+    footprint(*m, scene.Good.Property, scene.Good.ZeroBelow, scene.Good.VisibleAbove, known, m->Label,
       model == vtkOpticalModelVolumeMapper::ABSORPTION_ONLY ? 1.0 : -1.0);
   }
 
@@ -1016,7 +901,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
   // zero below f0 (the synthetic scene), every pixel the good DVR shows has T_max >= f0
   // (up to maxError), so outside the ambiguity band f0 +- 3M the iso view must be opaque
   // there. Compared pixel by pixel between the two views (same size, same camera).
-  if (scene.GoodZeroBelow >= scene.IsoValue)
+  if (scene.Good.ZeroBelow >= scene.IsoValue)
   {
     Counter both{ "DVR good shows a pixel -> the iso-surface covers it" };
     // Walk the DVR view and look up the same pixel of the iso view.
@@ -1065,7 +950,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     View& v = *w.Combined;
     PixelRays r(v, image.Width, image.Height), rSlice(*w.Slice, image.Width, image.Height);
     const double zPlane = field.Origin[2] + scene.SliceZ * field.Spacing[2];
-    const double frontLimit = scene.GoodZeroBelow;
+    const double frontLimit = scene.Good.ZeroBelow;
     const bool sameSize = (rSlice.X1 - rSlice.X0 == r.X1 - r.X0) && (rSlice.Y1 - rSlice.Y0 == r.Y1 - r.Y0);
     long long decisive = 0;
     for (int y = r.Y0; sameSize && y < r.Y1 - labelBand; ++y)
@@ -1091,7 +976,7 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
         same.Add(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
         const double dIndex = v.Mapper->GetLastSampleDistance() * ipw;
         if (field.RayMaximum(eye, dir, step, behindMax, e0, e1, ipw, t) &&
-          behindMax > scene.GoodVisibleAbove + field.G * dIndex && e1 < scene.GoodVisibleAbove)
+          behindMax > scene.Good.VisibleAbove + field.G * dIndex && e1 < scene.Good.VisibleAbove)
         {
           ++decisive;
         }
@@ -1125,19 +1010,32 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "help", "interactive", "check" });
+  const std::vector<std::string> switches = { "help", "interactive", "check", "check-nonempty",
+    "list-scenes" };
+  voex::Options opt(argc, argv, switches);
   if (opt.Has("help"))
   {
     Usage();
     return ExitOk;
   }
-  if (!opt.CheckKnown({ "help", "interactive", "check", "data", "synthetic", "out", "size" }))
+  if (opt.Has("list-scenes"))
+  {
+    for (const vocmp::SceneEntry& e : vocmp::SceneTable())
+    {
+      std::cout << e.Name << "\t" << e.Title << "\t" << (*e.DataFiles ? e.DataFiles : "(generated)")
+                << "\n";
+    }
+    return ExitOk;
+  }
+  std::vector<std::string> known = switches;
+  known.insert(known.end(), { "data", "synthetic", "out", "size", "scene" });
+  if (!opt.CheckKnown(known))
   {
     std::cerr << "run volumeoptics-compare --help for the options\n";
     return ExitUsage;
   }
   // voex::Options reads a value option at the very end as "1": say what is missing.
-  for (const char* valued : { "--data", "--synthetic", "--out", "--size" })
+  for (const char* valued : { "--data", "--synthetic", "--out", "--size", "--scene" })
   {
     if (argc > 1 && std::string(argv[argc - 1]) == valued)
     {
@@ -1167,11 +1065,23 @@ int main(int argc, char* argv[])
                 << " is not an integer N with 8 <= N <= 256\n";
       return ExitUsage;
     }
-    if (opt.Has("data"))
+    if (opt.Has("data") || opt.Has("scene"))
     {
-      std::cerr << "error: --data and --synthetic exclude each other\n";
+      std::cerr << "error: --synthetic excludes --data and --scene\n";
       return ExitUsage;
     }
+  }
+  const std::string sceneName = opt.Get("scene", "ct-head");
+  const vocmp::SceneEntry* entry = vocmp::FindScene(sceneName);
+  if (!synthetic && !entry)
+  {
+    std::cerr << "error: --scene " << sceneName << " is not a scene; the scenes are:";
+    for (const vocmp::SceneEntry& e : vocmp::SceneTable())
+    {
+      std::cerr << " " << e.Name;
+    }
+    std::cerr << "\n";
+    return ExitUsage;
   }
   const std::string out = opt.Get("out", voex::DefaultOutputDirectory() + "/comparison.png");
   if (out.size() < 4 || out.substr(out.size() - 4) != ".png")
@@ -1191,13 +1101,28 @@ int main(int argc, char* argv[])
   }
 
   Scene scene;
+  const std::string dataDir = opt.Get("data", voex::DefaultDataDirectory());
+  std::string missing;
   if (synthetic > 0)
   {
-    MakeSyntheticScene(synthetic, scene);
+    vocmp::MakeSyntheticScene(synthetic, scene);
   }
-  else if (!MakeCTHeadScene(opt.Get("data", voex::DefaultDataDirectory()), scene))
+  else if (!vocmp::SceneDataPresent(*entry, dataDir, missing))
+  {
+    std::cerr << "error: scene " << entry->Name << " needs " << missing << ", which does not "
+              << "exist. Run scripts/fetch-data.sh DIR (it downloads and checks the data) and "
+              << "pass --data DIR, or set VOLUMEOPTICS_DATA_DIR.\n";
+    return ExitDataMissing;
+  }
+  else if (!entry->Make(dataDir, scene))
   {
     return ExitFailure;
+  }
+  if (opt.Has("check") && (scene.Good.Classified || scene.Sparse.Classified || scene.Dense.Classified))
+  {
+    std::cerr << "error: --check derives its conditions from scalar transfer functions; scene "
+              << sceneName << " is pre-classified (use --check-nonempty)\n";
+    return ExitUsage;
   }
   const std::size_t slash = out.find_last_of('/');
   if (slash != std::string::npos && slash > 0 && !voex::MakeDirectories(out.substr(0, slash)))
@@ -1205,14 +1130,10 @@ int main(int argc, char* argv[])
     return ExitFailure;
   }
 
-  // One camera for all views: the examples' front view, turned so that the axial slice
-  // is seen from above at an angle rather than edge-on.
+  // One camera for all views (the scene's: for the CT head the examples' front view,
+  // turned so that the axial slice is seen from above at an angle rather than edge-on).
   vtkNew<vtkCamera> camera;
-  voex::SetupCTHeadCamera(camera, scene.Volume);
-  camera->Azimuth(-35);
-  camera->Elevation(30);
-  camera->OrthogonalizeViewUp();
-  camera->Zoom(scene.CameraZoom);
+  vocmp::SetupSceneCamera(scene, camera);
 
   // The iso-surface is shared by the iso and the combined views; timed on its own.
   vtkNew<vtkFlyingEdges3D> contour;
@@ -1264,6 +1185,7 @@ int main(int argc, char* argv[])
   }
 
   std::cout << "# volumeoptics-compare: " << scene.Name << "\n\n"
+            << (scene.Notes.empty() ? std::string() : "- data: " + scene.Notes + "\n")
             << "- image: " << out << " (" << width << "x" << height << "), VTK "
             << voex::VtkVersion() << ", SMP " << vtkSMPTools::GetBackend() << " ("
             << vtkSMPTools::GetEstimatedNumberOfThreads() << " threads), OpenGL "
@@ -1287,6 +1209,20 @@ int main(int argc, char* argv[])
                "The first render also builds each mapper's volume and uploads geometry.\n";
 
   int rc = ExitOk;
+  if (opt.Has("check-nonempty") && !opt.Has("check"))
+  {
+    std::cout << "\n";
+    Rgb8 image;
+    if (!ReadPNG(out, image) || !CheckNonEmpty(w, image, labelBand))
+    {
+      std::cout << "check: FAILED\n";
+      rc = ExitCheckFailed;
+    }
+    else
+    {
+      std::cout << "check: all views non-empty\n";
+    }
+  }
   if (opt.Has("check"))
   {
     std::cout << "\n";
