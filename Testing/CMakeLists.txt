@@ -65,3 +65,6 @@ add_test(NAME install.find_package
     "${CMAKE_BINARY_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/Install/Downstream"
     "${CMAKE_CURRENT_BINARY_DIR}/install-test" "${VTK_DIR}")
 set_tests_properties(install.find_package PROPERTIES LABELS install)
+# The gallery-input tests read the fetched OpenDX samples from <repo>/data when present.
+set_source_files_properties(Vtk/TestGalleryInputs.cxx PROPERTIES
+  COMPILE_DEFINITIONS "VOLUMEOPTICS_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")

@@ -811,7 +811,9 @@ TEST(Render, EveryFormatGivesTheSameImage)
   };
   const FloatImage reference = render("blob.vti");
   ExpectValidImage(reference, 24, 20);
-  for (const char* file : { "blob.mha", "blob.nii.gz", "blob.nrrd", "blob.mrc" })
+  // blob-dicom: the generator's DICOM series (a directory), pixels 0.5 x 0.75: the same
+  // image only if the x and y spacings are not swapped.
+  for (const char* file : { "blob.mha", "blob.nii.gz", "blob.nrrd", "blob.mrc", "blob-dicom" })
   {
     EXPECT_TRUE(SameImage(reference, render(file))) << file;
   }

@@ -493,6 +493,13 @@ vtkSmartPointer<vtkImageData> ReadVolume(const std::string& path, const RawLayou
     }
   }
   vtkSmartPointer<vtkImageData> volume = out;
+  if (kind == "DICOM")
+  {
+    // DICOM's PixelSpacing is (row spacing, column spacing), i.e. y then x (PS3.3
+    // C.7.6.2.1.1); vtkDICOMImageReader stores the first value as the x spacing. Swapped
+    // back here, so that non-square pixels keep their shape (checked by the tests' series).
+    volume->SetSpacing(spacing[1], spacing[0], spacing[2]);
+  }
   return volume;
 }
 

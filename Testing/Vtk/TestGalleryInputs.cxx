@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -655,4 +656,94 @@ TEST(TornadoSource, TooFewPointsIsAnError)
   source->Update();
   EXPECT_EQ(source->GetOutput()->GetNumberOfPoints(), 0);
   EXPECT_TRUE(log.Has("must be at least 2 along each axis")) << log.All();
+}
+
+namespace
+{
+/// The gallery's data directory: $VOLUMEOPTICS_DATA_DIR, else <repo>/data.
+std::string GalleryDataDirectory()
+{
+  const char* env = std::getenv("VOLUMEOPTICS_DATA_DIR");
+  return env && *env ? std::string(env) : std::string(VOLUMEOPTICS_SOURCE_DIR) + "/data";
+}
+
+std::string Slurp(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}
+
+TEST(OpenDXReader, OpenDXSampleFilesWhenFetched)
+{
+  // The two OpenDX samples of the gallery (scripts/fetch-data.sh), against values taken
+  // from the files here by hand-written decoding: cloudwater.dx (binary, big-endian, the
+  // second delta along z) and watermolecule.dx (ASCII, `component "data" 1`).
+  const std::string dir = GalleryDataDirectory() + "/storm";
+  const std::string cloud = dir + "/cloudwater.dx", water = dir + "/watermolecule.dx";
+  if (!std::ifstream(cloud).good() || !std::ifstream(water).good())
+  {
+    GTEST_SKIP() << "no " << cloud << " / " << water
+                 << ": run scripts/fetch-data.sh (or set VOLUMEOPTICS_DATA_DIR)";
+  }
+  {
+    const ReadResult r = Read(cloud);
+    EXPECT_EQ(r.MessageCount, 0u) << r.Messages;
+    int dims[3];
+    r.Image->GetDimensions(dims);
+    EXPECT_EQ(dims[0], 25);
+    EXPECT_EQ(dims[1], 8);  // the file's third axis, delta along y (height)
+    EXPECT_EQ(dims[2], 14); // the file's second axis, delta along z
+    double spacing[3];
+    r.Image->GetSpacing(spacing);
+    EXPECT_EQ(spacing[0], 4166.667);
+    EXPECT_EQ(spacing[1], 2214.286);
+    EXPECT_EQ(spacing[2], 4153.846);
+    const std::string bytes = Slurp(cloud);
+    const std::size_t data = bytes.find("\nend\n") + 5; // `data 0`: right after `end`
+    ASSERT_EQ(bytes.size() - data, 2800u * 4);
+    vtkDataArray* a = r.Image->GetPointData()->GetScalars();
+    ASSERT_NE(a, nullptr);
+    EXPECT_STREQ(a->GetName(), "cloudwater");
+    for (int item = 0; item < 2800; ++item)
+    {
+      const unsigned char* b = reinterpret_cast<const unsigned char*>(bytes.data()) + data + 4 * item;
+      const std::uint32_t bits = (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) |
+        (std::uint32_t(b[2]) << 8) | std::uint32_t(b[3]);
+      float v;
+      std::memcpy(&v, &bits, 4);
+      const int i0 = item / (14 * 8), i1 = item / 8 % 14, i2 = item % 8;
+      ASSERT_EQ(a->GetComponent(i0 + 25 * (i2 + 8 * i1), 0), v) << "item " << item;
+    }
+  }
+  {
+    const ReadResult r = Read(water);
+    EXPECT_EQ(r.MessageCount, 0u) << r.Messages;
+    int dims[3];
+    r.Image->GetDimensions(dims);
+    EXPECT_EQ(dims[0], 40);
+    EXPECT_EQ(dims[1], 60);
+    EXPECT_EQ(dims[2], 20);
+    double origin[3];
+    r.Image->GetOrigin(origin);
+    EXPECT_EQ(origin[0], -1.0);
+    EXPECT_EQ(origin[1], -3.0);
+    EXPECT_EQ(origin[2], -2.0);
+    const std::string text = Slurp(water);
+    const std::size_t start = text.find("data follows");
+    ASSERT_NE(start, std::string::npos);
+    std::istringstream numbers(text.substr(text.find('\n', start) + 1));
+    vtkDataArray* a = r.Image->GetPointData()->GetScalars();
+    ASSERT_NE(a, nullptr);
+    for (int item = 0; item < 48000; ++item)
+    {
+      double v;
+      ASSERT_TRUE(numbers >> v) << "item " << item;
+      const int i0 = item / (60 * 20), i1 = item / 20 % 60, i2 = item % 20;
+      ASSERT_EQ(a->GetComponent(i0 + 40 * (i1 + 60 * i2), 0), static_cast<float>(v))
+        << "item " << item;
+    }
+  }
 }
