@@ -510,31 +510,23 @@ DxFile ParseHeader(const std::string& text)
         file.Arrays.push_back(a);
         current = Current::Array;
       }
-      else if (cls == "gridpositions")
+      else if (cls == "gridpositions" || cls == "gridconnections")
       {
-        DxGridPositions g;
-        g.Id = id;
-        g.Line = line;
         if (lex.Expect("'counts'") != "counts")
         {
-          throw DxError{ "expected 'counts' in the gridpositions object", lex.TokenLine };
+          throw DxError{ "expected 'counts' in the " + cls + " object", lex.TokenLine };
         }
-        g.Counts = ReadCounts(lex);
-        file.Positions.push_back(g);
-        current = Current::Positions;
-      }
-      else if (cls == "gridconnections")
-      {
-        DxConnections c;
-        c.Id = id;
-        c.Line = line;
-        if (lex.Expect("'counts'") != "counts")
+        const std::vector<long long> counts = ReadCounts(lex);
+        if (cls == "gridpositions")
         {
-          throw DxError{ "expected 'counts' in the gridconnections object", lex.TokenLine };
+          file.Positions.push_back({ id, line, counts, {}, {} });
+          current = Current::Positions;
         }
-        c.Counts = ReadCounts(lex);
-        file.Connections.push_back(c);
-        current = Current::Connections;
+        else
+        {
+          file.Connections.push_back({ id, line, counts });
+          current = Current::Connections;
+        }
       }
       else if (cls == "field")
       {

@@ -4,7 +4,8 @@
 # timing table), renders the comparison of slices, iso-surfaces and volume rendering
 # (output/comparison.png and a timing table; docs/comparison.md), and runs the short
 # accuracy-vs-time study against VTK's own mappers (CSV, plots and a table in
-# output/accuracy/).
+# output/accuracy/). With VOLUMEOPTICS_GALLERY=1 it also renders the gallery of the
+# lecture's scenes (docs/gallery.md) into output/gallery/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
@@ -18,3 +19,8 @@ xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-compare" --data "$root/data" --out "$root/output/comparison.png"
 xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-accuracy-study" --short --data "$root/data" --out "$root/output/accuracy"
+# The gallery: about 2.5 min wall-clock (55 s CPU) on the loaded 2-core development
+# machine, so it is not in the default job, which must stay under 10 minutes.
+if [ "${VOLUMEOPTICS_GALLERY:-0}" = 1 ]; then
+  BUILD_DIR="$build" bash "$root/Examples/Gallery/make-gallery.sh" "$root/output/gallery"
+fi

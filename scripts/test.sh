@@ -12,6 +12,9 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 "$root/scripts/install-deps.sh"
+# The real data (pinned Debian packages, checked): the gallery's tests render it and are
+# skipped without it, so a failed fetch (no archive reachable) only skips them.
+"$root/scripts/fetch-data.sh" || echo "test.sh: scripts/fetch-data.sh failed; the tests that need real data will be skipped"
 sanitizers=0
 if [ "${VOLUMEOPTICS_SKIP_SANITIZERS:-0}" != 1 ]; then
   bash "$root/scripts/test-sanitizers.sh" || sanitizers=$?

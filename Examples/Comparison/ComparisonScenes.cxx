@@ -363,7 +363,7 @@ bool MakeCloudWater(const std::string& dataDir, Scene& scene)
   scene.ViewUp[2] = 0;
   scene.Azimuth = -30;
   scene.Elevation = 20;
-  scene.CameraZoom = 1.4; // the storm is flat: its bounding sphere leaves much empty space
+  scene.CameraZoom = 1.1; // the storm is flat: its bounding sphere leaves empty space
   vtkSmartPointer<vtkColorTransferFunction> color = MakeColour({
     { 0, 0.55, 0.60, 0.70 },
     { 0.3, 0.80, 0.83, 0.90 },

@@ -21,7 +21,7 @@ run() {
   if [[ -n "${DISPLAY:-}" ]]; then "$@"; else xvfb-run -a -s "-screen 0 1024x768x24 -noreset" "$@"; fi
 }
 log="$out/gallery-timings.md"
-: >"$log"
+printf '| scene | exit code | wall-clock s |\n|---|---:|---:|\n' >"$log"
 status=0
 start=$(date +%s)
 while IFS=$'\t' read -r scene title files; do
