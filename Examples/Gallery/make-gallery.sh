@@ -20,23 +20,38 @@ mkdir -p "$out"
 run() {
   if [[ -n "${DISPLAY:-}" ]]; then "$@"; else xvfb-run -a -s "-screen 0 1024x768x24 -noreset" "$@"; fi
 }
+# CPU seconds (user + system) of all finished child processes so far, from bash's `times`
+# run in this shell (a subshell would count its own children only), into variable $1:
+# unlike the wall-clock time, it hardly depends on what else the machine runs.
+times_file="$(mktemp)"
+trap 'rm -f "$times_file"' EXIT
+child_cpu() {
+  times >"$times_file"
+  printf -v "$1" '%s' "$(tail -n 1 "$times_file" | awk '{ s = 0
+    for (i = 1; i <= NF; ++i) { split($i, p, "m"); s += p[1] * 60 + p[2] }
+    printf "%.1f", s }')"
+}
 log="$out/gallery-timings.md"
-printf '| scene | exit code | wall-clock s |\n|---|---:|---:|\n' >"$log"
+printf '| scene | exit code | wall-clock s | CPU s |\n|---|---:|---:|---:|\n' >"$log"
 status=0
 start=$(date +%s)
 while IFS=$'\t' read -r scene title files; do
   t0=$(date +%s.%N)
+  child_cpu c0
   rc=0
   run "$compare" --scene "$scene" --data "$data" --size "$size" --out "$out/$scene.png" \
     >"$out/$scene.txt" 2>&1 || rc=$?
   t1=$(date +%s.%N)
   seconds=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')
+  child_cpu c1
+  cpu=$(awk -v a="$c0" -v b="$c1" 'BEGIN { printf "%.1f", b - a }')
   case $rc in
-    0) echo "make-gallery.sh: $scene ($title): $out/$scene.png, ${seconds} s" ;;
+    0) echo "make-gallery.sh: $scene ($title): $out/$scene.png, ${seconds} s (${cpu} s CPU)" ;;
     4) echo "make-gallery.sh: $scene: skipped, data missing ($files; run scripts/fetch-data.sh)" ;;
     *) echo "make-gallery.sh: $scene FAILED (exit $rc), see $out/$scene.txt"; status=1 ;;
   esac
-  echo "| $scene | $rc | $seconds |" >>"$log"
+  echo "| $scene | $rc | $seconds | $cpu |" >>"$log"
 done < <("$compare" --list-scenes)
-echo "make-gallery.sh: all scenes in $(( $(date +%s) - start )) s; times in $log"
+child_cpu total_cpu
+echo "make-gallery.sh: all scenes in $(( $(date +%s) - start )) s, $total_cpu s CPU; times in $log"
 exit "$status"
