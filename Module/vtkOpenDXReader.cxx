@@ -676,16 +676,345 @@ void TypeRange(int vtkType, double& lo, double& hi)
       return;
   }
 }
-}
-
-/// The grid of the last RequestInformation: geometry in VTK's order and the values.
-struct vtkOpenDXReader::Grid
+/// The grid geometry in VTK's order and the values (what RequestInformation reads).
+struct DxGrid
 {
   int Dimensions[3] = { 1, 1, 1 }; ///< points
   double Spacing[3] = { 1, 1, 1 };
   double Origin[3] = { 0, 0, 0 };
   bool CellData = false;
   vtkSmartPointer<vtkDataArray> Values; ///< in VTK's order (x fastest)
+};
+
+/// The objects of the field to read: by name, or the first field; a lone array and
+/// gridpositions without a field.
+struct DxSelection
+{
+  const DxArray* Array = nullptr;
+  const DxGridPositions* Positions = nullptr;
+  std::string ConnectionsId, FieldName;
+};
+
+DxSelection SelectField(const DxFile& file, const std::string& wanted)
+{
+  std::string dataId, positionsId, connectionsId, fieldName;
+  const DxField* field = nullptr;
+  for (const DxField& f : file.Fields)
+  {
+    if (wanted.empty() || f.Id == wanted)
+    {
+      field = &f;
+      break;
+    }
+  }
+  if (field)
+  {
+    dataId = field->Find("data");
+    positionsId = field->Find("positions");
+    connectionsId = field->Find("connections");
+    fieldName = field->Id;
+    if (dataId.empty() || positionsId.empty())
+    {
+      throw DxError{ "field \"" + field->Id + "\" lacks a 'data' or 'positions' component",
+        field->Line };
+    }
+  }
+  else if (!wanted.empty())
+  {
+    std::string names;
+    for (const DxField& f : file.Fields)
+    {
+      names += (names.empty() ? "\"" : ", \"") + f.Id + "\"";
+    }
+    throw DxError{ "no field named \"" + wanted + "\" (the file has " +
+        (names.empty() ? std::string("none") : names) + ")",
+      1 };
+  }
+  else if (file.Arrays.size() == 1 && file.Positions.size() == 1)
+  {
+    dataId = file.Arrays[0].Id;
+    positionsId = file.Positions[0].Id;
+    fieldName = "data";
+  }
+  else
+  {
+    throw DxError{ "no field object (and not exactly one array and one gridpositions)", 1 };
+  }
+  const DxArray* array = nullptr;
+  for (const DxArray& a : file.Arrays)
+  {
+    array = a.Id == dataId ? &a : array;
+  }
+  const DxGridPositions* positions = nullptr;
+  for (const DxGridPositions& g : file.Positions)
+  {
+    positions = g.Id == positionsId ? &g : positions;
+  }
+  if (!array)
+  {
+    throw DxError{ "the field's data object " + dataId + " is not an array of this file", 1 };
+  }
+  if (!positions)
+  {
+    throw DxError{ "the field's positions object " + positionsId +
+        " is not a gridpositions object of this file (irregular positions are not supported)",
+      1 };
+  }
+  const std::size_t dims = positions->Counts.size();
+  if (positions->Origin.empty())
+  {
+    throw DxError{ "the gridpositions object has no origin", positions->Line };
+  }
+  const std::size_t space = positions->Origin.size();
+  if (positions->Deltas.size() != dims)
+  {
+    throw DxError{ "the gridpositions object has " + std::to_string(positions->Deltas.size()) +
+        " deltas for " + std::to_string(dims) + " counts",
+      positions->Line };
+  }
+  for (const auto& d : positions->Deltas)
+  {
+    if (d.size() != space)
+    {
+      throw DxError{ "a delta has " + std::to_string(d.size()) + " components, the origin " +
+          std::to_string(space),
+        positions->Line };
+    }
+  }
+  if (!connectionsId.empty())
+  {
+    for (const DxConnections& c : file.Connections)
+    {
+      if (c.Id == connectionsId && c.Counts != positions->Counts)
+      {
+        throw DxError{ "the gridconnections counts differ from the gridpositions counts", c.Line };
+      }
+    }
+  }
+  return { array, positions, connectionsId, fieldName };
+}
+
+/// Where the field's points are: axis[p] is the world axis of DX axis p, reversed[p]
+/// whether its delta is negative; the grid's dimensions, spacing and origin.
+void PlaceOnAxes(const DxGridPositions* positions, int axis[3], bool reversed[3],
+  long long& points, long long& cells, DxGrid& grid)
+{
+  const std::size_t dims = positions->Counts.size();
+  const std::size_t space = positions->Origin.size();
+  bool used[3] = { false, false, false };
+  for (std::size_t p = 0; p < dims; ++p)
+  {
+    int nonZero = 0;
+    for (std::size_t a = 0; a < space; ++a)
+    {
+      if (positions->Deltas[p][a] != 0)
+      {
+        ++nonZero;
+        axis[p] = static_cast<int>(a);
+      }
+    }
+    if (nonZero > 1)
+    {
+      throw DxError{ "delta " + std::to_string(p + 1) +
+          " is oblique (two non-zero components): vtkImageData needs axis-aligned deltas",
+        positions->Line };
+    }
+    if (nonZero == 0)
+    {
+      if (positions->Counts[p] > 1)
+      {
+        throw DxError{ "delta " + std::to_string(p + 1) + " is zero", positions->Line };
+      }
+      axis[p] = -1; // one point thick: any free axis
+      continue;
+    }
+    if (used[axis[p]])
+    {
+      throw DxError{ "two deltas lie along the same axis", positions->Line };
+    }
+    used[axis[p]] = true;
+    reversed[p] = positions->Deltas[p][axis[p]] < 0;
+  }
+  for (std::size_t p = 0; p < dims; ++p)
+  {
+    for (int a = 0; axis[p] < 0 && a < 3; ++a)
+    {
+      if (!used[a])
+      {
+        axis[p] = a;
+        used[a] = true;
+      }
+    }
+  }
+  points = 1;
+  cells = 1;
+  for (std::size_t p = 0; p < dims; ++p)
+  {
+    const long long n = positions->Counts[p];
+    if (n > (1LL << 31) / points)
+    {
+      throw DxError{ "the grid has too many points", positions->Line };
+    }
+    points *= n;
+    cells *= std::max(1LL, n - 1);
+    grid.Dimensions[axis[p]] = static_cast<int>(n);
+    const double d = positions->Deltas[p][std::min<std::size_t>(axis[p], space - 1)];
+    grid.Spacing[axis[p]] = static_cast<std::size_t>(axis[p]) < space && d != 0 ? std::abs(d) : 1;
+  }
+  for (std::size_t a = 0; a < 3; ++a)
+  {
+    grid.Origin[a] = a < space ? positions->Origin[a] : 0;
+  }
+  for (std::size_t p = 0; p < dims; ++p)
+  {
+    if (reversed[p])
+    {
+      grid.Origin[axis[p]] += (positions->Counts[p] - 1) * positions->Deltas[p][axis[p]];
+    }
+  }
+}
+
+/// Reads the selected array's values (checking first that the file holds them) into
+/// grid.Values, reordered from the file's order (last index fastest) to VTK's.
+void ReadValues(const std::string& text, const DxFile& file, const DxSelection& selection,
+  const int axis[3], const bool reversed[3], long long points, long long cells, DxGrid& grid)
+{
+  const DxArray* array = selection.Array;
+  const DxGridPositions* positions = selection.Positions;
+  const std::string& fieldName = selection.FieldName;
+  const std::size_t dims = positions->Counts.size();
+  // Point or cell data.
+  if (array->Dep == "connections" || (array->Dep.empty() && array->Items == cells && cells != points))
+  {
+    grid.CellData = true;
+  }
+  else if (!array->Dep.empty() && array->Dep != "positions")
+  {
+    throw DxError{ "dep \"" + array->Dep + "\" is not supported (positions or connections)",
+      array->Line };
+  }
+  const long long expected = grid.CellData ? cells : points;
+  if (array->Items != expected)
+  {
+    throw DxError{ "the array has " + std::to_string(array->Items) + " items, the grid " +
+        std::to_string(expected) + (grid.CellData ? " cells" : " points"),
+      array->Line };
+  }
+
+  // Where the values are, and that the file holds them, before allocating.
+  std::size_t start = array->Offset;
+  if (!array->Follows)
+  {
+    if (file.DataSection == std::string::npos)
+    {
+      throw DxError{ "data at offset " + std::to_string(array->Offset) +
+          " but no 'end' line before the data section",
+        array->Line };
+    }
+    start = file.DataSection + array->Offset;
+  }
+  const long long values = array->Items * array->Components;
+  if (array->Binary)
+  {
+    if (start > text.size() || static_cast<std::size_t>(values) * array->TypeSize > text.size() - start)
+    {
+      throw DxError{ "the file ends inside the binary data (" +
+          std::to_string(values * array->TypeSize) + " bytes from byte " + std::to_string(start) +
+          ", the file has " + std::to_string(text.size()) + ")",
+        array->Line };
+    }
+  }
+  else if (start > text.size() || values > static_cast<long long>(text.size() - start + 1) / 2)
+  {
+    throw DxError{ "the file is too short for " + std::to_string(values) + " ASCII values",
+      array->Line };
+  }
+
+  // Read in the file's order (last index fastest), store in VTK's (x fastest).
+  vtkSmartPointer<vtkDataArray> out;
+  out.TakeReference(vtkDataArray::CreateDataArray(array->VtkType));
+  out->SetName(fieldName.c_str());
+  out->SetNumberOfComponents(array->Components);
+  out->SetNumberOfTuples(static_cast<vtkIdType>(array->Items));
+  long long n[3] = { 1, 1, 1 };     // per DX axis: items along it
+  int vtkDims[3] = { 1, 1, 1 };     // per world axis
+  for (std::size_t p = 0; p < dims; ++p)
+  {
+    n[p] = grid.CellData ? std::max(1LL, positions->Counts[p] - 1) : positions->Counts[p];
+    vtkDims[axis[p]] = static_cast<int>(n[p]);
+  }
+  double lo, hi;
+  TypeRange(array->VtkType, lo, hi);
+  const bool integral = array->VtkType != VTK_FLOAT && array->VtkType != VTK_DOUBLE;
+  Lexer valueLex(text);
+  valueLex.Pos = start;
+  const unsigned char* bytes = reinterpret_cast<const unsigned char*>(text.data()) + start;
+  long long index[3] = { 0, 0, 0 };
+  std::string token;
+  for (long long item = 0; item < array->Items; ++item)
+  {
+    long long ijk[3] = { 0, 0, 0 };
+    for (std::size_t p = 0; p < dims; ++p)
+    {
+      ijk[axis[p]] = reversed[p] ? n[p] - 1 - index[p] : index[p];
+    }
+    const vtkIdType tuple = static_cast<vtkIdType>(ijk[0] + vtkDims[0] * (ijk[1] + vtkDims[1] * ijk[2]));
+    for (int c = 0; c < array->Components; ++c)
+    {
+      double v;
+      if (array->Binary)
+      {
+        v = BinaryValue(*array, bytes);
+        bytes += array->TypeSize;
+      }
+      else
+      {
+        if (!valueLex.Next(token))
+        {
+          throw DxError{ "the file ends inside the data (" + std::to_string(item) + " of " +
+              std::to_string(array->Items) + " items read)",
+            valueLex.Line };
+        }
+        if (!ParseDouble(token, v) || v < lo || v > hi || (integral && v != std::floor(v)))
+        {
+          throw DxError{ "value " + std::to_string(item * array->Components + c + 1) + " ('" +
+              token + "') is not a finite number of the array's type",
+            valueLex.TokenLine };
+        }
+      }
+      out->SetComponent(tuple, c, v);
+    }
+    // Next DX index: the last axis fastest.
+    for (int p = static_cast<int>(dims) - 1; p >= 0; --p)
+    {
+      if (++index[p] < n[p])
+      {
+        break;
+      }
+      index[p] = 0;
+    }
+  }
+  grid.Values = out;
+}
+
+DxGrid ReadGrid(const std::string& text, const std::string& wanted)
+{
+  const DxFile file = ParseHeader(text);
+  const DxSelection selection = SelectField(file, wanted);
+  DxGrid grid;
+  int axis[3] = { -1, -1, -1 };
+  bool reversed[3] = { false, false, false };
+  long long points = 0, cells = 0;
+  PlaceOnAxes(selection.Positions, axis, reversed, points, cells, grid);
+  ReadValues(text, file, selection, axis, reversed, points, cells, grid);
+  return grid;
+}
+}
+
+
+/// The grid of the last RequestInformation.
+struct vtkOpenDXReader::Grid : DxGrid
+{
 };
 
 vtkOpenDXReader::vtkOpenDXReader()
@@ -758,290 +1087,7 @@ int vtkOpenDXReader::RequestInformation(
   auto grid = std::make_unique<Grid>();
   try
   {
-    const DxFile file = ParseHeader(text);
-    // The field: by name, or the first; a lone array + gridpositions without a field.
-    std::string dataId, positionsId, connectionsId, fieldName;
-    const std::string wanted = this->FieldName ? this->FieldName : "";
-    const DxField* field = nullptr;
-    for (const DxField& f : file.Fields)
-    {
-      if (wanted.empty() || f.Id == wanted)
-      {
-        field = &f;
-        break;
-      }
-    }
-    if (field)
-    {
-      dataId = field->Find("data");
-      positionsId = field->Find("positions");
-      connectionsId = field->Find("connections");
-      fieldName = field->Id;
-      if (dataId.empty() || positionsId.empty())
-      {
-        throw DxError{ "field \"" + field->Id + "\" lacks a 'data' or 'positions' component",
-          field->Line };
-      }
-    }
-    else if (!wanted.empty())
-    {
-      std::string names;
-      for (const DxField& f : file.Fields)
-      {
-        names += (names.empty() ? "\"" : ", \"") + f.Id + "\"";
-      }
-      throw DxError{ "no field named \"" + wanted + "\" (the file has " +
-          (names.empty() ? std::string("none") : names) + ")",
-        1 };
-    }
-    else if (file.Arrays.size() == 1 && file.Positions.size() == 1)
-    {
-      dataId = file.Arrays[0].Id;
-      positionsId = file.Positions[0].Id;
-      fieldName = "data";
-    }
-    else
-    {
-      throw DxError{ "no field object (and not exactly one array and one gridpositions)", 1 };
-    }
-    const DxArray* array = nullptr;
-    for (const DxArray& a : file.Arrays)
-    {
-      array = a.Id == dataId ? &a : array;
-    }
-    const DxGridPositions* positions = nullptr;
-    for (const DxGridPositions& g : file.Positions)
-    {
-      positions = g.Id == positionsId ? &g : positions;
-    }
-    if (!array)
-    {
-      throw DxError{ "the field's data object " + dataId + " is not an array of this file", 1 };
-    }
-    if (!positions)
-    {
-      throw DxError{ "the field's positions object " + positionsId +
-          " is not a gridpositions object of this file (irregular positions are not supported)",
-        1 };
-    }
-    const std::size_t dims = positions->Counts.size();
-    if (positions->Origin.empty())
-    {
-      throw DxError{ "the gridpositions object has no origin", positions->Line };
-    }
-    const std::size_t space = positions->Origin.size();
-    if (positions->Deltas.size() != dims)
-    {
-      throw DxError{ "the gridpositions object has " + std::to_string(positions->Deltas.size()) +
-          " deltas for " + std::to_string(dims) + " counts",
-        positions->Line };
-    }
-    for (const auto& d : positions->Deltas)
-    {
-      if (d.size() != space)
-      {
-        throw DxError{ "a delta has " + std::to_string(d.size()) + " components, the origin " +
-            std::to_string(space),
-          positions->Line };
-      }
-    }
-    if (!connectionsId.empty())
-    {
-      for (const DxConnections& c : file.Connections)
-      {
-        if (c.Id == connectionsId && c.Counts != positions->Counts)
-        {
-          throw DxError{ "the gridconnections counts differ from the gridpositions counts", c.Line };
-        }
-      }
-    }
-
-    // Axis mapping: DX axis p -> world axis Axis[p], reversed if its delta is negative.
-    int axis[3] = { -1, -1, -1 };
-    bool reversed[3] = { false, false, false };
-    bool used[3] = { false, false, false };
-    for (std::size_t p = 0; p < dims; ++p)
-    {
-      int nonZero = 0;
-      for (std::size_t a = 0; a < space; ++a)
-      {
-        if (positions->Deltas[p][a] != 0)
-        {
-          ++nonZero;
-          axis[p] = static_cast<int>(a);
-        }
-      }
-      if (nonZero > 1)
-      {
-        throw DxError{ "delta " + std::to_string(p + 1) +
-            " is oblique (two non-zero components): vtkImageData needs axis-aligned deltas",
-          positions->Line };
-      }
-      if (nonZero == 0)
-      {
-        if (positions->Counts[p] > 1)
-        {
-          throw DxError{ "delta " + std::to_string(p + 1) + " is zero", positions->Line };
-        }
-        axis[p] = -1; // one point thick: any free axis
-        continue;
-      }
-      if (used[axis[p]])
-      {
-        throw DxError{ "two deltas lie along the same axis", positions->Line };
-      }
-      used[axis[p]] = true;
-      reversed[p] = positions->Deltas[p][axis[p]] < 0;
-    }
-    for (std::size_t p = 0; p < dims; ++p)
-    {
-      for (int a = 0; axis[p] < 0 && a < 3; ++a)
-      {
-        if (!used[a])
-        {
-          axis[p] = a;
-          used[a] = true;
-        }
-      }
-    }
-    long long points = 1, cells = 1;
-    for (std::size_t p = 0; p < dims; ++p)
-    {
-      const long long n = positions->Counts[p];
-      if (n > (1LL << 31) / points)
-      {
-        throw DxError{ "the grid has too many points", positions->Line };
-      }
-      points *= n;
-      cells *= std::max(1LL, n - 1);
-      grid->Dimensions[axis[p]] = static_cast<int>(n);
-      const double d = positions->Deltas[p][std::min<std::size_t>(axis[p], space - 1)];
-      grid->Spacing[axis[p]] = static_cast<std::size_t>(axis[p]) < space && d != 0 ? std::abs(d) : 1;
-    }
-    for (std::size_t a = 0; a < 3; ++a)
-    {
-      grid->Origin[a] = a < space ? positions->Origin[a] : 0;
-    }
-    for (std::size_t p = 0; p < dims; ++p)
-    {
-      if (reversed[p])
-      {
-        grid->Origin[axis[p]] += (positions->Counts[p] - 1) * positions->Deltas[p][axis[p]];
-      }
-    }
-
-    // Point or cell data.
-    if (array->Dep == "connections" || (array->Dep.empty() && array->Items == cells && cells != points))
-    {
-      grid->CellData = true;
-    }
-    else if (!array->Dep.empty() && array->Dep != "positions")
-    {
-      throw DxError{ "dep \"" + array->Dep + "\" is not supported (positions or connections)",
-        array->Line };
-    }
-    const long long expected = grid->CellData ? cells : points;
-    if (array->Items != expected)
-    {
-      throw DxError{ "the array has " + std::to_string(array->Items) + " items, the grid " +
-          std::to_string(expected) + (grid->CellData ? " cells" : " points"),
-        array->Line };
-    }
-
-    // Where the values are, and that the file holds them, before allocating.
-    std::size_t start = array->Offset;
-    if (!array->Follows)
-    {
-      if (file.DataSection == std::string::npos)
-      {
-        throw DxError{ "data at offset " + std::to_string(array->Offset) +
-            " but no 'end' line before the data section",
-          array->Line };
-      }
-      start = file.DataSection + array->Offset;
-    }
-    const long long values = array->Items * array->Components;
-    if (array->Binary)
-    {
-      if (start > text.size() || static_cast<std::size_t>(values) * array->TypeSize > text.size() - start)
-      {
-        throw DxError{ "the file ends inside the binary data (" +
-            std::to_string(values * array->TypeSize) + " bytes from byte " + std::to_string(start) +
-            ", the file has " + std::to_string(text.size()) + ")",
-          array->Line };
-      }
-    }
-    else if (start > text.size() || values > static_cast<long long>(text.size() - start + 1) / 2)
-    {
-      throw DxError{ "the file is too short for " + std::to_string(values) + " ASCII values",
-        array->Line };
-    }
-
-    // Read in the file's order (last index fastest), store in VTK's (x fastest).
-    vtkSmartPointer<vtkDataArray> out;
-    out.TakeReference(vtkDataArray::CreateDataArray(array->VtkType));
-    out->SetName(fieldName.c_str());
-    out->SetNumberOfComponents(array->Components);
-    out->SetNumberOfTuples(static_cast<vtkIdType>(array->Items));
-    long long n[3] = { 1, 1, 1 };     // per DX axis: items along it
-    int vtkDims[3] = { 1, 1, 1 };     // per world axis
-    for (std::size_t p = 0; p < dims; ++p)
-    {
-      n[p] = grid->CellData ? std::max(1LL, positions->Counts[p] - 1) : positions->Counts[p];
-      vtkDims[axis[p]] = static_cast<int>(n[p]);
-    }
-    double lo, hi;
-    TypeRange(array->VtkType, lo, hi);
-    const bool integral = array->VtkType != VTK_FLOAT && array->VtkType != VTK_DOUBLE;
-    Lexer valueLex(text);
-    valueLex.Pos = start;
-    const unsigned char* bytes = reinterpret_cast<const unsigned char*>(text.data()) + start;
-    long long index[3] = { 0, 0, 0 };
-    std::string token;
-    for (long long item = 0; item < array->Items; ++item)
-    {
-      long long ijk[3] = { 0, 0, 0 };
-      for (std::size_t p = 0; p < dims; ++p)
-      {
-        ijk[axis[p]] = reversed[p] ? n[p] - 1 - index[p] : index[p];
-      }
-      const vtkIdType tuple = static_cast<vtkIdType>(ijk[0] + vtkDims[0] * (ijk[1] + vtkDims[1] * ijk[2]));
-      for (int c = 0; c < array->Components; ++c)
-      {
-        double v;
-        if (array->Binary)
-        {
-          v = BinaryValue(*array, bytes);
-          bytes += array->TypeSize;
-        }
-        else
-        {
-          if (!valueLex.Next(token))
-          {
-            throw DxError{ "the file ends inside the data (" + std::to_string(item) + " of " +
-                std::to_string(array->Items) + " items read)",
-              valueLex.Line };
-          }
-          if (!ParseDouble(token, v) || v < lo || v > hi || (integral && v != std::floor(v)))
-          {
-            throw DxError{ "value " + std::to_string(item * array->Components + c + 1) + " ('" +
-                token + "') is not a finite number of the array's type",
-              valueLex.TokenLine };
-          }
-        }
-        out->SetComponent(tuple, c, v);
-      }
-      // Next DX index: the last axis fastest.
-      for (int p = static_cast<int>(dims) - 1; p >= 0; --p)
-      {
-        if (++index[p] < n[p])
-        {
-          break;
-        }
-        index[p] = 0;
-      }
-    }
-    grid->Values = out;
+    static_cast<DxGrid&>(*grid) = ReadGrid(text, this->FieldName ? this->FieldName : "");
   }
   catch (const DxError& e)
   {
