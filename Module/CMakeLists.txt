@@ -4,6 +4,7 @@ set(classes
   vtkLevoyClassifier
   vtkLevoyShader
   vtkOpenDXReader
+  vtkOpticalModelEffectPlan
   vtkOpticalModelRayCaster
   vtkOpticalModelVolumeMapper
   vtkTornadoSource)

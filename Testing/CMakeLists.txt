@@ -6,6 +6,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClassified.cxx
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
+  Kernel/TestEffectPlan.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
   Kernel/TestBlendModes.cxx
@@ -37,6 +38,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
   Vtk/TestBlendClipCrop.cxx
+  Vtk/TestEffectPlanVtk.cxx
   Vtk/TestProgressAbort.cxx
   Vtk/TestVtkAdapter.cxx)
 target_link_libraries(volumeoptics-vtk-tests PRIVATE
