@@ -63,25 +63,21 @@ constexpr int ExitUsage = 2;    // bad command line
 constexpr int ExitCheckFailed = 3;
 constexpr int ExitDataMissing = 4; // the scene's files are absent (CTest skips on it)
 
-/// Display names and backgrounds of the optical models, indexed by the mapper's enum. A
-/// model the table does not know yet is still rendered, as "optical model N".
+/// Row 3: the optical models shown, in order, with their display names and the background
+/// each is seen against. A model added to the mapper (the scattering models) is one more
+/// line here; the layout follows the list's length.
 struct ModelInfo
 {
+  int Model; ///< vtkOpticalModelVolumeMapper::OpticalModels
   const char* Name;
   double Background[3];
 };
 const ModelInfo ModelTable[] = {
-  { "emission only", { 0, 0, 0 } },
-  { "absorption only", { 1, 1, 1 } },
-  { "emission + absorption", { 0, 0, 0 } },
+  { vtkOpticalModelVolumeMapper::EMISSION_ONLY, "emission only", { 0, 0, 0 } },
+  { vtkOpticalModelVolumeMapper::ABSORPTION_ONLY, "absorption only", { 1, 1, 1 } },
+  { vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION, "emission + absorption", { 0, 0, 0 } },
+  { vtkOpticalModelVolumeMapper::AUTO, "Auto (planned, target error 1e-3)", { 0, 0, 0 } },
 };
-
-std::string ModelName(int model)
-{
-  return model >= 0 && model < static_cast<int>(std::size(ModelTable))
-    ? ModelTable[model].Name
-    : "optical model " + std::to_string(model);
-}
 
 using vocmp::Dvr;
 using vocmp::Scene;
@@ -239,13 +235,11 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   dense.Renderer->AddVolume(MakeVolume(scene, scene.Dense, ea, dense.Mapper));
   const std::size_t row2 = w.Views.size();
 
-  // Row 3: every optical model of the mapper, from its clamp range (vtkSetClampMacro).
-  vtkNew<vtkOpticalModelVolumeMapper> probe;
-  for (int m = probe->GetOpticalModelMinValue(); m <= probe->GetOpticalModelMaxValue(); ++m)
+  // Row 3: the optical models of ModelTable (AUTO with the mapper's default TargetError).
+  for (const ModelInfo& m : ModelTable)
   {
-    const bool known = m >= 0 && m < static_cast<int>(std::size(ModelTable));
-    View& v = addView("DVR, " + ModelName(m), known ? ModelTable[m].Background : black);
-    v.Renderer->AddVolume(MakeVolume(scene, scene.Good, m, v.Mapper));
+    View& v = addView(std::string("DVR, ") + m.Name, m.Background);
+    v.Renderer->AddVolume(MakeVolume(scene, scene.Good, m.Model, v.Mapper));
   }
   const std::size_t row3 = w.Views.size();
 
@@ -883,7 +877,8 @@ bool CheckViews(const Scene& scene, Window& w, const std::string& path, int labe
     "DVR too dense");
   // The optical-model row (all with the good TF). Where the opacity is zero there is no
   // medium, so every model, also one added later, gives background. The visible bound
-  // holds for the three models the mapper has today: emission + absorption as derived
+  // holds for the three fixed models (AUTO picks its own step, so only the background
+  // check applies to it): emission + absorption as derived
   // above; emission only emits c a / u per unit length, at least c (1 - exp(-a d_w / u))
   // over one segment (x >= 1 - exp(-x)); absorption only ignores colour and darkens the
   // white background by at least 1 - exp(-a d_w / u) in every channel (c_min = 1).
