@@ -4,7 +4,7 @@
 # Only this project's code is instrumented (CMake option VOLUMEOPTICS_SANITIZE); VTK is
 # used as installed. Covered: the kernel suite (twice: as is, and on the scalar path,
 # since ASan does not see the AVX2 gathers' loads), and the VTK suites that need no window
-# (ray caster, adapter, Levoy filters). The mapper tests are left out: they render through Mesa
+# (ray caster, adapter, Levoy filters, OpenDX reader, tornado source, progressive ray caster). The mapper tests are left out: they render through Mesa
 # in an X window, and Mesa is not instrumented. Extra arguments go to the configure step.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +24,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1"
 # to reach every generator branch (see Testing/Kernel/TestRandomScenes.cxx).
 export VOLUMEOPTICS_RANDOM_SCENES="${VOLUMEOPTICS_RANDOM_SCENES:-400}"
 cd "$build"
-window_free='^(kernel\.|vtk\.(RayCaster|RayCasterBadInput|LevoyClassifier|LevoyFilters|LevoyShader|VtkAdapter)\.|vtk\.STDThreadBackend\.RayCaster)'
+window_free='^(kernel\.|vtk\.(RayCaster|RayCasterBadInput|LevoyClassifier|LevoyFilters|LevoyShader|VtkAdapter|OpenDXReader|TornadoSource|ProgressiveRayCaster)\.|vtk\.STDThreadBackend\.RayCaster)'
 # Both runs always run; the exit status is the first failure's.
 status=0
 echo "test-sanitizers: kernel suite on the scalar path (VOLUMEOPTICS_TEST_SIMD=0)"

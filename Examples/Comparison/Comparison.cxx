@@ -76,6 +76,7 @@ const ModelInfo ModelTable[] = {
   { vtkOpticalModelVolumeMapper::EMISSION_ONLY, "emission only", { 0, 0, 0 } },
   { vtkOpticalModelVolumeMapper::ABSORPTION_ONLY, "absorption only", { 1, 1, 1 } },
   { vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION, "emission + absorption", { 0, 0, 0 } },
+  { vtkOpticalModelVolumeMapper::SINGLE_SCATTERING, "single scattering (headlight)", { 0, 0, 0 } },
   { vtkOpticalModelVolumeMapper::AUTO, "Auto (planned, target error 1e-3)", { 0, 0, 0 } },
 };
 
