@@ -10,6 +10,9 @@ The VTK classes of the VolumeOptics module, wrapped against ParaView's VTK:
 - vtkLevoyShader: Levoy's per-voxel Phong shading into a pre-classified RGBA volume.
 - vtkOpticalModelEffectPlan: what an OpticalModel of AUTO decided for the last render
   (effects kept and skipped, step, error bounds and estimate).
+- vtkOpenDXReader: a reader of OpenDX regular-grid files (.dx: ASCII or binary, either
+  byte order), e.g. the storm simulation's cloud water of the gallery;
+- vtkTornadoSource: Crawfis' procedural tornado (velocity, and its magnitude) on a grid.
 
 In pvpython / pvbatch, `import volumeoptics` works once the plugin is loaded
 (LoadPlugin): the plugin carries this file and finds the compiled module next to its
