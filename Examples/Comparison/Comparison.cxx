@@ -28,6 +28,8 @@
 #include "vtkInteractorStyleTrackballCamera.h"
 #include "vtkLookupTable.h"
 #include "vtkNew.h"
+#include "vtkLight.h"
+#include "vtkMath.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkOutlineFilter.h"
 #include "vtkPNGReader.h"
@@ -71,12 +73,26 @@ struct ModelInfo
   int Model; ///< vtkOpticalModelVolumeMapper::OpticalModels
   const char* Name;
   double Background[3];
+  /// Scattering models: the shadow method and the light paths per pixel and render (the
+  /// view is rendered twice, and still frames of multiple scattering add up).
+  int ShadowMethod = vtkOpticalModelVolumeMapper::SHADOW_RAYS;
+  int SamplesPerPixel = 1;
+  /// Scattering models: a headlight of irradiance 4 pi, so that an isotropic phase function
+  /// (1 / (4 pi) per steradian) scatters as much light as the emission + absorption view
+  /// emits (albedo = colour); the renderer's default headlight (1) would leave them dim.
+  bool BrightHeadlight = false;
 };
 const ModelInfo ModelTable[] = {
   { vtkOpticalModelVolumeMapper::EMISSION_ONLY, "emission only", { 0, 0, 0 } },
   { vtkOpticalModelVolumeMapper::ABSORPTION_ONLY, "absorption only", { 1, 1, 1 } },
   { vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION, "emission + absorption", { 0, 0, 0 } },
-  { vtkOpticalModelVolumeMapper::SINGLE_SCATTERING, "single scattering (headlight)", { 0, 0, 0 } },
+  { vtkOpticalModelVolumeMapper::SINGLE_SCATTERING, "single scattering (headlight)", { 0, 0, 0 },
+    vtkOpticalModelVolumeMapper::SHADOW_RAYS, 1, true },
+  // A light volume: shadow rays per sample cost 60-80x emission + absorption (docs/scattering.md).
+  { vtkOpticalModelVolumeMapper::SINGLE_SCATTERING_SHADOWS, "single scattering, shadows (light volume)",
+    { 0, 0, 0 }, vtkOpticalModelVolumeMapper::LIGHT_VOLUME, 1, true },
+  { vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING, "multiple scattering (2 x 4 paths/pixel)", { 0, 0, 0 },
+    vtkOpticalModelVolumeMapper::SHADOW_RAYS, 4, true },
   { vtkOpticalModelVolumeMapper::AUTO, "Auto (planned, target error 1e-3)", { 0, 0, 0 } },
 };
 
@@ -241,6 +257,15 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   {
     View& v = addView(std::string("DVR, ") + m.Name, m.Background);
     v.Renderer->AddVolume(MakeVolume(scene, scene.Good, m.Model, v.Mapper));
+    v.Mapper->SetShadowMethod(m.ShadowMethod);
+    v.Mapper->SetSamplesPerPixel(m.SamplesPerPixel);
+    if (m.BrightHeadlight)
+    {
+      vtkNew<vtkLight> light;
+      light->SetLightTypeToHeadlight();
+      light->SetIntensity(4.0 * vtkMath::Pi());
+      v.Renderer->AddLight(light);
+    }
   }
   const std::size_t row3 = w.Views.size();
 
