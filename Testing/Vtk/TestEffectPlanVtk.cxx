@@ -48,12 +48,7 @@ vtkSmartPointer<vtkCamera> View()
 
 vtkSmartPointer<vtkOpticalModelRayCaster> Caster(vtkImageData* image, vtkVolumeProperty* p)
 {
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(image);
-  rc->SetVolumeProperty(p);
-  rc->SetCamera(View());
-  rc->SetOutputSize(32, 32);
-  return rc;
+  return MakeCaster(image, p, View(), 32, 32);
 }
 
 /// Largest error of a displayed channel RGB + T B, B in {0, 1} (the caster's default

@@ -31,11 +31,7 @@ constexpr double Pi = 3.14159265358979323846;
 /// early termination.
 vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(img);
-  rc->SetVolumeProperty(p);
-  rc->SetCamera(TopDown(1.0, 1.0, 2.0));
-  rc->SetOutputSize(5, 5);
+  auto rc = MakeCaster(img, p, TopDown(1.0, 1.0, 2.0), 5, 5);
   rc->SetSampleDistance(0.02);
   rc->SetEarlyTerminationError(0.0);
   return rc;

@@ -34,15 +34,11 @@ bool SameBits(const Output& a, const Output& b)
 /// A caster over `img` with `p`, seen from an oblique perspective camera.
 vtkSmartPointer<vtkOpticalModelRayCaster> ObliqueCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(img);
-  rc->SetVolumeProperty(p);
   auto cam = vtkSmartPointer<vtkCamera>::New();
   cam->SetFocalPoint(5, 5, 5);
   cam->SetPosition(14, 11, 28);
   cam->SetViewUp(0, 1, 0);
-  rc->SetCamera(cam);
-  rc->SetOutputSize(32, 24);
+  auto rc = MakeCaster(img, p, cam, 32, 24);
   rc->SetSampleDistance(0.3);
   return rc;
 }
@@ -50,12 +46,7 @@ vtkSmartPointer<vtkOpticalModelRayCaster> ObliqueCaster(vtkImageData* img, vtkVo
 /// A ray caster seeing `img` straight down from above onto a 5 x 5 image (TopDown).
 vtkSmartPointer<vtkOpticalModelRayCaster> TopDownCaster(vtkImageData* img, vtkVolumeProperty* p)
 {
-  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  rc->SetInputData(img);
-  rc->SetVolumeProperty(p);
-  rc->SetCamera(TopDown(1, 1, 2));
-  rc->SetOutputSize(5, 5);
-  return rc;
+  return MakeCaster(img, p, TopDown(1, 1, 2), 5, 5);
 }
 
 double Blob(double x, double y, double z)

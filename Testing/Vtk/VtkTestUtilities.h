@@ -164,6 +164,18 @@ inline vtkSmartPointer<vtkCamera> TopDown(double cx, double cy, double top)
   return cam;
 }
 
+/// A ray caster of `img` with property `p` seen by `camera` onto a w x h image.
+inline vtkSmartPointer<vtkOpticalModelRayCaster> MakeCaster(
+  vtkImageData* img, vtkVolumeProperty* p, vtkCamera* camera, int w, int h)
+{
+  auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  rc->SetInputData(img);
+  rc->SetVolumeProperty(p);
+  rc->SetCamera(camera);
+  rc->SetOutputSize(w, h);
+  return rc;
+}
+
 /// The ray caster's output: premultiplied RGBA and transmittance per pixel.
 struct Output
 {
