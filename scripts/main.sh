@@ -11,7 +11,10 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 "$root/scripts/install-deps.sh"
 "$root/scripts/fetch-data.sh"
-BUILD_DIR="$build" "$root/scripts/build.sh"
+# Only the programs this job runs (the tests and the plugin are scripts/test.sh's).
+# (the gallery, below, runs volumeoptics-compare too).
+programs="volumeoptics-render-models volumeoptics-compare volumeoptics-accuracy-study"
+BUILD_DIR="$build" VOLUMEOPTICS_BUILD_TARGETS="$programs" "$root/scripts/build.sh"
 mkdir -p "$root/output"
 xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-render-models" "$root/data" "$root/output"
