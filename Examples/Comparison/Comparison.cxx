@@ -255,6 +255,14 @@ void BuildViews(const Scene& scene, vtkCamera* camera, vtkFlyingEdges3D* contour
   // Row 3: the optical models of ModelTable (AUTO with the mapper's default TargetError).
   for (const ModelInfo& m : ModelTable)
   {
+    const bool scattering = m.Model >= vtkOpticalModelVolumeMapper::SINGLE_SCATTERING &&
+      m.Model <= vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING;
+    if (scattering && scene.Good.Classified)
+    {
+      // Pre-classified voxels carry colour and opacity, not an albedo and an extinction:
+      // the scattering models do not apply (the mapper would refuse them with an error).
+      continue;
+    }
     View& v = addView(std::string("DVR, ") + m.Name, m.Background);
     v.Renderer->AddVolume(MakeVolume(scene, scene.Good, m.Model, v.Mapper));
     v.Mapper->SetShadowMethod(m.ShadowMethod);
