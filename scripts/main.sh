@@ -22,7 +22,7 @@ xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-compare" --data "$root/data" --out "$root/output/comparison.png"
 xvfb-run -a -s "-screen 0 1024x768x24 -noreset" \
   "$build/bin/volumeoptics-accuracy-study" --short --data "$root/data" --out "$root/output/accuracy"
-# The gallery: 99 s of CPU (318 s wall-clock on the loaded 2-core development machine,
+# The gallery: 127 s of CPU (75 s wall-clock on the 2-core development machine,
 # docs/gallery.md), so it is not in the default job, which must stay under 10 minutes.
 if [ "${VOLUMEOPTICS_GALLERY:-0}" = 1 ]; then
   BUILD_DIR="$build" bash "$root/Examples/Gallery/make-gallery.sh" "$root/output/gallery"
