@@ -296,6 +296,7 @@ int RunChecked(const Options& o, std::ostream& out, std::ostream& err)
     caster->SetOutputSize(o.Width, o.Height);
     caster->SetOpticalModel(o.Model);
     caster->SetSampleDistance(o.SampleDistance);
+    caster->SetTargetError(o.TargetError);
     caster->SetNumberOfThreads(o.Threads);
     // The float image may be composited over any background later: the caster's default
     // BackgroundRadianceBound (1) keeps early termination within its error for all of them.
@@ -338,6 +339,7 @@ int RunChecked(const Options& o, std::ostream& out, std::ostream& err)
     mapper->SetInputData(scalars);
     mapper->SetOpticalModel(o.Model);
     mapper->SetSampleDistance(o.SampleDistance);
+    mapper->SetTargetError(o.TargetError);
     mapper->SetNumberOfThreads(o.Threads);
     mapper->AutoAdjustSampleDistancesOff(); // one still image: never the coarse interactive step
     if (components > 1)

@@ -139,6 +139,7 @@ struct Options
   int Width = 512, Height = 512;
   std::string Out, FloatOut;
   double SampleDistance = -1.0; ///< world units; <= 0: automatic
+  double TargetError = 1.0e-3;  ///< --model auto: per channel of the displayed pixel
   double UnitDistance = 0.0;    ///< world units; 0: automatic
   std::array<double, 3> Background{ { 0.0, 0.0, 0.0 } };
   int Progress = -1; ///< -1: when stderr is a terminal, 0: never, 1: always

@@ -113,6 +113,10 @@ const std::vector<ModelName>& ModelNames()
     { "emission", vtkOpticalModelVolumeMapper::EMISSION_ONLY },
     { "absorption", vtkOpticalModelVolumeMapper::ABSORPTION_ONLY },
     { "emission-absorption", vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION },
+    { "single-scattering", vtkOpticalModelVolumeMapper::SINGLE_SCATTERING },
+    { "single-scattering-shadows", vtkOpticalModelVolumeMapper::SINGLE_SCATTERING_SHADOWS },
+    { "multiple-scattering", vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING },
+    { "auto", vtkOpticalModelVolumeMapper::AUTO },
   };
   return names;
 }
@@ -366,6 +370,17 @@ Options ParseOptions(const std::vector<std::string>& args)
         Bad(name, v, valid);
       }
     }
+    else if (name == "--target-error")
+    {
+      const std::string v = next();
+      const std::string valid = "an error > 0 (at most 1000) per channel of the displayed pixel";
+      o.TargetError = ParseDouble(name, v, valid);
+      if (!(o.TargetError > 0 && o.TargetError <= 1000))
+      {
+        Bad(name, v, valid);
+      }
+      o.Model = vtkOpticalModelVolumeMapper::AUTO;
+    }
     else if (name == "--unit-distance")
     {
       const std::string v = next();
@@ -479,6 +494,8 @@ std::string HelpText()
     "                        the geometric mean of the voxel spacing)\n"
     "  --sample-distance D|auto  world units between samples (default auto: half the\n"
     "                        smallest voxel spacing)\n"
+    "  --target-error E      plan the model and the sampling for an error of at most E per\n"
+    "                        channel of the displayed pixel (implies --model auto)\n"
     "View:\n"
     "  --azimuth A --elevation E  degrees (-360..360) about the volume's centre, from the\n"
     "                        default view: from +z looking at -z, +y up, volume fitted\n"

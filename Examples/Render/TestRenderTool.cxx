@@ -428,7 +428,7 @@ TEST(Options, RawLayoutReadsEveryField)
 
 TEST(Options, ModelNamesMapToTheMappersEnum)
 {
-  ASSERT_EQ(ModelNames().size(), 3u);
+  ASSERT_EQ(ModelNames().size(), 7u);
   EXPECT_STREQ(ModelNames()[0].Name, "emission");
   EXPECT_STREQ(ModelNames()[1].Name, "absorption");
   EXPECT_STREQ(ModelNames()[2].Name, "emission-absorption");
@@ -445,6 +445,9 @@ TEST(Options, ModelNamesMapToTheMappersEnum)
     vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   EXPECT_EQ(ParseOptions({ "v.vti", "--out", "x.png" }).Model,
     vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION); // the default
+  const Options planned = ParseOptions({ "v.vti", "--target-error", "0.01", "--out", "x.png" });
+  EXPECT_EQ(planned.Model, vtkOpticalModelVolumeMapper::AUTO); // a target error means AUTO
+  EXPECT_EQ(planned.TargetError, 0.01);
 }
 
 TEST(Options, ErrorsGiveTheDocumentedCodeAndNameTheOption)
@@ -470,7 +473,8 @@ TEST(Options, ErrorsGiveTheDocumentedCodeAndNameTheOption)
     { { vti, "--float-out", out, "--background", "1,2,3" }, ExitUsage, { "--background", "0..1" } },
     { { vti, "--float-out", out, "--background", "0,0" }, ExitUsage, { "--background" } },
     { { vti, "--float-out", out, "--model", "scattering" }, ExitUsage,
-      { "--model", "emission, absorption, emission-absorption" } },
+      { "--model", "emission, absorption, emission-absorption, single-scattering" } },
+    { { vti, "--float-out", out, "--target-error", "0" }, ExitUsage, { "--target-error", "> 0" } },
     { { vti, "--float-out", out, "--preset", "rainbow" }, ExitUsage, { "--preset", "grey" } },
     { { vti, "--float-out", out, "--sample-distance", "-1" }, ExitUsage, { "--sample-distance", "> 0" } },
     { { vti, "--float-out", out, "--unit-distance", "0" }, ExitUsage, { "--unit-distance", "> 0" } },
@@ -587,7 +591,8 @@ TEST(Fuzz, MalformedOptionValues)
     "1e-999", "0x0", "x", "4x", "x4", "99999999999999999999", "1,2", ",,,", "1,,2", "=", "--size",
     "1.5", "2x2", "emission", "grey", "\xff\xfe", "0,0,0", "le", "8,8,8,uint8,1,1,1" };
   const std::vector<std::string> options = { "--size", "--zoom", "--azimuth", "--elevation",
-    "--background", "--model", "--preset", "--sample-distance", "--unit-distance", "--threads",
+    "--background", "--model", "--preset", "--sample-distance", "--target-error",
+    "--unit-distance", "--threads",
     "--component", "--array", "--raw", "--camera", "--tf", "--out", "--float-out" };
   const std::string out = Scratch("out.vti");
   int failures = 0;
