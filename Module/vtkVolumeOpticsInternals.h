@@ -14,6 +14,7 @@
 #include "vtkMatrix3x3.h"
 #include "vtkMatrix4x4.h"
 #include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
 #include "vtkSMPTools.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkVersionMacros.h"
@@ -140,13 +141,32 @@ struct HasGradientOpacityQuery<P, std::void_t<decltype(std::declval<P&>().HasGra
   : std::true_type
 {
 };
-/// Whether the property asks for gradient opacity (a function set and not disabled).
+/// Whether the property asks for gradient opacity: a function set, not disabled and not the
+/// identity. VTK 9.1's GetGradientOpacity() creates a default function that is 1 everywhere,
+/// so a property shared with VTK's own mappers "has" one that changes nothing.
 template <class P>
 bool UsesGradientOpacity(P* property)
 {
   if constexpr (HasGradientOpacityQuery<P>::value)
   {
-    return property->HasGradientOpacity(0) && !property->GetDisableGradientOpacity(0);
+    if (!property->HasGradientOpacity(0) || property->GetDisableGradientOpacity(0))
+    {
+      return false;
+    }
+    vtkPiecewiseFunction* gradientOpacity = property->GetStoredGradientOpacity(0);
+    if (gradientOpacity == nullptr)
+    {
+      return false;
+    }
+    // Clamping off makes the function 0 outside its range, which is not the identity.
+    bool identity = gradientOpacity->GetClamping() != 0 && gradientOpacity->GetSize() > 0;
+    for (int node = 0; identity && node < gradientOpacity->GetSize(); ++node)
+    {
+      double value[4];
+      gradientOpacity->GetNodeValue(node, value);
+      identity = value[1] == 1.0;
+    }
+    return !identity;
   }
   else
   {

@@ -560,6 +560,29 @@ TEST(VtkAdapter, IgnoredSettingsAreWarnedOncePerChange)
   }
 }
 
+// A gradient opacity function that is 1 everywhere changes nothing, so it is not warned
+// about: VTK 9.1's GetGradientOpacity() creates one, and a property shared with VTK's own
+// mappers has it. With clamping off the same nodes give 0 outside their range: warned.
+TEST(VtkAdapter, IdentityGradientOpacityIsNotWarned)
+{
+  const int n[3] = { 11, 11, 11 };
+  auto img = MakeImage(n, Unit, Zero, Blob);
+  auto p = BlobProperty();
+  vtkNew<vtkPiecewiseFunction> one;
+  one->AddPoint(0, 1);
+  one->AddPoint(255, 1);
+  p->SetGradientOpacity(one);
+  p->SetDisableGradientOpacity(false);
+  auto rc = ObliqueCaster(img, p);
+  MessageLog log(rc);
+  Execute(rc);
+  EXPECT_EQ(log.Count("gradient opacity"), 0u) << log.All();
+  one->ClampingOff();
+  rc->Modified();
+  Execute(rc);
+  EXPECT_EQ(log.Count("gradient opacity"), 1u) << log.All();
+}
+
 // ---- vector and cell scalars, and the input array to process --------------------------------
 
 // VectorMode MAGNITUDE renders |v| and COMPONENT renders v[k], bit for bit as the same
