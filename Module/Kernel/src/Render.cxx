@@ -2,6 +2,7 @@
 
 #include "Media.h"
 #include "Projection.h"
+#include "RowChunks.h"
 #include "ScatteringIntegrator.h"
 #include "Traversal.h"
 
@@ -515,37 +516,33 @@ void FillFromLattice(Image& image, int s, const ParallelFor& parallelFor)
 RenderStats RenderInChunks(Image& image, int progressiveLevels, const ParallelFor& parallelFor,
   const RenderControl& control, const RowRenderer& rows)
 {
-  std::atomic<std::int64_t> segments{ 0 }, rays{ 0 };
+  RowWork work;
   RenderStats stats;
   const int levels = progressiveLevels + 1;
   const double pixels = static_cast<double>(image.Width) * image.Height;
-  std::int64_t pixelsDone = 0;
+  std::int64_t pixelsBefore = 0; // in the passes before this one
   for (int level = 0; level < levels && !stats.Aborted; ++level)
   {
     const std::vector<PixelLattice> passes = LevelPasses(level, levels);
     for (std::size_t p = 0; p < passes.size() && !stats.Aborted; ++p)
     {
       const PixelLattice& lattice = passes[p];
-      const std::int64_t height = lattice.Rows(image.Height);
       const std::int64_t columns = lattice.Columns(image.Width);
-      const std::int64_t chunks = RenderChunkCount(static_cast<int>(height));
       const bool lastPass = level + 1 == levels && p + 1 == passes.size();
-      for (std::int64_t c = 0; c < chunks && height > 0 && !stats.Aborted; ++c)
-      {
-        const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
-        parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
-          std::int64_t hit = 0;
-          segments += rows(lattice, first + begin, first + end, hit);
-          rays += hit;
+      stats.Aborted = RenderRowChunks(
+        lattice.Rows(image.Height), parallelFor, work,
+        [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
+          return rows(lattice, begin, end, hit);
+        },
+        [&](std::int64_t rowsDone, bool lastChunk) {
+          if (control.Progress)
+          {
+            control.Progress((pixelsBefore + rowsDone * columns) / pixels);
+          }
+          // After the last chunk the image is complete: an abort then changes nothing.
+          return !(lastPass && lastChunk) && control.Abort && control.Abort();
         });
-        pixelsDone += (last - first) * columns;
-        if (control.Progress)
-        {
-          control.Progress(pixelsDone / pixels);
-        }
-        // After the last chunk the image is complete: an abort then changes nothing.
-        stats.Aborted = !(lastPass && c + 1 == chunks) && control.Abort && control.Abort();
-      }
+      pixelsBefore += lattice.Rows(image.Height) * columns;
     }
     if (!stats.Aborted)
     {
@@ -560,8 +557,8 @@ RenderStats RenderInChunks(Image& image, int progressiveLevels, const ParallelFo
       }
     }
   }
-  stats.Segments = segments;
-  stats.Rays = rays;
+  stats.Segments = work.Segments;
+  stats.Rays = work.Rays;
   if (stats.Aborted && stats.LevelsDone == 0)
   {
     image.Clear(); // pixels that were skipped hold nothing defined

@@ -12,6 +12,7 @@
 // Both are specialised at compile time on the interpolant (the innermost lookup) and, for
 // single scattering, on whether shadows are traced; everything else is chosen at run time.
 #include "Majorant.h"
+#include "RowChunks.h"
 #include "ScatteringIntegrator.h"
 #include "Traversal.h" // VisibleRanges (clipping and cropping), Interval
 
@@ -856,25 +857,18 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
 RenderStats RunPass(int height, const ParallelFor& parallelFor, const RenderControl& control,
   const PassRows& rows)
 {
-  std::atomic<std::int64_t> work{ 0 }, rays{ 0 };
+  RowWork work;
   RenderStats stats;
-  const std::int64_t chunks = RenderChunkCount(height);
-  for (std::int64_t c = 0; c < chunks && !stats.Aborted; ++c)
-  {
-    const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
-    parallelFor(last - first, [&](std::int64_t begin, std::int64_t end) {
-      std::int64_t hit = 0;
-      work += rows(first + begin, first + end, hit);
-      rays += hit;
+  stats.Aborted = RenderRowChunks(height, parallelFor, work, rows,
+    [&](std::int64_t rowsDone, bool lastChunk) {
+      if (control.Progress)
+      {
+        control.Progress(static_cast<double>(rowsDone) / height);
+      }
+      return !lastChunk && control.Abort && control.Abort();
     });
-    if (control.Progress)
-    {
-      control.Progress(static_cast<double>(last) / height);
-    }
-    stats.Aborted = c + 1 < chunks && control.Abort && control.Abort();
-  }
-  stats.Segments = work;
-  stats.Rays = rays;
+  stats.Segments = work.Segments;
+  stats.Rays = work.Rays;
   return stats;
 }
 
