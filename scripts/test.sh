@@ -2,9 +2,8 @@
 # The whole test suite on a fresh Debian 12 machine: installs what it needs, runs the
 # window-free tests under AddressSanitizer + UndefinedBehaviorSanitizer in build-sanitize/
 # (scripts/test-sanitizers.sh), then builds and runs every test through CTest under Xvfb
-# (VTK renders through Mesa llvmpipe), then, reported only, the tests of known open defects
-# (label KnownFailing). The exit status is non-zero if the sanitizer run or the normal
-# suite failed.
+# (VTK renders through Mesa llvmpipe). The exit status is non-zero if the sanitizer run or
+# the suite failed.
 # -noreset: Xvfb otherwise resets when its last client disconnects, and a window opened
 # during the reset fails ("bad X server connection"); ParaView opens and closes a probe
 # window before each view.
@@ -25,10 +24,5 @@ if [ "${VOLUMEOPTICS_SKIP_SANITIZERS:-0}" != 1 ]; then
 fi
 BUILD_DIR="$build" "$root/scripts/build.sh"
 cd "$build"
-xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -j "$(nproc)" -LE KnownFailing
-# Tests of open defects (label KnownFailing, see Testing/Python/CMakeLists.txt): run and
-# reported, but they do not fail the run while the defect is open.
-echo "test.sh: the tests of known open defects (label KnownFailing), reported only:"
-xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -L KnownFailing ||
-  echo "test.sh: KNOWN FAILING tests failed, as expected while their defects are open"
+xvfb-run -a -s "-screen 0 1024x768x24 -noreset" ctest --output-on-failure -j "$(nproc)"
 exit "$sanitizers"

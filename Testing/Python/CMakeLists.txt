@@ -100,12 +100,3 @@ set_tests_properties(VolumeOptics.Python.PluginPythonImport
   PROPERTIES
     LABELS "Python;Plugin"
     TIMEOUT 120)
-
-# Known to fail (issue 12, open): the client-server image differs from the built-in one by
-# 7-11 8-bit levels near the volume's silhouette for every model, and absorption only and
-# emission + absorption at 2 and 3 ranks differ from 1 rank by 7-8 levels (bound: 2K - 1);
-# the cause is not found (docs/paraview.md). scripts/test.sh runs them after the suite and
-# prints their result, without failing the run on them, so that they stay visible.
-set_property(TEST VolumeOptics.Python.PluginClientServer VolumeOptics.Python.PluginParallel
-  APPEND PROPERTY LABELS KnownFailing)
-

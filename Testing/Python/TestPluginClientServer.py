@@ -9,6 +9,11 @@ Expected: the same mapper renders the same data on the same camera in both sessi
 and ParaView sends the server's screenshot to the client losslessly, so the images are
 equal up to the 8-bit rounding of one composite (tolerance 1 level per channel).
 
+The view keeps ParaView's default FXAA on (checked): a remote render applies FXAA to the
+composited image, volumes included, unlike a local one, and the images differed by 7-11
+levels near the volume's silhouette until the representation turned FXAA off in
+distributed rendering (vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA).
+
 Usage: pvpython TestPluginClientServer.py PLUGIN   (under xvfb-run)
 """
 
@@ -51,6 +56,8 @@ def render_models(plugin, remote):
     if remote:
         LoadPlugin(plugin, remote=True, ns=globals())
     view = pt.render_view(SIZE)
+    pt.check(view.UseFXAA == 1, "%s: FXAA on, ParaView's default" % ("client-server" if remote
+                                                                      else "built-in"))
     _, display = pt.wavelet_scene(view)
     pt.exact_per_cell(display)
     pt.front_camera(view)

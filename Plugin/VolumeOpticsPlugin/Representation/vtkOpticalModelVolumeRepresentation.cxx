@@ -84,6 +84,35 @@ void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
   auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
   mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
   this->KeepVolumesOutOfDepthPeeling(view ? view->GetRenderer() : nullptr);
+  this->KeepVolumeOutOfFXAA(view);
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA(vtkPVRenderView* view)
+{
+  // A local render applies FXAA before the volumes (vtkOpenGLRenderer: volumes need no
+  // antialiasing), so the window holds the mapper's image. A distributed render (pvserver,
+  // or pvbatch on several ranks) applies it after compositing, to the whole image
+  // (vtkSynchronizedRenderers::PushImageToScreen): it smeared the volume's edges by up to
+  // 11 8-bit levels. The view renders this frame after the representations' render
+  // requests and reads UseFXAA then, so turning it off here acts on this frame.
+  const bool distributed = view &&
+    (view->GetUseDistributedRenderingForRender() || view->GetUseDistributedRenderingForLODRender());
+  if (!distributed || !view->GetUseFXAA())
+  {
+    return;
+  }
+  view->SetUseFXAA(false);
+  this->FXAAView = view;
+  if (!this->WarnedAboutFXAA)
+  {
+    this->WarnedAboutFXAA = true;
+    vtkWarningMacro(<< "FXAA is turned off in this view while the Optical Model Volume "
+                       "representation is shown: in remote and parallel rendering ParaView "
+                       "applies FXAA to the composited image, volumes included, which "
+                       "changes the volume's pixels near its silhouette (a local render "
+                       "keeps volumes out of FXAA).");
+  }
 }
 
 //------------------------------------------------------------------------------
@@ -129,6 +158,11 @@ bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
   {
     this->PeelingRenderer->SetUseDepthPeelingForVolumes(true); // what was turned off above
     this->PeelingRenderer = nullptr;
+  }
+  if (this->FXAAView)
+  {
+    this->FXAAView->SetUseFXAA(true); // what was turned off above
+    this->FXAAView = nullptr;
   }
   return this->Superclass::RemoveFromView(view);
 }

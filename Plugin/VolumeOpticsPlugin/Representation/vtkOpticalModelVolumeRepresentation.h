@@ -35,6 +35,7 @@
 #include <string> // for std::string
 
 class vtkOpticalModelVolumeMapper;
+class vtkPVRenderView;
 class vtkRenderer;
 
 class VOLUMEOPTICSREPRESENTATION_EXPORT vtkOpticalModelVolumeRepresentation
@@ -101,6 +102,11 @@ private:
   void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
   vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
   bool WarnedAboutDepthPeeling = false;
+
+  /** Turns the view's FXAA off in distributed rendering (with a warning, once). */
+  void KeepVolumeOutOfFXAA(vtkPVRenderView* view);
+  vtkWeakPointer<vtkPVRenderView> FXAAView; ///< where it was turned off, if anywhere
+  bool WarnedAboutFXAA = false;
 
   /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
   void WarnAboutSeparateOpacityArray();
