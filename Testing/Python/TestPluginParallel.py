@@ -28,6 +28,21 @@ Tolerance, in 8-bit levels per channel, for K ranks:
   K - 1 levels more.
 Total 2K - 1: 3 levels for 2 ranks, 5 for 3. The test also checks that the images are
 not empty (so black-on-black cannot pass) and reports the largest difference measured.
+Single scattering without shadows depends on the view ray's samples only, like
+emission-absorption: the pieces are rendered separately, with the same bound.
+
+Single scattering with shadows and multiple scattering (MULTIPLE_SCATTERING_SAMPLES paths
+per pixel, seed MULTIPLE_SCATTERING_SEED) need the medium between a sample and the light
+and along scattered paths, which crosses the pieces' faces: with several ranks rank 0
+gathers the whole volume and renders it, the others render nothing
+(vtkOpticalModelVolumeRepresentation::RequestData). Rank 0's float image is then the
+1-rank one (same data, camera and lights; multiple scattering's paths depend on the seed
+and the pixel, not on the threads), and compositing it with the other ranks' empty
+pixels is exact; the background is black (no light of its own, so the sort-last alpha of
+1/255 adds nothing) and the background blend happens once, in 8 bits, on both sides: the
+images differ only by the 8-bit rounding of the final blend, tolerance 1 level. Rendering
+the pieces separately instead (the shadows end at a piece's faces) differed from 1 rank
+by SEPARATE_PIECES_DIFF levels (measured, docs/paraview.md), so the test can fail.
 """
 
 import os
@@ -39,6 +54,12 @@ import tempfile
 import plugin_testing as pt
 
 SIZE = 96
+MULTIPLE_SCATTERING_SAMPLES = 4
+MULTIPLE_SCATTERING_SEED = 7
+GATHERED = ("Single Scattering with Shadows", "Multiple Scattering")
+
+
+ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS)
 
 
 def render(plugin, out):
@@ -52,6 +73,15 @@ def render(plugin, out):
         display.OpticalModel = model
         view.Background = pt.background_for(model)
         display.ScalarOpacityUnitDistance = 8.0 if model == "Emission Only" else 2.0
+        pt.capture(view, model.replace(" ", ""), SIZE)
+    display.ScalarOpacityUnitDistance = 2.0
+    display.SamplesPerPixel = MULTIPLE_SCATTERING_SAMPLES
+    display.Seed = MULTIPLE_SCATTERING_SEED
+    view.Background = [0.0, 0.0, 0.0]
+    display.Traversal = "Equidistant"  # what the scattering models integrate with
+    display.Quadrature = "Midpoint"
+    for model in pt.SCATTERING_MODELS:
+        display.OpticalModel = model
         pt.capture(view, model.replace(" ", ""), SIZE)
 
 
@@ -90,9 +120,9 @@ def main():
             os.makedirs(out, exist_ok=True)
             run_ranks(plugin, ranks, out)
             images[ranks] = {m: pt.read_png(os.path.join(out, m.replace(" ", "") + ".png"))
-                             for m in pt.MODELS
+                             for m in ALL_MODELS
                              if os.path.exists(os.path.join(out, m.replace(" ", "") + ".png"))}
-        for model in pt.MODELS:
+        for model in ALL_MODELS:
             one = images[1].get(model)
             if not pt.check(one is not None, "%s: 1-rank image written" % model):
                 continue
@@ -108,7 +138,7 @@ def main():
                 if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):
                     continue
                 diff = abs(other - one).max()
-                bound = 2 * ranks - 1
+                bound = 1 if model in GATHERED else 2 * ranks - 1
                 pt.check(diff <= bound, "%s: %d ranks vs 1, max diff %d <= %d levels"
                          % (model, ranks, diff, bound))
     finally:

@@ -25,6 +25,9 @@ TEMP_DIR = tempfile.mkdtemp(prefix="VolumeOpticsPluginTest-")
 
 # The optical models as the panel names them, with the mapper's enum values.
 MODELS = {"Emission Only": 0, "Absorption Only": 1, "Emission and Absorption": 2}
+# The scattering models, lit by the view's lights (the panel's names and enum values).
+SCATTERING_MODELS = {"Single Scattering": 3, "Single Scattering with Shadows": 4,
+                     "Multiple Scattering": 5}
 
 
 def background_for(model):

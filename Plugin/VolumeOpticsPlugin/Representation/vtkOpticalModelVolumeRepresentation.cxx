@@ -1,8 +1,13 @@
 #include "vtkOpticalModelVolumeRepresentation.h"
 
 #include "vtkColorTransferFunction.h"
+#include "vtkCellData.h"
 #include "vtkDataObject.h"
+#include "vtkImageData.h"
 #include "vtkInformation.h"
+#include "vtkMath.h"
+#include "vtkMultiProcessController.h"
+#include "vtkPointData.h"
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPVRenderView.h"
@@ -41,7 +46,6 @@ vtkOpticalModelVolumeMapper* vtkOpticalModelVolumeRepresentation::GetOpticalMode
     return this->GetOpticalModelMapper()->Get##name();                                         \
   }
 
-vtkOpticalModelForwardMacro(OpticalModel, int);
 vtkOpticalModelForwardMacro(CompositingOrder, int);
 vtkOpticalModelForwardMacro(SampleDistance, double);
 vtkOpticalModelForwardMacro(EarlyTerminationError, double);
@@ -52,13 +56,177 @@ vtkOpticalModelForwardMacro(JitterSeed, int);
 vtkOpticalModelForwardMacro(AutoAdjustSampleDistances, bool);
 vtkOpticalModelForwardMacro(InteractiveSampleDistanceFactor, double);
 vtkOpticalModelForwardMacro(TargetError, double);
-vtkOpticalModelForwardMacro(FullModel, int);
 vtkOpticalModelForwardMacro(SamplesPerPixel, int);
 vtkOpticalModelForwardMacro(Seed, int);
 vtkOpticalModelForwardMacro(ShadowMethod, int);
 vtkOpticalModelForwardMacro(ProgressiveLevels, int);
 vtkOpticalModelForwardMacro(MaximumImageSampleDistance, double);
 #undef vtkOpticalModelForwardMacro
+
+//------------------------------------------------------------------------------
+// The models decide whether the ranks render their pieces or one rank the whole volume:
+// a change between the two re-executes RequestData (MarkModified).
+void vtkOpticalModelVolumeRepresentation::SetOpticalModel(int model)
+{
+  this->GetOpticalModelMapper()->SetOpticalModel(model);
+  this->RegatherIfNeeded();
+}
+int vtkOpticalModelVolumeRepresentation::GetOpticalModel()
+{
+  return this->GetOpticalModelMapper()->GetOpticalModel();
+}
+void vtkOpticalModelVolumeRepresentation::SetFullModel(int model)
+{
+  this->GetOpticalModelMapper()->SetFullModel(model);
+  this->RegatherIfNeeded();
+}
+int vtkOpticalModelVolumeRepresentation::GetFullModel()
+{
+  return this->GetOpticalModelMapper()->GetFullModel();
+}
+
+void vtkOpticalModelVolumeRepresentation::RegatherIfNeeded()
+{
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  if (controller && controller->GetNumberOfProcesses() > 1 &&
+    this->NeedsWholeVolume() != this->HoldsWholeVolume)
+  {
+    this->MarkModified();
+  }
+}
+
+//------------------------------------------------------------------------------
+bool vtkOpticalModelVolumeRepresentation::NeedsWholeVolume()
+{
+  // Shadow rays and scattered paths leave the sample's neighbourhood: a piece alone lacks
+  // the medium they cross. Emission, absorption and single scattering without shadows
+  // depend on the view ray's samples only, which the pieces split exactly.
+  vtkOpticalModelVolumeMapper* mapper = this->GetOpticalModelMapper();
+  const int model = mapper->GetOpticalModel() == vtkOpticalModelVolumeMapper::AUTO
+    ? mapper->GetFullModel()
+    : mapper->GetOpticalModel();
+  return model == vtkOpticalModelVolumeMapper::SINGLE_SCATTERING_SHADOWS ||
+    model == vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING;
+}
+
+//------------------------------------------------------------------------------
+namespace
+{
+/// The pieces (image data on one lattice, possibly sharing boundary points) as one image
+/// of their union extent; the arrays are those of the first non-empty piece.
+vtkSmartPointer<vtkImageData> MergePieces(const std::vector<vtkSmartPointer<vtkDataObject>>& pieces)
+{
+  std::vector<vtkImageData*> images;
+  int extent[6] = { VTK_INT_MAX, VTK_INT_MIN, VTK_INT_MAX, VTK_INT_MIN, VTK_INT_MAX, VTK_INT_MIN };
+  for (const auto& piece : pieces)
+  {
+    auto* image = vtkImageData::SafeDownCast(piece);
+    if (!image || image->GetNumberOfPoints() == 0)
+    {
+      continue;
+    }
+    images.push_back(image);
+    const int* e = image->GetExtent();
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      extent[2 * axis] = std::min(extent[2 * axis], e[2 * axis]);
+      extent[2 * axis + 1] = std::max(extent[2 * axis + 1], e[2 * axis + 1]);
+    }
+  }
+  auto merged = vtkSmartPointer<vtkImageData>::New();
+  if (images.empty())
+  {
+    return merged;
+  }
+  merged->SetExtent(extent);
+  merged->SetOrigin(images[0]->GetOrigin());
+  merged->SetSpacing(images[0]->GetSpacing());
+  merged->SetDirectionMatrix(images[0]->GetDirectionMatrix());
+  // Points, then cells (a piece's cells are those between its points).
+  for (int cells = 0; cells < 2; ++cells)
+  {
+    vtkDataSetAttributes* first = cells ? static_cast<vtkDataSetAttributes*>(images[0]->GetCellData())
+                                        : images[0]->GetPointData();
+    vtkDataSetAttributes* out = cells ? static_cast<vtkDataSetAttributes*>(merged->GetCellData())
+                                      : merged->GetPointData();
+    const vtkIdType count = cells ? merged->GetNumberOfCells() : merged->GetNumberOfPoints();
+    out->CopyAllocate(first, count);
+    for (vtkImageData* image : images)
+    {
+      vtkDataSetAttributes* in = cells ? static_cast<vtkDataSetAttributes*>(image->GetCellData())
+                                       : image->GetPointData();
+      int e[6];
+      image->GetExtent(e);
+      const int last = cells ? 1 : 0; // a cell's index runs to the last point but one
+      for (int k = e[4]; k <= std::max(e[4], e[5] - last); ++k)
+      {
+        for (int j = e[2]; j <= std::max(e[2], e[3] - last); ++j)
+        {
+          for (int i = e[0]; i <= std::max(e[0], e[1] - last); ++i)
+          {
+            int ijk[3] = { i, j, k };
+            const vtkIdType from = cells ? image->ComputeCellId(ijk) : image->ComputePointId(ijk);
+            const vtkIdType to = cells ? merged->ComputeCellId(ijk) : merged->ComputePointId(ijk);
+            if (from >= 0 && to >= 0)
+            {
+              out->CopyData(in, from, to);
+            }
+          }
+        }
+      }
+    }
+    out->SetNumberOfTuples(count);
+  }
+  return merged;
+}
+}
+
+//------------------------------------------------------------------------------
+int vtkOpticalModelVolumeRepresentation::RequestData(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestData(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  this->HoldsWholeVolume = false;
+  if (!controller || controller->GetNumberOfProcesses() < 2 || !this->NeedsWholeVolume())
+  {
+    return 1; // each rank renders its piece, composited by the view
+  }
+  // Shadows and multiple scattering: rank 0 gathers the pieces and renders the whole
+  // volume; the other ranks render nothing and add nothing to the composite. Every rank
+  // reaches this point in the same pipeline update, as the collective Gather needs.
+  auto local = vtkSmartPointer<vtkImageData>::New();
+  if (auto* piece = vtkImageData::SafeDownCast(this->Cache))
+  {
+    local->ShallowCopy(piece);
+  }
+  else if (this->Cache)
+  {
+    vtkWarningMacro(<< "Shadows and multiple scattering on several ranks need the whole volume "
+                       "on one rank; a "
+                    << this->Cache->GetClassName()
+                    << " is not gathered, so each rank renders its piece alone (light paths "
+                       "end at the piece's faces).");
+  }
+  std::vector<vtkSmartPointer<vtkDataObject>> pieces;
+  controller->Gather(local, pieces, 0);
+  this->HoldsWholeVolume = true;
+  if (controller->GetLocalProcessId() == 0)
+  {
+    vtkSmartPointer<vtkImageData> whole = MergePieces(pieces);
+    this->Cache = whole;
+    whole->GetBounds(this->DataBounds);
+  }
+  else
+  {
+    this->Cache = vtkSmartPointer<vtkImageData>::New();
+    vtkMath::UninitializeBounds(this->DataBounds);
+  }
+  return 1;
+}
 
 //------------------------------------------------------------------------------
 void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()

@@ -17,6 +17,16 @@
  * view (warning once) so that the volume is drawn after the translucent geometry, and
  * gives it back when removed from the view.
  *
+ * With several ranks, single scattering with shadows and multiple scattering (also as
+ * Auto's full model) are rendered by rank 0 from the whole volume, gathered from the
+ * pieces when the data or the model changes; the other ranks draw nothing. Light paths
+ * then cross the pieces' faces as in a 1-rank render; the cost is the whole volume's
+ * memory on rank 0, one gather per data change and a 1-rank render time.
+ *
+ * In remote and parallel rendering the view's FXAA is turned off while the representation
+ * is shown (warning once): ParaView applies it there to the composited image, volumes
+ * included, where a local render keeps volumes out of it.
+ *
  * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
  * with a warning naming both arrays. Partitioned data sets are not rendered (the
  * superclass warns); see
@@ -91,6 +101,13 @@ protected:
   vtkOpticalModelVolumeRepresentation();
   ~vtkOpticalModelVolumeRepresentation() override;
 
+  /**
+   * The superclass's, then, for shadows and multiple scattering (also as Auto's full
+   * model) with several ranks: the pieces gathered into the whole volume on rank 0 and
+   * nothing on the others, so that light paths cross the pieces' faces.
+   */
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
   /** The superclass's update, then what it gives only its own mappers (see above). */
   void UpdateMapperParameters() override;
 
@@ -98,6 +115,12 @@ protected:
   bool RemoveFromView(vtkView* view) override;
 
 private:
+  /** Whether the optical model needs light paths beyond a rank's piece. */
+  bool NeedsWholeVolume();
+  bool HoldsWholeVolume = false; ///< RequestData gathered the pieces (several ranks)
+  /** Re-executes RequestData when the model changes between pieces and whole volume. */
+  void RegatherIfNeeded();
+
   /** Turns the view's depth peeling for volumes off (with a warning, once). */
   void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
   vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
