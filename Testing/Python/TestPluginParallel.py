@@ -42,7 +42,8 @@ pixels is exact; the background is black (no light of its own, so the sort-last 
 1/255 adds nothing) and the background blend happens once, in 8 bits, on both sides: the
 images differ only by the 8-bit rounding of the final blend, tolerance 1 level. Rendering
 the pieces separately instead (the shadows end at a piece's faces) differed from 1 rank
-by SEPARATE_PIECES_DIFF levels (measured, docs/paraview.md), so the test can fail.
+by up to 8 levels (shadows, 3 ranks) and 226 (multiple scattering), measured with
+the gather disabled (docs/paraview.md), so the test can fail.
 """
 
 import os
@@ -56,6 +57,7 @@ import plugin_testing as pt
 SIZE = 96
 MULTIPLE_SCATTERING_SAMPLES = 4
 MULTIPLE_SCATTERING_SEED = 7
+SCATTERING_UNIT_DISTANCE = 0.25
 GATHERED = ("Single Scattering with Shadows", "Multiple Scattering")
 
 
@@ -74,7 +76,8 @@ def render(plugin, out):
         view.Background = pt.background_for(model)
         display.ScalarOpacityUnitDistance = 8.0 if model == "Emission Only" else 2.0
         pt.capture(view, model.replace(" ", ""), SIZE)
-    display.ScalarOpacityUnitDistance = 2.0
+    # A denser medium than above: the shadows, which cross the pieces' faces, are deep.
+    display.ScalarOpacityUnitDistance = SCATTERING_UNIT_DISTANCE
     display.SamplesPerPixel = MULTIPLE_SCATTERING_SAMPLES
     display.Seed = MULTIPLE_SCATTERING_SEED
     view.Background = [0.0, 0.0, 0.0]
