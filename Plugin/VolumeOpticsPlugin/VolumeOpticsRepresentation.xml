@@ -283,6 +283,19 @@
       </DoubleVectorProperty>
 
 
+      <StringVectorProperty name="OpticalModelPlan"
+                            command="GetOpticalModelPlan"
+                            information_only="1"
+                            number_of_elements="1">
+        <Documentation>
+          Auto only: what the plan of the last render chose (the model, the sample distance,
+          the early-termination error, each effect kept or dropped with its error bound),
+          as the mapper's vtkOpticalModelEffectPlan describes it; empty when the optical
+          model is not Auto or nothing was rendered. Each new plan is also written to the
+          log (vtkLogger, verbosity INFO).
+        </Documentation>
+      </StringVectorProperty>
+
       <!-- Settings being added by other work (each: a property here, then a line in the
            "Optical Model" group below): TargetError, ShadowsMethod, SamplesPerPixel,
            ProgressiveRefinement; the scattering models and Auto go into OpticalModel's
@@ -350,6 +363,7 @@
                                        value="Optical Model Volume" />
             </Hints>
           </PropertyGroup>
+          <Property name="OpticalModelPlan" />
         </ExposedProperties>
       </SubProxy>
     </Extension>

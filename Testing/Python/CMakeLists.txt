@@ -82,7 +82,13 @@ add_test(NAME VolumeOptics.Python.PluginTranslucent
   COMMAND "${volumeoptics_pvpython}"
           "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginTranslucent.py"
           "$<TARGET_FILE:VolumeOpticsPlugin>")
+# Auto's plan: the representation's OpticalModelPlan information property and the log.
+add_test(NAME VolumeOptics.Python.PluginPlan
+  COMMAND "${volumeoptics_pvpython}"
+          "${CMAKE_CURRENT_SOURCE_DIR}/TestPluginPlan.py"
+          "$<TARGET_FILE:VolumeOpticsPlugin>")
 set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginParallel
+  VolumeOptics.Python.PluginPlan
   VolumeOptics.Python.PluginFilters VolumeOptics.Python.PluginInputs
   VolumeOptics.Python.PluginTranslucent
   PROPERTIES

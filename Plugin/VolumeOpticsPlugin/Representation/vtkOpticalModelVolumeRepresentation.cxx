@@ -1,10 +1,13 @@
 #include "vtkOpticalModelVolumeRepresentation.h"
 
 #include "vtkColorTransferFunction.h"
+#include "vtkCommand.h"
 #include "vtkCellData.h"
 #include "vtkDataObject.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
+#include "vtkLogger.h"
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkMath.h"
 #include "vtkMultiProcessController.h"
 #include "vtkPointData.h"
@@ -22,6 +25,28 @@ vtkOpticalModelVolumeRepresentation::vtkOpticalModelVolumeRepresentation()
 {
   // The superclass made a vtkMultiBlockVolumeMapper; nothing references it yet.
   this->VolumeMapper = vtkSmartPointer<vtkOpticalModelVolumeMapper>::New();
+  // The mapper rewrites its plan at the end of each render.
+  this->GetOpticalModelMapper()->GetLastPlan()->AddObserver(
+    vtkCommand::ModifiedEvent, this, &vtkOpticalModelVolumeRepresentation::LogPlan);
+}
+
+//------------------------------------------------------------------------------
+const char* vtkOpticalModelVolumeRepresentation::GetOpticalModelPlan()
+{
+  vtkOpticalModelEffectPlan* plan = this->GetOpticalModelMapper()->GetLastPlan();
+  return plan->GetValid() ? plan->GetDescription() : "";
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::LogPlan()
+{
+  const std::string plan = this->GetOpticalModelPlan();
+  if (plan.empty() || plan == this->LoggedPlan)
+  {
+    return; // nothing planned, or the plan of the frame before (logged once)
+  }
+  this->LoggedPlan = plan;
+  vtkLog(INFO, << "Optical Model Volume, Auto's plan for the last render:\n" << plan);
 }
 
 //------------------------------------------------------------------------------

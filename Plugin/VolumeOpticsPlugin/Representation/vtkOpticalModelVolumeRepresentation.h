@@ -94,6 +94,13 @@ public:
   double GetMaximumImageSampleDistance();
   ///@}
 
+  /**
+   * Auto's plan for the last render as text (vtkOpticalModelEffectPlan's description);
+   * "" when the optical model is not Auto or nothing was rendered. Each new plan is also
+   * logged (vtkLog, INFO).
+   */
+  const char* GetOpticalModelPlan();
+
   /** The mapper this representation renders with (never null). */
   vtkOpticalModelVolumeMapper* GetOpticalModelMapper();
 
@@ -115,6 +122,10 @@ protected:
   bool RemoveFromView(vtkView* view) override;
 
 private:
+  /** Logs the mapper's plan when it is new (an observer of the plan's ModifiedEvent). */
+  void LogPlan();
+  std::string LoggedPlan; ///< the plan logged last
+
   /** Whether the optical model needs light paths beyond a rank's piece. */
   bool NeedsWholeVolume();
   bool HoldsWholeVolume = false; ///< RequestData gathered the pieces (several ranks)
