@@ -373,7 +373,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   vo::RadianceAccumulator* accumulator = nullptr;
   if (this->Core->Scatters())
   {
-    this->Core->SetLighting(ren->GetLights(), ren->GetBackground());
+    this->Core->SetLighting(ren->GetLights(), this->EnvironmentBackground(ren));
     accumulator = this->AccumulatorFor(ren, vol, input, raysX, raysY, lod);
   }
   const vo::RenderStats stats = this->Core->Render(rays, depth, *this->Frame, control,
@@ -406,7 +406,8 @@ vo::RadianceAccumulator* vtkOpticalModelVolumeMapper::AccumulatorFor(
   std::vector<unsigned long long> key = { ren->GetActiveCamera()->GetMTime(), vol->GetMTime(),
     vol->GetProperty()->GetMTime(), input->GetMTime(), this->GetMTime(),
     static_cast<unsigned long long>(width), static_cast<unsigned long long>(height) };
-  for (double b : { ren->GetBackground()[0], ren->GetBackground()[1], ren->GetBackground()[2] })
+  const double* background = this->EnvironmentBackground(ren);
+  for (double b : { background[0], background[1], background[2] })
   {
     unsigned long long bits;
     std::memcpy(&bits, &b, sizeof bits);
@@ -430,6 +431,11 @@ vo::RadianceAccumulator* vtkOpticalModelVolumeMapper::AccumulatorFor(
     this->AccumulatedKey = interactive ? std::vector<unsigned long long>() : key;
   }
   return this->Accumulated.get();
+}
+
+const double* vtkOpticalModelVolumeMapper::EnvironmentBackground(vtkRenderer* ren) const
+{
+  return this->UseCompositedBackground ? this->CompositedBackground : ren->GetBackground();
 }
 
 vtkIdType vtkOpticalModelVolumeMapper::GetNumberOfVolumeBuilds() const
@@ -461,6 +467,9 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "SortLastCompositing: " << (this->SortLastCompositing ? "On" : "Off") << "\n";
+  os << indent << "UseCompositedBackground: " << (this->UseCompositedBackground ? "On" : "Off")
+     << " (" << this->CompositedBackground[0] << ", " << this->CompositedBackground[1] << ", "
+     << this->CompositedBackground[2] << ")\n";
   os << indent << "LastSampleDistance: " << this->LastSampleDistance << "\n";
   os << indent << "LastImageSampleDistance: " << this->LastImageSampleDistance << "\n";
   os << indent << "LastNumberOfSamples: " << this->LastNumberOfSamples << "\n";

@@ -298,6 +298,20 @@ public:
   vtkBooleanMacro(SortLastCompositing, bool);
   ///@}
 
+  ///@{
+  /**
+   * The background the image is finally blended over, when the host draws the volume
+   * over another one and adds the background after compositing (ParaView's remote and
+   * parallel rendering clear the renderer to black while it renders). The scattering
+   * models take the background as their environment light, so they need the view's
+   * one, not the renderer's black. Off (the default): the renderer's background.
+   */
+  vtkSetMacro(UseCompositedBackground, bool);
+  vtkGetMacro(UseCompositedBackground, bool);
+  vtkSetVector3Macro(CompositedBackground, double);
+  vtkGetVector3Macro(CompositedBackground, double);
+  ///@}
+
   /** Ray segments integrated in the last render (for ns/sample measurements). */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -338,6 +352,8 @@ protected:
   int JitterSeed = 0;
   bool UseSimd = true;
   bool SortLastCompositing = false;
+  bool UseCompositedBackground = false;
+  double CompositedBackground[3] = { 0.0, 0.0, 0.0 };
   vtkIdType LastNumberOfSamples = 0;
   int SamplesPerPixel = 1;
   int Seed = 0;
@@ -345,6 +361,8 @@ protected:
   int AccumulatedSamples = 0;
 
 private:
+  /// The scattering models' environment: CompositedBackground if used, else the renderer's.
+  const double* EnvironmentBackground(vtkRenderer* ren) const;
   /// The accumulator a scattering render adds its samples to (reset when the scene changed).
   vo::RadianceAccumulator* AccumulatorFor(
     vtkRenderer* ren, vtkVolume* vol, vtkImageData* input, int width, int height, bool interactive);

@@ -29,7 +29,10 @@ Tolerance, in 8-bit levels per channel, for K ranks:
 Total 2K - 1: 3 levels for 2 ranks, 5 for 3. The test also checks that the images are
 not empty (so black-on-black cannot pass) and reports the largest difference measured.
 Single scattering without shadows depends on the view ray's samples only, like
-emission-absorption: the pieces are rendered separately, with the same bound.
+emission-absorption: the pieces are rendered separately, with the same bound. (It walks
+equidistant samples on the eye-anchored lattice, which the ranks share; the one segment
+a piece's face cuts is integrated as two parts, a quadrature difference this bound does
+not cover: measured 1-2 levels.)
 
 Single scattering with shadows and multiple scattering (MULTIPLE_SCATTERING_SAMPLES paths
 per pixel, seed MULTIPLE_SCATTERING_SEED) need the medium between a sample and the light
@@ -40,8 +43,18 @@ gathers the whole volume and renders it, the others render nothing
 and the pixel, not on the threads), and compositing it with the other ranks' empty
 pixels is exact; the background is black (no light of its own, so the sort-last alpha of
 1/255 adds nothing) and the background blend happens once, in 8 bits, on both sides: the
-images differ only by the 8-bit rounding of the final blend, tolerance 1 level. Rendering
-the pieces separately instead (the shadows end at a piece's faces) differed from 1 rank
+images differ only by the 8-bit rounding of the final blend, tolerance 1 level.
+
+Multiple scattering is also rendered with a grey background (ENVIRONMENT), its
+environment light: the ranks render over black and the view adds the background after
+compositing, so the mapper takes the view's background as its environment
+(vtkOpticalModelVolumeMapper::SetCompositedBackground; without it the images differed by
+204 levels). The 1-rank pixel is round(C + (1 - A) b); the K-rank one
+round(round(C) + (1 - round(A)) b) with A raised to 1/255 where it is lower and there is
+light: 0.5 (C) + 0.5 b (A, b <= 0.4) + b (the raised alpha) + 0.5 + 0.5 (the two final
+roundings) = 2.1 levels, tolerance 2.
+
+Rendering the pieces separately instead (the shadows end at a piece's faces) differed from 1 rank
 by up to 8 levels (shadows, 3 ranks) and 226 (multiple scattering), measured with
 the gather disabled (docs/paraview.md), so the test can fail.
 """
@@ -58,10 +71,12 @@ SIZE = 96
 MULTIPLE_SCATTERING_SAMPLES = 4
 MULTIPLE_SCATTERING_SEED = 7
 SCATTERING_UNIT_DISTANCE = 0.25
-GATHERED = ("Single Scattering with Shadows", "Multiple Scattering")
+LIT_BY_ENVIRONMENT = "Multiple Scattering, grey environment"
+ENVIRONMENT = [0.4, 0.4, 0.4]
+GATHERED = ("Single Scattering with Shadows", "Multiple Scattering", LIT_BY_ENVIRONMENT)
 
 
-ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS)
+ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS) + [LIT_BY_ENVIRONMENT]
 
 
 def render(plugin, out):
@@ -86,6 +101,10 @@ def render(plugin, out):
     for model in pt.SCATTERING_MODELS:
         display.OpticalModel = model
         pt.capture(view, model.replace(" ", ""), SIZE)
+    # The background is multiple scattering's environment light, also where the view
+    # renders the ranks' images over black and adds the background after compositing.
+    view.Background = ENVIRONMENT
+    pt.capture(view, LIT_BY_ENVIRONMENT.replace(" ", ""), SIZE)
 
 
 def run_ranks(plugin, ranks, out):
@@ -129,7 +148,8 @@ def main():
             one = images[1].get(model)
             if not pt.check(one is not None, "%s: 1-rank image written" % model):
                 continue
-            background = [255 * c for c in pt.background_for(model)]
+            background = [255 * c for c in (ENVIRONMENT if model == LIT_BY_ENVIRONMENT
+                                            else pt.background_for(model))]
             lit = (abs(one - background).max(axis=2) > 8).mean()
             pt.check(lit > 0.2, "%s, 1 rank: the volume covers %.0f%% of the view (> 20%%)"
                      % (model, 100 * lit))
@@ -141,7 +161,8 @@ def main():
                 if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):
                     continue
                 diff = abs(other - one).max()
-                bound = 1 if model in GATHERED else 2 * ranks - 1
+                bound = (2 if model == LIT_BY_ENVIRONMENT else 1) if model in GATHERED \
+                    else 2 * ranks - 1
                 pt.check(diff <= bound, "%s: %d ranks vs 1, max diff %d <= %d levels"
                          % (model, ranks, diff, bound))
     finally:

@@ -254,6 +254,18 @@ int vtkOpticalModelVolumeRepresentation::RequestData(
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+/// Whether the view renders remotely or on several ranks (then its compositor renders
+/// over black, adds the background and applies FXAA after compositing).
+bool IsDistributed(vtkPVRenderView* view)
+{
+  return view &&
+    (view->GetUseDistributedRenderingForRender() || view->GetUseDistributedRenderingForLODRender());
+}
+}
+
+//------------------------------------------------------------------------------
 void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
 {
   this->Superclass::UpdateMapperParameters();
@@ -276,6 +288,15 @@ void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
   // IceT composites this process's image with the others' (parallel or client-server).
   auto* view = vtkPVRenderView::SafeDownCast(this->GetView());
   mapper->SetSortLastCompositing(view && view->GetUseOrderedCompositing());
+  // Remote and parallel renders clear the renderer to black (the compositor adds the
+  // background afterwards), which would take the scattering models' environment light
+  // away: give the mapper the view's background, read here before the render clears it.
+  const bool distributed = IsDistributed(view);
+  mapper->SetUseCompositedBackground(distributed);
+  if (distributed)
+  {
+    mapper->SetCompositedBackground(view->GetRenderer()->GetBackground());
+  }
   this->KeepVolumesOutOfDepthPeeling(view ? view->GetRenderer() : nullptr);
   this->KeepVolumeOutOfFXAA(view);
 }
@@ -289,9 +310,7 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA(vtkPVRenderView* v
   // (vtkSynchronizedRenderers::PushImageToScreen): it smeared the volume's edges by up to
   // 11 8-bit levels. The view renders this frame after the representations' render
   // requests and reads UseFXAA then, so turning it off here acts on this frame.
-  const bool distributed = view &&
-    (view->GetUseDistributedRenderingForRender() || view->GetUseDistributedRenderingForLODRender());
-  if (!distributed || !view->GetUseFXAA())
+  if (!IsDistributed(view) || !view->GetUseFXAA())
   {
     return;
   }
