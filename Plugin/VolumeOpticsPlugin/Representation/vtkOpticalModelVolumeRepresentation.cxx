@@ -201,6 +201,8 @@ vtkSmartPointer<vtkImageData> MergePieces(const std::vector<vtkSmartPointer<vtkD
       }
     }
     out->SetNumberOfTuples(count);
+    // The pieces' ghost layers are real points of the whole volume.
+    out->RemoveArray(vtkDataSetAttributes::GhostArrayName());
   }
   return merged;
 }
@@ -371,12 +373,28 @@ bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
     this->PeelingRenderer->SetUseDepthPeelingForVolumes(true); // what was turned off above
     this->PeelingRenderer = nullptr;
   }
+  this->GiveBackFXAA();
+  return this->Superclass::RemoveFromView(view);
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::GiveBackFXAA()
+{
   if (this->FXAAView)
   {
-    this->FXAAView->SetUseFXAA(true); // what was turned off above
+    this->FXAAView->SetUseFXAA(true); // what KeepVolumeOutOfFXAA turned off
     this->FXAAView = nullptr;
   }
-  return this->Superclass::RemoveFromView(view);
+}
+
+//------------------------------------------------------------------------------
+void vtkOpticalModelVolumeRepresentation::SetVisibility(bool visible)
+{
+  if (!visible)
+  {
+    this->GiveBackFXAA(); // a hidden volume needs no protection from it
+  }
+  this->Superclass::SetVisibility(visible);
 }
 
 //------------------------------------------------------------------------------

@@ -24,8 +24,9 @@
  * memory on rank 0, one gather per data change and a 1-rank render time.
  *
  * In remote and parallel rendering the view's FXAA is turned off while the representation
- * is shown (warning once): ParaView applies it there to the composited image, volumes
- * included, where a local render keeps volumes out of it.
+ * is shown (warning once), and turned back on when it is hidden or removed: ParaView
+ * applies it there to the composited image, volumes included, where a local render keeps
+ * volumes out of it.
  *
  * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
  * with a warning naming both arrays. Partitioned data sets are not rendered (the
@@ -104,6 +105,9 @@ public:
   /** The mapper this representation renders with (never null). */
   vtkOpticalModelVolumeMapper* GetOpticalModelMapper();
 
+  /** Hiding the representation also gives the view back the FXAA it turned off. */
+  void SetVisibility(bool visible) override;
+
 protected:
   vtkOpticalModelVolumeRepresentation();
   ~vtkOpticalModelVolumeRepresentation() override;
@@ -118,7 +122,8 @@ protected:
   /** The superclass's update, then what it gives only its own mappers (see above). */
   void UpdateMapperParameters() override;
 
-  /** Gives the view back the depth peeling for volumes this representation turned off. */
+  /** Gives the view back the depth peeling for volumes and FXAA this representation
+   * turned off. */
   bool RemoveFromView(vtkView* view) override;
 
 private:
@@ -140,6 +145,7 @@ private:
   /** Turns the view's FXAA off in distributed rendering (with a warning, once). */
   void KeepVolumeOutOfFXAA(vtkPVRenderView* view);
   vtkWeakPointer<vtkPVRenderView> FXAAView; ///< where it was turned off, if anywhere
+  void GiveBackFXAA();
   bool WarnedAboutFXAA = false;
 
   /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
