@@ -9,6 +9,11 @@ alone over black, the view must show C + T S, for the sphere behind the volume (
 is physically right) and in front of it (the fallback's known error: the sphere is
 shown behind the volume), instead of the peeling passes' garbage.
 
+It also checks the view's FXAA (on by default): with only the volume shown, FXAA would
+filter the bare background before the volume is drawn, so the representation turns it
+off (no pixel changes, 30-70 ms a frame saved at 1024x768); with the sphere shown it is
+on again (the sphere's edges are antialiased as without the volume).
+
 Tolerance 3 levels per channel: C, S and the image are rounded to 8 bits (0.5 each) and
 T comes from two rounded images (error <= 1/255, times S <= 1 level).
 
@@ -32,6 +37,9 @@ def main():
     wavelet, volume = pt.wavelet_scene(view)
     pt.front_camera(view)
     C = pt.capture(view, "volume-black", SIZE)
+    render_view = view.GetClientSideObject()  # this built-in session's vtkPVRenderView
+    pt.check(view.UseFXAA == 1 and not render_view.GetUseFXAA(),
+             "only the volume shown: FXAA (on in the view's settings) is off while it renders")
     view.Background = [1.0, 1.0, 1.0]
     W = pt.capture(view, "volume-white", SIZE)
     view.Background = [0.0, 0.0, 0.0]
@@ -46,6 +54,7 @@ def main():
         S = pt.capture(view, "sphere-alone-%d" % z, SIZE)
         Show(wavelet, view)
         both = pt.capture(view, "sphere-%s-volume" % where.replace(" ", "-"), SIZE)
+        pt.check(render_view.GetUseFXAA(), "sphere %s the volume: FXAA is on" % where)
         expected = C + T * S
         diff = abs(both - expected).max()
         covered = (S.max(axis=2) > 8).mean()

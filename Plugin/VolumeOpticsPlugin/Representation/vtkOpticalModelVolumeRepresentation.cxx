@@ -14,6 +14,7 @@
 #include "vtkObjectFactory.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPVRenderView.h"
+#include "vtkProp.h"
 #include "vtkPropCollection.h"
 #include "vtkRenderer.h"
 #include "vtkVolumeProperty.h"
@@ -265,6 +266,26 @@ bool IsDistributed(vtkPVRenderView* view)
   return view &&
     (view->GetUseDistributedRenderingForRender() || view->GetUseDistributedRenderingForLODRender());
 }
+
+/// Whether a visible prop other than volumes and 2-D overlays draws something (a prop
+/// without bounds, as ParaView's hidden helpers, draws nothing): what FXAA acts on.
+bool SurfacesDrawn(vtkRenderer* renderer)
+{
+  vtkPropCollection* props = renderer ? renderer->GetViewProps() : nullptr;
+  const int count = props ? props->GetNumberOfItems() : 0;
+  for (int i = 0; i < count; ++i)
+  {
+    auto* prop = vtkProp::SafeDownCast(props->GetItemAsObject(i));
+    const bool surface =
+      prop && prop->GetVisibility() && !prop->IsA("vtkVolume") && !prop->IsA("vtkActor2D");
+    const double* b = surface ? prop->GetBounds() : nullptr;
+    if (b && b[0] <= b[1] && b[2] <= b[3] && b[4] <= b[5])
+    {
+      return true;
+    }
+  }
+  return false;
+}
 }
 
 //------------------------------------------------------------------------------
@@ -310,15 +331,25 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA(vtkPVRenderView* v
   // antialiasing), so the window holds the mapper's image. A distributed render (pvserver,
   // or pvbatch on several ranks) applies it after compositing, to the whole image
   // (vtkSynchronizedRenderers::PushImageToScreen): it smeared the volume's edges by up to
-  // 11 8-bit levels. The view renders this frame after the representations' render
-  // requests and reads UseFXAA then, so turning it off here acts on this frame.
-  if (!IsDistributed(view) || !view->GetUseFXAA())
+  // 11 8-bit levels, so it is turned off there. In a local render with nothing but
+  // volumes and 2-D overlays, FXAA filters the bare background, which changes no pixel
+  // and cost 30-70 ms a frame at 1024x768 (Mesa llvmpipe): turned off too, silently. The
+  // view renders this frame after the representations' render requests and reads
+  // UseFXAA then, so what is decided here acts on this frame.
+  const bool distributed = IsDistributed(view);
+  const bool needed = view && !distributed && SurfacesDrawn(view->GetRenderer());
+  if (needed || !view)
+  {
+    this->GiveBackFXAA(); // if this representation had turned it off
+    return;
+  }
+  if (!view->GetUseFXAA())
   {
     return;
   }
   view->SetUseFXAA(false);
   this->FXAAView = view;
-  if (!this->WarnedAboutFXAA)
+  if (distributed && !this->WarnedAboutFXAA)
   {
     this->WarnedAboutFXAA = true;
     vtkWarningMacro(<< "FXAA is turned off in this view while the Optical Model Volume "
