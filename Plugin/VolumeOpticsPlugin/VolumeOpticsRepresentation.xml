@@ -44,6 +44,9 @@
           Scattering; with Shadows: each light attenuated on its way; Multiple Scattering:
           Monte Carlo, the background as environment light). Auto: the cheapest model and
           sampling that reproduce Full Model within Target Error (docs/effect-plan.md).
+          With several ranks, Single Scattering with Shadows and Multiple Scattering are
+          rendered by rank 0 from the whole volume, gathered from the pieces
+          (docs/paraview.md).
         </Documentation>
       </IntVectorProperty>
 
