@@ -140,7 +140,8 @@ namespace
 {
 /// The pieces (image data on one lattice, possibly sharing boundary points) as one image
 /// of their union extent; the arrays are those of the first non-empty piece.
-vtkSmartPointer<vtkImageData> MergePieces(const std::vector<vtkSmartPointer<vtkDataObject>>& pieces)
+vtkSmartPointer<vtkImageData> MergePieces(
+  const std::vector<vtkSmartPointer<vtkDataObject>>& pieces)
 {
   std::vector<vtkImageData*> images;
   int extent[6] = { VTK_INT_MAX, VTK_INT_MIN, VTK_INT_MAX, VTK_INT_MIN, VTK_INT_MAX, VTK_INT_MIN };
@@ -169,21 +170,21 @@ vtkSmartPointer<vtkImageData> MergePieces(const std::vector<vtkSmartPointer<vtkD
   merged->SetSpacing(images[0]->GetSpacing());
   merged->SetDirectionMatrix(images[0]->GetDirectionMatrix());
   // Points, then cells (a piece's cells are those between its points).
-  for (int cells = 0; cells < 2; ++cells)
+  for (const bool cells : { false, true })
   {
-    vtkDataSetAttributes* first = cells ? static_cast<vtkDataSetAttributes*>(images[0]->GetCellData())
-                                        : images[0]->GetPointData();
-    vtkDataSetAttributes* out = cells ? static_cast<vtkDataSetAttributes*>(merged->GetCellData())
-                                      : merged->GetPointData();
+    auto attributes = [cells](vtkImageData* image) -> vtkDataSetAttributes* {
+      return cells ? static_cast<vtkDataSetAttributes*>(image->GetCellData())
+                   : image->GetPointData();
+    };
+    vtkDataSetAttributes* out = attributes(merged);
     const vtkIdType count = cells ? merged->GetNumberOfCells() : merged->GetNumberOfPoints();
-    out->CopyAllocate(first, count);
+    out->CopyAllocate(attributes(images[0]), count);
+    const int last = cells ? 1 : 0; // a cell's index runs to the last point but one
     for (vtkImageData* image : images)
     {
-      vtkDataSetAttributes* in = cells ? static_cast<vtkDataSetAttributes*>(image->GetCellData())
-                                       : image->GetPointData();
+      vtkDataSetAttributes* in = attributes(image);
       int e[6];
       image->GetExtent(e);
-      const int last = cells ? 1 : 0; // a cell's index runs to the last point but one
       for (int k = e[4]; k <= std::max(e[4], e[5] - last); ++k)
       {
         for (int j = e[2]; j <= std::max(e[2], e[3] - last); ++j)
