@@ -43,7 +43,9 @@ gathers the whole volume and renders it, the others render nothing
 and the pixel, not on the threads), and compositing it with the other ranks' empty
 pixels is exact; the background is black (no light of its own, so the sort-last alpha of
 1/255 adds nothing) and the background blend happens once, in 8 bits, on both sides: the
-images differ only by the 8-bit rounding of the final blend, tolerance 1 level.
+images differ only by the 8-bit rounding of the final blend, tolerance 1 level. The same
+holds for multiple scattering of the Wavelet's values as cell data (CELL_DATA: the
+gather merges the pieces' cells).
 
 Multiple scattering is also rendered with a grey background (ENVIRONMENT), its
 environment light: the ranks render over black and the view adds the background after
@@ -73,17 +75,19 @@ MULTIPLE_SCATTERING_SEED = 7
 SCATTERING_UNIT_DISTANCE = 0.25
 LIT_BY_ENVIRONMENT = "Multiple Scattering, grey environment"
 ENVIRONMENT = [0.4, 0.4, 0.4]
-GATHERED = ("Single Scattering with Shadows", "Multiple Scattering", LIT_BY_ENVIRONMENT)
+CELL_DATA = "Multiple Scattering, cell data"
+GATHERED = ("Single Scattering with Shadows", "Multiple Scattering", LIT_BY_ENVIRONMENT,
+            CELL_DATA)
 
 
-ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS) + [LIT_BY_ENVIRONMENT]
+ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS) + [LIT_BY_ENVIRONMENT, CELL_DATA]
 
 
 def render(plugin, out):
     from paraview.simple import LoadPlugin
     LoadPlugin(plugin, remote=False, ns=globals())
     view = pt.render_view(SIZE)
-    _, display = pt.wavelet_scene(view)
+    wavelet, display = pt.wavelet_scene(view)
     pt.exact_per_cell(display)
     pt.front_camera(view)
     for model in pt.MODELS:
@@ -105,6 +109,18 @@ def render(plugin, out):
     # renders the ranks' images over black and adds the background after compositing.
     view.Background = ENVIRONMENT
     pt.capture(view, LIT_BY_ENVIRONMENT.replace(" ", ""), SIZE)
+    # Cell data: the gathered volume merges the pieces' cells too.
+    from paraview.simple import Hide, PointDatatoCellData
+    Hide(wavelet, view)
+    cells = PointDatatoCellData(Input=wavelet)
+    _, cell_display = pt.wavelet_scene(view, cells)
+    cell_display.ColorArrayName = ["CELLS", "RTData"]
+    for name in ("ScalarOpacityUnitDistance", "SamplesPerPixel", "Seed", "Traversal",
+                 "Quadrature"):
+        cell_display.SetPropertyWithName(name, display.GetPropertyValue(name))
+    cell_display.OpticalModel = "Multiple Scattering"
+    view.Background = [0.0, 0.0, 0.0]
+    pt.capture(view, CELL_DATA.replace(" ", ""), SIZE)
 
 
 def run_ranks(plugin, ranks, out):
