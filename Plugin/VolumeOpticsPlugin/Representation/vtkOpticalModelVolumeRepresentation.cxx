@@ -333,12 +333,15 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA(vtkPVRenderView* v
   // or pvbatch on several ranks) applies it after compositing, to the whole image
   // (vtkSynchronizedRenderers::PushImageToScreen): it smeared the volume's edges by up to
   // 11 8-bit levels, so it is turned off there. In a local render with nothing but
-  // volumes and 2-D overlays, FXAA filters the bare background, which changes no pixel
-  // and cost 30-70 ms a frame at 1024x768 (Mesa llvmpipe): turned off too, silently. The
-  // view renders this frame after the representations' render requests and reads
-  // UseFXAA then, so what is decided here acts on this frame.
+  // volumes and 2-D overlays, FXAA filters the bare one-colour background, which changes
+  // no pixel and cost 30-70 ms a frame at 1024x768 (Mesa llvmpipe): turned off too,
+  // silently. The view renders this frame after the representations' render requests and
+  // reads UseFXAA then, so what is decided here acts on this frame.
   const bool distributed = IsDistributed(view);
-  const bool needed = view && !distributed && SurfacesDrawn(view->GetRenderer());
+  vtkRenderer* renderer = view ? view->GetRenderer() : nullptr;
+  const bool plainBackground =
+    renderer && !renderer->GetGradientBackground() && !renderer->GetTexturedBackground();
+  const bool needed = view && !distributed && (SurfacesDrawn(renderer) || !plainBackground);
   if (needed || !view)
   {
     this->GiveBackFXAA(); // if this representation had turned it off
