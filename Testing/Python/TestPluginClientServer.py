@@ -14,6 +14,12 @@ composited image, volumes included, unlike a local one, and the images differed 
 levels near the volume's silhouette until the representation turned FXAA off in
 distributed rendering (vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA).
 
+Multiple scattering with a grey background, its environment light: the server renders
+over black and adds the background after compositing, so the mapper is given the view's
+background (vtkOpticalModelVolumeMapper::SetCompositedBackground). Its paths depend on
+the seed and the pixel only, so the float images are equal; the 8-bit blends differ as
+derived in TestPluginParallel.py (tolerance 2 levels).
+
 Usage: pvpython TestPluginClientServer.py PLUGIN   (under xvfb-run)
 """
 
@@ -28,6 +34,8 @@ from paraview.simple import Connect, Disconnect, LoadPlugin
 import plugin_testing as pt
 
 SIZE = 96
+LIT_BY_ENVIRONMENT = "Multiple Scattering, grey environment"
+ENVIRONMENT = [0.4, 0.4, 0.4]
 
 
 def start_server():
@@ -67,6 +75,16 @@ def render_models(plugin, remote):
         view.Background = pt.background_for(model)
         images[model] = pt.capture(view, "%s-%s" % ("cs" if remote else "builtin",
                                                      model.replace(" ", "")), SIZE)
+    # Multiple scattering lit by a grey environment (the background): the server renders
+    # over black and the background is added after compositing.
+    display.Traversal = "Equidistant"  # what the scattering models integrate with
+    display.Quadrature = "Midpoint"
+    display.SamplesPerPixel = 4
+    display.Seed = 7
+    display.OpticalModel = "Multiple Scattering"
+    view.Background = ENVIRONMENT
+    images[LIT_BY_ENVIRONMENT] = pt.capture(view, "%s-environment" % ("cs" if remote
+                                                                      else "builtin"), SIZE)
     return images
 
 
@@ -90,13 +108,15 @@ def main():
     Connect()
     builtin_images = render_models(plugin, remote=False)
     for model, image in builtin_images.items():
-        background = [255 * c for c in pt.background_for(model)]
+        background = [255 * c for c in (ENVIRONMENT if model == LIT_BY_ENVIRONMENT
+                                        else pt.background_for(model))]
         lit = (abs(image - background).max(axis=2) > 8).mean()
         pt.check(lit > 0.2, "%s built-in: the volume covers %.0f%% of the view (> 20%%)"
                  % (model, 100 * lit))
         diff = abs(remote_images[model] - image).max()
-        pt.check(diff <= 1, "%s: client-server image equals built-in (max diff %d <= 1)"
-                 % (model, diff))
+        bound = 2 if model == LIT_BY_ENVIRONMENT else 1
+        pt.check(diff <= bound, "%s: client-server image equals built-in (max diff %d <= %d)"
+                 % (model, diff, bound))
     pt.finish()
 
 
