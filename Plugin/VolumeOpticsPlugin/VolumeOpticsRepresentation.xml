@@ -44,6 +44,9 @@
           Scattering; with Shadows: each light attenuated on its way; Multiple Scattering:
           Monte Carlo, the background as environment light). Auto: the cheapest model and
           sampling that reproduce Full Model within Target Error (docs/effect-plan.md).
+          With several ranks, Single Scattering with Shadows and Multiple Scattering are
+          rendered by rank 0 from the whole volume, gathered from the pieces
+          (docs/paraview.md).
         </Documentation>
       </IntVectorProperty>
 
@@ -283,6 +286,19 @@
       </DoubleVectorProperty>
 
 
+      <StringVectorProperty name="OpticalModelPlan"
+                            command="GetOpticalModelPlan"
+                            information_only="1"
+                            number_of_elements="1">
+        <Documentation>
+          Auto only: what the plan of the last render chose (the model, the sample distance,
+          the early-termination error, each effect kept or dropped with its error bound),
+          as the mapper's vtkOpticalModelEffectPlan describes it; empty when the optical
+          model is not Auto or nothing was rendered. Each new plan is also written to the
+          log (vtkLogger, verbosity INFO).
+        </Documentation>
+      </StringVectorProperty>
+
       <!-- Settings being added by other work (each: a property here, then a line in the
            "Optical Model" group below): TargetError, ShadowsMethod, SamplesPerPixel,
            ProgressiveRefinement; the scattering models and Auto go into OpticalModel's
@@ -350,6 +366,7 @@
                                        value="Optical Model Volume" />
             </Hints>
           </PropertyGroup>
+          <Property name="OpticalModelPlan" />
         </ExposedProperties>
       </SubProxy>
     </Extension>

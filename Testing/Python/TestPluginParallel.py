@@ -28,6 +28,37 @@ Tolerance, in 8-bit levels per channel, for K ranks:
   K - 1 levels more.
 Total 2K - 1: 3 levels for 2 ranks, 5 for 3. The test also checks that the images are
 not empty (so black-on-black cannot pass) and reports the largest difference measured.
+Single scattering without shadows depends on the view ray's samples only, like
+emission-absorption: the pieces are rendered separately, with the same bound. (It walks
+equidistant samples on the eye-anchored lattice, which the ranks share; the one segment
+a piece's face cuts is integrated as two parts, a quadrature difference this bound does
+not cover: measured 1-2 levels.)
+
+Single scattering with shadows and multiple scattering (MULTIPLE_SCATTERING_SAMPLES paths
+per pixel, seed MULTIPLE_SCATTERING_SEED) need the medium between a sample and the light
+and along scattered paths, which crosses the pieces' faces: with several ranks rank 0
+gathers the whole volume and renders it, the others render nothing
+(vtkOpticalModelVolumeRepresentation::RequestData). Rank 0's float image is then the
+1-rank one (same data, camera and lights; multiple scattering's paths depend on the seed
+and the pixel, not on the threads), and compositing it with the other ranks' empty
+pixels is exact; the background is black (no light of its own, so the sort-last alpha of
+1/255 adds nothing) and the background blend happens once, in 8 bits, on both sides: the
+images differ only by the 8-bit rounding of the final blend, tolerance 1 level. The same
+holds for multiple scattering of the Wavelet's values as cell data (CELL_DATA: the
+gather merges the pieces' cells).
+
+Multiple scattering is also rendered with a grey background (ENVIRONMENT), its
+environment light: the ranks render over black and the view adds the background after
+compositing, so the mapper takes the view's background as its environment
+(vtkOpticalModelVolumeMapper::SetCompositedBackground; without it the images differed by
+204 levels). The 1-rank pixel is round(C + (1 - A) b); the K-rank one
+round(round(C) + (1 - round(A)) b) with A raised to 1/255 where it is lower and there is
+light: 0.5 (C) + 0.5 b (A, b <= 0.4) + b (the raised alpha) + 0.5 + 0.5 (the two final
+roundings) = 2.1 levels, tolerance 2.
+
+Rendering the pieces separately instead (the shadows end at a piece's faces) differed from 1 rank
+by up to 8 levels (shadows, 3 ranks) and 226 (multiple scattering), measured with
+the gather disabled (docs/paraview.md), so the test can fail.
 """
 
 import os
@@ -39,13 +70,24 @@ import tempfile
 import plugin_testing as pt
 
 SIZE = 96
+MULTIPLE_SCATTERING_SAMPLES = 4
+MULTIPLE_SCATTERING_SEED = 7
+SCATTERING_UNIT_DISTANCE = 0.25
+LIT_BY_ENVIRONMENT = "Multiple Scattering, grey environment"
+ENVIRONMENT = [0.4, 0.4, 0.4]
+CELL_DATA = "Multiple Scattering, cell data"
+GATHERED = ("Single Scattering with Shadows", "Multiple Scattering", LIT_BY_ENVIRONMENT,
+            CELL_DATA)
+
+
+ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS) + [LIT_BY_ENVIRONMENT, CELL_DATA]
 
 
 def render(plugin, out):
     from paraview.simple import LoadPlugin
     LoadPlugin(plugin, remote=False, ns=globals())
     view = pt.render_view(SIZE)
-    _, display = pt.wavelet_scene(view)
+    wavelet, display = pt.wavelet_scene(view)
     pt.exact_per_cell(display)
     pt.front_camera(view)
     for model in pt.MODELS:
@@ -53,6 +95,32 @@ def render(plugin, out):
         view.Background = pt.background_for(model)
         display.ScalarOpacityUnitDistance = 8.0 if model == "Emission Only" else 2.0
         pt.capture(view, model.replace(" ", ""), SIZE)
+    # A denser medium than above: the shadows, which cross the pieces' faces, are deep.
+    display.ScalarOpacityUnitDistance = SCATTERING_UNIT_DISTANCE
+    display.SamplesPerPixel = MULTIPLE_SCATTERING_SAMPLES
+    display.Seed = MULTIPLE_SCATTERING_SEED
+    view.Background = [0.0, 0.0, 0.0]
+    display.Traversal = "Equidistant"  # what the scattering models integrate with
+    display.Quadrature = "Midpoint"
+    for model in pt.SCATTERING_MODELS:
+        display.OpticalModel = model
+        pt.capture(view, model.replace(" ", ""), SIZE)
+    # The background is multiple scattering's environment light, also where the view
+    # renders the ranks' images over black and adds the background after compositing.
+    view.Background = ENVIRONMENT
+    pt.capture(view, LIT_BY_ENVIRONMENT.replace(" ", ""), SIZE)
+    # Cell data: the gathered volume merges the pieces' cells too.
+    from paraview.simple import Hide, PointDatatoCellData
+    Hide(wavelet, view)
+    cells = PointDatatoCellData(Input=wavelet)
+    _, cell_display = pt.wavelet_scene(view, cells)
+    cell_display.ColorArrayName = ["CELLS", "RTData"]
+    for name in ("ScalarOpacityUnitDistance", "SamplesPerPixel", "Seed", "Traversal",
+                 "Quadrature"):
+        cell_display.SetPropertyWithName(name, display.GetPropertyValue(name))
+    cell_display.OpticalModel = "Multiple Scattering"
+    view.Background = [0.0, 0.0, 0.0]
+    pt.capture(view, CELL_DATA.replace(" ", ""), SIZE)
 
 
 def run_ranks(plugin, ranks, out):
@@ -90,13 +158,14 @@ def main():
             os.makedirs(out, exist_ok=True)
             run_ranks(plugin, ranks, out)
             images[ranks] = {m: pt.read_png(os.path.join(out, m.replace(" ", "") + ".png"))
-                             for m in pt.MODELS
+                             for m in ALL_MODELS
                              if os.path.exists(os.path.join(out, m.replace(" ", "") + ".png"))}
-        for model in pt.MODELS:
+        for model in ALL_MODELS:
             one = images[1].get(model)
             if not pt.check(one is not None, "%s: 1-rank image written" % model):
                 continue
-            background = [255 * c for c in pt.background_for(model)]
+            background = [255 * c for c in (ENVIRONMENT if model == LIT_BY_ENVIRONMENT
+                                            else pt.background_for(model))]
             lit = (abs(one - background).max(axis=2) > 8).mean()
             pt.check(lit > 0.2, "%s, 1 rank: the volume covers %.0f%% of the view (> 20%%)"
                      % (model, 100 * lit))
@@ -108,7 +177,8 @@ def main():
                 if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):
                     continue
                 diff = abs(other - one).max()
-                bound = 2 * ranks - 1
+                bound = (2 if model == LIT_BY_ENVIRONMENT else 1) if model in GATHERED \
+                    else 2 * ranks - 1
                 pt.check(diff <= bound, "%s: %d ranks vs 1, max diff %d <= %d levels"
                          % (model, ranks, diff, bound))
     finally:

@@ -17,6 +17,17 @@
  * view (warning once) so that the volume is drawn after the translucent geometry, and
  * gives it back when removed from the view.
  *
+ * With several ranks, single scattering with shadows and multiple scattering (also as
+ * Auto's full model) are rendered by rank 0 from the whole volume, gathered from the
+ * pieces when the data or the model changes; the other ranks draw nothing. Light paths
+ * then cross the pieces' faces as in a 1-rank render; the cost is the whole volume's
+ * memory on rank 0, one gather per data change and a 1-rank render time.
+ *
+ * In remote and parallel rendering the view's FXAA is turned off while the representation
+ * is shown (warning once), and turned back on when it is hidden or removed: ParaView
+ * applies it there to the composited image, volumes included, where a local render keeps
+ * volumes out of it.
+ *
  * "Use Separate Opacity Array" is not supported: the opacity comes from the colour array,
  * with a warning naming both arrays. Partitioned data sets are not rendered (the
  * superclass warns); see
@@ -35,6 +46,7 @@
 #include <string> // for std::string
 
 class vtkOpticalModelVolumeMapper;
+class vtkPVRenderView;
 class vtkRenderer;
 
 class VOLUMEOPTICSREPRESENTATION_EXPORT vtkOpticalModelVolumeRepresentation
@@ -83,24 +95,58 @@ public:
   double GetMaximumImageSampleDistance();
   ///@}
 
+  /**
+   * Auto's plan for the last render as text (vtkOpticalModelEffectPlan's description);
+   * "" when the optical model is not Auto or nothing was rendered. Each new plan is also
+   * logged (vtkLog, INFO).
+   */
+  const char* GetOpticalModelPlan();
+
   /** The mapper this representation renders with (never null). */
   vtkOpticalModelVolumeMapper* GetOpticalModelMapper();
+
+  /** Hiding the representation also gives the view back the FXAA it turned off. */
+  void SetVisibility(bool visible) override;
 
 protected:
   vtkOpticalModelVolumeRepresentation();
   ~vtkOpticalModelVolumeRepresentation() override;
 
+  /**
+   * The superclass's, then, for shadows and multiple scattering (also as Auto's full
+   * model) with several ranks: the pieces gathered into the whole volume on rank 0 and
+   * nothing on the others, so that light paths cross the pieces' faces.
+   */
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
   /** The superclass's update, then what it gives only its own mappers (see above). */
   void UpdateMapperParameters() override;
 
-  /** Gives the view back the depth peeling for volumes this representation turned off. */
+  /** Gives the view back the depth peeling for volumes and FXAA this representation
+   * turned off. */
   bool RemoveFromView(vtkView* view) override;
 
 private:
+  /** Logs the mapper's plan when it is new (an observer of the plan's ModifiedEvent). */
+  void LogPlan();
+  std::string LoggedPlan; ///< the plan logged last
+
+  /** Whether the optical model needs light paths beyond a rank's piece. */
+  bool NeedsWholeVolume();
+  bool HoldsWholeVolume = false; ///< RequestData gathered the pieces (several ranks)
+  /** Re-executes RequestData when the model changes between pieces and whole volume. */
+  void RegatherIfNeeded();
+
   /** Turns the view's depth peeling for volumes off (with a warning, once). */
   void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
   vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
   bool WarnedAboutDepthPeeling = false;
+
+  /** Turns the view's FXAA off in distributed rendering (with a warning, once). */
+  void KeepVolumeOutOfFXAA(vtkPVRenderView* view);
+  vtkWeakPointer<vtkPVRenderView> FXAAView; ///< where it was turned off, if anywhere
+  void GiveBackFXAA();
+  bool WarnedAboutFXAA = false;
 
   /** Warns, once per change, that Use Separate Opacity Array is not honoured. */
   void WarnAboutSeparateOpacityArray();
