@@ -10,7 +10,10 @@ void vtkOpticalModelEffectPlan::Reset()
   this->OpticalModel = 0;
   this->SampleDistance = this->EarlyTerminationError = this->TargetError = 0.0;
   this->SkippedEffectsBound = this->TerminationBound = 0.0;
-  this->StepErrorEstimate = this->EstimatedTotalError = 0.0;
+  this->StepErrorEstimate = this->EstimatedTotalError = this->NoiseBound = 0.0;
+  this->SamplesPerPixel = 0;
+  this->Reused = false;
+  this->NumberOfPlannings = 0;
   this->Effects.clear();
   this->Description.clear();
   this->Modified();
@@ -30,6 +33,16 @@ void vtkOpticalModelEffectPlan::SetPlan(int model, double sampleDistance,
   this->StepErrorEstimate = stepEstimate;
   this->EstimatedTotalError = total;
   this->Description = description;
+  this->Modified();
+}
+
+void vtkOpticalModelEffectPlan::SetPlanning(
+  double noiseBound, int samplesPerPixel, bool reused, vtkIdType plannings)
+{
+  this->NoiseBound = noiseBound;
+  this->SamplesPerPixel = samplesPerPixel;
+  this->Reused = reused;
+  this->NumberOfPlannings = plannings;
   this->Modified();
 }
 
@@ -84,4 +97,6 @@ void vtkOpticalModelEffectPlan::PrintSelf(ostream& os, vtkIndent indent)
   {
     os << indent << line << "\n";
   }
+  os << indent << (this->Reused ? "reused from an earlier render" : "planned for this render")
+     << " (" << this->NumberOfPlannings << " plans made)\n";
 }

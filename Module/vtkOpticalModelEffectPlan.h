@@ -7,8 +7,10 @@
  * channel of the displayed pixel, radiance units): the optical model the scene calls for
  * (effects that change no pixel skipped exactly; absorption skipped in an optically thin
  * medium with a bound), the sample distance (world units) by step halving on a sparse grid
- * of the frame's rays, and the early-termination error. GetLastPlan() of either returns this
- * object; PrintSelf prints the plan in words. See docs/effect-plan.md.
+ * of the frame's rays, and the early-termination error; for multiple scattering the samples
+ * per pixel from the noise of a pilot. A plan is reused while the scene it was made from is
+ * unchanged. GetLastPlan() of either returns this object; PrintSelf prints the plan in
+ * words. See docs/effect-plan.md.
  *
  * The setters are for the renderers that fill it.
  */
@@ -41,8 +43,18 @@ public:
   vtkGetMacro(TerminationBound, double);
   /// The step's error, estimated (NaN where not estimated).
   vtkGetMacro(StepErrorEstimate, double);
-  /// The three above added.
+  /// Multiple scattering kept: the noise bound (held with the plan's stated confidence,
+  /// see vo::EffectPlan::NoiseBound), settled from the render's own samples; else 0.
+  vtkGetMacro(NoiseBound, double);
+  /// The samples (light paths) per pixel and render the plan chose (multiple scattering).
+  vtkGetMacro(SamplesPerPixel, int);
+  /// The four above added.
   vtkGetMacro(EstimatedTotalError, double);
+  /// Whether the last render reused the plan of an earlier one (nothing it depends on
+  /// changed: volume, TFs, property, lights, camera, depth, clipping, target, image size),
+  /// and how many plans the renderer has made so far.
+  vtkGetMacro(Reused, bool);
+  vtkGetMacro(NumberOfPlannings, vtkIdType);
 
   int GetNumberOfEffects() const { return static_cast<int>(this->Effects.size()); }
   /// Effect i's name ("absorption", "emission", "sampling step", ...), whether it is on,
@@ -58,6 +70,7 @@ public:
   void SetPlan(int model, double sampleDistance, double terminationError, double target,
     double skippedBound, double terminationBound, double stepEstimate, double total,
     const std::string& description);
+  void SetPlanning(double noiseBound, int samplesPerPixel, bool reused, vtkIdType plannings);
   void AddEffect(const std::string& name, bool on, const std::string& why, double bound);
 
 protected:
@@ -84,6 +97,10 @@ private:
   double TerminationBound = 0.0;
   double StepErrorEstimate = 0.0;
   double EstimatedTotalError = 0.0;
+  double NoiseBound = 0.0;
+  int SamplesPerPixel = 0;
+  bool Reused = false;
+  vtkIdType NumberOfPlannings = 0;
   std::vector<Effect> Effects;
   std::string Description;
 };

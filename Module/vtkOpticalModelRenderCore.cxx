@@ -19,6 +19,7 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -985,6 +986,74 @@ void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float
 
 namespace
 {
+/// What an effect plan depends on besides the volume and the table (keyed by the caller):
+/// the placement, the rays (their corner and centre rays), the depth buffer's contents, the
+/// clipping, the lights, the background, the phase, the requested settings, the target.
+std::vector<std::uint64_t> PlanKeyOf(
+  const vo::Scene& scene, const vo::RenderSettings& s, double targetError)
+{
+  std::vector<std::uint64_t> k;
+  auto add = [&k](double v) { k.push_back(Word(v)); };
+  auto addVec = [&add](const vo::Vec3& v) { add(v.x), add(v.y), add(v.z); };
+  for (double v : scene.Volume ? scene.Volume->WorldToIndex().m : vo::Mat4().m)
+  {
+    add(v);
+  }
+  const int w = scene.Rays.Width(), h = scene.Rays.Height();
+  k.push_back(static_cast<std::uint64_t>(w)), k.push_back(static_cast<std::uint64_t>(h));
+  for (const auto& px : { std::array<int, 2>{ 0, 0 }, std::array<int, 2>{ w - 1, 0 },
+         std::array<int, 2>{ 0, h - 1 }, std::array<int, 2>{ w - 1, h - 1 },
+         std::array<int, 2>{ w / 2, h / 2 } })
+  {
+    const vo::Ray r = scene.Rays.Generate(px[0], px[1]);
+    addVec(r.Origin), addVec(r.Direction), add(r.TMin), add(r.TMax), add(r.EyeDistance);
+  }
+  std::uint64_t depth = 0; // FNV-1a of the depth buffer's bits
+  if (scene.Depth)
+  {
+    depth = 1469598103934665603ull;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(scene.Depth);
+    for (std::size_t i = 0; i < sizeof(float) * static_cast<std::size_t>(w) * h; ++i)
+    {
+      depth = (depth ^ bytes[i]) * 1099511628211ull;
+    }
+  }
+  k.push_back(depth);
+  for (const vo::ClipPlane& p : scene.Clip.Planes)
+  {
+    addVec(p.Origin), addVec(p.Normal);
+  }
+  k.push_back(scene.Clip.Cropping.Enabled);
+  for (double v : scene.Clip.Cropping.Planes)
+  {
+    add(v);
+  }
+  k.push_back(static_cast<std::uint64_t>(scene.Clip.Cropping.Flags));
+  for (const vo::Light& l : scene.Lights)
+  {
+    k.push_back(static_cast<std::uint64_t>(l.Type));
+    add(l.Irradiance[0]), add(l.Irradiance[1]), add(l.Irradiance[2]);
+    addVec(l.Direction), addVec(l.Position), add(l.ConeAngleDegrees), add(l.SpotExponent);
+  }
+  add(scene.BackgroundRadiance[0]), add(scene.BackgroundRadiance[1]), add(scene.BackgroundRadiance[2]);
+  add(scene.PhaseAnisotropy);
+  k.insert(k.end(), { static_cast<std::uint64_t>(s.Model), static_cast<std::uint64_t>(s.Order),
+                      static_cast<std::uint64_t>(s.Interp), static_cast<std::uint64_t>(s.Blend),
+                      static_cast<std::uint64_t>(s.Jitter), s.JitterSeed, s.SkipEmptySpace, s.Simd });
+  add(s.SampleDistance), add(s.EarlyTerminationError), add(s.BackgroundRadianceBound);
+  const vo::ScatteringSettings& sc = s.Scattering;
+  k.insert(k.end(), { static_cast<std::uint64_t>(sc.Shadows),
+                      static_cast<std::uint64_t>(sc.SamplesPerPixel), sc.Seed, sc.Shading.Enabled });
+  add(sc.EmissionRadiance[0]), add(sc.EmissionRadiance[1]), add(sc.EmissionRadiance[2]);
+  add(sc.Shading.Ambient), add(sc.Shading.Diffuse), add(sc.Shading.Specular);
+  add(sc.Shading.SpecularPower);
+  add(targetError);
+  return k;
+}
+} // namespace
+
+namespace
+{
 /// vtkSMPTools as the kernel's ParallelFor.
 void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body)
 {
@@ -1010,11 +1079,23 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
   this->Planned = false;
   if (this->PlanRequested)
   {
-    vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
-      vo::EffectPlanRequest request;
-      request.TargetError = this->TargetError;
-      this->LastPlan = vo::PlanEffects(scene, settings, request, SmpFor);
-    });
+    // A plan is kept while everything it was made from is unchanged (planning renders the
+    // check grid several times, as much as a small frame).
+    std::vector<std::uint64_t> key = PlanKeyOf(scene, settings, this->TargetError);
+    key.insert(key.end(), this->VolumeKey.begin(), this->VolumeKey.end());
+    key.insert(key.end(), this->TableKey.begin(), this->TableKey.end());
+    this->PlanReused = key == this->PlanKey;
+    if (!this->PlanReused)
+    {
+      vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads, [&]() {
+        vo::EffectPlanRequest request;
+        request.TargetError = this->TargetError;
+        this->CachedPlan = vo::PlanEffects(scene, settings, request, SmpFor);
+      });
+      this->PlanKey = std::move(key);
+      ++this->Plannings;
+    }
+    this->LastPlan = this->CachedPlan; // settled below for this frame's image
     this->Planned = true;
     settings = this->LastPlan.Settings;
   }
@@ -1025,6 +1106,17 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
     vtkVolumeOpticsInternals::RunThreaded(this->NumberOfThreads,
       [&]() { stats = vo::RenderScatteringSamples(scene, settings, samples, SmpFor, control); });
     samples.Write(image, radianceStdError);
+    if (this->Planned)
+    {
+      if (settings.Model == vo::OpticalModel::MultipleScattering)
+      {
+        vo::SettleNoise(this->LastPlan, samples);
+      }
+      else
+      {
+        vo::SettleTermination(this->LastPlan, scene, image);
+      }
+    }
     return stats;
   }
   if (radianceStdError)
@@ -1053,6 +1145,7 @@ void vtkOpticalModelRenderCore::GetLastPlan(vtkOpticalModelEffectPlan* plan) con
   plan->SetPlan(static_cast<int>(p.Settings.Model), p.Settings.SampleDistance,
     p.Settings.EarlyTerminationError, p.TargetError, p.SkippedEffectsBound, p.TerminationBound,
     p.StepErrorEstimate, p.EstimatedTotalError, p.Describe());
+  plan->SetPlanning(p.NoiseBound, p.Settings.Scattering.SamplesPerPixel, this->PlanReused, this->Plannings);
   for (const vo::PlannedEffect& e : p.Effects)
   {
     plan->AddEffect(e.Name, e.On, e.Why, e.ErrorBound);

@@ -220,11 +220,17 @@ private:
   vo::ClassifiedVolume Classified;
   double ClassifiedMaxColour = 1.0;
   vo::RenderSettings Settings;
-  // OpticalModel AUTO: plan each render for TargetError; the last plan.
+  // OpticalModel AUTO: plan each render for TargetError; the last plan (settled for its
+  // image). The plan as made is kept with what it was made from (PlanKey) and reused
+  // while that is unchanged; Plannings counts the plans made.
   bool PlanRequested = false;
   double TargetError = 1.0e-3;
   bool Planned = false;
   vo::EffectPlan LastPlan;
+  vo::EffectPlan CachedPlan;
+  std::vector<std::uint64_t> PlanKey;
+  bool PlanReused = false;
+  std::int64_t Plannings = 0;
   int NumberOfThreads = 0;
   std::vector<vo::Light> Lights;
   double BackgroundRadiance[3] = { 0, 0, 0 };

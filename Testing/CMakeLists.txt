@@ -8,6 +8,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestCompositing.cxx
   Kernel/TestCornerLayout.cxx
   Kernel/TestEffectPlan.cxx
+  Kernel/TestEffectPlanRandom.cxx
   Kernel/TestGeometry.cxx
   Kernel/TestLevoy.cxx
   Kernel/TestBlendModes.cxx

@@ -439,12 +439,112 @@ TEST(EffectPlan, MultipleScatteringKeptOnlyWhereHigherOrdersMatter)
         << "pixel " << p << "\n" << plan.Describe();
     }
   }
-  // Thick and white: higher orders matter; kept, and its noise is not planned.
+  // Thick and white: higher orders matter; kept, and its samples per pixel are planned.
   auto thick = Scattering(vo::OpticalModel::MultipleScattering, 0.5, 0.95, true, 0.5);
   const vo::EffectPlan kept = vo::PlanEffects(thick.Scene->View, thick.Requested, req);
   EXPECT_EQ(kept.Settings.Model, vo::OpticalModel::MultipleScattering) << kept.Describe();
   EXPECT_TRUE(Find(kept, "multiple scattering")->On);
-  EXPECT_TRUE(std::isnan(kept.EstimatedTotalError));
+  ASSERT_NE(Find(kept, "samples per pixel"), nullptr);
+}
+
+/// Renders a plan's multiple scattering and a 4096-path reference of another seed;
+/// returns the largest over pixels of |planned - reference| - K se_reference, K from the
+/// union bound over the image's channels at a false-failure rate of 1e-3.
+double NoiseExcess(const ScatteringCase& c, vo::EffectPlan& plan)
+{
+  const vo::Scene& scene = c.Scene->View;
+  const double bg = c.Requested.BackgroundRadianceBound;
+  vo::RadianceAccumulator planned, reference;
+  vo::RenderScatteringSamples(scene, plan.Settings, planned);
+  vo::SettleNoise(plan, planned);
+  vo::RenderSettings ref = c.Requested;
+  ref.Scattering.SamplesPerPixel = 4096;
+  ref.Scattering.Seed = 12345;
+  vo::RenderScatteringSamples(scene, ref, reference);
+  vo::Image a, b;
+  planned.Write(a);
+  reference.Write(b);
+  const std::size_t n = a.Transmittance.size();
+  const double k = vo::NoiseQuantile(1 - 1e-3, 3.0 * n);
+  double excess = -1e300;
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      const double d = std::abs(double(a.Radiance[4 * p + ch]) - b.Radiance[4 * p + ch]) +
+        bg * std::abs(double(a.Transmittance[p]) - b.Transmittance[p]);
+      const double se = reference.StdError(p, ch) + bg * reference.StdError(p, 3);
+      excess = std::max(excess, d - k * se - plan.EstimatedTotalError);
+    }
+  }
+  return excess;
+}
+
+TEST(EffectPlan, MultipleScatteringSamplesArePlannedForTheNoiseBudget)
+{
+  // A thick white medium lit from above over a grey background: multiple scattering kept.
+  auto c = Scattering(vo::OpticalModel::MultipleScattering, 0.5, 0.95, true, 0.5);
+  double lastSamples = 0;
+  for (double target : { 4e-2, 2e-2 })
+  {
+    vo::EffectPlanRequest req;
+    req.TargetError = target;
+    req.MaxSamplesPerPixel = 1 << 20;
+    vo::EffectPlan plan = vo::PlanEffects(c.Scene->View, c.Requested, req);
+    ASSERT_EQ(plan.Settings.Model, vo::OpticalModel::MultipleScattering) << plan.Describe();
+    const int n = plan.Settings.Scattering.SamplesPerPixel;
+    // The a-priori bound meets the target, and not by a wide margin: n is the least count
+    // that does (ceil of (z sigma / e)^2, so n - 1 samples would not).
+    EXPECT_LE(plan.EstimatedTotalError, target) << plan.Describe();
+    EXPECT_GT(plan.NoiseBound * std::sqrt(n / (n - 1.0)), target) << plan.Describe();
+    // z for 99 % over the 16 x 16 x 3 channels of the frame.
+    EXPECT_NEAR(plan.NoiseZ, vo::NoiseQuantile(0.99, 16 * 16 * 3), 1e-12);
+    // Halving the target quadruples the samples (up to the ceiling).
+    if (lastSamples > 0)
+    {
+      EXPECT_NEAR(n / lastSamples, 4.0, 4.0 / lastSamples + 1e-9) << plan.Describe();
+    }
+    lastSamples = n;
+    // Realised: within the settled bound plus the reference's own noise, every channel.
+    EXPECT_LE(NoiseExcess(c, plan), 0.0) << plan.Describe();
+    // The settled bound (the render's own standard errors) agrees with the pilot's
+    // forecast: the pilot's 16-path deviations are uncertain by 1 / sqrt(2 x 16) = 18 %
+    // each, its largest over the check rays more; a factor 2 either way is far outside.
+    EXPECT_LE(plan.NoiseBound, 2 * target) << plan.Describe();
+    EXPECT_GE(plan.NoiseBound, 0.5 * target) << plan.Describe();
+  }
+}
+
+TEST(EffectPlan, SingleScatteringTerminationIsSettledAfterTheRender)
+{
+  // Thin: no view ray reaches the cutoff and no path is deep enough for a shadow ray to
+  // stop: the termination share is returned.
+  auto thin = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.02, 0.9, true);
+  vo::EffectPlanRequest req;
+  req.TargetError = 1e-3;
+  vo::EffectPlan plan = vo::PlanEffects(thin.Scene->View, thin.Requested, req);
+  ASSERT_GT(plan.TerminationBound, 0.0);
+  const vo::Image image = RenderImage(thin.Scene->View, plan.Settings);
+  vo::SettleTermination(plan, thin.Scene->View, image);
+  EXPECT_EQ(plan.TerminationBound, 0.0) << plan.Describe();
+  EXPECT_EQ(plan.EstimatedTotalError, plan.SkippedEffectsBound + plan.StepErrorEstimate);
+  // Against the converged requested model (as in ThinMediumDropsShadowsWithinItsBound).
+  vo::RenderSettings ref = thin.Requested;
+  ref.EarlyTerminationError = 0;
+  ref.SampleDistance = plan.Settings.SampleDistance / 4;
+  const vo::Image converged = RenderImage(thin.Scene->View, ref);
+  ref.SampleDistance *= 2;
+  const double refOwn = DisplayedError(RenderImage(thin.Scene->View, ref), converged, 1.0) / 3.0;
+  const double err = DisplayedError(image, converged, 1.0);
+  EXPECT_LE(err, plan.EstimatedTotalError + refOwn) << plan.Describe();
+  std::cout << "thin single scattering: estimate " << plan.EstimatedTotalError << ", realised "
+            << err << "\n";
+  // Opaque: view rays stop; the view share stays (and with it the shadow share: deep).
+  auto opaque = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.999, 0.9, true);
+  vo::EffectPlan kept = vo::PlanEffects(opaque.Scene->View, opaque.Requested, req);
+  const double granted = kept.TerminationBound;
+  vo::SettleTermination(kept, opaque.Scene->View, RenderImage(opaque.Scene->View, kept.Settings));
+  EXPECT_EQ(kept.TerminationBound, granted) << kept.Describe();
 }
 
 } // namespace

@@ -11,14 +11,17 @@
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkVolume.h"
+#include "vtkVolumeProperty.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -105,6 +108,52 @@ TEST(EffectPlanVtk, RayCasterAutoMeetsItsEstimateEveryPixel)
   std::ostringstream printed;
   rc->Print(printed);
   EXPECT_NE(printed.str().find("sampling step"), std::string::npos) << printed.str();
+}
+
+TEST(EffectPlanVtk, APlanIsReusedWhileTheSceneIsUnchanged)
+{
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
+  auto rc = Caster(image, prop);
+  rc->SetOpticalModelToAuto();
+  rc->SetTargetError(1e-3);
+  const Output first = Execute(rc);
+  vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+  EXPECT_FALSE(plan->GetReused());
+  EXPECT_EQ(plan->GetNumberOfPlannings(), 1);
+  const double step = plan->GetSampleDistance();
+  // The same frame again (the filter re-executes): no planning work, the same image.
+  rc->Modified();
+  const Output second = Execute(rc);
+  plan = rc->GetLastPlan();
+  EXPECT_TRUE(plan->GetReused());
+  EXPECT_EQ(plan->GetNumberOfPlannings(), 1);
+  EXPECT_EQ(plan->GetSampleDistance(), step);
+  EXPECT_EQ(first.Rgba, second.Rgba);
+  EXPECT_EQ(first.T, second.T);
+  // Each change the plan depends on re-plans: the TF, the camera, the target, the size.
+  const std::vector<std::function<void()>> changes = {
+    [&]() { prop->GetScalarOpacity()->AddPoint(0.5, 0.9); },
+    [&]() { rc->GetCamera()->Azimuth(10); },
+    [&]() { rc->SetTargetError(1e-2); },
+    [&]() { rc->SetOutputSize(24, 24); },
+  };
+  vtkIdType plannings = 1;
+  for (const auto& change : changes)
+  {
+    change();
+    rc->Modified();
+    Execute(rc);
+    plan = rc->GetLastPlan();
+    EXPECT_FALSE(plan->GetReused()) << "change " << plannings;
+    EXPECT_EQ(plan->GetNumberOfPlannings(), ++plannings);
+  }
+  // And the re-made plan is the one a fresh renderer makes of the changed scene.
+  auto fresh = MakeCaster(image, prop, rc->GetCamera(), 24, 24);
+  fresh->SetOpticalModelToAuto();
+  fresh->SetTargetError(1e-2);
+  EXPECT_EQ(Execute(fresh).Rgba, Execute(rc).Rgba);
+  EXPECT_EQ(fresh->GetLastPlan()->GetSampleDistance(), rc->GetLastPlan()->GetSampleDistance());
 }
 
 TEST(EffectPlanVtk, DarkMediumIsPlannedAsAbsorptionOnly)

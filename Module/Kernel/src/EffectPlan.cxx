@@ -179,33 +179,60 @@ const char* ModelName(OpticalModel m)
 
 /// The scattering models' skips (bounds from ../shared/notes/numerics.md). The source is
 /// scattered light only: albedo omega <= omega_max (the colour TF where the medium
-/// absorbs), lights of summed irradiance E (directional; a positional light is unbounded
-/// near it, so nothing is skipped then), background/environment radiance B, phase at most
-/// p_max. With tau = sigma_max chord on the longest chord and a = 1 - e^-tau:
-/// - single scattering of the lights L1 <= omega_max p_max E a (int sigma T_view <= a);
+/// absorbs), lights of summed irradiance E (directional: its own; positional: at most
+/// I / (d - R)^2 inside the box, d its distance from the box's centre and R half the
+/// longest diagonal, if it is outside that sphere; else unbounded near it and nothing is
+/// skipped), background/environment radiance B, phase at most
+/// p_max. Single scattering's source per unit extinction is at most S = omega_max p_max E,
+/// shaded (Phong, where a normal is defined) at most omega_max (k_a B + k_d E) + k_s E. With
+/// tau = sigma_max chord on the longest chord and a = 1 - e^-tau:
+/// - single scattering of the lights L1 <= S a (int sigma T_view <= a);
 /// - dropping shadows changes it by at most L1 a (each light's transmittance >= e^-tau);
-/// - multiple scattering adds the environment's single scattering Le <= omega_max B a and
-///   the orders >= 2 of both, at most (L1 + Le) q / (1 - q) with q = omega_max a.
+/// - multiple scattering (unshaded) adds the environment's single scattering Le <= omega_max
+///   B a and the orders >= 2 of both, at most (L1 + Le) q / (1 - q) with q = omega_max a.
 /// Returns the bound spent; sets the model and records the effects.
 double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& reach,
-  double tauMax, double budget)
+  double tauMax, double chord, double budget)
 {
   RenderSettings& s = plan.Settings;
   const double omega = reach.MaxSourceColour;
   double irradiance = 0;
   bool bounded = true;
+  Mat4 i2w;
+  const bool placed = Invert(scene.Volume->WorldToIndex(), i2w);
+  const Vec3 centre = TransformPoint(i2w, 0.5 * scene.Volume->IndexBoxMax());
   for (const Light& light : scene.Lights)
   {
-    bounded = bounded && light.Type == Light::Kind::Directional;
-    irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
+    double falloff = 1.0; // irradiance per unit Irradiance, at most, inside the box
+    if (light.Type == Light::Kind::Positional)
+    {
+      const double clearance = Length(light.Position - centre) - 0.5 * chord;
+      bounded = bounded && placed && clearance > 0;
+      falloff = clearance > 0 ? 1.0 / (clearance * clearance) : 0.0;
+    }
+    irradiance += falloff * *std::max_element(light.Irradiance, light.Irradiance + 3);
   }
   const double b = *std::max_element(scene.BackgroundRadiance, scene.BackgroundRadiance + 3);
   const double* emitted = s.Scattering.EmissionRadiance;
   const bool emits = std::max(emitted[0], std::max(emitted[1], emitted[2])) > 0;
-  const bool environment = s.Model == OpticalModel::MultipleScattering && b > 0;
-  if (!emits && (omega == 0 || (irradiance == 0 && !environment)))
+  const bool multiple = s.Model == OpticalModel::MultipleScattering;
+  if (multiple)
+  {
+    s.Scattering.Shading.Enabled = false; // multiple scattering ignores it: so must its skips
+  }
+  const PhongShading& phong = s.Scattering.Shading;
+  const double pMax = HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity();
+  double source = omega * pMax * irradiance; // per unit extinction
+  if (phong.Enabled)
+  {
+    source = std::max(source,
+      omega * (phong.Ambient * b + phong.Diffuse * irradiance) + phong.Specular * irradiance);
+  }
+  const bool environment = multiple && b > 0 && omega > 0;
+  if (!emits && !environment && source == 0)
   {
     s.Model = OpticalModel::AbsorptionOnly; // no source: the background attenuated
+    s.Scattering.Shading.Enabled = false;
     plan.Effects.push_back({ "scattering", false,
       omega == 0 ? "the albedo is zero wherever the medium absorbs"
                  : "no light reaches the medium (no lights, no environment)",
@@ -215,16 +242,15 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
   if (!bounded || emits)
   {
     plan.Effects.push_back({ "scattering", true,
-      !bounded ? "a positional light: its irradiance is unbounded near it, no skip is bounded"
+      !bounded ? "a positional light in the box's bounding sphere: its irradiance is unbounded near it, no skip is bounded"
                : "the medium emits (EmissionRadiance): no skip is planned",
       0.0 });
     return 0.0;
   }
   const double a = -std::expm1(-tauMax);
-  const double pMax = HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity();
-  const double single = omega * pMax * irradiance * a;
+  const double single = source * a;
   double spent = 0;
-  if (s.Model == OpticalModel::MultipleScattering)
+  if (multiple)
   {
     const double q = omega * a;
     const double le = omega * b * a;
@@ -240,8 +266,7 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
     else
     {
       plan.Effects.push_back({ "multiple scattering", true,
-        "orders >= 2 and the environment could add " + Str(bound) + "; Monte Carlo noise is not planned",
-        0.0 });
+        "orders >= 2 and the environment could add " + Str(bound), 0.0 });
       return spent;
     }
   }
@@ -261,8 +286,61 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
     }
   }
   plan.Effects.push_back({ "single scattering", true,
-    "lights of irradiance " + Str(irradiance) + ", albedo up to " + Str(omega), 0.0 });
+    "lights of irradiance " + Str(irradiance) + ", albedo up to " + Str(omega) +
+      (phong.Enabled ? ", Phong-shaded where a normal is defined" : ""),
+    0.0 });
   return spent;
+}
+
+/// The largest standard error of a displayed channel radiance + B transmittance, over the
+/// pixels of `samples` (the two errors added: a bound for any correlation).
+double LargestDisplayedStdError(const RadianceAccumulator& samples, double bg)
+{
+  double worst = 0;
+  const std::size_t n = static_cast<std::size_t>(samples.Width()) * samples.Height();
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    const double t = bg * samples.StdError(p, 3);
+    for (int c = 0; c < 3; ++c)
+    {
+      worst = std::max(worst, samples.StdError(p, c) + t);
+    }
+  }
+  return worst;
+}
+
+/// Multiple scattering kept: the samples per pixel for the noise budget, from the largest
+/// per-ray standard deviation of a pilot on the check grid (sigma / sqrt(n) per pixel).
+void PlanNoise(EffectPlan& plan, const Scene& scene, const EffectPlanRequest& request,
+  double bg, const ParallelFor& parallelFor)
+{
+  RenderSettings& s = plan.Settings;
+  CheckGrid grid = MakeCheckGrid(scene, request.CheckRays);
+  plan.CheckRayCount = grid.View.Rays.Width() * grid.View.Rays.Height();
+  RenderSettings pilot = s;
+  const int pilotSamples = std::max(request.PilotSamples, 2);
+  pilot.Scattering.SamplesPerPixel = pilotSamples;
+  pilot.Scattering.Seed = s.Scattering.Seed ^ 0x9e3779b9u; // not the frame's own paths
+  RadianceAccumulator samples;
+  RenderScatteringSamples(grid.View, pilot, samples, parallelFor);
+  plan.CheckRenders = 1;
+  const double sigma = std::sqrt(static_cast<double>(pilotSamples)) * LargestDisplayedStdError(samples, bg);
+  const double pixels = static_cast<double>(scene.Rays.Width()) * scene.Rays.Height();
+  plan.NoiseZ = NoiseQuantile(request.NoiseConfidence, 3.0 * pixels);
+  const double budget = plan.TargetError - plan.SkippedEffectsBound;
+  const double wanted = std::ceil(std::pow(plan.NoiseZ * sigma / budget, 2.0));
+  // At least the pilot's count: fewer samples give too unreliable a standard error.
+  const int maxSamples = std::max(request.MaxSamplesPerPixel, pilotSamples);
+  const int n = static_cast<int>(std::clamp(wanted, static_cast<double>(pilotSamples), static_cast<double>(maxSamples)));
+  s.Scattering.SamplesPerPixel = n;
+  plan.NoiseBound = plan.NoiseZ * sigma / std::sqrt(static_cast<double>(n));
+  plan.Effects.push_back({ "samples per pixel", true,
+    std::to_string(n) + " light paths (pilot: " + std::to_string(pilotSamples) + " on " +
+      std::to_string(plan.CheckRayCount) + " rays, largest deviation " + Str(sigma) + "), noise <= " +
+      Str(plan.NoiseBound) + " with confidence " + Str(request.NoiseConfidence) +
+      (wanted > maxSamples ? ": above its budget " + Str(budget) + " at the most samples allowed" : ""),
+    0.0 });
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
 }
 
 } // namespace
@@ -286,7 +364,13 @@ std::string EffectPlan::Describe() const
   s << "target error " << this->TargetError << ": skipped effects <= "
     << this->SkippedEffectsBound << ", termination <= " << this->TerminationBound
     << ", step ~ " << this->StepErrorEstimate << " (" << this->CheckRayCount << " check rays, "
-    << this->CheckRenders << " renders), total ~ " << this->EstimatedTotalError << "\n";
+    << this->CheckRenders << " renders)";
+  if (this->Settings.Model == OpticalModel::MultipleScattering)
+  {
+    s << ", noise <= " << this->NoiseBound << " (" << this->Settings.Scattering.SamplesPerPixel
+      << " samples per pixel, " << this->NoiseZ << " standard errors)";
+  }
+  s << ", total ~ " << this->EstimatedTotalError << "\n";
   return s.str();
 }
 
@@ -331,7 +415,7 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
       s.EarlyTerminationError = 0.0;
       return plan;
     }
-    plan.SkippedEffectsBound = PlanScattering(plan, scene, reach, tauMax, e);
+    plan.SkippedEffectsBound = PlanScattering(plan, scene, reach, tauMax, chord, e);
   }
   const bool emits = !IsScattering(requested.Model) && requested.Model != OpticalModel::AbsorptionOnly;
   const bool absorbs = !IsScattering(requested.Model) && requested.Model != OpticalModel::EmissionOnly;
@@ -386,14 +470,19 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   {
     plan.Effects.push_back({ "absorption", true, "optical depth up to " + Str(tauMax), 0.0 });
   }
-  plan.Effects.push_back({ "gradients", false,
-    "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+  if (s.Scattering.Shading.Enabled && IsScattering(s.Model))
+  {
+    plan.Effects.push_back({ "gradients", true, "Phong shading reads the normals", 0.0 });
+  }
+  else
+  {
+    plan.Effects.push_back({ "gradients", false,
+      "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+  }
   if (s.Model == OpticalModel::MultipleScattering)
   {
-    // Monte Carlo: no sampling step (tracking is exact), the error is noise, reported per
-    // pixel as RadianceStdError; the plan does not choose the samples per pixel yet.
-    plan.StepErrorEstimate = std::numeric_limits<double>::quiet_NaN();
-    plan.EstimatedTotalError = plan.StepErrorEstimate;
+    // Monte Carlo: no sampling step (tracking is exact, unbiased), the error is noise.
+    PlanNoise(plan, scene, request, bg, parallelFor);
     return plan;
   }
 
@@ -452,45 +541,100 @@ bool MayHaveStopped(const Image& image, std::size_t p, double cutoff)
   return image.Transmittance[p] <= cutoff * (1.0 + 1.0e-6);
 }
 
-double CutoffOf(const EffectPlan& plan, const Scene& scene)
+/// How the termination error granted splits between the view rays (spent only where a
+/// pixel's transmittance reached ViewCutoff) and the shadow rays (spent anywhere).
+struct TerminationShares
 {
-  return TerminationTransmittance(plan.Settings.EarlyTerminationError,
-    scene.TransferFunction->MaxSourceRadiance(), plan.Settings.BackgroundRadianceBound);
+  double View = 0, Shadow = 0, ViewCutoff = 0;
+};
+
+TerminationShares SharesOf(const EffectPlan& plan, const Scene& scene)
+{
+  TerminationShares t;
+  const RenderSettings& s = plan.Settings;
+  const double granted = s.EarlyTerminationError;
+  if (!IsScattering(s.Model))
+  {
+    t.View = granted;
+    t.ViewCutoff = TerminationTransmittance(
+      granted, scene.TransferFunction->MaxSourceRadiance(), s.BackgroundRadianceBound);
+    return t;
+  }
+  // Single scattering: with shadows the view and the shadow rays get half each. Their
+  // cutoff is share / max(S + B, 1) with S >= 0 the largest source, so share / max(B, 1)
+  // bounds it from above whatever S is.
+  const bool shadows = s.Model == OpticalModel::SingleScatteringShadows;
+  t.View = shadows ? 0.5 * granted : granted;
+  t.ViewCutoff = TerminationTransmittance(t.View, 0.0, s.BackgroundRadianceBound);
+  if (shadows)
+  {
+    // A shadow ray stops only once its transmittance is below the cutoff; no ray through
+    // the box gets below e^-tau on its longest chord.
+    double chord = 0, voxel = 0;
+    BoxLengths(*scene.Volume, chord, voxel);
+    const double tauMax = ReachOf(*scene.TransferFunction, *scene.Volume).MaxExtinction * chord;
+    t.Shadow = std::exp(-tauMax) > t.ViewCutoff ? 0.0 : 0.5 * granted;
+  }
+  return t;
 }
 } // namespace
 
 void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
 {
   if (!(plan.StepErrorEstimate >= 0) || plan.TerminationBound == 0 || !scene.TransferFunction ||
-    IsScattering(plan.Settings.Model))
+    !scene.Volume || plan.Settings.Model == OpticalModel::MultipleScattering)
   {
-    return; // (the scattering models' cutoff has another source bound: kept as granted)
+    return;
   }
-  const double cutoff = CutoffOf(plan, scene);
-  for (std::size_t p = 0; p < image.Transmittance.size(); ++p)
+  const TerminationShares t = SharesOf(plan, scene);
+  bool stopped = false;
+  for (std::size_t p = 0; p < image.Transmittance.size() && !stopped; ++p)
   {
-    if (MayHaveStopped(image, p, cutoff))
-    {
-      return;
-    }
+    stopped = MayHaveStopped(image, p, t.ViewCutoff);
   }
-  plan.TerminationBound = 0.0;
-  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.StepErrorEstimate;
+  plan.TerminationBound = std::min(plan.TerminationBound, (stopped ? t.View : 0.0) + t.Shadow);
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
+}
+
+void SettleNoise(EffectPlan& plan, const RadianceAccumulator& samples)
+{
+  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseZ > 0))
+  {
+    return;
+  }
+  const double pixels = static_cast<double>(samples.Width()) * samples.Height();
+  // The z planned was for the frame's pixel count; an accumulator of another size is
+  // judged by its own.
+  const double z = pixels > 0 ? plan.NoiseZ : 0.0;
+  plan.NoiseBound =
+    z * LargestDisplayedStdError(samples, std::max(plan.Settings.BackgroundRadianceBound, 0.0));
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
+}
+
+double NoiseQuantile(double confidence, double comparisons)
+{
+  const double tail = std::max(1.0 - confidence, 1.0e-300) / std::max(comparisons, 1.0);
+  double lo = 0, hi = 40; // erfc(40 / sqrt 2) underflows: far beyond any tail asked for
+  for (int i = 0; i < 100; ++i)
+  {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 std::vector<float> PixelErrorEstimate(
   const Scene& scene, const EffectPlan& plan, const Image& image, const ParallelFor& parallelFor)
 {
   const std::size_t n = image.Transmittance.size();
-  if (!(plan.StepErrorEstimate >= 0))
+  if (!(plan.StepErrorEstimate >= 0) || plan.Settings.Model == OpticalModel::MultipleScattering)
   {
     return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());
   }
-  const double cutoff = CutoffOf(plan, scene);
-  const bool scattering = IsScattering(plan.Settings.Model); // its cutoff: another source bound
+  const TerminationShares t = SharesOf(plan, scene);
   auto exact = [&](std::size_t p) {
-    return plan.SkippedEffectsBound +
-      (scattering || MayHaveStopped(image, p, cutoff) ? plan.TerminationBound : 0.0);
+    const double termination = (MayHaveStopped(image, p, t.ViewCutoff) ? t.View : 0.0) + t.Shadow;
+    return plan.SkippedEffectsBound + std::min(plan.TerminationBound, termination);
   };
   std::vector<float> out(n);
   if (plan.CheckRayCount == 0)

@@ -13,7 +13,8 @@
 //   halving (Richardson), is within the step's share of e; and the early-termination error.
 // The plan says what it kept, what it skipped and why, each skip's error bound, and the
 // estimated total. Skips and termination are bounded rigorously; the step's share is an
-// estimate (see StepErrorEstimate).
+// estimate (see StepErrorEstimate); multiple scattering's noise is a bound held with a
+// stated confidence (see NoiseBound).
 #pragma once
 
 #include "vo/Render.h"
@@ -30,6 +31,14 @@ struct EffectPlanRequest
   double TargetError = 1.0e-3;
   /// The check grid is at most CheckRays x CheckRays rays spread over the frame.
   int CheckRays = 24;
+  /// Multiple scattering kept: the samples (light paths) per pixel are chosen from the
+  /// noise of a pilot of PilotSamples per check ray, at most MaxSamplesPerPixel (above that
+  /// the plan says its estimate exceeds the target).
+  int PilotSamples = 16;
+  int MaxSamplesPerPixel = 4096;
+  /// The probability (Gaussian approximation of the mean of many paths) that no displayed
+  /// channel of any pixel is off by more than the plan's noise bound.
+  double NoiseConfidence = 0.99;
 };
 
 /// One effect the plan considered.
@@ -55,7 +64,14 @@ struct EffectPlan
   /// change from halving the step, times a safety factor of 2; 0 when nothing is visible.
   /// An estimate, not a bound: a feature thinner than the check grid's spacing is not seen.
   double StepErrorEstimate = 0.0;
-  double EstimatedTotalError = 0.0; ///< the three above added
+  /// Multiple scattering kept: z times the largest standard error of a displayed channel
+  /// (radiance + B transmittance, B = BackgroundRadianceBound), z the two-sided Gaussian
+  /// quantile for NoiseConfidence shared over every channel of every pixel (Bonferroni):
+  /// with that confidence no channel's noise exceeds it. Planned from the pilot, settled
+  /// from the render's own samples by SettleNoise. 0 for the deterministic models.
+  double NoiseBound = 0.0;
+  double NoiseZ = 0.0; ///< the z of NoiseBound
+  double EstimatedTotalError = 0.0; ///< the four above added
   int CheckRayCount = 0;            ///< rays of the a-posteriori check
   int CheckRenders = 0;             ///< renders of the check grid the step search took
   /// The plan in words, one effect per line (what PrintSelf of the VTK classes prints).
@@ -73,14 +89,25 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
 /// After `image` was rendered with plan.Settings: early termination cost nothing where no ray
 /// stopped early, i.e. where a pixel's transmittance stayed above the cutoff. If no pixel
 /// reached it, TerminationBound becomes 0 and EstimatedTotalError shrinks accordingly.
+/// Single scattering: the view rays' share so; the shadow rays' share (half, with shadows)
+/// is 0 when no path through the box is optically deep enough for a shadow ray to stop.
 void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image);
+
+/// After the multiple-scattering render of plan.Settings into `samples`: NoiseBound from
+/// the render's own per-pixel standard errors (see EffectPlan::NoiseBound).
+void SettleNoise(EffectPlan& plan, const RadianceAccumulator& samples);
+
+/// z with P(|N(0, 1)| > z) = (1 - confidence) / comparisons: by the union bound, that many
+/// Gaussian errors are all within z standard deviations with at least `confidence`.
+double NoiseQuantile(double confidence, double comparisons);
 
 /// A per-pixel error estimate of `image`, the render of `scene` with plan.Settings: the
 /// plan's rigorous parts (skipped effects; termination where the pixel's ray may have
 /// stopped early) plus, for the step, twice the
 /// Richardson estimate |I_2h - I_h| / 3 of the largest change in the pixel's 3 x 3
 /// neighbourhood when the step is doubled (one more render at half the samples). One float per pixel, the largest over the
-/// displayed channels; NaN where the plan did not estimate the step.
+/// displayed channels; NaN where the plan did not estimate the step, and for multiple
+/// scattering (its per-pixel error is noise: RadianceStdError).
 std::vector<float> PixelErrorEstimate(const Scene& scene, const EffectPlan& plan,
   const Image& image, const ParallelFor& parallelFor = SerialFor);
 

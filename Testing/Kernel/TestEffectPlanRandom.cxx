@@ -1,0 +1,324 @@
+// The effect plan on 1000 random scenes (issue 10): random volumes and boxes, transfer
+// functions, cameras, lights (directional and positional), albedo, phase anisotropy,
+// background, full model and target error. OpticalModel AUTO's realised error against the
+// converged full model never exceeds the plan's estimate; for Monte Carlo images the
+// statement is probabilistic and the tolerance is in standard errors (see below).
+#include "KernelScenes.h"
+
+#include "vo/EffectPlan.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace
+{
+using namespace vo_test;
+
+struct RandomCase
+{
+  std::unique_ptr<OwnedScene> Scene;
+  vo::RenderSettings Full; ///< the full model, the image AUTO must reproduce
+  double Target = 1e-3;
+  double Voxel = 1;       ///< the smallest voxel side, world units
+  std::string Summary;    ///< what was drawn, for the failure message
+};
+
+RandomCase MakeCase(unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<unsigned>(n)); };
+  RandomCase c;
+  // The box: 4-8 points per axis over 0.5-1.5 world units per axis.
+  const int nx = 4 + pick(5), ny = 4 + pick(5), nz = 4 + pick(5);
+  const vo::Vec3 size{ 0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng) };
+  c.Voxel = std::min({ size.x / (nx - 1), size.y / (ny - 1), size.z / (nz - 1) });
+  // The field: three Gaussian blobs of random widths, in the box's unit coordinates.
+  std::array<double, 12> blob;
+  for (int i = 0; i < 3; ++i)
+  {
+    blob[4 * i] = u(rng), blob[4 * i + 1] = u(rng), blob[4 * i + 2] = u(rng);
+    blob[4 * i + 3] = 3.0 + 30.0 * u(rng);
+  }
+  auto field = [=](double x, double y, double z) {
+    double s = 0;
+    for (int i = 0; i < 3; ++i)
+    {
+      const double dx = x / size.x - blob[4 * i], dy = y / size.y - blob[4 * i + 1],
+                   dz = z / size.z - blob[4 * i + 2];
+      s += std::exp(-blob[4 * i + 3] * (dx * dx + dy * dy + dz * dz));
+    }
+    return static_cast<float>(s);
+  };
+  // The TF: 8-64 entries over a random part of the field's range; the opacity of one of
+  // four kinds (the plan's branches: mixed with nearly opaque entries, thin, a smooth ramp,
+  // transparent), colours random or all zero (dark).
+  const int n = 8 + pick(57);
+  const double lo = -0.5 + u(rng), hi = lo + 0.3 + 2.5 * u(rng);
+  const int kind = pick(4);
+  const bool dark = u(rng) < 0.15;
+  std::vector<double> alpha(n), rgb(3 * n);
+  for (int i = 0; i < n; ++i)
+  {
+    const double x = static_cast<double>(i) / (n - 1);
+    alpha[i] = kind == 0 ? (u(rng) < 0.1 ? 0.999 : 0.3 * u(rng))
+      : kind == 1        ? 1e-4 * u(rng)
+      : kind == 2        ? 0.8 * x * x
+                         : (u(rng) < 0.9 ? 0.0 : 0.5 * u(rng));
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      rgb[3 * i + ch] = dark ? 0.0 : u(rng);
+    }
+  }
+  const double unit = 0.02 * std::pow(50.0, u(rng)); // 0.02 to 1 world units
+  // The camera: from a random direction, perspective or parallel, 6-10 pixels a side.
+  const vo::Vec3 centre{ 0.5 * size.x, 0.5 * size.y, 0.5 * size.z };
+  const double radius = 0.5 * Length(size);
+  vo::Vec3 dir{ u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5 };
+  dir = (1.0 / std::max(Length(dir), 1e-3)) * dir;
+  const double distance = radius * (2.5 + 2.0 * u(rng));
+  const bool parallel = u(rng) < 0.3;
+  const vo::Vec3 up = std::abs(dir.y) < 0.9 ? vo::Vec3{ 0, 1, 0 } : vo::Vec3{ 1, 0, 0 };
+  const int w = 6 + pick(5), h = 6 + pick(5);
+  const auto rays = vo::PixelRays::LookAt(centre + distance * dir, centre, up, 20.0 + 20.0 * u(rng),
+    parallel, radius * (0.6 + 0.6 * u(rng)), distance - 2 * radius, distance + 2 * radius, w, h);
+  c.Scene = std::make_unique<OwnedScene>(
+    MakeVolume(nx, ny, nz, size, field), vo::TransferFunctionTable(lo, hi, alpha, rgb, unit), rays);
+  vo::Scene& view = c.Scene->View;
+  // The full model (0-5), lights, phase, background.
+  c.Full.Model = static_cast<vo::OpticalModel>(pick(6));
+  const int lights = pick(3);
+  for (int l = 0; l < lights; ++l)
+  {
+    vo::Light light;
+    vo::Vec3 d{ u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5 };
+    d = (1.0 / std::max(Length(d), 1e-3)) * d;
+    if (u(rng) < 0.5)
+    {
+      light.Direction = d;
+    }
+    else // outside the box's bounding sphere: irradiance at most Irradiance / radius^2
+    {
+      light.Type = vo::Light::Kind::Positional;
+      light.Position = centre + radius * (1.2 + 1.5 * u(rng)) * d;
+      light.Direction = -1.0 * d;
+    }
+    for (double& e : light.Irradiance)
+    {
+      e = 1.5 * u(rng);
+    }
+    view.Lights.push_back(light);
+  }
+  view.PhaseAnisotropy = -0.8 + 1.6 * u(rng);
+  const bool background = u(rng) < 0.5;
+  for (double& b : view.BackgroundRadiance)
+  {
+    b = background ? u(rng) : 0.0;
+  }
+  c.Full.BackgroundRadianceBound = vo::IsScattering(c.Full.Model)
+    ? std::max({ 1.0, view.BackgroundRadiance[0], view.BackgroundRadiance[1], view.BackgroundRadiance[2] })
+    : (u(rng) < 0.3 ? 0.0 : 1.0);
+  const bool single = c.Full.Model == vo::OpticalModel::SingleScattering ||
+    c.Full.Model == vo::OpticalModel::SingleScatteringShadows;
+  c.Full.Scattering.Shading.Enabled = single && u(rng) < 0.3;
+  c.Full.Scattering.Seed = seed;
+  c.Target = 1e-3 * std::pow(30.0, u(rng)); // 1e-3 to 3e-2
+  std::ostringstream s;
+  s << "seed " << seed << ": " << nx << "x" << ny << "x" << nz << " points, TF kind " << kind
+    << (dark ? " dark" : "") << ", unit " << unit << ", model " << static_cast<int>(c.Full.Model)
+    << ", " << lights << " lights, g " << view.PhaseAnisotropy << ", shading "
+    << c.Full.Scattering.Shading.Enabled << ", target " << c.Target << ", " << w << "x" << h
+    << (parallel ? " parallel" : " perspective");
+  c.Summary = s.str();
+  return c;
+}
+
+/// Largest error of a displayed channel RGB + T B over B in [0, bg], pixel p (computed
+/// here, independently of the plan's own helper).
+double DisplayedError(const vo::Image& a, const vo::Image& b, double bg, std::size_t p)
+{
+  double worst = 0;
+  for (int c = 0; c < 3; ++c)
+  {
+    const double d0 = std::abs(double(a.Radiance[4 * p + c]) - b.Radiance[4 * p + c]);
+    const double d1 = std::abs(double(a.Radiance[4 * p + c]) + bg * a.Transmittance[p] -
+      (double(b.Radiance[4 * p + c]) + bg * b.Transmittance[p]));
+    worst = std::max(worst, std::max(d0, d1));
+  }
+  return worst;
+}
+
+double DisplayedError(const vo::Image& a, const vo::Image& b, double bg)
+{
+  double worst = 0;
+  for (std::size_t p = 0; p < a.Transmittance.size(); ++p)
+  {
+    worst = std::max(worst, DisplayedError(a, b, bg, p));
+  }
+  return worst;
+}
+
+/// Per pixel, the largest standard error of a displayed channel (radiance + bg * T).
+std::vector<double> DisplayedStdError(const vo::RadianceAccumulator& acc, double bg)
+{
+  std::vector<double> se(static_cast<std::size_t>(acc.Width()) * acc.Height());
+  for (std::size_t p = 0; p < se.size(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      se[p] = std::max(se[p], acc.StdError(p, c) + bg * acc.StdError(p, 3));
+    }
+  }
+  return se;
+}
+
+constexpr int Scenes = 1000;
+// Monte Carlo comparisons: at most (scenes) x (10 x 10 pixels) of them. Each is checked at
+// k standard errors of the difference, k from the union bound for a false-failure rate of
+// 1e-3 for the whole test (Gaussian approximation of the means).
+const double K = vo::NoiseQuantile(1.0 - 1e-3, Scenes * 100.0);
+constexpr int ReferencePaths = 256; // multiple-scattering reference, paths per pixel
+
+TEST(EffectPlanRandom, NoiseQuantileIsTheGaussianQuantile)
+{
+  // Tabulated two-sided quantiles: 1.959964 (95 %), 2.575829 (99 %).
+  EXPECT_NEAR(vo::NoiseQuantile(0.95, 1), 1.959964, 1e-6);
+  EXPECT_NEAR(vo::NoiseQuantile(0.99, 1), 2.575829, 1e-6);
+  EXPECT_NEAR(vo::NoiseQuantile(0.99, 10), vo::NoiseQuantile(0.999, 1), 1e-9);
+}
+
+TEST(EffectPlanRandom, RealisedErrorNeverAboveTheEstimateOn1000Scenes)
+{
+  int deterministic = 0, monteCarlo = 0, planOverTarget = 0, noiseBoundExceeded = 0;
+  std::array<int, 6> chosen{};
+  for (unsigned seed = 1; seed <= Scenes; ++seed)
+  {
+    RandomCase c = MakeCase(seed);
+    const vo::Scene& scene = c.Scene->View;
+    const double bg = c.Full.BackgroundRadianceBound;
+    vo::EffectPlanRequest req;
+    req.TargetError = c.Target;
+    req.MaxSamplesPerPixel = 256; // keeps the test short; the estimate then says so
+    vo::EffectPlan plan = vo::PlanEffects(scene, c.Full, req);
+    ASSERT_TRUE(plan.EstimatedTotalError >= 0) << c.Summary << "\n" << plan.Describe();
+    ++chosen[static_cast<int>(plan.Settings.Model)];
+    vo::Image planned;
+    vo::RadianceAccumulator plannedSamples;
+    const bool plannedMc = plan.Settings.Model == vo::OpticalModel::MultipleScattering;
+    if (plannedMc)
+    {
+      vo::RenderScatteringSamples(scene, plan.Settings, plannedSamples);
+      plannedSamples.Write(planned);
+      vo::SettleNoise(plan, plannedSamples);
+    }
+    else
+    {
+      planned = RenderImage(scene, plan.Settings);
+      vo::SettleTermination(plan, scene, planned);
+    }
+    const bool capped = plannedMc && plan.Settings.Scattering.SamplesPerPixel == req.MaxSamplesPerPixel;
+    planOverTarget += plan.EstimatedTotalError > c.Target * (1 + 1e-12) && !capped;
+    const std::string why = c.Summary + "\n" + plan.Describe();
+    if (c.Full.Model != vo::OpticalModel::MultipleScattering)
+    {
+      // The converged full model: midpoint, no termination, a quarter of the planned step
+      // (between 1/64 and 1/4 voxel: the reference's cost stays bounded); its own error
+      // from step doubling (second order: |I_2h - I_h| / 3) is allowed for.
+      vo::RenderSettings ref = c.Full;
+      ref.Rule = vo::Quadrature::Midpoint;
+      ref.EarlyTerminationError = 0;
+      ref.SampleDistance = std::clamp(plan.Settings.SampleDistance / 4, c.Voxel / 64, c.Voxel / 4);
+      const vo::Image converged = RenderImage(scene, ref);
+      ref.SampleDistance *= 2;
+      const double own = DisplayedError(RenderImage(scene, ref), converged, bg) / 3.0;
+      const double err = DisplayedError(planned, converged, bg);
+      EXPECT_LE(err, plan.EstimatedTotalError + own) << why << "\nrealised " << err;
+      ++deterministic;
+      continue;
+    }
+    // Multiple scattering: the reference radiance is a Monte Carlo mean (another seed); per
+    // pixel the difference's standard error is sqrt(se_planned^2 + se_ref^2). Its view
+    // transmittance is not: the ratio-tracking estimate's Russian roulette makes a small T
+    // a rare event (all 256 paths can return 0 with a zero spread), so the reference's T is
+    // the converged deterministic one (absorption only: the same e^-tau), its own error
+    // from step doubling allowed for, as above.
+    vo::RenderSettings ref = c.Full;
+    ref.Scattering.SamplesPerPixel = ReferencePaths;
+    ref.Scattering.Seed = 0x5eed0000u + seed;
+    vo::RadianceAccumulator refSamples;
+    vo::RenderScatteringSamples(scene, ref, refSamples);
+    vo::Image reference;
+    refSamples.Write(reference);
+    vo::RenderSettings absorption = c.Full;
+    absorption.Model = vo::OpticalModel::AbsorptionOnly;
+    absorption.EarlyTerminationError = 0;
+    absorption.SampleDistance = c.Voxel / 64;
+    const vo::Image tau = RenderImage(scene, absorption);
+    absorption.SampleDistance *= 2;
+    const vo::Image tau2 = RenderImage(scene, absorption);
+    double ownT = 0;
+    for (std::size_t p = 0; p < tau.Transmittance.size(); ++p)
+    {
+      reference.Transmittance[p] = tau.Transmittance[p];
+      ownT = std::max(ownT, bg * std::abs(double(tau2.Transmittance[p]) - tau.Transmittance[p]) / 3.0);
+    }
+    // The same holds for the radiance where few paths collide (an optically thin pixel: all
+    // 256 can miss, spread 0): each standard error is taken as its frame's largest.
+    double seRef = 0;
+    for (double se : DisplayedStdError(refSamples, 0.0))
+    {
+      seRef = std::max(seRef, se);
+    }
+    // The planned image's T has the same rare events, and its pixel's own spread can be 0
+    // where the mean is not: its standard error is taken as the frame's largest (as the
+    // plan's NoiseBound does).
+    double sePlanned = 0;
+    if (plannedMc)
+    {
+      for (double se : DisplayedStdError(plannedSamples, bg))
+      {
+        sePlanned = std::max(sePlanned, se);
+      }
+    }
+    // The deterministic parts of the estimate (skips, step, termination) are bounds (the
+    // step's an estimate); the noise part is checked at K standard errors.
+    const double deterministicPart = plan.EstimatedTotalError - plan.NoiseBound;
+    bool exceeded = false;
+    for (std::size_t p = 0; p < planned.Transmittance.size(); ++p)
+    {
+      const double err = DisplayedError(planned, reference, bg, p);
+      const double se = std::hypot(sePlanned, seRef);
+      ASSERT_LE(err, deterministicPart + ownT + K * se) << why << "\npixel " << p << " realised " << err;
+      // The plan's own stated-confidence bound, with the reference's noise at K.
+      exceeded = exceeded || err > plan.EstimatedTotalError + ownT + K * seRef;
+    }
+    noiseBoundExceeded += exceeded;
+    monteCarlo += plannedMc;
+  }
+  // The plan met its target wherever it was not capped by MaxSamplesPerPixel or the
+  // finest step (the latter does not occur in these scenes).
+  EXPECT_EQ(planOverTarget, 0);
+  // The noise bound holds per frame with probability 0.99: at most 1 % of the planned
+  // Monte Carlo frames may exceed it; binomially, more than 1 % + 4 standard deviations
+  // (sqrt(0.01 * 0.99 n)) is a false failure at a rate below 1e-4.
+  EXPECT_LE(noiseBoundExceeded, 0.01 * monteCarlo + 4.0 * std::sqrt(0.0099 * monteCarlo))
+    << noiseBoundExceeded << " of " << monteCarlo;
+  // Every branch was exercised: each model chosen at least once, both kinds of reference.
+  for (int m = 0; m < 6; ++m)
+  {
+    EXPECT_GT(chosen[m], 0) << "model " << m << " never chosen";
+  }
+  EXPECT_GT(monteCarlo, 20);
+  std::cout << "deterministic " << deterministic << ", multiple-scattering references "
+            << Scenes - deterministic << " (" << monteCarlo << " planned as Monte Carlo); models chosen:";
+  for (int m = 0; m < 6; ++m)
+  {
+    std::cout << " " << chosen[m];
+  }
+  std::cout << "\n";
+}
+
+} // namespace
