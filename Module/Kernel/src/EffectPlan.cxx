@@ -88,6 +88,91 @@ void BoxLengths(const ScalarVolume& volume, double& chord, double& voxel)
   }
 }
 
+/// The a-priori part of the step: the narrowest extinction peak of the table (a local
+/// maximum, its width in scalar units between the points where it falls to half its
+/// height, entries interpolated linearly) over the field's largest rate of change along any
+/// ray (world units). A step no longer than that puts a sample where the peak is above half
+/// its height on every ray that crosses it, so step halving sees it; a coarser one can step
+/// over it on both the steps compared. +inf where the table has no such peak.
+double NarrowestPeakLength(const TransferFunctionTable& table, const ScalarVolume& volume)
+{
+  const int n = table.Size();
+  const float x0 = table.Coordinate(static_cast<float>(volume.RangeMin()));
+  const float x1 = table.Coordinate(static_cast<float>(volume.RangeMax()));
+  if (!(x0 == x0) || !(x1 == x1) || n < 3)
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  const int i0 = std::max(0, static_cast<int>(std::floor(x0)));
+  const int i1 = std::min(n - 1, static_cast<int>(std::ceil(x1)));
+  auto sigma = [&](int i) { return static_cast<double>(table.Entry(i).Extinction); };
+  double narrowest = std::numeric_limits<double>::infinity(); // in table entries
+  for (int i = i0; i <= i1; ++i)
+  {
+    const double peak = sigma(i);
+    if (!(peak > 0) || (i > 0 && sigma(i - 1) > peak) || (i + 1 < n && sigma(i + 1) > peak))
+    {
+      continue;
+    }
+    // The half-height crossings on each side (a side that never falls to half: no peak).
+    double left = -1, right = -1;
+    for (int j = i; j > 0 && left < 0; --j)
+    {
+      if (sigma(j - 1) <= 0.5 * peak)
+      {
+        left = (j - 1) + (sigma(j - 1) < sigma(j) ? (0.5 * peak - sigma(j - 1)) / (sigma(j) - sigma(j - 1)) : 0.0);
+      }
+    }
+    for (int j = i; j + 1 < n && right < 0; ++j)
+    {
+      if (sigma(j + 1) <= 0.5 * peak)
+      {
+        right = j + (sigma(j) > sigma(j + 1) ? (sigma(j) - 0.5 * peak) / (sigma(j) - sigma(j + 1)) : 1.0);
+      }
+    }
+    if (left >= 0 && right >= 0)
+    {
+      narrowest = std::min(narrowest, right - left);
+    }
+  }
+  if (!std::isfinite(narrowest))
+  {
+    return narrowest;
+  }
+  // The field's rate of change along a world ray: within a trilinear cell each index
+  // derivative is an interpolation of the cell's edge differences, so it is at most the
+  // largest difference along that axis; the world gradient is W2I^T times the index one,
+  // at most the Frobenius norm of W2I's linear part times it.
+  const int* d = volume.Dimensions();
+  double largest[3] = { 0, 0, 0 };
+  for (int k = 0; k < d[2]; ++k)
+  {
+    for (int j = 0; j < d[1]; ++j)
+    {
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const double v = volume.Value(i, j, k);
+        if (i + 1 < d[0]) largest[0] = std::max(largest[0], std::abs(volume.Value(i + 1, j, k) - v));
+        if (j + 1 < d[1]) largest[1] = std::max(largest[1], std::abs(volume.Value(i, j + 1, k) - v));
+        if (k + 1 < d[2]) largest[2] = std::max(largest[2], std::abs(volume.Value(i, j, k + 1) - v));
+      }
+    }
+  }
+  const Mat4& w2i = volume.WorldToIndex();
+  double frobenius = 0;
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      frobenius += w2i(r, c) * w2i(r, c);
+    }
+  }
+  const double rate = std::sqrt(frobenius) *
+    std::sqrt(largest[0] * largest[0] + largest[1] * largest[1] + largest[2] * largest[2]);
+  const double width = narrowest * (table.Hi() - table.Lo()) / (n - 1); // scalar units
+  return rate > 0 ? width / rate : std::numeric_limits<double>::infinity();
+}
+
 /// The frame's rays resampled on a sparse grid, with the depth of the nearest full pixel.
 struct CheckGrid
 {
@@ -149,6 +234,15 @@ double DisplayedDifference(const Image& a, const Image& b, double bg)
 // The midpoint rule is second order: I_h - I = (4/3) (I_h - I_{h/2}) = (I_2h - I_h) / 3
 // asymptotically; the estimates double that for safety.
 constexpr double StepSafety = 2.0;
+
+/// The order p of the step error (I_h - I ~ h^p) the Richardson estimates assume: 2 for the
+/// midpoint rule of a smooth integrand; 1 for Phong-shaded single scattering, whose source
+/// has kinks (max(n.l, 0), the highlight's power, normals that flip) where the midpoint rule
+/// is only first order. Then I_h - I = (I_h - I_{h/2}) / (1 - 2^-p) = (I_2h - I_h) / (2^p - 1).
+int RuleOrder(const RenderSettings& s)
+{
+  return s.Scattering.Shading.Enabled && IsScattering(s.Model) ? 1 : 2;
+}
 
 std::string Str(double v)
 {
@@ -423,8 +517,9 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
     (emits && (absorbs ? reach.MaxExtinction : reach.MaxGlow) > 0 && reach.MaxSourceColour > 0);
   if (!visible && !IsScattering(requested.Model))
   {
-    // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step.
-    s.Model = OpticalModel::AbsorptionOnly;
+    // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step (emission
+    // only never absorbs: kept, its source is zero; otherwise nothing has extinction).
+    s.Model = absorbs ? OpticalModel::AbsorptionOnly : OpticalModel::EmissionOnly;
     plan.Effects.push_back({ "medium", false,
       "the transfer function is transparent (and dark) over the data's scalar range "
       "[" + Str(scene.Volume->RangeMin()) + ", " + Str(scene.Volume->RangeMax()) + "]: nothing to integrate",
@@ -503,13 +598,23 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   check.Jitter = false;
   check.EarlyTerminationError = 1.0e-3 * stepBudget;
   constexpr int finestLevel = 10; // 1/1024 voxel
-  constexpr double richardson = 4.0 / 3.0;
+  const double richardson = 1.0 / (1.0 - std::pow(0.5, RuleOrder(s)));
   Image coarse, fine;
-  check.SampleDistance = voxel;
+  // The ladder starts at one voxel or, below that, at the step that resolves the narrowest
+  // extinction peak (a-priori, see NarrowestPeakLength).
+  const double peakLength = NarrowestPeakLength(*scene.TransferFunction, *scene.Volume);
+  int firstLevel = 0;
+  double h = voxel;
+  while (h > peakLength && firstLevel < finestLevel)
+  {
+    h *= 0.5;
+    ++firstLevel;
+  }
+  check.SampleDistance = h;
   Render(grid.View, check, coarse, parallelFor);
   plan.CheckRenders = 1;
-  double h = voxel, estimate = std::numeric_limits<double>::infinity();
-  for (int level = 0; level < finestLevel; ++level)
+  double estimate = std::numeric_limits<double>::infinity();
+  for (int level = firstLevel; level < finestLevel; ++level)
   {
     check.SampleDistance = 0.5 * h;
     Render(grid.View, check, fine, parallelFor);
@@ -525,7 +630,9 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   s.SampleDistance = h;
   plan.StepErrorEstimate = estimate;
   plan.Effects.push_back({ "sampling step", true,
-    Str(h / voxel) + " voxel (" + Str(h) + " world units), estimated error " + Str(estimate) +
+    Str(h / voxel) + " voxel (" + Str(h) + " world units" +
+      (firstLevel > 0 ? "; the narrowest extinction peak is " + Str(peakLength / voxel) + " voxel long" : "") +
+      "), estimated error " + Str(estimate) +
       (estimate <= stepBudget ? "" : ": above its budget " + Str(stepBudget) + " at the finest step tried"),
     0.0 });
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
@@ -553,16 +660,16 @@ TerminationShares SharesOf(const EffectPlan& plan, const Scene& scene)
   TerminationShares t;
   const RenderSettings& s = plan.Settings;
   const double granted = s.EarlyTerminationError;
+  // The renderers' cutoff is share / max(S + B, 1) with S >= 0 the largest source the
+  // model can have (a bound that depends on the model), so share / max(B, 1) bounds it from
+  // above whatever S is: a ray that stopped has a transmittance below that.
   if (!IsScattering(s.Model))
   {
     t.View = granted;
-    t.ViewCutoff = TerminationTransmittance(
-      granted, scene.TransferFunction->MaxSourceRadiance(), s.BackgroundRadianceBound);
+    t.ViewCutoff = TerminationTransmittance(granted, 0.0, s.BackgroundRadianceBound);
     return t;
   }
-  // Single scattering: with shadows the view and the shadow rays get half each. Their
-  // cutoff is share / max(S + B, 1) with S >= 0 the largest source, so share / max(B, 1)
-  // bounds it from above whatever S is.
+  // Single scattering: with shadows the view and the shadow rays get half each.
   const bool shadows = s.Model == OpticalModel::SingleScatteringShadows;
   t.View = shadows ? 0.5 * granted : granted;
   t.ViewCutoff = TerminationTransmittance(t.View, 0.0, s.BackgroundRadianceBound);
@@ -645,6 +752,7 @@ std::vector<float> PixelErrorEstimate(
     }
     return out;
   }
+  const int order = RuleOrder(plan.Settings);
   RenderSettings doubled = plan.Settings;
   doubled.SampleDistance *= 2.0;
   Image coarse;
@@ -672,7 +780,7 @@ std::vector<float> PixelErrorEstimate(
         }
       }
       const std::size_t p = static_cast<std::size_t>(y) * w + x;
-      out[p] = static_cast<float>(exact(p) + StepSafety * c / 3.0);
+      out[p] = static_cast<float>(exact(p) + StepSafety * c / (std::pow(2.0, order) - 1.0));
     }
   }
   return out;
