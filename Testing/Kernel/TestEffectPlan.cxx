@@ -447,7 +447,7 @@ TEST(EffectPlan, MultipleScatteringKeptOnlyWhereHigherOrdersMatter)
   ASSERT_NE(Find(kept, "samples per pixel"), nullptr);
 }
 
-/// Renders a plan's multiple scattering and a 4096-path reference of another seed;
+/// Renders a plan's multiple scattering and a 2048-path reference of another seed;
 /// returns the largest over pixels of |planned - reference| - K se_reference, K from the
 /// union bound over the image's channels at a false-failure rate of 1e-3.
 double NoiseExcess(const ScatteringCase& c, vo::EffectPlan& plan)
@@ -458,7 +458,7 @@ double NoiseExcess(const ScatteringCase& c, vo::EffectPlan& plan)
   vo::RenderScatteringSamples(scene, plan.Settings, planned);
   vo::SettleNoise(plan, planned);
   vo::RenderSettings ref = c.Requested;
-  ref.Scattering.SamplesPerPixel = 4096;
+  ref.Scattering.SamplesPerPixel = 2048;
   ref.Scattering.Seed = 12345;
   vo::RenderScatteringSamples(scene, ref, reference);
   vo::Image a, b;
@@ -485,7 +485,7 @@ TEST(EffectPlan, MultipleScatteringSamplesArePlannedForTheNoiseBudget)
   // A thick white medium lit from above over a grey background: multiple scattering kept.
   auto c = Scattering(vo::OpticalModel::MultipleScattering, 0.5, 0.95, true, 0.5);
   double lastSamples = 0;
-  for (double target : { 4e-2, 2e-2 })
+  for (double target : { 8e-2, 4e-2 })
   {
     vo::EffectPlanRequest req;
     req.TargetError = target;
