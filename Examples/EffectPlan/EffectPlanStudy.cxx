@@ -2,8 +2,10 @@
 // error it realises: for each scene and target error, the plan chosen, the time of a frame
 // under AUTO (plan included), the time of the same settings set by hand (the plan's
 // overhead), the time of the full model at a converged setting, the realised error against
-// that converged render, and the plan's estimate. Writes a Markdown table (stdout and
-// --out FILE) and a CSV beside it. Window-free (vtkOpticalModelRayCaster).
+// that converged render, and the plan's estimate. The CT head also lit by a sun, with and
+// without Phong shading (full model: single scattering). Then, through
+// vtkOpticalModelVolumeMapper in an off-screen window, AUTO's frames against the same
+// settings set by hand. Writes a Markdown table (stdout and --out FILE) and a CSV beside it.
 //
 //   volumeoptics-effect-plan-study [--data DIR] [--out docs/effect-plan-table.md]
 //                                  [--size 256] [--threads 2] [--repeats 3]
@@ -14,12 +16,16 @@
 #include "vtkColorTransferFunction.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
 #include "vtkNew.h"
 #include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
+#include "vtkRenderWindow.h"
+#include "vtkRenderer.h"
+#include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
@@ -40,7 +46,18 @@ struct StudyScene
   vtkSmartPointer<vtkVolumeProperty> Property;
   vtkNew<vtkCamera> Camera;
   double Voxel = 1; ///< smallest spacing, world units
+  int FullModel = vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION;
+  bool Lit = false; ///< one directional light (the scattering models read it)
 };
+
+/// A copy of `p` with Phong shading on (the single-scattering models' surface variant).
+vtkSmartPointer<vtkVolumeProperty> ShadedCopy(vtkVolumeProperty* p)
+{
+  auto shaded = vtkSmartPointer<vtkVolumeProperty>::New();
+  shaded->DeepCopy(p);
+  shaded->ShadeOn();
+  return shaded;
+}
 
 /// The CT head's bone seen as an X-ray plate: opacity of the standard TF, colour black.
 vtkSmartPointer<vtkVolumeProperty> DarkCopy(vtkVolumeProperty* p)
@@ -115,6 +132,18 @@ vtkSmartPointer<vtkOpticalModelRayCaster> Caster(const StudyScene& s, int size, 
   rc->SetCamera(s.Camera);
   rc->SetOutputSize(size, size);
   rc->SetNumberOfThreads(threads);
+  if (s.Lit)
+  {
+    // The sun from the upper left front, irradiance 1, towards the focal point.
+    vtkNew<vtkLight> sun;
+    const double* f = s.Camera->GetFocalPoint();
+    const double* e = s.Camera->GetPosition();
+    sun->SetPositional(false);
+    sun->SetFocalPoint(f[0], f[1], f[2]);
+    sun->SetPosition(e[0] - 0.5 * (e[2] - f[2]), e[1] + 0.5 * (e[2] - f[2]), e[2]);
+    sun->SetIntensity(1.0);
+    rc->AddLight(sun);
+  }
   return rc;
 }
 
@@ -150,8 +179,32 @@ double MaxDisplayedError(const voex::FloatImage& a, const voex::FloatImage& b)
 
 const char* ModelName(int m)
 {
-  static const char* names[] = { "emission only", "absorption only", "emission + absorption" };
-  return m >= 0 && m <= 2 ? names[m] : "?";
+  static const char* names[] = { "emission only", "absorption only", "emission + absorption",
+    "single scattering", "single scattering with shadows", "multiple scattering" };
+  return m >= 0 && m <= 5 ? names[m] : "?";
+}
+
+/// Median time of `repeats` frames of `renWin` after one unmeasured frame, ms; the first
+/// frame's time in `first` (AUTO plans there; later frames reuse the plan).
+double TimeFramesMs(vtkRenderWindow* renWin, int repeats, double* first)
+{
+  std::vector<double> t;
+  for (int r = 0; r <= repeats; ++r)
+  {
+    const double t0 = voex::NowMs();
+    renWin->Render();
+    renWin->WaitForCompletion();
+    const double ms = voex::NowMs() - t0;
+    if (r > 0)
+    {
+      t.push_back(ms);
+    }
+    else if (first)
+    {
+      *first = ms;
+    }
+  }
+  return voex::Median(t);
 }
 
 } // namespace
@@ -184,6 +237,18 @@ int main(int argc, char* argv[])
     dark->Property = DarkCopy(s->Property);
     voex::SetupCTHeadCamera(dark->Camera, ct);
     dark->Voxel = s->Voxel;
+    for (bool shade : { false, true })
+    {
+      auto lit = std::make_unique<StudyScene>();
+      lit->Name = shade ? "CT head, lit and shaded (Phong)" : "CT head, lit";
+      lit->Volume = ct;
+      lit->Property = shade ? ShadedCopy(s->Property) : voex::MakeCTHeadProperty();
+      voex::SetupCTHeadCamera(lit->Camera, ct);
+      lit->Voxel = s->Voxel;
+      lit->FullModel = vtkOpticalModelVolumeMapper::SINGLE_SCATTERING;
+      lit->Lit = true;
+      scenes.push_back(std::move(lit));
+    }
     scenes.push_back(std::move(s));
     scenes.push_back(std::move(dark));
   }
@@ -211,15 +276,15 @@ int main(int argc, char* argv[])
   md << "Machine: " << voex::CpuModel() << ", " << voex::LogicalCpuCount() << " CPUs, load "
      << voex::LoadAverage() << "; VTK " << voex::VtkVersion() << "; " << size << " x " << size
      << ", " << threads << " threads, median of " << repeats << ".\n\n";
-  md << "| scene | target | model chosen | step (voxels) | AUTO ms | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|\n";
-  csv << "scene,target,model,step_voxels,auto_ms,by_hand_ms,converged_ms,realised,estimate\n";
+  md << "| scene | full model | target | model chosen | step (voxels) | AUTO first frame ms (plans) | AUTO next frames ms (plan reused) | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  csv << "scene,full_model,target,model,step_voxels,auto_first_ms,auto_ms,by_hand_ms,converged_ms,realised,estimate\n";
   const std::vector<double> targets = { 1e-2, 1e-3, 1e-4 };
   for (const auto& s : scenes)
   {
     struct Planned
     {
-      double Target, AutoMs, HandMs;
+      double Target, FirstMs, AutoMs, HandMs;
       int Model;
       double Step, Estimate;
       std::string Description;
@@ -231,10 +296,12 @@ int main(int argc, char* argv[])
     {
       auto rc = Caster(*s, size, threads);
       rc->SetOpticalModelToAuto();
+      rc->SetFullModel(s->FullModel);
       rc->SetTargetError(target);
       rc->ComputeErrorEstimateOff(); // the frame as a mapper renders it
       Planned r;
       r.Target = target;
+      r.FirstMs = TimeMs(rc, 1);
       r.AutoMs = TimeMs(rc, repeats);
       vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
       r.Model = plan->GetOpticalModel();
@@ -250,32 +317,79 @@ int main(int argc, char* argv[])
       finest = std::min(finest, r.Step / 4);
       rows.push_back(std::move(r));
     }
-    // The converged full model: emission + absorption, midpoint at a quarter of the finest
-    // planned step (at most 1/32 voxel), no termination; its own error by step doubling
-    // (second order: a third of the change) is printed beside it.
+    // The converged full model, midpoint at a quarter of the finest planned step (at most
+    // 1/32 voxel), no termination; its own error by step doubling (second order: a third of
+    // the change; first order with Phong, whose source has kinks: all of it) is printed.
     auto ref = Caster(*s, size, threads);
-    ref->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+    ref->SetOpticalModel(s->FullModel);
     ref->SetSampleDistance(finest);
     ref->SetEarlyTerminationError(0);
     const double refMs = TimeMs(ref, 1);
     const voex::FloatImage converged = voex::FromRayCasterOutput(ref->GetOutput());
     ref->SetSampleDistance(2 * finest);
     ref->Update();
-    const double refOwn = MaxDisplayedError(voex::FromRayCasterOutput(ref->GetOutput()), converged) / 3;
+    const double refOwn = MaxDisplayedError(voex::FromRayCasterOutput(ref->GetOutput()), converged) /
+      (s->Property->GetShade(0) ? 1 : 3);
     for (const Planned& r : rows)
     {
       const double realised = MaxDisplayedError(r.Image, converged);
       char row[512];
       std::snprintf(row, sizeof row,
-        "| %s | %g | %s | %.3g | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f |\n",
-        s->Name.c_str(), r.Target, ModelName(r.Model), r.Step / s->Voxel, r.AutoMs, r.HandMs,
-        refMs, finest / s->Voxel, refOwn, realised, r.Estimate, realised > 0 ? r.Estimate / realised : 0.0);
+        "| %s | %s | %g | %s | %.3g | %.0f | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f |\n",
+        s->Name.c_str(), ModelName(s->FullModel), r.Target, ModelName(r.Model), r.Step / s->Voxel,
+        r.FirstMs, r.AutoMs, r.HandMs, refMs, finest / s->Voxel, refOwn, realised, r.Estimate,
+        realised > 0 ? r.Estimate / realised : 0.0);
       md << row;
-      csv << '"' << s->Name << "\"," << r.Target << ',' << ModelName(r.Model) << ','
-          << r.Step / s->Voxel << ',' << r.AutoMs << ',' << r.HandMs << ',' << refMs << ','
-          << realised << ',' << r.Estimate << "\n";
+      csv << '"' << s->Name << "\"," << ModelName(s->FullModel) << ',' << r.Target << ','
+          << ModelName(r.Model) << ',' << r.Step / s->Voxel << ',' << r.FirstMs << ',' << r.AutoMs
+          << ',' << r.HandMs << ',' << refMs << ',' << realised << ',' << r.Estimate << "\n";
       std::cout << s->Name << " @ " << r.Target << ":\n" << r.Description << std::flush;
     }
+  }
+  // The mapper in an off-screen window (the scenes without lights: the window's default
+  // light would light the scattering ones differently): AUTO against the plan's settings
+  // set by hand, median frame times, the first AUTO frame (it plans) apart.
+  md << "\nThrough vtkOpticalModelVolumeMapper in an off-screen window, " << size << " x " << size
+     << ", target 1e-3, median of " << repeats << " frames after one:\n\n";
+  md << "| scene | model chosen | AUTO first frame ms (plans) | AUTO frames ms (plan reused) | same by hand ms | AUTO / by hand |\n";
+  md << "|---|---|---|---|---|---|\n";
+  for (const auto& s : scenes)
+  {
+    if (s->Lit)
+    {
+      continue;
+    }
+    vtkNew<vtkRenderWindow> renWin;
+    renWin->SetSize(size, size);
+    renWin->SetMultiSamples(0);
+    renWin->SetOffScreenRendering(1);
+    vtkNew<vtkRenderer> ren;
+    renWin->AddRenderer(ren);
+    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    mapper->SetInputData(s->Volume);
+    mapper->SetNumberOfThreads(threads);
+    vtkNew<vtkVolume> actor;
+    actor->SetMapper(mapper);
+    actor->SetProperty(s->Property);
+    ren->AddVolume(actor);
+    ren->GetActiveCamera()->DeepCopy(s->Camera);
+    ren->ResetCameraClippingRange();
+    mapper->SetOpticalModelToAuto();
+    mapper->SetTargetError(1e-3);
+    double firstMs = 0;
+    const double autoMs = TimeFramesMs(renWin, repeats, &firstMs);
+    vtkOpticalModelEffectPlan* plan = mapper->GetLastPlan();
+    const int model = plan->GetOpticalModel();
+    mapper->SetOpticalModel(model);
+    mapper->SetSampleDistance(plan->GetSampleDistance());
+    mapper->SetEarlyTerminationError(plan->GetEarlyTerminationError());
+    const double handMs = TimeFramesMs(renWin, repeats, nullptr);
+    char row[512];
+    std::snprintf(row, sizeof row, "| %s | %s | %.0f | %.0f | %.0f | %.2f |\n", s->Name.c_str(),
+      ModelName(model), firstMs, autoMs, handMs, autoMs / handMs);
+    md << row;
+    csv << "mapper,\"" << s->Name << "\"," << ModelName(model) << ',' << firstMs << ',' << autoMs
+        << ',' << handMs << "\n";
   }
   std::cout << "\n" << md.str();
   if (!out.empty())

@@ -393,15 +393,10 @@ TEST(EffectPlan, ThinMediumDropsShadowsWithinItsBound)
   ASSERT_NE(Find(plan, "shadows"), nullptr);
   EXPECT_FALSE(Find(plan, "shadows")->On);
   // Realised against the converged requested model (shadow rays, a quarter of the planned
-  // step, no termination; its own error from step doubling allowed for, as in Converged).
-  vo::RenderSettings ref = thin.Requested;
-  ref.EarlyTerminationError = 0;
-  ref.SampleDistance = plan.Settings.SampleDistance / 4;
-  const vo::Image converged = RenderImage(thin.Scene->View, ref);
-  ref.SampleDistance *= 2;
-  const double refOwn = DisplayedError(RenderImage(thin.Scene->View, ref), converged, 1.0) / 3.0;
-  const double err = DisplayedError(RenderImage(thin.Scene->View, plan.Settings), converged, 1.0);
-  EXPECT_LE(err, plan.EstimatedTotalError + refOwn) << plan.Describe();
+  // step, no termination; its own error from step doubling allowed for).
+  const Reference ref = Converged(thin.Scene->View, thin.Requested.Model, plan.Settings.SampleDistance / 4, 1.0);
+  const double err = DisplayedError(RenderImage(thin.Scene->View, plan.Settings), ref.Image, 1.0);
+  EXPECT_LE(err, plan.EstimatedTotalError + ref.OwnError) << plan.Describe();
   EXPECT_LE(plan.EstimatedTotalError, req.TargetError);
 
   auto thick = Scattering(vo::OpticalModel::SingleScatteringShadows, 0.5, 0.9, true);
@@ -529,14 +524,9 @@ TEST(EffectPlan, SingleScatteringTerminationIsSettledAfterTheRender)
   EXPECT_EQ(plan.TerminationBound, 0.0) << plan.Describe();
   EXPECT_EQ(plan.EstimatedTotalError, plan.SkippedEffectsBound + plan.StepErrorEstimate);
   // Against the converged requested model (as in ThinMediumDropsShadowsWithinItsBound).
-  vo::RenderSettings ref = thin.Requested;
-  ref.EarlyTerminationError = 0;
-  ref.SampleDistance = plan.Settings.SampleDistance / 4;
-  const vo::Image converged = RenderImage(thin.Scene->View, ref);
-  ref.SampleDistance *= 2;
-  const double refOwn = DisplayedError(RenderImage(thin.Scene->View, ref), converged, 1.0) / 3.0;
-  const double err = DisplayedError(image, converged, 1.0);
-  EXPECT_LE(err, plan.EstimatedTotalError + refOwn) << plan.Describe();
+  const Reference ref = Converged(thin.Scene->View, thin.Requested.Model, plan.Settings.SampleDistance / 4, 1.0);
+  const double err = DisplayedError(image, ref.Image, 1.0);
+  EXPECT_LE(err, plan.EstimatedTotalError + ref.OwnError) << plan.Describe();
   std::cout << "thin single scattering: estimate " << plan.EstimatedTotalError << ", realised "
             << err << "\n";
   // Opaque: view rays stop; the view share stays (and with it the shadow share: deep).

@@ -88,25 +88,32 @@ void BoxLengths(const ScalarVolume& volume, double& chord, double& voxel)
   }
 }
 
-/// The a-priori part of the step: the narrowest extinction peak of the table (a local
-/// maximum, its width in scalar units between the points where it falls to half its
-/// height, entries interpolated linearly) over the field's largest rate of change along any
-/// ray (world units). A step no longer than that puts a sample where the peak is above half
-/// its height on every ray that crosses it, so step halving sees it; a coarser one can step
-/// over it on both the steps compared. +inf where the table has no such peak.
+/// The a-priori part of the step: for each extinction peak of the table (a local maximum,
+/// its scalar interval between the points where it falls to half its height, entries
+/// interpolated linearly), its width over the field's largest rate of change along a ray in
+/// the cells whose values reach that interval; the shortest such length (world units). A
+/// step no longer than it puts a sample where the peak is above half its height on every ray
+/// that crosses it, so step halving sees it; a coarser one can step over it on both the steps
+/// compared. +inf where the table has no such peak.
 double NarrowestPeakLength(const TransferFunctionTable& table, const ScalarVolume& volume)
 {
   const int n = table.Size();
   const float x0 = table.Coordinate(static_cast<float>(volume.RangeMin()));
   const float x1 = table.Coordinate(static_cast<float>(volume.RangeMax()));
+  constexpr double none = std::numeric_limits<double>::infinity();
   if (!(x0 == x0) || !(x1 == x1) || n < 3)
   {
-    return std::numeric_limits<double>::infinity();
+    return none;
   }
   const int i0 = std::max(0, static_cast<int>(std::floor(x0)));
   const int i1 = std::min(n - 1, static_cast<int>(std::ceil(x1)));
   auto sigma = [&](int i) { return static_cast<double>(table.Entry(i).Extinction); };
-  double narrowest = std::numeric_limits<double>::infinity(); // in table entries
+  const double entry = (table.Hi() - table.Lo()) / (n - 1); // scalar units per entry
+  struct Peak
+  {
+    double Lo, Hi, Rate = 0; // the half-height interval (scalar units); largest rate there
+  };
+  std::vector<Peak> peaks;
   for (int i = i0; i <= i1; ++i)
   {
     const double peak = sigma(i);
@@ -132,29 +139,49 @@ double NarrowestPeakLength(const TransferFunctionTable& table, const ScalarVolum
     }
     if (left >= 0 && right >= 0)
     {
-      narrowest = std::min(narrowest, right - left);
+      peaks.push_back({ table.Lo() + left * entry, table.Lo() + right * entry });
     }
   }
-  if (!std::isfinite(narrowest))
+  if (peaks.empty())
   {
-    return narrowest;
+    return none;
   }
-  // The field's rate of change along a world ray: within a trilinear cell each index
-  // derivative is an interpolation of the cell's edge differences, so it is at most the
-  // largest difference along that axis; the world gradient is W2I^T times the index one,
-  // at most the Frobenius norm of W2I's linear part times it.
+  // The field's rate of change along a world ray in a trilinear cell: each index derivative
+  // is an interpolation of the cell's four edge differences along its axis, so at most the
+  // largest of them; the world gradient is W2I^T times the index one, at most the Frobenius
+  // norm of W2I's linear part times it.
   const int* d = volume.Dimensions();
-  double largest[3] = { 0, 0, 0 };
-  for (int k = 0; k < d[2]; ++k)
+  for (int k = 0; k + 1 < d[2]; ++k)
   {
-    for (int j = 0; j < d[1]; ++j)
+    for (int j = 0; j + 1 < d[1]; ++j)
     {
-      for (int i = 0; i < d[0]; ++i)
+      for (int i = 0; i + 1 < d[0]; ++i)
       {
-        const double v = volume.Value(i, j, k);
-        if (i + 1 < d[0]) largest[0] = std::max(largest[0], std::abs(volume.Value(i + 1, j, k) - v));
-        if (j + 1 < d[1]) largest[1] = std::max(largest[1], std::abs(volume.Value(i, j + 1, k) - v));
-        if (k + 1 < d[2]) largest[2] = std::max(largest[2], std::abs(volume.Value(i, j, k + 1) - v));
+        double v[8];
+        for (int c = 0; c < 8; ++c)
+        {
+          v[c] = volume.Value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        }
+        const double lo = *std::min_element(v, v + 8), hi = *std::max_element(v, v + 8);
+        double g[3] = { 0, 0, 0 };
+        for (int c = 0; c < 8; ++c)
+        {
+          for (int a = 0; a < 3; ++a)
+          {
+            if (!(c & (1 << a)))
+            {
+              g[a] = std::max(g[a], std::abs(v[c | (1 << a)] - v[c]));
+            }
+          }
+        }
+        const double rate = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        for (Peak& p : peaks)
+        {
+          if (hi >= p.Lo && lo <= p.Hi)
+          {
+            p.Rate = std::max(p.Rate, rate);
+          }
+        }
       }
     }
   }
@@ -167,10 +194,15 @@ double NarrowestPeakLength(const TransferFunctionTable& table, const ScalarVolum
       frobenius += w2i(r, c) * w2i(r, c);
     }
   }
-  const double rate = std::sqrt(frobenius) *
-    std::sqrt(largest[0] * largest[0] + largest[1] * largest[1] + largest[2] * largest[2]);
-  const double width = narrowest * (table.Hi() - table.Lo()) / (n - 1); // scalar units
-  return rate > 0 ? width / rate : std::numeric_limits<double>::infinity();
+  double shortest = none;
+  for (const Peak& p : peaks)
+  {
+    if (p.Rate > 0)
+    {
+      shortest = std::min(shortest, (p.Hi - p.Lo) / (std::sqrt(frobenius) * p.Rate));
+    }
+  }
+  return shortest;
 }
 
 /// The frame's rays resampled on a sparse grid, with the depth of the nearest full pixel.
