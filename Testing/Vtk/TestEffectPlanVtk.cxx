@@ -54,6 +54,21 @@ vtkSmartPointer<vtkOpticalModelRayCaster> Caster(vtkImageData* image, vtkVolumeP
   return MakeCaster(image, p, View(), 32, 32);
 }
 
+/// The blob's warm-to-cool emission + absorption TF.
+vtkSmartPointer<vtkVolumeProperty> WarmProperty()
+{
+  return MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
+}
+
+/// A ray caster on OpticalModel AUTO at `target`.
+vtkSmartPointer<vtkOpticalModelRayCaster> AutoCaster(vtkImageData* image, vtkVolumeProperty* p, double target)
+{
+  auto rc = Caster(image, p);
+  rc->SetOpticalModelToAuto();
+  rc->SetTargetError(target);
+  return rc;
+}
+
 /// Largest error of a displayed channel RGB + T B, B in {0, 1} (the caster's default
 /// BackgroundRadianceBound), pixel by pixel.
 std::vector<double> PixelErrors(const Output& a, const Output& b)
@@ -74,10 +89,8 @@ std::vector<double> PixelErrors(const Output& a, const Output& b)
 TEST(EffectPlanVtk, RayCasterAutoMeetsItsEstimateEveryPixel)
 {
   auto image = Blob();
-  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
-  auto rc = Caster(image, prop);
-  rc->SetOpticalModelToAuto();
-  rc->SetTargetError(1e-3);
+  auto prop = WarmProperty();
+  auto rc = AutoCaster(image, prop, 1e-3);
   const Output planned = Execute(rc);
   vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
   ASSERT_TRUE(plan->GetValid());
@@ -113,10 +126,8 @@ TEST(EffectPlanVtk, RayCasterAutoMeetsItsEstimateEveryPixel)
 TEST(EffectPlanVtk, APlanIsReusedWhileTheSceneIsUnchanged)
 {
   auto image = Blob();
-  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 1, 0.5, 0.2 } }, { 1, { 0.2, 0.6, 1 } } }, 0.1);
-  auto rc = Caster(image, prop);
-  rc->SetOpticalModelToAuto();
-  rc->SetTargetError(1e-3);
+  auto prop = WarmProperty();
+  auto rc = AutoCaster(image, prop, 1e-3);
   const Output first = Execute(rc);
   vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
   EXPECT_FALSE(plan->GetReused());
