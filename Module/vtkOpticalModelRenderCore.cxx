@@ -267,7 +267,8 @@ bool vtkOpticalModelRenderCore::Prepare(vtkImageData* image, vtkDataArray* scala
   {
     return false;
   }
-  this->WarnIgnoredSettings(property, params.OpticalModel);
+  // AUTO (6) renders what its FullModel shows: that model decides what is honoured.
+  this->WarnIgnoredSettings(property, params.OpticalModel == 6 ? params.FullModel : params.OpticalModel);
   this->PrepareUnitDistance(property);
   const bool ready = this->UseClassified
     ? this->PrepareClassifiedVolume(rendered, property, params.TransferFunctionTableSize)

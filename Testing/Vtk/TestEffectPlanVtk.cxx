@@ -167,6 +167,25 @@ TEST(EffectPlanVtk, APlanIsReusedWhileTheSceneIsUnchanged)
   EXPECT_EQ(fresh->GetLastPlan()->GetSampleDistance(), rc->GetLastPlan()->GetSampleDistance());
 }
 
+TEST(EffectPlanVtk, ShadeIsHonouredUnderAutoOfSingleScattering)
+{
+  // AUTO renders what its full model shows: Shade is honoured (no warning) when the full
+  // model is single scattering, and warned about (once) when it is emission + absorption.
+  auto image = Blob();
+  auto prop = WarmProperty();
+  prop->ShadeOn();
+  for (int full : { vtkOpticalModelVolumeMapper::SINGLE_SCATTERING,
+         vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION })
+  {
+    auto rc = AutoCaster(image, prop, 1e-2);
+    rc->SetFullModel(full);
+    MessageLog log(rc);
+    Execute(rc);
+    EXPECT_EQ(log.Count("Shade is on"), full == vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION ? 1u : 0u)
+      << log.All();
+  }
+}
+
 TEST(EffectPlanVtk, DarkMediumIsPlannedAsAbsorptionOnly)
 {
   auto image = Blob();

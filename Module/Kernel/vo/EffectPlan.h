@@ -9,8 +9,10 @@
 //   transparent), an effect whose omission is bounded by a small part of e is dropped with
 //   that bound (absorption in an optically thin medium);
 // - the discretisation: equidistant traversal, midpoint rule, and the largest step of a
-//   ladder whose error, estimated a posteriori on a sparse grid of the frame's rays by step
-//   halving (Richardson), is within the step's share of e; and the early-termination error.
+//   ladder (from one voxel, or from the length of the narrowest extinction peak along a ray
+//   if shorter) whose error, estimated a posteriori on a sparse grid of the frame's rays by
+//   step halving (Richardson), is within the step's share of e; the early-termination error;
+//   for multiple scattering, the samples per pixel from the noise of a pilot.
 // The plan says what it kept, what it skipped and why, each skip's error bound, and the
 // estimated total. Skips and termination are bounded rigorously; the step's share is an
 // estimate (see StepErrorEstimate); multiple scattering's noise is a bound held with a
