@@ -88,6 +88,123 @@ void BoxLengths(const ScalarVolume& volume, double& chord, double& voxel)
   }
 }
 
+/// The a-priori part of the step: for each extinction peak of the table (a local maximum,
+/// its scalar interval between the points where it falls to half its height, entries
+/// interpolated linearly), its width over the field's largest rate of change along a ray in
+/// the cells whose values reach that interval; the shortest such length (world units). A
+/// step no longer than it puts a sample where the peak is above half its height on every ray
+/// that crosses it, so step halving sees it; a coarser one can step over it on both the steps
+/// compared. +inf where the table has no such peak.
+double NarrowestPeakLength(const TransferFunctionTable& table, const ScalarVolume& volume)
+{
+  const int n = table.Size();
+  const float x0 = table.Coordinate(static_cast<float>(volume.RangeMin()));
+  const float x1 = table.Coordinate(static_cast<float>(volume.RangeMax()));
+  constexpr double none = std::numeric_limits<double>::infinity();
+  if (!(x0 == x0) || !(x1 == x1) || n < 3)
+  {
+    return none;
+  }
+  const int i0 = std::max(0, static_cast<int>(std::floor(x0)));
+  const int i1 = std::min(n - 1, static_cast<int>(std::ceil(x1)));
+  auto sigma = [&](int i) { return static_cast<double>(table.Entry(i).Extinction); };
+  const double entry = (table.Hi() - table.Lo()) / (n - 1); // scalar units per entry
+  struct Peak
+  {
+    double Lo, Hi, Rate = 0; // the half-height interval (scalar units); largest rate there
+  };
+  std::vector<Peak> peaks;
+  for (int i = i0; i <= i1; ++i)
+  {
+    const double peak = sigma(i);
+    if (!(peak > 0) || (i > 0 && sigma(i - 1) > peak) || (i + 1 < n && sigma(i + 1) > peak))
+    {
+      continue;
+    }
+    // The half-height crossings on each side (a side that never falls to half: no peak).
+    double left = -1, right = -1;
+    for (int j = i; j > 0 && left < 0; --j)
+    {
+      if (sigma(j - 1) <= 0.5 * peak)
+      {
+        left = (j - 1) + (sigma(j - 1) < sigma(j) ? (0.5 * peak - sigma(j - 1)) / (sigma(j) - sigma(j - 1)) : 0.0);
+      }
+    }
+    for (int j = i; j + 1 < n && right < 0; ++j)
+    {
+      if (sigma(j + 1) <= 0.5 * peak)
+      {
+        right = j + (sigma(j) > sigma(j + 1) ? (sigma(j) - 0.5 * peak) / (sigma(j) - sigma(j + 1)) : 1.0);
+      }
+    }
+    if (left >= 0 && right >= 0)
+    {
+      peaks.push_back({ table.Lo() + left * entry, table.Lo() + right * entry });
+    }
+  }
+  if (peaks.empty())
+  {
+    return none;
+  }
+  // The field's rate of change along a world ray in a trilinear cell: each index derivative
+  // is an interpolation of the cell's four edge differences along its axis, so at most the
+  // largest of them; the world gradient is W2I^T times the index one, at most the Frobenius
+  // norm of W2I's linear part times it.
+  const int* d = volume.Dimensions();
+  for (int k = 0; k + 1 < d[2]; ++k)
+  {
+    for (int j = 0; j + 1 < d[1]; ++j)
+    {
+      for (int i = 0; i + 1 < d[0]; ++i)
+      {
+        double v[8];
+        for (int c = 0; c < 8; ++c)
+        {
+          v[c] = volume.Value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        }
+        const double lo = *std::min_element(v, v + 8), hi = *std::max_element(v, v + 8);
+        double g[3] = { 0, 0, 0 };
+        for (int c = 0; c < 8; ++c)
+        {
+          for (int a = 0; a < 3; ++a)
+          {
+            if (!(c & (1 << a)))
+            {
+              g[a] = std::max(g[a], std::abs(v[c | (1 << a)] - v[c]));
+            }
+          }
+        }
+        const double rate = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        for (Peak& p : peaks)
+        {
+          if (hi >= p.Lo && lo <= p.Hi)
+          {
+            p.Rate = std::max(p.Rate, rate);
+          }
+        }
+      }
+    }
+  }
+  const Mat4& w2i = volume.WorldToIndex();
+  double frobenius = 0;
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      frobenius += w2i(r, c) * w2i(r, c);
+    }
+  }
+  double shortest = none;
+  for (const Peak& p : peaks)
+  {
+    if (p.Rate > 0)
+    {
+      shortest = std::min(shortest, (p.Hi - p.Lo) / (std::sqrt(frobenius) * p.Rate));
+    }
+  }
+  return shortest;
+}
+
 /// The frame's rays resampled on a sparse grid, with the depth of the nearest full pixel.
 struct CheckGrid
 {
@@ -150,6 +267,15 @@ double DisplayedDifference(const Image& a, const Image& b, double bg)
 // asymptotically; the estimates double that for safety.
 constexpr double StepSafety = 2.0;
 
+/// The order p of the step error (I_h - I ~ h^p) the Richardson estimates assume: 2 for the
+/// midpoint rule of a smooth integrand; 1 for Phong-shaded single scattering, whose source
+/// has kinks (max(n.l, 0), the highlight's power, normals that flip) where the midpoint rule
+/// is only first order. Then I_h - I = (I_h - I_{h/2}) / (1 - 2^-p) = (I_2h - I_h) / (2^p - 1).
+int RuleOrder(const RenderSettings& s)
+{
+  return s.Scattering.Shading.Enabled && IsScattering(s.Model) ? 1 : 2;
+}
+
 std::string Str(double v)
 {
   std::ostringstream s;
@@ -179,33 +305,60 @@ const char* ModelName(OpticalModel m)
 
 /// The scattering models' skips (bounds from ../shared/notes/numerics.md). The source is
 /// scattered light only: albedo omega <= omega_max (the colour TF where the medium
-/// absorbs), lights of summed irradiance E (directional; a positional light is unbounded
-/// near it, so nothing is skipped then), background/environment radiance B, phase at most
-/// p_max. With tau = sigma_max chord on the longest chord and a = 1 - e^-tau:
-/// - single scattering of the lights L1 <= omega_max p_max E a (int sigma T_view <= a);
+/// absorbs), lights of summed irradiance E (directional: its own; positional: at most
+/// I / (d - R)^2 inside the box, d its distance from the box's centre and R half the
+/// longest diagonal, if it is outside that sphere; else unbounded near it and nothing is
+/// skipped), background/environment radiance B, phase at most
+/// p_max. Single scattering's source per unit extinction is at most S = omega_max p_max E,
+/// shaded (Phong, where a normal is defined) at most omega_max (k_a B + k_d E) + k_s E. With
+/// tau = sigma_max chord on the longest chord and a = 1 - e^-tau:
+/// - single scattering of the lights L1 <= S a (int sigma T_view <= a);
 /// - dropping shadows changes it by at most L1 a (each light's transmittance >= e^-tau);
-/// - multiple scattering adds the environment's single scattering Le <= omega_max B a and
-///   the orders >= 2 of both, at most (L1 + Le) q / (1 - q) with q = omega_max a.
+/// - multiple scattering (unshaded) adds the environment's single scattering Le <= omega_max
+///   B a and the orders >= 2 of both, at most (L1 + Le) q / (1 - q) with q = omega_max a.
 /// Returns the bound spent; sets the model and records the effects.
 double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& reach,
-  double tauMax, double budget)
+  double tauMax, double chord, double budget)
 {
   RenderSettings& s = plan.Settings;
   const double omega = reach.MaxSourceColour;
   double irradiance = 0;
   bool bounded = true;
+  Mat4 i2w;
+  const bool placed = Invert(scene.Volume->WorldToIndex(), i2w);
+  const Vec3 centre = TransformPoint(i2w, 0.5 * scene.Volume->IndexBoxMax());
   for (const Light& light : scene.Lights)
   {
-    bounded = bounded && light.Type == Light::Kind::Directional;
-    irradiance += *std::max_element(light.Irradiance, light.Irradiance + 3);
+    double falloff = 1.0; // irradiance per unit Irradiance, at most, inside the box
+    if (light.Type == Light::Kind::Positional)
+    {
+      const double clearance = Length(light.Position - centre) - 0.5 * chord;
+      bounded = bounded && placed && clearance > 0;
+      falloff = clearance > 0 ? 1.0 / (clearance * clearance) : 0.0;
+    }
+    irradiance += falloff * *std::max_element(light.Irradiance, light.Irradiance + 3);
   }
   const double b = *std::max_element(scene.BackgroundRadiance, scene.BackgroundRadiance + 3);
   const double* emitted = s.Scattering.EmissionRadiance;
   const bool emits = std::max(emitted[0], std::max(emitted[1], emitted[2])) > 0;
-  const bool environment = s.Model == OpticalModel::MultipleScattering && b > 0;
-  if (!emits && (omega == 0 || (irradiance == 0 && !environment)))
+  const bool multiple = s.Model == OpticalModel::MultipleScattering;
+  if (multiple)
+  {
+    s.Scattering.Shading.Enabled = false; // multiple scattering ignores it: so must its skips
+  }
+  const PhongShading& phong = s.Scattering.Shading;
+  const double pMax = HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity();
+  double source = omega * pMax * irradiance; // per unit extinction
+  if (phong.Enabled)
+  {
+    source = std::max(source,
+      omega * (phong.Ambient * b + phong.Diffuse * irradiance) + phong.Specular * irradiance);
+  }
+  const bool environment = multiple && b > 0 && omega > 0;
+  if (!emits && !environment && source == 0)
   {
     s.Model = OpticalModel::AbsorptionOnly; // no source: the background attenuated
+    s.Scattering.Shading.Enabled = false;
     plan.Effects.push_back({ "scattering", false,
       omega == 0 ? "the albedo is zero wherever the medium absorbs"
                  : "no light reaches the medium (no lights, no environment)",
@@ -215,16 +368,15 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
   if (!bounded || emits)
   {
     plan.Effects.push_back({ "scattering", true,
-      !bounded ? "a positional light: its irradiance is unbounded near it, no skip is bounded"
+      !bounded ? "a positional light in the box's bounding sphere: its irradiance is unbounded near it, no skip is bounded"
                : "the medium emits (EmissionRadiance): no skip is planned",
       0.0 });
     return 0.0;
   }
   const double a = -std::expm1(-tauMax);
-  const double pMax = HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity();
-  const double single = omega * pMax * irradiance * a;
+  const double single = source * a;
   double spent = 0;
-  if (s.Model == OpticalModel::MultipleScattering)
+  if (multiple)
   {
     const double q = omega * a;
     const double le = omega * b * a;
@@ -240,8 +392,7 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
     else
     {
       plan.Effects.push_back({ "multiple scattering", true,
-        "orders >= 2 and the environment could add " + Str(bound) + "; Monte Carlo noise is not planned",
-        0.0 });
+        "orders >= 2 and the environment could add " + Str(bound), 0.0 });
       return spent;
     }
   }
@@ -261,8 +412,61 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
     }
   }
   plan.Effects.push_back({ "single scattering", true,
-    "lights of irradiance " + Str(irradiance) + ", albedo up to " + Str(omega), 0.0 });
+    "lights of irradiance " + Str(irradiance) + ", albedo up to " + Str(omega) +
+      (phong.Enabled ? ", Phong-shaded where a normal is defined" : ""),
+    0.0 });
   return spent;
+}
+
+/// The largest standard error of a displayed channel radiance + B transmittance, over the
+/// pixels of `samples` (the two errors added: a bound for any correlation).
+double LargestDisplayedStdError(const RadianceAccumulator& samples, double bg)
+{
+  double worst = 0;
+  const std::size_t n = static_cast<std::size_t>(samples.Width()) * samples.Height();
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    const double t = bg * samples.StdError(p, 3);
+    for (int c = 0; c < 3; ++c)
+    {
+      worst = std::max(worst, samples.StdError(p, c) + t);
+    }
+  }
+  return worst;
+}
+
+/// Multiple scattering kept: the samples per pixel for the noise budget, from the largest
+/// per-ray standard deviation of a pilot on the check grid (sigma / sqrt(n) per pixel).
+void PlanNoise(EffectPlan& plan, const Scene& scene, const EffectPlanRequest& request,
+  double bg, const ParallelFor& parallelFor)
+{
+  RenderSettings& s = plan.Settings;
+  CheckGrid grid = MakeCheckGrid(scene, request.CheckRays);
+  plan.CheckRayCount = grid.View.Rays.Width() * grid.View.Rays.Height();
+  RenderSettings pilot = s;
+  const int pilotSamples = std::max(request.PilotSamples, 2);
+  pilot.Scattering.SamplesPerPixel = pilotSamples;
+  pilot.Scattering.Seed = s.Scattering.Seed ^ 0x9e3779b9u; // not the frame's own paths
+  RadianceAccumulator samples;
+  RenderScatteringSamples(grid.View, pilot, samples, parallelFor);
+  plan.CheckRenders = 1;
+  const double sigma = std::sqrt(static_cast<double>(pilotSamples)) * LargestDisplayedStdError(samples, bg);
+  const double pixels = static_cast<double>(scene.Rays.Width()) * scene.Rays.Height();
+  plan.NoiseZ = NoiseQuantile(request.NoiseConfidence, 3.0 * pixels);
+  const double budget = plan.TargetError - plan.SkippedEffectsBound;
+  const double wanted = std::ceil(std::pow(plan.NoiseZ * sigma / budget, 2.0));
+  // At least the pilot's count: fewer samples give too unreliable a standard error.
+  const int maxSamples = std::max(request.MaxSamplesPerPixel, pilotSamples);
+  const int n = static_cast<int>(std::clamp(wanted, static_cast<double>(pilotSamples), static_cast<double>(maxSamples)));
+  s.Scattering.SamplesPerPixel = n;
+  plan.NoiseBound = plan.NoiseZ * sigma / std::sqrt(static_cast<double>(n));
+  plan.Effects.push_back({ "samples per pixel", true,
+    std::to_string(n) + " light paths (pilot: " + std::to_string(pilotSamples) + " on " +
+      std::to_string(plan.CheckRayCount) + " rays, largest deviation " + Str(sigma) + "), noise <= " +
+      Str(plan.NoiseBound) + " with confidence " + Str(request.NoiseConfidence) +
+      (wanted > maxSamples ? ": above its budget " + Str(budget) + " at the most samples allowed" : ""),
+    0.0 });
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
 }
 
 } // namespace
@@ -286,7 +490,13 @@ std::string EffectPlan::Describe() const
   s << "target error " << this->TargetError << ": skipped effects <= "
     << this->SkippedEffectsBound << ", termination <= " << this->TerminationBound
     << ", step ~ " << this->StepErrorEstimate << " (" << this->CheckRayCount << " check rays, "
-    << this->CheckRenders << " renders), total ~ " << this->EstimatedTotalError << "\n";
+    << this->CheckRenders << " renders)";
+  if (this->Settings.Model == OpticalModel::MultipleScattering)
+  {
+    s << ", noise <= " << this->NoiseBound << " (" << this->Settings.Scattering.SamplesPerPixel
+      << " samples per pixel, " << this->NoiseZ << " standard errors)";
+  }
+  s << ", total ~ " << this->EstimatedTotalError << "\n";
   return s.str();
 }
 
@@ -331,7 +541,7 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
       s.EarlyTerminationError = 0.0;
       return plan;
     }
-    plan.SkippedEffectsBound = PlanScattering(plan, scene, reach, tauMax, e);
+    plan.SkippedEffectsBound = PlanScattering(plan, scene, reach, tauMax, chord, e);
   }
   const bool emits = !IsScattering(requested.Model) && requested.Model != OpticalModel::AbsorptionOnly;
   const bool absorbs = !IsScattering(requested.Model) && requested.Model != OpticalModel::EmissionOnly;
@@ -339,8 +549,9 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
     (emits && (absorbs ? reach.MaxExtinction : reach.MaxGlow) > 0 && reach.MaxSourceColour > 0);
   if (!visible && !IsScattering(requested.Model))
   {
-    // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step.
-    s.Model = OpticalModel::AbsorptionOnly;
+    // Nothing the data reaches absorbs or emits: L = 0, T = 1 whatever the step (emission
+    // only never absorbs: kept, its source is zero; otherwise nothing has extinction).
+    s.Model = absorbs ? OpticalModel::AbsorptionOnly : OpticalModel::EmissionOnly;
     plan.Effects.push_back({ "medium", false,
       "the transfer function is transparent (and dark) over the data's scalar range "
       "[" + Str(scene.Volume->RangeMin()) + ", " + Str(scene.Volume->RangeMax()) + "]: nothing to integrate",
@@ -386,14 +597,19 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   {
     plan.Effects.push_back({ "absorption", true, "optical depth up to " + Str(tauMax), 0.0 });
   }
-  plan.Effects.push_back({ "gradients", false,
-    "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+  if (s.Scattering.Shading.Enabled && IsScattering(s.Model))
+  {
+    plan.Effects.push_back({ "gradients", true, "Phong shading reads the normals", 0.0 });
+  }
+  else
+  {
+    plan.Effects.push_back({ "gradients", false,
+      "nothing in this render reads them (no shading, no gradient opacity)", 0.0 });
+  }
   if (s.Model == OpticalModel::MultipleScattering)
   {
-    // Monte Carlo: no sampling step (tracking is exact), the error is noise, reported per
-    // pixel as RadianceStdError; the plan does not choose the samples per pixel yet.
-    plan.StepErrorEstimate = std::numeric_limits<double>::quiet_NaN();
-    plan.EstimatedTotalError = plan.StepErrorEstimate;
+    // Monte Carlo: no sampling step (tracking is exact, unbiased), the error is noise.
+    PlanNoise(plan, scene, request, bg, parallelFor);
     return plan;
   }
 
@@ -414,13 +630,23 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   check.Jitter = false;
   check.EarlyTerminationError = 1.0e-3 * stepBudget;
   constexpr int finestLevel = 10; // 1/1024 voxel
-  constexpr double richardson = 4.0 / 3.0;
+  const double richardson = 1.0 / (1.0 - std::pow(0.5, RuleOrder(s)));
   Image coarse, fine;
-  check.SampleDistance = voxel;
+  // The ladder starts at one voxel or, below that, at the step that resolves the narrowest
+  // extinction peak (a-priori, see NarrowestPeakLength).
+  const double peakLength = NarrowestPeakLength(*scene.TransferFunction, *scene.Volume);
+  int firstLevel = 0;
+  double h = voxel;
+  while (h > peakLength && firstLevel < finestLevel)
+  {
+    h *= 0.5;
+    ++firstLevel;
+  }
+  check.SampleDistance = h;
   Render(grid.View, check, coarse, parallelFor);
   plan.CheckRenders = 1;
-  double h = voxel, estimate = std::numeric_limits<double>::infinity();
-  for (int level = 0; level < finestLevel; ++level)
+  double estimate = std::numeric_limits<double>::infinity();
+  for (int level = firstLevel; level < finestLevel; ++level)
   {
     check.SampleDistance = 0.5 * h;
     Render(grid.View, check, fine, parallelFor);
@@ -436,7 +662,9 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
   s.SampleDistance = h;
   plan.StepErrorEstimate = estimate;
   plan.Effects.push_back({ "sampling step", true,
-    Str(h / voxel) + " voxel (" + Str(h) + " world units), estimated error " + Str(estimate) +
+    Str(h / voxel) + " voxel (" + Str(h) + " world units" +
+      (firstLevel > 0 ? "; the narrowest extinction peak is " + Str(peakLength / voxel) + " voxel long" : "") +
+      "), estimated error " + Str(estimate) +
       (estimate <= stepBudget ? "" : ": above its budget " + Str(stepBudget) + " at the finest step tried"),
     0.0 });
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
@@ -452,45 +680,100 @@ bool MayHaveStopped(const Image& image, std::size_t p, double cutoff)
   return image.Transmittance[p] <= cutoff * (1.0 + 1.0e-6);
 }
 
-double CutoffOf(const EffectPlan& plan, const Scene& scene)
+/// How the termination error granted splits between the view rays (spent only where a
+/// pixel's transmittance reached ViewCutoff) and the shadow rays (spent anywhere).
+struct TerminationShares
 {
-  return TerminationTransmittance(plan.Settings.EarlyTerminationError,
-    scene.TransferFunction->MaxSourceRadiance(), plan.Settings.BackgroundRadianceBound);
+  double View = 0, Shadow = 0, ViewCutoff = 0;
+};
+
+TerminationShares SharesOf(const EffectPlan& plan, const Scene& scene)
+{
+  TerminationShares t;
+  const RenderSettings& s = plan.Settings;
+  const double granted = s.EarlyTerminationError;
+  // The renderers' cutoff is share / max(S + B, 1) with S >= 0 the largest source the
+  // model can have (a bound that depends on the model), so share / max(B, 1) bounds it from
+  // above whatever S is: a ray that stopped has a transmittance below that.
+  if (!IsScattering(s.Model))
+  {
+    t.View = granted;
+    t.ViewCutoff = TerminationTransmittance(granted, 0.0, s.BackgroundRadianceBound);
+    return t;
+  }
+  // Single scattering: with shadows the view and the shadow rays get half each.
+  const bool shadows = s.Model == OpticalModel::SingleScatteringShadows;
+  t.View = shadows ? 0.5 * granted : granted;
+  t.ViewCutoff = TerminationTransmittance(t.View, 0.0, s.BackgroundRadianceBound);
+  if (shadows)
+  {
+    // A shadow ray stops only once its transmittance is below the cutoff; no ray through
+    // the box gets below e^-tau on its longest chord.
+    double chord = 0, voxel = 0;
+    BoxLengths(*scene.Volume, chord, voxel);
+    const double tauMax = ReachOf(*scene.TransferFunction, *scene.Volume).MaxExtinction * chord;
+    t.Shadow = std::exp(-tauMax) > t.ViewCutoff ? 0.0 : 0.5 * granted;
+  }
+  return t;
 }
 } // namespace
 
 void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
 {
   if (!(plan.StepErrorEstimate >= 0) || plan.TerminationBound == 0 || !scene.TransferFunction ||
-    IsScattering(plan.Settings.Model))
+    !scene.Volume || plan.Settings.Model == OpticalModel::MultipleScattering)
   {
-    return; // (the scattering models' cutoff has another source bound: kept as granted)
+    return;
   }
-  const double cutoff = CutoffOf(plan, scene);
-  for (std::size_t p = 0; p < image.Transmittance.size(); ++p)
+  const TerminationShares t = SharesOf(plan, scene);
+  bool stopped = false;
+  for (std::size_t p = 0; p < image.Transmittance.size() && !stopped; ++p)
   {
-    if (MayHaveStopped(image, p, cutoff))
-    {
-      return;
-    }
+    stopped = MayHaveStopped(image, p, t.ViewCutoff);
   }
-  plan.TerminationBound = 0.0;
-  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.StepErrorEstimate;
+  plan.TerminationBound = std::min(plan.TerminationBound, (stopped ? t.View : 0.0) + t.Shadow);
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
+}
+
+void SettleNoise(EffectPlan& plan, const RadianceAccumulator& samples)
+{
+  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseZ > 0))
+  {
+    return;
+  }
+  const double pixels = static_cast<double>(samples.Width()) * samples.Height();
+  // The z planned was for the frame's pixel count; an accumulator of another size is
+  // judged by its own.
+  const double z = pixels > 0 ? plan.NoiseZ : 0.0;
+  plan.NoiseBound =
+    z * LargestDisplayedStdError(samples, std::max(plan.Settings.BackgroundRadianceBound, 0.0));
+  plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
+}
+
+double NoiseQuantile(double confidence, double comparisons)
+{
+  const double tail = std::max(1.0 - confidence, 1.0e-300) / std::max(comparisons, 1.0);
+  double lo = 0, hi = 40; // erfc(40 / sqrt 2) underflows: far beyond any tail asked for
+  for (int i = 0; i < 100; ++i)
+  {
+    const double mid = 0.5 * (lo + hi);
+    (std::erfc(mid / std::sqrt(2.0)) > tail ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 std::vector<float> PixelErrorEstimate(
   const Scene& scene, const EffectPlan& plan, const Image& image, const ParallelFor& parallelFor)
 {
   const std::size_t n = image.Transmittance.size();
-  if (!(plan.StepErrorEstimate >= 0))
+  if (!(plan.StepErrorEstimate >= 0) || plan.Settings.Model == OpticalModel::MultipleScattering)
   {
     return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());
   }
-  const double cutoff = CutoffOf(plan, scene);
-  const bool scattering = IsScattering(plan.Settings.Model); // its cutoff: another source bound
+  const TerminationShares t = SharesOf(plan, scene);
   auto exact = [&](std::size_t p) {
-    return plan.SkippedEffectsBound +
-      (scattering || MayHaveStopped(image, p, cutoff) ? plan.TerminationBound : 0.0);
+    const double termination = (MayHaveStopped(image, p, t.ViewCutoff) ? t.View : 0.0) + t.Shadow;
+    return plan.SkippedEffectsBound + std::min(plan.TerminationBound, termination);
   };
   std::vector<float> out(n);
   if (plan.CheckRayCount == 0)
@@ -501,6 +784,7 @@ std::vector<float> PixelErrorEstimate(
     }
     return out;
   }
+  const int order = RuleOrder(plan.Settings);
   RenderSettings doubled = plan.Settings;
   doubled.SampleDistance *= 2.0;
   Image coarse;
@@ -528,7 +812,7 @@ std::vector<float> PixelErrorEstimate(
         }
       }
       const std::size_t p = static_cast<std::size_t>(y) * w + x;
-      out[p] = static_cast<float>(exact(p) + StepSafety * c / 3.0);
+      out[p] = static_cast<float>(exact(p) + StepSafety * c / (std::pow(2.0, order) - 1.0));
     }
   }
   return out;
