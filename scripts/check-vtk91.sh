@@ -1,33 +1,43 @@
 #!/usr/bin/env bash
 # Builds the module, its tests and its examples against Debian 12's own VTK 9.1
 # (libvtk9-dev, plugin off) and runs the test suite; with --benchmark it also runs
-# volumeoptics-benchmark there, so both mappers come from Debian's release VTK build.
+# volumeoptics-benchmark there, so both mappers come from Debian's release VTK build; with
+# --accuracy-study it builds only volumeoptics-accuracy-study and runs it there instead
+# (docs/accuracy.md, "VTK 9.1"), its output copied back.
 #
 # libvtk9-dev cannot be installed beside paraview-dev, so this happens in a Debian 12
 # chroot made with debootstrap from this machine's own apt sources (root needed; about
 # 2 GB and 5 minutes the first time, kept for the next run). The committed tree (HEAD)
 # is what gets built. Not part of .ci/run.
 #
-#   scripts/check-vtk91.sh [--benchmark] [--no-tests] [-- benchmark options]
+#   scripts/check-vtk91.sh [--benchmark | --accuracy-study] [--no-tests] [-- program options]
 #     chroot in $VOLUMEOPTICS_VTK91_ROOT (default /var/tmp/volumeoptics-vtk91); the CT
 #     head from $VOLUMEOPTICS_DATA_DIR (default <repo>/data); options after -- go to
-#     volumeoptics-benchmark (default --frames 21); --no-tests skips the test suite.
+#     volumeoptics-benchmark (default --frames 21) or to volumeoptics-accuracy-study
+#     (default --parts ea,auto; its --out is the chroot's /src/output/accuracy, copied to
+#     $VOLUMEOPTICS_VTK91_STUDY_OUT, default <repo>/output/accuracy-vtk91); --no-tests
+#     skips the test suite.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 root="${VOLUMEOPTICS_VTK91_ROOT:-/var/tmp/volumeoptics-vtk91}"
 data="${VOLUMEOPTICS_DATA_DIR:-$repo/data}"
 benchmark=0
+study=0
 tests=1
 while [ $# -gt 0 ]; do
   case $1 in
     --benchmark) benchmark=1 ;;
+    --accuracy-study) study=1 ;;
     --no-tests) tests=0 ;;
     --) shift; break ;;
     *) echo "check-vtk91: unknown option $1" >&2; exit 2 ;;
   esac
   shift
 done
+[ $((benchmark + study)) -le 1 ] || { echo "check-vtk91: --benchmark or --accuracy-study, not both" >&2; exit 2; }
 benchmark_args="${*:---frames 21}"
+study_args="${*:---parts ea,auto}"
+study_out="${VOLUMEOPTICS_VTK91_STUDY_OUT:-$repo/output/accuracy-vtk91}"
 [ "$(id -u)" -eq 0 ] || { echo "check-vtk91: needs root (debootstrap, chroot)" >&2; exit 1; }
 
 packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
@@ -73,12 +83,21 @@ if [ -d "$data" ]; then
 fi
 echo "check-vtk91: building $(git -C "$repo" rev-parse --short HEAD) of $repo"
 
+build_targets=""
+[ "$study" -eq 0 ] || build_targets="--target volumeoptics-accuracy-study"
 in_root "cmake -S /src -B /src/build -DCMAKE_BUILD_TYPE=Release -DVOLUMEOPTICS_BUILD_PLUGIN=OFF \
-  -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build /src/build -j\$(nproc)"
-if [ "$tests" -eq 1 ]; then
+  -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build /src/build -j\$(nproc) $build_targets"
+if [ "$tests" -eq 1 ] && [ "$study" -eq 0 ]; then
   in_root "cd /src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
 fi
 if [ "$benchmark" -eq 1 ]; then
   in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-benchmark \
     $benchmark_args --data /src/data"
+fi
+if [ "$study" -eq 1 ]; then
+  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-accuracy-study \
+    $study_args --data /src/data --out /src/output/accuracy"
+  mkdir -p "$study_out"
+  cp -r "$root/src/output/accuracy/." "$study_out/"
+  echo "check-vtk91: the study's output is in $study_out"
 fi

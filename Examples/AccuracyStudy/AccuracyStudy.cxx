@@ -18,6 +18,7 @@
 // Run under xvfb-run -a -s "-screen 0 1024x768x24 -noreset" without a display.
 #include "CTHeadScene.h"
 #include "StudyPlot.h"
+#include "ScatteringStudy.h"
 #include "StudyScenes.h"
 
 #include "vtkCamera.h"
@@ -25,11 +26,13 @@
 #include "vtkGPUVolumeRayCastMapper.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
+#include "vtkOpticalModelEffectPlan.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkSMPTools.h"
+#include "vtkVersionMacros.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 
@@ -61,6 +64,11 @@ void Usage()
        "                      $VOLUMEOPTICS_DATA_DIR or <repo>/data; scripts/fetch-data.sh)\n"
        "  --out DIR           output directory (default <repo>/output/accuracy)\n"
        "  --scenes LIST       comma separated from analytic,ct,mri (default all three)\n"
+       "  --parts LIST        comma separated from ea (the emission + absorption sweep), auto\n"
+       "                      (AUTO at several target errors, VTK's mappers at their defaults)\n"
+       "                      and scattering (CT head and storm cloud; ScatteringStudy.cxx);\n"
+       "                      default all three\n"
+       "  --scattering-repeats N  timed frames per scattering configuration (default 3)\n"
        "  --size N            image size in pixels (default 256, --short 128)\n"
        "  --repeats N         timed rounds, >= 3 (default 5); one untimed round first\n"
        "  --reference-fraction F  reference step = smallest spacing / F (default 32, --short 16)\n"
@@ -100,8 +108,26 @@ enum class Kind
   RayCaster,  // vtkOpticalModelRayCaster, float output
   OursWindow, // vtkOpticalModelVolumeMapper in the window, 8-bit read-back
   FixedPoint, // vtkFixedPointVolumeRayCastMapper, 8-bit read-back
-  Gpu         // vtkGPUVolumeRayCastMapper (llvmpipe), 8-bit read-back
+  Gpu,        // vtkGPUVolumeRayCastMapper (llvmpipe), 8-bit read-back
+  Auto,       // vtkOpticalModelRayCaster, OpticalModel AUTO at a target error, float output
+  AutoWindow, // vtkOpticalModelVolumeMapper, AUTO at a target error, 8-bit read-back
+  FixedPointDefault, // vtkFixedPointVolumeRayCastMapper as constructed (its defaults)
+  GpuDefault         // vtkGPUVolumeRayCastMapper as constructed (its defaults)
 };
+
+bool IsVtk(Kind k)
+{
+  return k == Kind::FixedPoint || k == Kind::Gpu || k == Kind::FixedPointDefault || k == Kind::GpuDefault;
+}
+bool IsAuto(Kind k)
+{
+  return k == Kind::Auto || k == Kind::AutoWindow;
+}
+/// "fixed-point" or "GPU" (VTK's mappers only).
+const char* VtkShortName(Kind k)
+{
+  return k == Kind::FixedPoint || k == Kind::FixedPointDefault ? "fixed-point" : "GPU";
+}
 
 const char* KindName(Kind k)
 {
@@ -115,6 +141,14 @@ const char* KindName(Kind k)
       return "vtkFixedPointVolumeRayCastMapper";
     case Kind::Gpu:
       return "vtkGPUVolumeRayCastMapper";
+    case Kind::Auto:
+      return "vtkOpticalModelRayCaster (AUTO)";
+    case Kind::AutoWindow:
+      return "vtkOpticalModelVolumeMapper (AUTO)";
+    case Kind::FixedPointDefault:
+      return "vtkFixedPointVolumeRayCastMapper (defaults)";
+    case Kind::GpuDefault:
+      return "vtkGPUVolumeRayCastMapper (defaults)";
   }
   return "?";
 }
@@ -122,7 +156,11 @@ const char* KindName(Kind k)
 /// The family a configuration's Pareto front is computed in.
 const char* FamilyName(Kind k)
 {
-  return k == Kind::RayCaster ? "ours-float" : k == Kind::OursWindow ? "ours-window" : "vtk";
+  return k == Kind::RayCaster ? "ours-float"
+    : k == Kind::OursWindow   ? "ours-window"
+    : k == Kind::Auto         ? "ours-auto"
+    : k == Kind::AutoWindow   ? "ours-auto-window"
+                              : "vtk";
 }
 
 const char* TraversalName(int t)
@@ -146,21 +184,31 @@ struct Config
   bool Jitter = false;
   double StepVoxels = 1; ///< sample distance in units of the smallest spacing; 0 for the walks
   double Error = 1e-3;   ///< EarlyTerminationError (ours)
+  double Target = 0;     ///< AUTO's TargetError (the Auto kinds only)
 
-  bool Ours() const { return this->K == Kind::RayCaster || this->K == Kind::OursWindow; }
+  bool Ours() const { return !IsVtk(this->K); }
   bool operator==(const Config& o) const
   {
     return this->K == o.K && this->Traversal == o.Traversal && this->Quadrature == o.Quadrature &&
       this->Linear == o.Linear && this->Jitter == o.Jitter && this->StepVoxels == o.StepVoxels &&
-      this->Error == o.Error;
+      this->Error == o.Error && this->Target == o.Target;
   }
   std::string Label() const
   {
     std::ostringstream s;
+    if (this->K == Kind::FixedPointDefault || this->K == Kind::GpuDefault)
+    {
+      s << VtkShortName(this->K) << ", defaults";
+      return s.str();
+    }
     if (!this->Ours())
     {
-      s << (this->K == Kind::FixedPoint ? "fixed-point" : "GPU") << ", step "
-        << StepName(this->StepVoxels);
+      s << VtkShortName(this->K) << ", step " << StepName(this->StepVoxels);
+      return s.str();
+    }
+    if (IsAuto(this->K))
+    {
+      s << "AUTO, target " << Fmt("%g", this->Target);
       return s.str();
     }
     s << TraversalName(this->Traversal) << ", " << (this->Linear ? "linear" : "nearest") << ", "
@@ -189,6 +237,9 @@ struct Result
   int Threads = 0;
   voex::ImageError Err;
   bool Pareto = false;
+  /// AUTO's plan (the Auto kinds): what it chose and the error it expected.
+  std::string Plan;
+  double PlanEstimate = -1;
 
   double NsPerSample() const
   {
@@ -321,13 +372,51 @@ voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step
 /// midpoint (it then integrates the nearest-neighbour field exactly); the analytic rule,
 /// which costs 100x the others (it splits at every TF-table entry), only with the cell walk
 /// (none in the short run).
-std::vector<Config> RayCasterSweep(bool shortRun)
+/// AUTO's target errors (largest absolute error per displayed channel).
+std::vector<double> AutoTargets(bool shortRun)
 {
+  return shortRun ? std::vector<double>{ 1e-2, 1e-3 }
+                  : std::vector<double>{ 1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4 };
+}
+
+void AddAuto(std::vector<Config>& configs, Kind k, bool shortRun)
+{
+  for (double t : AutoTargets(shortRun))
+  {
+    Config c;
+    c.K = k;
+    c.Target = t;
+    c.StepVoxels = 0;
+    c.Error = 0;
+    configs.push_back(c);
+  }
+}
+
+/// The parts of the study a run does: the emission + absorption sweep ("ea"), AUTO at
+/// several target errors beside VTK's mappers at their defaults ("auto"), and the
+/// scattering models ("scattering", ScatteringStudy.cxx).
+struct Parts
+{
+  bool Sweep = true;
+  bool Auto = true;
+  bool Scattering = true;
+};
+
+std::vector<Config> RayCasterSweep(bool shortRun, const Parts& parts)
+{
+  std::vector<Config> configs;
+  if (parts.Auto)
+  {
+    AddAuto(configs, Kind::Auto, shortRun);
+  }
+  if (!parts.Sweep)
+  {
+    return configs;
+  }
   const std::vector<double> steps =
     shortRun ? std::vector<double>{ 2, 1, 0.5 } : std::vector<double>{ 4, 2, 1, 0.5, 0.25 };
   const std::vector<double> errors =
     shortRun ? std::vector<double>{ 1e-3 } : std::vector<double>{ 1e-3, 0, 1e-2 };
-  std::vector<Config> configs;
   auto eq = [&](bool linear, int q, double step, double e, bool jitter) {
     Config c;
     c.Traversal = vtkOM::EQUIDISTANT;
@@ -375,13 +464,29 @@ std::vector<Config> RayCasterSweep(bool shortRun)
   return configs;
 }
 
-std::vector<Config> WindowSweep(bool shortRun)
+std::vector<Config> WindowSweep(bool shortRun, const Parts& parts)
 {
   const std::vector<double> steps =
     shortRun ? std::vector<double>{ 2, 1, 0.5 } : std::vector<double>{ 4, 2, 1, 0.5, 0.25 };
   const std::vector<double> errors =
     shortRun ? std::vector<double>{ 1e-3 } : std::vector<double>{ 1e-3, 1e-2 };
   std::vector<Config> configs;
+  if (parts.Auto)
+  {
+    AddAuto(configs, Kind::AutoWindow, shortRun);
+    for (Kind k : { Kind::FixedPointDefault, Kind::GpuDefault })
+    {
+      Config c;
+      c.K = k;
+      c.StepVoxels = 0;
+      c.Error = 0;
+      configs.push_back(c);
+    }
+  }
+  if (!parts.Sweep)
+  {
+    return configs;
+  }
   for (double e : errors)
   {
     for (double s : steps)
@@ -414,8 +519,24 @@ bool WriteFloatPng(const voex::FloatImage& image, const std::string& path)
 }
 
 /// The part of the study for one scene.
-bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int size, int repeats,
-  double fraction, int threads, bool window, const std::string& outDir)
+/// AUTO's decision for a frame, in a few words, from the plan the renderer reports.
+std::string PlanText(vtkOpticalModelEffectPlan* plan, double voxel)
+{
+  if (!plan || !plan->GetValid())
+  {
+    return "not planned";
+  }
+  const int m = plan->GetOpticalModel();
+  const char* model = m == vtkOM::EMISSION_ONLY ? "emission only"
+    : m == vtkOM::ABSORPTION_ONLY              ? "absorption only"
+    : m == vtkOM::EMISSION_ABSORPTION          ? "emission + absorption"
+                                               : "scattering";
+  return std::string(model) + ", step " + Fmt("%.3g", plan->GetSampleDistance() / voxel) + " voxel, E " +
+    Fmt("%.2g", plan->GetEarlyTerminationError());
+}
+
+bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const Parts& parts,
+  int size, int repeats, double fraction, int threads, bool window, const std::string& outDir)
 {
   const int switchFrames = std::max(opt.GetInt("switch-frames", 0), 0);
   const int cores = voex::LogicalCpuCount();
@@ -486,7 +607,10 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     caster->SetOpticalModel(vtkOM::EMISSION_ABSORPTION);
     caster->SetNumberOfThreads(threads);
     caster->SetJitterSeed(1);
-    const std::vector<Config> configs = RayCasterSweep(shortRun);
+    // AUTO's error estimate costs a second render at half the samples; the study measures
+    // the realised error against the reference instead, so it is off (as in a window).
+    caster->SetComputeErrorEstimate(false);
+    const std::vector<Config> configs = RayCasterSweep(shortRun, parts);
     std::vector<Result> sweep(configs.size());
     FrameTimer timer;
     timer.MinCores = minCasterCores;
@@ -498,7 +622,10 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         Result& r = sweep[i];
         r.C = c;
         r.Threads = ourThreads;
-        r.SampleDistance = c.StepVoxels > 0 ? c.StepVoxels * scene.Voxel : 0;
+        if (c.K != Kind::Auto) // AUTO's comes from its plan
+        {
+          r.SampleDistance = c.StepVoxels > 0 ? c.StepVoxels * scene.Voxel : 0;
+        }
         scene.Property->SetInterpolationType(c.Linear ? VTK_LINEAR_INTERPOLATION : VTK_NEAREST_INTERPOLATION);
         caster->SetTraversal(c.Traversal);
         caster->SetQuadrature(c.Quadrature);
@@ -506,6 +633,8 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         // The walks ignore the sample distance; keep a valid one.
         caster->SetSampleDistance(c.StepVoxels > 0 ? r.SampleDistance : scene.Voxel);
         caster->SetEarlyTerminationError(c.Error);
+        caster->SetOpticalModel(c.K == Kind::Auto ? vtkOM::AUTO : vtkOM::EMISSION_ABSORPTION);
+        caster->SetTargetError(c.K == Kind::Auto ? c.Target : 1e-3);
         // The analytic rule costs seconds a frame: it gets no untimed round of its own (the
         // other configurations of round 0 have warmed the same caster, volume and table up);
         // its error is measured on its first timed frame.
@@ -527,6 +656,13 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         {
           r.Err = voex::CompareFloat(voex::FromRayCasterOutput(caster->GetOutput()), reference);
           r.Samples = static_cast<long long>(caster->GetLastNumberOfSamples());
+          if (c.K == Kind::Auto)
+          {
+            vtkOpticalModelEffectPlan* plan = caster->GetLastPlan();
+            r.Plan = PlanText(plan, scene.Voxel);
+            r.PlanEstimate = plan && plan->GetValid() ? plan->GetEstimatedTotalError() : -1;
+            r.SampleDistance = plan && plan->GetValid() ? plan->GetSampleDistance() : 0;
+          }
         }
         if (round > 0)
         {
@@ -583,10 +719,17 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     gpu->SetLockSampleDistanceToInputSpacing(0);
     gpu->SetUseJittering(0);
     gpu->SetImageSampleDistance(1.0f);
+    // VTK's mappers as an application gets them: nothing set but the input and the blend
+    // mode (composite is their default too).
+    vtkNew<vtkFixedPointVolumeRayCastMapper> fpDefault;
+    fpDefault->SetInputData(scene.Volume);
+    vtkNew<vtkGPUVolumeRayCastMapper> gpuDefault;
+    gpuDefault->SetInputData(scene.Volume);
 
-    vtkVolumeMapper* mappers[3] = { om, fp, gpu };
-    vtkSmartPointer<vtkVolume> actors[3];
-    for (int m = 0; m < 3; ++m)
+    constexpr int mapperCount = 5;
+    vtkVolumeMapper* mappers[mapperCount] = { om, fp, gpu, fpDefault, gpuDefault };
+    vtkSmartPointer<vtkVolume> actors[mapperCount];
+    for (int m = 0; m < mapperCount; ++m)
     {
       actors[m] = vtkSmartPointer<vtkVolume>::New();
       actors[m]->SetMapper(mappers[m]);
@@ -605,15 +748,25 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
     const char* lp = std::getenv("LP_NUM_THREADS");
     const int gpuThreads = lp && *lp ? std::atoi(lp) : voex::LogicalCpuCount();
     auto apply = [&](const Config& c, double distance) {
-      const int m = c.K == Kind::OursWindow ? 0 : c.K == Kind::FixedPoint ? 1 : 2;
-      for (int j = 0; j < 3; ++j)
+      const int m = c.Ours()           ? 0
+        : c.K == Kind::FixedPoint      ? 1
+        : c.K == Kind::Gpu             ? 2
+        : c.K == Kind::FixedPointDefault ? 3
+                                       : 4;
+      for (int j = 0; j < mapperCount; ++j)
       {
         actors[j]->SetVisibility(j == m);
       }
       if (m == 0)
       {
+        om->SetOpticalModel(c.K == Kind::AutoWindow ? vtkOM::AUTO : vtkOM::EMISSION_ABSORPTION);
+        om->SetTargetError(c.K == Kind::AutoWindow ? c.Target : 1e-3);
         om->SetSampleDistance(distance);
         om->SetEarlyTerminationError(c.Error);
+      }
+      else if (m >= 3)
+      {
+        // Defaults: nothing to set.
       }
       else if (m == 1)
       {
@@ -626,7 +779,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
       }
       return m;
     };
-    const std::vector<Config> configs = WindowSweep(shortRun);
+    const std::vector<Config> configs = WindowSweep(shortRun, parts);
     std::vector<Result> sweep(configs.size());
     FrameTimer timer;
     timer.MinCores = minWindowCores;
@@ -637,9 +790,17 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
         const Config& c = configs[i];
         Result& r = sweep[i];
         r.C = c;
-        r.SampleDistance = c.StepVoxels * scene.Voxel;
-        const int m = apply(c, r.SampleDistance);
-        r.Threads = m == 0 ? ourThreads : m == 1 ? fp->GetNumberOfThreads() : gpuThreads;
+        const int m = apply(c, c.StepVoxels * scene.Voxel);
+        r.Threads = m == 0 ? ourThreads : m == 1 || m == 3 ? fp->GetNumberOfThreads() : gpuThreads;
+        if (m == 3 || m == 4)
+        {
+          r.SampleDistance = mappers[m] == fpDefault.Get() ? fpDefault->GetSampleDistance()
+                                                           : gpuDefault->GetSampleDistance();
+        }
+        else if (c.K != Kind::AutoWindow) // AUTO's comes from its plan
+        {
+          r.SampleDistance = c.StepVoxels * scene.Voxel;
+        }
         // Untimed frames after switching mapper or setting (first-use costs, if any).
         for (int f = 0; f < switchFrames; ++f)
         {
@@ -655,6 +816,13 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, int si
           if (m == 0)
           {
             r.Samples = static_cast<long long>(om->GetLastNumberOfSamples());
+          }
+          if (c.K == Kind::AutoWindow)
+          {
+            vtkOpticalModelEffectPlan* plan = om->GetLastPlan();
+            r.Plan = PlanText(plan, scene.Voxel);
+            r.PlanEstimate = plan && plan->GetValid() ? plan->GetEstimatedTotalError() : -1;
+            r.SampleDistance = plan && plan->GetValid() ? plan->GetSampleDistance() : 0;
           }
           if (c.StepVoxels == 1 && (m != 0 || c.Error == 1e-3))
           {
@@ -747,6 +915,34 @@ void Plot(const SceneOutcome& o, const std::string& outDir, bool maxAbs, int rep
     [&](const Result& r) { return r.C.K == Kind::FixedPoint; }, 214, 39, 40, 3, 10);
   add("vtkGPUVolumeRayCastMapper, llvmpipe (8-bit)",
     [&](const Result& r) { return r.C.K == Kind::Gpu; }, 255, 127, 14, 5, 11);
+  add("vtkFixedPointVolumeRayCastMapper at its defaults (8-bit)",
+    [&](const Result& r) { return r.C.K == Kind::FixedPointDefault; }, 214, 39, 40, 1, 18);
+  add("vtkGPUVolumeRayCastMapper at its defaults, llvmpipe (8-bit)",
+    [&](const Result& r) { return r.C.K == Kind::GpuDefault; }, 255, 127, 14, 1, 18);
+  // AUTO at several target errors: a curve in the order of the targets.
+  for (Kind k : { Kind::Auto, Kind::AutoWindow })
+  {
+    PlotSeries s;
+    s.Label = k == Kind::Auto ? "AUTO, float: target 1e-1 .. 1e-4 (line)" : "AUTO in window (8-bit): target 1e-1 .. 1e-4 (line)";
+    s.Rgb[0] = k == Kind::Auto ? 0 : 110;
+    s.Rgb[1] = k == Kind::Auto ? 0 : 110;
+    s.Rgb[2] = k == Kind::Auto ? 0 : 110;
+    s.Marker = k == Kind::Auto ? 5 : 4;
+    s.MarkerSize = 10;
+    s.Line = true;
+    for (const Result& res : o.Results)
+    {
+      if (res.C.K == k)
+      {
+        s.X.push_back(res.MedianMs);
+        s.Y.push_back(metric(res));
+      }
+    }
+    if (!s.X.empty())
+    {
+      series.push_back(s);
+    }
+  }
 
   auto front = [&](const std::string& label, std::function<bool(const Result&)> pick,
                  unsigned char r, unsigned char g, unsigned char b, bool dashed) {
@@ -828,7 +1024,7 @@ void WriteCsv(const std::vector<SceneOutcome>& outcomes, const std::string& path
   std::ofstream out(path);
   out << "scene,renderer,family,traversal,quadrature,interpolation,jitter,step_voxels,"
          "sample_distance,early_termination_error,threads,median_ms,min_ms,max_ms,repeats,samples,"
-         "ns_per_sample,rmse,max_abs,fraction_above_2_255,pareto_in_family,cores_busy,label\n";
+         "ns_per_sample,rmse,max_abs,fraction_above_2_255,pareto_in_family,cores_busy,label,target_error,plan\n";
   for (const SceneOutcome& o : outcomes)
   {
     for (const Result& r : o.Results)
@@ -848,7 +1044,8 @@ void WriteCsv(const std::vector<SceneOutcome>& outcomes, const std::string& path
           << Fmt("%.6e", r.Err.Rmse) << "," << Fmt("%.6e", r.Err.MaxAbs) << ","
           << Fmt("%.6f", r.Err.FractionAbove2) << "," << (r.Pareto ? 1 : 0) << ","
           << Fmt("%.2f", voex::Median(r.Cores)) << ",\""
-          << r.C.Label() << "\"\n";
+          << r.C.Label() << "\"," << (IsAuto(r.C.K) ? Fmt("%g", r.C.Target) : "") << ",\"" << r.Plan
+          << "\"\n";
     }
   }
   if (!out)
@@ -1049,8 +1246,8 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
   }
   auto oursFloat = [](const Result& r) { return r.C.K == Kind::RayCaster; };
   auto oursWin = [](const Result& r) { return r.C.K == Kind::OursWindow; };
-  auto fixedPoint = [](const Result& r) { return r.C.K == Kind::FixedPoint; };
-  auto gpuPick = [](const Result& r) { return r.C.K == Kind::Gpu; };
+  auto fixedPoint = [](const Result& r) { return r.C.K == Kind::FixedPoint || r.C.K == Kind::FixedPointDefault; };
+  auto gpuPick = [](const Result& r) { return r.C.K == Kind::Gpu || r.C.K == Kind::GpuDefault; };
   auto vtkPick = [](const Result& r) { return !r.C.Ours(); };
   for (const SceneOutcome& o : outcomes)
   {
@@ -1095,8 +1292,8 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
         const Result* fFast = FastestBelow(rs, v.Err.Rmse, oursFloat);
         const bool lower = wBest && wBest->Err.Rmse < v.Err.Rmse;
         const bool faster = wFast && wFast->MedianMs < v.MedianMs;
-        md << "| " << (v.C.K == Kind::FixedPoint ? "fixed-point" : "GPU") << ", "
-           << StepName(v.C.StepVoxels) << " | " << Fmt("%.1f", v.MedianMs) << " | " << Sci(v.Err.Rmse)
+        md << "| " << VtkShortName(v.C.K) << ", "
+           << (v.C.StepVoxels > 0 ? StepName(v.C.StepVoxels) : std::string("defaults")) << " | " << Fmt("%.1f", v.MedianMs) << " | " << Sci(v.Err.Rmse)
            << " | " << Cell(wBest, false) << " | " << Cell(wFast, true) << " | "
            << (wFast ? Fmt("%.2fx", v.MedianMs / wFast->MedianMs) : "-") << " | "
            << Cell(fBest, false) << " | " << Cell(fFast, true) << " | "
@@ -1105,6 +1302,56 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
                  : std::string("NO") + (lower ? "" : ": not lower error at equal time") +
                    (faster ? "" : (lower ? ": " : "; ") + std::string("not faster at equal error")))
            << " |\n";
+      }
+    }
+
+    // AUTO at several target errors, beside VTK's mappers at their defaults.
+    bool haveAuto = false;
+    for (const Result& r : rs)
+    {
+      haveAuto = haveAuto || IsAuto(r.C.K);
+    }
+    if (haveAuto)
+    {
+      md << "\n### AUTO at several target errors\n\n"
+         << "TargetError bounds the largest absolute error of a displayed channel; the realised "
+            "errors are against this scene's reference (the converged emission + absorption "
+            "image, AUTO's default full model). Float: vtkOpticalModelRayCaster (its "
+            "ErrorEstimate output off); window: vtkOpticalModelVolumeMapper, 8-bit read-back.\n\n"
+         << "| target | plan (float) | plan's estimate | float ms | float RMSE | float max abs | "
+            "max abs / target | window ms | window RMSE | window max abs |\n"
+         << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+      for (const Result& a : rs)
+      {
+        if (a.C.K != Kind::Auto)
+        {
+          continue;
+        }
+        Config wc = a.C;
+        wc.K = Kind::AutoWindow;
+        const Result* w = Find(rs, wc);
+        md << "| " << Fmt("%g", a.C.Target) << " | " << a.Plan << " | "
+           << (a.PlanEstimate >= 0 ? Sci(a.PlanEstimate) : "-") << " | " << Fmt("%.1f", a.MedianMs) << " | "
+           << Sci(a.Err.Rmse) << " | " << Sci(a.Err.MaxAbs) << " | " << Fmt("%.2f", a.Err.MaxAbs / a.C.Target)
+           << " | " << (w ? Fmt("%.1f", w->MedianMs) : "-") << " | " << (w ? Sci(w->Err.Rmse) : "-") << " | "
+           << (w ? Sci(w->Err.MaxAbs) : "-") << " |\n";
+      }
+      auto autoWin = [](const Result& r) { return r.C.K == Kind::AutoWindow; };
+      md << "\n| VTK mapper at its defaults | sample distance (world) | ms | RMSE | max abs | AUTO in "
+            "window: best RMSE within that time | AUTO in window: fastest at <= that RMSE | speed-up |\n"
+         << "|---|---:|---:|---:|---:|---|---|---:|\n";
+      for (const Result& v : rs)
+      {
+        if (v.C.K != Kind::FixedPointDefault && v.C.K != Kind::GpuDefault)
+        {
+          continue;
+        }
+        const Result* best = BestWithin(rs, v.MedianMs, autoWin);
+        const Result* fast = FastestBelow(rs, v.Err.Rmse, autoWin);
+        md << "| " << KindName(v.C.K) << " | " << Fmt("%.4g", v.SampleDistance) << " | "
+           << Fmt("%.1f", v.MedianMs) << " | " << Sci(v.Err.Rmse) << " | " << Sci(v.Err.MaxAbs) << " | "
+           << Cell(best, false) << " | " << Cell(fast, true) << " | "
+           << (fast ? Fmt("%.2fx", v.MedianMs / fast->MedianMs) : "-") << " |\n";
       }
     }
 
@@ -1230,7 +1477,7 @@ int main(int argc, char* argv[])
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "short", "data", "out", "scenes", "size", "repeats",
+  if (!opt.CheckKnown({ "short", "data", "out", "scenes", "parts", "scattering-repeats", "size", "repeats",
         "reference-fraction", "threads", "no-window", "switch-frames", "min-cores",
         "min-window-cores", "help" }) ||
     !opt.Positional().empty())
@@ -1247,7 +1494,16 @@ int main(int argc, char* argv[])
   const double fraction = opt.GetDouble("reference-fraction", shortRun ? 16 : 32);
   const int threads = std::max(opt.GetInt("threads", 0), 0);
   const std::vector<std::string> sceneNames = SplitList(opt.Get("scenes", "analytic,ct,mri"));
-  if (size < 16 || !(fraction >= 2) || sceneNames.empty())
+  Parts parts;
+  parts.Sweep = parts.Auto = parts.Scattering = false;
+  bool partsOk = true;
+  for (const std::string& p : SplitList(opt.Get("parts", "ea,auto,scattering")))
+  {
+    bool& flag = p == "ea" ? parts.Sweep : p == "auto" ? parts.Auto : parts.Scattering;
+    partsOk = partsOk && (p == "ea" || p == "auto" || p == "scattering");
+    flag = true;
+  }
+  if (size < 16 || !(fraction >= 2) || sceneNames.empty() || !partsOk)
   {
     Usage();
     return 2;
@@ -1279,7 +1535,8 @@ int main(int argc, char* argv[])
            << date << "; read docs/accuracy.md for the discussion.\n\n"
            << "- Machine: " << voex::CpuModel() << ", nproc " << voex::LogicalCpuCount() << "\n"
            << "- VTK " << voex::VtkVersion()
-           << " (ParaView 5.11's build; VTK's mappers and ours come from it)\n"
+           << " (" << (VTK_MAJOR_VERSION == 9 && VTK_MINOR_VERSION == 1 ? "Debian 12's release build, libvtk9-dev" : "ParaView 5.11's build")
+           << "; VTK's mappers and ours come from it)\n"
            << "- Threads: vtkOpticalModel* " << (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
            << " (vtkSMPTools " << vtkSMPTools::GetBackend()
            << "), vtkFixedPointVolumeRayCastMapper its default (vtkMultiThreader, one per core), "
@@ -1298,7 +1555,7 @@ int main(int argc, char* argv[])
 
   std::vector<SceneOutcome> outcomes;
   bool ok = true;
-  for (const std::string& name : sceneNames)
+  for (const std::string& name : parts.Sweep || parts.Auto ? sceneNames : std::vector<std::string>())
   {
     SceneOutcome o;
     SceneSetup& s = o.Scene;
@@ -1356,7 +1613,7 @@ int main(int argc, char* argv[])
     double spacing[3];
     s.Volume->GetSpacing(spacing);
     s.Voxel = std::min({ spacing[0], spacing[1], spacing[2] });
-    if (!RunScene(o, opt, shortRun, size, repeats, fraction, threads, window, outDir))
+    if (!RunScene(o, opt, shortRun, parts, size, repeats, fraction, threads, window, outDir))
     {
       ok = false;
       continue;
@@ -1369,6 +1626,19 @@ int main(int argc, char* argv[])
     WriteSummary(outcomes, outDir + "/summary.md", header.str(), false);
   }
   WriteSummary(outcomes, outDir + "/summary.md", header.str(), true);
+  if (parts.Scattering)
+  {
+    vostudy::scattering::Options so;
+    so.DataDir = dataDir;
+    so.OutDir = outDir;
+    so.Short = shortRun;
+    so.Repeats = std::max(opt.GetInt("scattering-repeats", 3), 1);
+    so.Threads = threads;
+    std::string md;
+    ok = vostudy::scattering::Run(so, md) && ok;
+    std::ofstream(outDir + "/summary.md", std::ios::app) << md;
+    std::cout << md;
+  }
   std::cout << "\nwrote " << outDir << "/accuracy.csv, summary.md and the PNGs\n";
   return ok ? 0 : 1;
 }

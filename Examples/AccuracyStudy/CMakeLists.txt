@@ -20,6 +20,7 @@ endif ()
 add_executable(volumeoptics-accuracy-study
   AccuracyStudy.cxx
   StudyPlot.cxx StudyPlot.h
+  ScatteringStudy.cxx ScatteringStudy.h
   StudyScenes.cxx StudyScenes.h)
 target_link_libraries(volumeoptics-accuracy-study PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics ${volumeoptics_accuracy_modules})
