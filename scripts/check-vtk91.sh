@@ -38,6 +38,10 @@ done
 benchmark_args="${*:---frames 21}"
 study_args="${*:---parts ea,auto}"
 study_out="${VOLUMEOPTICS_VTK91_STUDY_OUT:-$repo/output/accuracy-vtk91}"
+# The tree is built in the chroot's $src: the study has its own, so that it and a
+# benchmark run of another checkout do not remove each other's build.
+src=/src
+[ "$study" -eq 0 ] || src=/src-accuracy
 [ "$(id -u)" -eq 0 ] || { echo "check-vtk91: needs root (debootstrap, chroot)" >&2; exit 1; }
 
 packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
@@ -75,29 +79,43 @@ in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HO
 in_root "dpkg-query -W $packages > /dev/null 2>&1 || { apt-get update -q &&
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $packages; }"
 
-rm -rf "$root/src"
-mkdir -p "$root/src"
-git -C "$repo" archive HEAD | tar -x -C "$root/src"
+if [ "$study" -eq 1 ] && [ -d "$root$src/build" ]; then
+  # The study keeps its build: only the files that changed are copied (and get a new time),
+  # so only they are rebuilt (git archive gives every file the commit's time).
+  fresh="$root$src.new"
+  rm -rf "$fresh"
+  mkdir -p "$fresh"
+  git -C "$repo" archive HEAD | tar -x -C "$fresh"
+  (cd "$fresh" && find . -type f) | while read -r f; do
+    cmp -s "$fresh/$f" "$root$src/$f" || { mkdir -p "$(dirname "$root$src/$f")" && cp "$fresh/$f" "$root$src/$f"; }
+  done
+  rm -rf "$fresh"
+else
+  rm -rf "$root$src"
+  mkdir -p "$root$src"
+  git -C "$repo" archive HEAD | tar -x -C "$root$src"
+fi
 if [ -d "$data" ]; then
-  cp -rL "$data" "$root/src/data"
+  rm -rf "$root$src/data"
+  cp -rL "$data" "$root$src/data"
 fi
 echo "check-vtk91: building $(git -C "$repo" rev-parse --short HEAD) of $repo"
 
 build_targets=""
 [ "$study" -eq 0 ] || build_targets="--target volumeoptics-accuracy-study"
-in_root "cmake -S /src -B /src/build -DCMAKE_BUILD_TYPE=Release -DVOLUMEOPTICS_BUILD_PLUGIN=OFF \
-  -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build /src/build -j\$(nproc) $build_targets"
+in_root "cmake -S $src -B $src/build -DCMAKE_BUILD_TYPE=Release -DVOLUMEOPTICS_BUILD_PLUGIN=OFF \
+  -DVTK_DIR=/usr/lib/x86_64-linux-gnu/cmake/vtk-9.1 && cmake --build $src/build -j\$(nproc) $build_targets"
 if [ "$tests" -eq 1 ] && [ "$study" -eq 0 ]; then
-  in_root "cd /src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
+  in_root "cd $src/build && xvfb-run -a -s '-screen 0 1024x768x24 -noreset' ctest --output-on-failure -j\$(nproc)"
 fi
 if [ "$benchmark" -eq 1 ]; then
-  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-benchmark \
-    $benchmark_args --data /src/data"
+  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' $src/build/bin/volumeoptics-benchmark \
+    $benchmark_args --data $src/data"
 fi
 if [ "$study" -eq 1 ]; then
-  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' /src/build/bin/volumeoptics-accuracy-study \
-    $study_args --data /src/data --out /src/output/accuracy"
+  in_root "xvfb-run -a -s '-screen 0 1024x768x24 -noreset' $src/build/bin/volumeoptics-accuracy-study \
+    $study_args --data $src/data --out $src/output/accuracy"
   mkdir -p "$study_out"
-  cp -r "$root/src/output/accuracy/." "$study_out/"
+  cp -r "$root$src/output/accuracy/." "$study_out/"
   echo "check-vtk91: the study's output is in $study_out"
 fi

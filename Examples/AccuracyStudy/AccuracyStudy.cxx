@@ -240,6 +240,12 @@ struct Result
   /// AUTO's plan (the Auto kinds): what it chose and the error it expected.
   std::string Plan;
   double PlanEstimate = -1;
+  double FirstMs = 0; ///< wall time of the frame the error was measured on
+
+  /// Frames slower than this are timed in one round only: a median over rounds would
+  /// cost minutes and a second or more per frame is far above any per-frame noise.
+  static constexpr double SlowFrameMs = 1500;
+  bool TimeInRound(int round) const { return round <= 1 || this->FirstMs <= SlowFrameMs; }
 
   double NsPerSample() const
   {
@@ -535,6 +541,15 @@ std::string PlanText(vtkOpticalModelEffectPlan* plan, double voxel)
     Fmt("%.2g", plan->GetEarlyTerminationError());
 }
 
+/// Keeps AUTO's decision, its expected error and its sample distance in the result.
+void RecordPlan(Result& r, vtkOpticalModelEffectPlan* plan, double voxel)
+{
+  const bool valid = plan && plan->GetValid();
+  r.Plan = PlanText(plan, voxel);
+  r.PlanEstimate = valid ? plan->GetEstimatedTotalError() : -1;
+  r.SampleDistance = valid ? plan->GetSampleDistance() : 0;
+}
+
 bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const Parts& parts,
   int size, int repeats, double fraction, int threads, bool window, const std::string& outDir)
 {
@@ -647,7 +662,16 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const 
           caster->Modified();
           caster->Update();
         };
+        if (!r.TimeInRound(round))
+        {
+          continue;
+        }
+        const double f0 = voex::NowMs();
         const double ms = round > 0 ? timer.Time(render) : (render(), 0.0);
+        if (round == 0 || (expensive && round == 1))
+        {
+          r.FirstMs = voex::NowMs() - f0;
+        }
         if (round > 0)
         {
           r.Cores.push_back(timer.LastCores);
@@ -658,10 +682,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const 
           r.Samples = static_cast<long long>(caster->GetLastNumberOfSamples());
           if (c.K == Kind::Auto)
           {
-            vtkOpticalModelEffectPlan* plan = caster->GetLastPlan();
-            r.Plan = PlanText(plan, scene.Voxel);
-            r.PlanEstimate = plan && plan->GetValid() ? plan->GetEstimatedTotalError() : -1;
-            r.SampleDistance = plan && plan->GetValid() ? plan->GetSampleDistance() : 0;
+            RecordPlan(r, caster->GetLastPlan(), scene.Voxel);
           }
         }
         if (round > 0)
@@ -807,10 +828,16 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const 
           renWin->Render();
           renWin->WaitForCompletion();
         }
+        if (!r.TimeInRound(round))
+        {
+          continue;
+        }
         if (round == 0)
         {
+          const double f0 = voex::NowMs();
           renWin->Render();
           renWin->WaitForCompletion();
+          r.FirstMs = voex::NowMs() - f0;
           const voex::Rgb8Image shot = voex::ReadWindow(renWin);
           r.Err = voex::CompareToReference(shot, reference);
           if (m == 0)
@@ -819,10 +846,7 @@ bool RunScene(SceneOutcome& out, const voex::Options& opt, bool shortRun, const 
           }
           if (c.K == Kind::AutoWindow)
           {
-            vtkOpticalModelEffectPlan* plan = om->GetLastPlan();
-            r.Plan = PlanText(plan, scene.Voxel);
-            r.PlanEstimate = plan && plan->GetValid() ? plan->GetEstimatedTotalError() : -1;
-            r.SampleDistance = plan && plan->GetValid() ? plan->GetSampleDistance() : 0;
+            RecordPlan(r, om->GetLastPlan(), scene.Voxel);
           }
           if (c.StepVoxels == 1 && (m != 0 || c.Error == 1e-3))
           {
@@ -1544,7 +1568,8 @@ int main(int argc, char* argv[])
            << (std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "its default (one per core)")
            << "\n"
            << "- Image " << size << "x" << size << "; " << repeats
-           << " timed rounds after one untimed round; every round renders every configuration "
+           << " timed rounds after one untimed round (a configuration whose first frame took over "
+           << Fmt("%.1f", Result::SlowFrameMs / 1000) << " s: one timed round); every round renders every configuration "
               "once, so the median of a configuration spans the whole run\n"
            << "- Error: linear RGB composited over black, clamped to [0, 1], over all pixels and "
               "channels; window read-backs are 8-bit\n"

@@ -158,14 +158,32 @@ bool SetupStorm(Scene& s, const std::string& dataDir, bool shortRun)
 #else
   const char* phase = "isotropic phase function (this VTK has no ScatteringAnisotropy)";
 #endif
-  double b[6];
-  s.Volume->GetBounds(b);
+  // The camera frames the cloud (the points above the opacity TF's first non-zero node):
+  // the cloud fills a small part of the simulation's box.
+  double b[6] = { 1e300, -1e300, 1e300, -1e300, 1e300, -1e300 };
+  vtkDataArray* water = s.Volume->GetPointData()->GetScalars();
+  for (vtkIdType p = 0; p < water->GetNumberOfTuples(); ++p)
+  {
+    if (water->GetComponent(p, 0) > 0.02)
+    {
+      double x[3];
+      s.Volume->GetPoint(p, x);
+      for (int a = 0; a < 3; ++a)
+      {
+        b[2 * a] = std::min(b[2 * a], x[a]);
+        b[2 * a + 1] = std::max(b[2 * a + 1], x[a]);
+      }
+    }
+  }
+  if (b[0] > b[1])
+  {
+    s.Volume->GetBounds(b);
+  }
   const double c[3] = { 0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]) };
-  // From the front, a little to the side and above (y is up); the box's widest side (x)
-  // about fills the 30-degree view (the storm is flat: its bounding sphere would leave the
-  // image mostly empty).
+  // From the front, a little to the side and 35 degrees above (y is up); the cloud's widest
+  // side about fills the 30-degree view.
   const double half = 0.5 * std::max({ b[1] - b[0], b[3] - b[2], b[5] - b[4] });
-  double dir[3] = { 0.3, 0.35, 1.0 };
+  double dir[3] = { 0.3, 0.8, 1.0 };
   const double n = std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
   const double distance = half + 0.9 * half / std::tan(15.0 * 3.14159265358979323846 / 180.0);
   s.Camera->SetFocalPoint(c);
@@ -175,12 +193,13 @@ bool SetupStorm(Scene& s, const std::string& dataDir, bool shortRun)
   s.Description = std::string("OpenDX's cloudwater.dx (25 x 14 x 8 float, 4.2 x 2.2 x 4.2 km "
                               "spacing, y up), read with vtkOpenDXReader; albedo 0.95, ") +
     phase + ", opacity 0.05-0.6 per km (0.1-4.2 g/kg)";
-  s.LightFrom[0] = -0.6; // the sun high on the left, a little in front
-  s.LightFrom[1] = 1.2;
-  s.LightFrom[2] = 0.8;
-  s.Irradiance = 12;
-  s.LightNote = "one directional light (the sun) high on the left, a little in front "
-                "(direction to the light (-0.6, 1.2, 0.8), y up), irradiance 12";
+  s.LightFrom[0] = -0.5; // the sun high on the left, behind the storm: forward scattering
+  s.LightFrom[1] = 0.8;  // towards the camera (the silver lining)
+  s.LightFrom[2] = -1.0;
+  s.Irradiance = 30;
+  s.LightNote = "one directional light (the sun) high on the left behind the storm "
+                "(direction to the light (-0.5, 0.8, -1) from the focal point, y up, the camera "
+                "at +z), irradiance 30";
   double spacing[3];
   s.Volume->GetSpacing(spacing);
   s.Voxel = std::min({ spacing[0], spacing[1], spacing[2] });
@@ -190,7 +209,7 @@ bool SetupStorm(Scene& s, const std::string& dataDir, bool shortRun)
   s.ReferenceStep = shortRun ? 0.125 : 1.0 / 32;
   s.ShadowReferenceStep = shortRun ? 0.25 : 1.0 / 16;
   s.Spp = shortRun ? std::vector<int>{ 1, 4, 16 } : std::vector<int>{ 1, 2, 4, 8, 16, 32, 64, 128, 256 };
-  s.ReferenceSpp = shortRun ? 256 : 2048;
+  s.ReferenceSpp = shortRun ? 256 : 1024;
   return true;
 }
 
