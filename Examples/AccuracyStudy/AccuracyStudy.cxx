@@ -381,7 +381,7 @@ voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step
 /// AUTO's target errors (largest absolute error per displayed channel).
 std::vector<double> AutoTargets(bool shortRun)
 {
-  return shortRun ? std::vector<double>{ 1e-2, 1e-3 }
+  return shortRun ? std::vector<double>{ 1e-1, 1e-2 }
                   : std::vector<double>{ 1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4 };
 }
 
@@ -1361,7 +1361,7 @@ void WriteSummary(const std::vector<SceneOutcome>& outcomes, const std::string& 
            << (w ? Sci(w->Err.MaxAbs) : "-") << " |\n";
       }
       auto autoWin = [](const Result& r) { return r.C.K == Kind::AutoWindow; };
-      md << "\n| VTK mapper at its defaults | sample distance (world) | ms | RMSE | max abs | AUTO in "
+      md << "\n| VTK mapper at its defaults | SampleDistance setting (world) | ms | RMSE | max abs | AUTO in "
             "window: best RMSE within that time | AUTO in window: fastest at <= that RMSE | speed-up |\n"
          << "|---|---:|---:|---:|---:|---|---|---:|\n";
       for (const Result& v : rs)
