@@ -68,6 +68,10 @@ void Usage()
        "                      (AUTO at several target errors, VTK's mappers at their defaults)\n"
        "                      and scattering (CT head and storm cloud; ScatteringStudy.cxx);\n"
        "                      default all three\n"
+       "  --auto-targets LIST AUTO's target errors (default 0.1,0.03,0.01,0.003,0.001,3e-4,1e-4;\n"
+       "                      --short 0.1,0.01)\n"
+       "  --no-caster         the sweep's render-window half only (ours and VTK's mappers in the\n"
+       "                      window: the target's comparisons; for a second VTK build)\n"
        "  --scattering-repeats N  timed frames per scattering configuration (default 3)\n"
        "  --size N            image size in pixels (default 256, --short 128)\n"
        "  --repeats N         timed rounds, >= 3 (default 5); one untimed round first\n"
@@ -373,21 +377,23 @@ voex::FloatImage RenderWithCaster(const SceneSetup& scene, int size, double step
     true, ms, samples);
 }
 
-/// The ray caster's configurations. Pruned: the early-termination sweep only where it is
-/// studied (equidistant linear midpoint and the walks); the voxel walk only with nearest +
-/// midpoint (it then integrates the nearest-neighbour field exactly); the analytic rule,
-/// which costs 100x the others (it splits at every TF-table entry), only with the cell walk
-/// (none in the short run).
-/// AUTO's target errors (largest absolute error per displayed channel).
-std::vector<double> AutoTargets(bool shortRun)
+/// The parts of the study a run does: the emission + absorption sweep ("ea"; its
+/// ray-caster half can be left out), AUTO at several target errors beside VTK's mappers
+/// at their defaults ("auto"), and the scattering models ("scattering",
+/// ScatteringStudy.cxx).
+struct Parts
 {
-  return shortRun ? std::vector<double>{ 1e-1, 1e-2 }
-                  : std::vector<double>{ 1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4 };
-}
+  bool Sweep = true;
+  bool Caster = true; ///< the ray-caster half of the sweep (the window half is the target's)
+  bool Auto = true;
+  bool Scattering = true;
+  /// AUTO's target errors (largest absolute error per displayed channel).
+  std::vector<double> AutoTargets;
+};
 
-void AddAuto(std::vector<Config>& configs, Kind k, bool shortRun)
+void AddAuto(std::vector<Config>& configs, Kind k, const Parts& parts)
 {
-  for (double t : AutoTargets(shortRun))
+  for (double t : parts.AutoTargets)
   {
     Config c;
     c.K = k;
@@ -398,24 +404,19 @@ void AddAuto(std::vector<Config>& configs, Kind k, bool shortRun)
   }
 }
 
-/// The parts of the study a run does: the emission + absorption sweep ("ea"), AUTO at
-/// several target errors beside VTK's mappers at their defaults ("auto"), and the
-/// scattering models ("scattering", ScatteringStudy.cxx).
-struct Parts
-{
-  bool Sweep = true;
-  bool Auto = true;
-  bool Scattering = true;
-};
-
+/// The ray caster's configurations. Pruned: the early-termination sweep only where it is
+/// studied (equidistant linear midpoint and the walks); the voxel walk only with nearest +
+/// midpoint (it then integrates the nearest-neighbour field exactly); the analytic rule,
+/// which costs 100x the others (it splits at every TF-table entry), only with the cell walk
+/// (none in the short run).
 std::vector<Config> RayCasterSweep(bool shortRun, const Parts& parts)
 {
   std::vector<Config> configs;
   if (parts.Auto)
   {
-    AddAuto(configs, Kind::Auto, shortRun);
+    AddAuto(configs, Kind::Auto, parts);
   }
-  if (!parts.Sweep)
+  if (!parts.Sweep || !parts.Caster)
   {
     return configs;
   }
@@ -479,7 +480,7 @@ std::vector<Config> WindowSweep(bool shortRun, const Parts& parts)
   std::vector<Config> configs;
   if (parts.Auto)
   {
-    AddAuto(configs, Kind::AutoWindow, shortRun);
+    AddAuto(configs, Kind::AutoWindow, parts);
     for (Kind k : { Kind::FixedPointDefault, Kind::GpuDefault })
     {
       Config c;
@@ -1495,13 +1496,13 @@ std::vector<std::string> SplitList(const std::string& s)
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "short", "no-window", "help" });
+  voex::Options opt(argc, argv, { "short", "no-window", "no-caster", "help" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "short", "data", "out", "scenes", "parts", "scattering-repeats", "size", "repeats",
+  if (!opt.CheckKnown({ "short", "data", "out", "scenes", "parts", "scattering-repeats", "auto-targets", "no-caster", "size", "repeats",
         "reference-fraction", "threads", "no-window", "switch-frames", "min-cores",
         "min-window-cores", "help" }) ||
     !opt.Positional().empty())
@@ -1526,6 +1527,14 @@ int main(int argc, char* argv[])
     bool& flag = p == "ea" ? parts.Sweep : p == "auto" ? parts.Auto : parts.Scattering;
     partsOk = partsOk && (p == "ea" || p == "auto" || p == "scattering");
     flag = true;
+  }
+  parts.Caster = !opt.Has("no-caster");
+  for (const std::string& t :
+    SplitList(opt.Get("auto-targets", shortRun ? "0.1,0.01" : "0.1,0.03,0.01,0.003,0.001,3e-4,1e-4")))
+  {
+    const double v = std::atof(t.c_str());
+    partsOk = partsOk && v > 0;
+    parts.AutoTargets.push_back(v);
   }
   if (size < 16 || !(fraction >= 2) || sceneNames.empty() || !partsOk)
   {
