@@ -1524,8 +1524,13 @@ int main(int argc, char* argv[])
   bool partsOk = true;
   for (const std::string& p : SplitList(opt.Get("parts", "ea,auto,scattering")))
   {
+    if (p != "ea" && p != "auto" && p != "scattering")
+    {
+      std::cerr << "error: --parts: '" << p << "' is not a part; the parts are: ea, auto, scattering\n";
+      partsOk = false;
+      continue;
+    }
     bool& flag = p == "ea" ? parts.Sweep : p == "auto" ? parts.Auto : parts.Scattering;
-    partsOk = partsOk && (p == "ea" || p == "auto" || p == "scattering");
     flag = true;
   }
   parts.Caster = !opt.Has("no-caster");
@@ -1533,7 +1538,11 @@ int main(int argc, char* argv[])
     SplitList(opt.Get("auto-targets", shortRun ? "0.1,0.01" : "0.1,0.03,0.01,0.003,0.001,3e-4,1e-4")))
   {
     const double v = std::atof(t.c_str());
-    partsOk = partsOk && v > 0;
+    if (!(v > 0))
+    {
+      std::cerr << "error: --auto-targets: '" << t << "' is not a positive error\n";
+      partsOk = false;
+    }
     parts.AutoTargets.push_back(v);
   }
   if (size < 16 || !(fraction >= 2) || sceneNames.empty() || !partsOk)

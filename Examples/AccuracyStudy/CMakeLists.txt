@@ -30,3 +30,15 @@ vtk_module_autoinit(
   TARGETS volumeoptics-accuracy-study
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingContextOpenGL2
           VTK::RenderingFreeType VTK::RenderingVolume VTK::RenderingCore VTK::IOImage)
+
+# Bad options are named (exit code 2, before any display or data is needed).
+if (VOLUMEOPTICS_BUILD_TESTING)
+  add_test(NAME examples.accuracy.unknown_part
+    COMMAND volumeoptics-accuracy-study --parts ea,moon)
+  set_tests_properties(examples.accuracy.unknown_part PROPERTIES LABELS examples
+    PASS_REGULAR_EXPRESSION "error: --parts: 'moon' is not a part; the parts are: ea, auto, scattering")
+  add_test(NAME examples.accuracy.bad_target
+    COMMAND volumeoptics-accuracy-study --auto-targets 0.1,-1)
+  set_tests_properties(examples.accuracy.bad_target PROPERTIES LABELS examples
+    PASS_REGULAR_EXPRESSION "error: --auto-targets: '-1' is not a positive error")
+endif ()
