@@ -59,7 +59,7 @@ void Usage()
   std::cout
     << "usage: volumeoptics-accuracy-study [options]\n"
        "  --short             reduced sweep, 128x128, reference at 1/16 voxel, no analytic rule\n"
-       "                      (well under a minute; the README's main job runs it)\n"
+       "                      (about 2 min at load 4; the README's main job runs it)\n"
        "  --data DIR          directory holding ct-head/ and mri-head/ (default\n"
        "                      $VOLUMEOPTICS_DATA_DIR or <repo>/data; scripts/fetch-data.sh)\n"
        "  --out DIR           output directory (default <repo>/output/accuracy)\n"
