@@ -13,6 +13,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestBlendModes.cxx
   Kernel/TestClipping.cxx
   Kernel/TestNumericalRobustness.cxx
+  Kernel/TestPackets.cxx
   Kernel/TestProgressive.cxx
   Kernel/TestRandomScenes.cxx
   Kernel/TestRenderControl.cxx

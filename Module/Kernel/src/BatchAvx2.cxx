@@ -8,9 +8,11 @@
 // take the scalar exp(). Compiled for AVX2 function by function (target attribute), so
 // the rest of the library stays portable and the CPU is checked at run time.
 #include "Batch.h"
+#include "Packet.h"
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #if VO_KERNEL_HAS_AVX2
 #include <immintrin.h>
@@ -194,7 +196,8 @@ VO_AVX2 __m256d Term(__m256d x, double c0, double c1)
 }
 
 /// vo::Attenuation for four optical depths: the Estrin series below 1/8, exp() beyond.
-VO_AVX2 void Attenuation4(__m256d x, double* transmittance, double* opacity)
+/// Returns the opacities and sets the transmittances.
+VO_AVX2 __m256d Attenuation4(__m256d x, __m256d& transmittance)
 {
   const __m256d x2 = _mm256_mul_pd(x, x), x4 = _mm256_mul_pd(x2, x2), x8 = _mm256_mul_pd(x4, x4);
   const __m256d q0 = Term(x, 1.0, 1.0 / 2.0), q1 = Term(x, 1.0 / 6.0, 1.0 / 24.0);
@@ -203,31 +206,72 @@ VO_AVX2 void Attenuation4(__m256d x, double* transmittance, double* opacity)
   const __m256d p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(q0, _mm256_mul_pd(x2, q1)),
                                     _mm256_mul_pd(x4, _mm256_add_pd(q2, _mm256_mul_pd(x2, q3)))),
     _mm256_mul_pd(x8, q4));
-  const __m256d a = _mm256_mul_pd(x, p);
-  _mm256_storeu_pd(opacity, a);
-  _mm256_storeu_pd(transmittance, _mm256_sub_pd(_mm256_set1_pd(1.0), a));
+  __m256d opacity = _mm256_mul_pd(x, p);
+  transmittance = _mm256_sub_pd(_mm256_set1_pd(1.0), opacity);
   int large = _mm256_movemask_pd(_mm256_cmp_pd(x, _mm256_set1_pd(0.125), _CMP_GE_OQ));
   if (large)
   {
-    alignas(32) double xs[4];
+    alignas(32) double xs[4], t[4], a[4];
     _mm256_store_pd(xs, x);
+    _mm256_store_pd(t, transmittance);
+    _mm256_store_pd(a, opacity);
     for (int l = 0; l < 4; ++l, large >>= 1)
     {
       if (large & 1)
       {
-        transmittance[l] = std::exp(-xs[l]);
-        opacity[l] = 1.0 - transmittance[l];
+        t[l] = std::exp(-xs[l]);
+        a[l] = 1.0 - t[l];
       }
     }
+    transmittance = _mm256_load_pd(t);
+    opacity = _mm256_load_pd(a);
   }
+  return opacity;
+}
+
+/// min(v, FLT_MAX) as in SaturatedFloat (v < FLT_MAX ? v : FLT_MAX), rounded to float.
+VO_AVX2 __m128 Saturated4(__m256d v)
+{
+  return _mm256_cvtpd_ps(_mm256_min_pd(v, _mm256_set1_pd(3.4028234663852886e38)));
 }
 
 /// SaturatedFloat(double(colour) * weight) for four lanes, stored.
 VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
 {
-  const __m256d v = _mm256_mul_pd(colour, weight);
-  // min(v, FLT_MAX) is v < FLT_MAX ? v : FLT_MAX, as in SaturatedFloat.
-  _mm_storeu_ps(out, _mm256_cvtpd_ps(_mm256_min_pd(v, _mm256_set1_pd(3.4028234663852886e38))));
+  _mm_storeu_ps(out, Saturated4(_mm256_mul_pd(colour, weight)));
+}
+
+/// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
+/// interpolation for eight scalars: field[0] the model's density (glow or extinction),
+/// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN.
+VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4])
+{
+  __m256 x = _mm256_mul_ps(
+    _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
+    _mm256_set1_ps(v.Map.Scale));
+  const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.Map.Last);
+  x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
+  x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
+  const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);
+  x = _mm256_and_ps(x, valid);
+  const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
+  const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
+  __m256 entry[8];
+  LoadEntries(v, i, entry);
+  for (int f = 0; f < 4; ++f)
+  {
+    field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
+  }
+}
+
+/// The interpolated scalar of eight positions, trilinear or nearest, from the corner
+/// layout where the view has one.
+template <Interpolation I>
+VO_AVX2 __m256 Sample8(const TransferFunctionView& v, const __m256 p[3])
+{
+  return I == Interpolation::Trilinear && v.Quads ? QuadScalar8(v, p)
+    : v.HalveValues                               ? Scalar8<I, true>(v, p)
+                                                  : Scalar8<I, false>(v, p);
 }
 
 template <OpticalModel M, Interpolation I>
@@ -259,29 +303,8 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), _mm256_castsi256_ps(live));
     }
 
-    // TableCoordinateMap, then SplitTableCoordinate (NaN: empty space).
-    const __m256 s = I == Interpolation::Trilinear && v.Quads ? QuadScalar8(v, p)
-      : v.HalveValues                                      ? Scalar8<I, true>(v, p)
-                                                           : Scalar8<I, false>(v, p);
-    __m256 x = _mm256_mul_ps(
-      _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
-      _mm256_set1_ps(v.Map.Scale));
-    const __m256 zero = _mm256_setzero_ps(), last = _mm256_set1_ps(v.Map.Last);
-    x = _mm256_blendv_ps(x, zero, _mm256_cmp_ps(x, zero, _CMP_LT_OQ));
-    x = _mm256_blendv_ps(x, last, _mm256_cmp_ps(x, last, _CMP_GT_OQ));
-    const __m256 valid = _mm256_cmp_ps(x, x, _CMP_EQ_OQ);
-    x = _mm256_and_ps(x, valid);
-    const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
-    const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
-
-    // The model's density (glow or extinction) and colour: base + w * delta, zero in
-    // invalid lanes.
-    __m256 entry[8], field[4];
-    LoadEntries(v, i, entry);
-    for (int f = 0; f < 4; ++f)
-    {
-      field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
-    }
+    __m256 field[4];
+    Classify8(v, Sample8<I>(v, p), field);
     const __m256 density = field[0];
     const __m256* colour = field + 1;
     for (int h = 0; h < 2; ++h) // four doubles at a time
@@ -297,8 +320,10 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
       }
       else
       {
-        Attenuation4(depth, out.Transmittance + at, out.Opacity + at);
-        weight = _mm256_loadu_pd(out.Opacity + at);
+        __m256d transmittance;
+        weight = Attenuation4(depth, transmittance);
+        _mm256_storeu_pd(out.Transmittance + at, transmittance);
+        _mm256_storeu_pd(out.Opacity + at, weight);
       }
       for (int c = 0; c < 3; ++c)
       {
@@ -315,6 +340,246 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
   }
 }
 
+/// Lanes whose bit is set in `bits`, as all-ones lanes: eight floats, or four doubles
+/// (lanes 4 h .. 4 h + 3 of a packet).
+VO_AVX2 __m256 LaneMask8(unsigned bits)
+{
+  const __m256i bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(bits)), bit), bit));
+}
+VO_AVX2 __m256d LaneMask4(unsigned bits, int h)
+{
+  const __m256i bit = _mm256_setr_epi64x(1, 2, 4, 8);
+  const __m256i set = _mm256_set1_epi64x(static_cast<long long>(bits >> (4 * h) & 15u));
+  return _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(set, bit), bit));
+}
+
+/// A packet's compositing state and step runs (Compositor, lane by lane), in registers
+/// and in memory.
+struct PacketRegisters
+{
+  __m256d L[3][2], T[2], A[2], K[2], KEnd[2];
+};
+struct PacketLanes
+{
+  alignas(32) double L[3][8] = {}, T[8] = {}, A[8] = {}, K[8] = {}, KEnd[8] = {};
+};
+VO_AVX2 void Spill(const PacketRegisters& r, PacketLanes& m)
+{
+  for (int h = 0; h < 2; ++h)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      _mm256_store_pd(m.L[c] + 4 * h, r.L[c][h]);
+    }
+    _mm256_store_pd(m.T + 4 * h, r.T[h]);
+    _mm256_store_pd(m.A + 4 * h, r.A[h]);
+    _mm256_store_pd(m.K + 4 * h, r.K[h]);
+    _mm256_store_pd(m.KEnd + 4 * h, r.KEnd[h]);
+  }
+}
+VO_AVX2 void Reload(const PacketLanes& m, PacketRegisters& r)
+{
+  for (int h = 0; h < 2; ++h)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      r.L[c][h] = _mm256_load_pd(m.L[c] + 4 * h);
+    }
+    r.T[h] = _mm256_load_pd(m.T + 4 * h);
+    r.A[h] = _mm256_load_pd(m.A + 4 * h);
+    r.K[h] = _mm256_load_pd(m.K + 4 * h);
+    r.KEnd[h] = _mm256_load_pd(m.KEnd + 4 * h);
+  }
+}
+
+/// The packet loop (Packet.h). Lane l of every array and vector is one ray; vectors of
+/// doubles hold lanes 4 h .. 4 h + 3 in half h. Per step every live lane takes its next
+/// piece: a full lattice step k (from its current run [k, kEnd)) or a single partial
+/// piece [pieceA, pieceB]; the scalar walk (EquidistantWalk over the lane's own block
+/// walk) is asked only when a run ends.
+template <OpticalModel M, Quadrature R>
+__attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView& v,
+  const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
+  std::size_t n, PacketResult* results)
+{
+  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Walk = EquidistantWalk<Intervals>;
+  constexpr int Lanes = 8;
+  constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
+  alignas(32) double origin[3][Lanes] = {}, direction[3][Lanes] = {}, eye[Lanes] = {};
+  alignas(32) double pieceA[Lanes] = {}, pieceB[Lanes] = {};
+  PacketLanes lanes;
+  double(&radiance)[3][Lanes] = lanes.L;
+  double(&transmittance)[Lanes] = lanes.T;
+  double(&opacity)[Lanes] = lanes.A;
+  double(&k)[Lanes] = lanes.K;
+  double(&kEnd)[Lanes] = lanes.KEnd;
+  std::size_t ray[Lanes] = {};
+  std::optional<Intervals> intervals[Lanes];
+  std::optional<Walk> walks[Lanes];
+  unsigned active = 0;   // lanes holding a ray
+  unsigned single = 0;   // lanes whose next piece is [pieceA, pieceB]
+  unsigned finished = 0; // lanes whose ray terminated
+  std::size_t next = 0;  // the next ray of the stream
+  std::int64_t segments = 0;
+
+  // Compositing state and runs in registers; spilled to the lanes when lanes change.
+  PacketRegisters regs;
+  auto& L = regs.L;
+  auto& T = regs.T;
+  auto& A = regs.A;
+  auto& kv = regs.K;
+  auto& kEndv = regs.KEnd;
+  auto retire = [&](int l) {
+    PacketResult& r = results[ray[l]];
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Radiance[c] = radiance[c][l];
+    }
+    r.Transmittance = transmittance[l];
+    r.Opacity = opacity[l];
+    active &= ~(1u << l);
+  };
+  auto start = [&](int l, std::size_t r) {
+    const PacketRay& in = rays[r];
+    ray[l] = r;
+    for (int a = 0; a < 3; ++a)
+    {
+      origin[a][l] = in.Origin[a];
+      direction[a][l] = in.Direction[a];
+      radiance[a][l] = 0.0;
+    }
+    eye[l] = in.EyeDistance;
+    transmittance[l] = 1.0;
+    opacity[l] = 0.0;
+    k[l] = kEnd[l] = 0.0;
+    intervals[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
+      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
+    walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *intervals[l]);
+    active |= 1u << l;
+  };
+  Reload(lanes, regs);
+
+  const __m256d stepv = _mm256_set1_pd(step), one = _mm256_set1_pd(1.0);
+  for (;;)
+  {
+    // Lanes that terminated, ended a run, or hold no ray while rays remain.
+    const unsigned runEnded = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(kv[0], kEndv[0], _CMP_GE_OQ)) |
+                                _mm256_movemask_pd(_mm256_cmp_pd(kv[1], kEndv[1], _CMP_GE_OQ)) << 4) &
+      active & ~single;
+    const unsigned due = finished | runEnded | (next < n ? ~active & 0xFFu : 0u);
+    if (due)
+    {
+      Spill(regs, lanes);
+      for (unsigned bits = due; bits; bits &= bits - 1)
+      {
+        const int l = __builtin_ctz(bits);
+        if (finished >> l & 1u)
+        {
+          retire(l);
+        }
+        for (;;)
+        {
+          typename Walk::Piece piece;
+          if (active >> l & 1u)
+          {
+            if (walks[l]->Next(piece))
+            {
+              if (piece.Run)
+              {
+                k[l] = static_cast<double>(piece.KBegin);
+                kEnd[l] = static_cast<double>(piece.KEnd);
+              }
+              else
+              {
+                single |= 1u << l;
+                pieceA[l] = piece.A;
+                pieceB[l] = piece.B;
+              }
+              break;
+            }
+            retire(l); // the ray left its range
+          }
+          if (next >= n)
+          {
+            break;
+          }
+          start(l, next++);
+        }
+      }
+      finished = 0;
+      Reload(lanes, regs);
+      if (!active)
+      {
+        break;
+      }
+    }
+
+    // This step's piece [a, b] of every lane, and where its rule takes the medium.
+    __m256d t[2], length[2];
+    unsigned live = 0; // active lanes with a piece of positive length
+    for (int h = 0; h < 2; ++h)
+    {
+      const __m256d e = _mm256_load_pd(eye + 4 * h);
+      __m256d a = _mm256_sub_pd(_mm256_mul_pd(kv[h], stepv), e);
+      __m256d b = _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(kv[h], one), stepv), e);
+      const __m256d isSingle = LaneMask4(single, h);
+      a = _mm256_blendv_pd(a, _mm256_load_pd(pieceA + 4 * h), isSingle);
+      b = _mm256_blendv_pd(b, _mm256_load_pd(pieceB + 4 * h), isSingle);
+      live |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(b, a, _CMP_GT_OQ))) << (4 * h);
+      t[h] = R == Quadrature::Midpoint ? _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(a, b)) : a;
+      length[h] = _mm256_sub_pd(b, a);
+      kv[h] = _mm256_blendv_pd(_mm256_add_pd(kv[h], one), kv[h], isSingle);
+    }
+    live &= active;
+    single = 0;
+    if (!live)
+    {
+      continue; // slivers only
+    }
+    // RayPoint: o + t d in double, rounded to float once; other lanes read position 0.
+    const __m256 liveMask = LaneMask8(live);
+    __m256 p[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      __m128 half[2];
+      for (int h = 0; h < 2; ++h)
+      {
+        half[h] = _mm256_cvtpd_ps(_mm256_add_pd(_mm256_load_pd(origin[a] + 4 * h),
+          _mm256_mul_pd(t[h], _mm256_load_pd(direction[a] + 4 * h))));
+      }
+      p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), liveMask);
+    }
+    __m256 field[4];
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field);
+
+    // TransferFunctionMedium::Piece, then Compositor::Add (front to back), lane by lane.
+    for (int h = 0; h < 2; ++h)
+    {
+      const __m256d depth = _mm256_mul_pd(h == 0 ? Low(field[0]) : High(field[0]), length[h]);
+      __m256d pieceTransmittance;
+      const __m256d pieceOpacity = Attenuation4(depth, pieceTransmittance);
+      const __m256d mask = LaneMask4(live, h);
+      if constexpr (Emits)
+      {
+        for (int c = 0; c < 3; ++c)
+        {
+          const __m256d colour = h == 0 ? Low(field[1 + c]) : High(field[1 + c]);
+          const __m256d pieceL = _mm256_cvtps_pd(Saturated4(_mm256_mul_pd(colour, pieceOpacity)));
+          L[c][h] = _mm256_blendv_pd(L[c][h], _mm256_add_pd(L[c][h], _mm256_mul_pd(T[h], pieceL)), mask);
+        }
+      }
+      A[h] = _mm256_blendv_pd(A[h], _mm256_add_pd(A[h], _mm256_mul_pd(T[h], pieceOpacity)), mask);
+      T[h] = _mm256_blendv_pd(T[h], _mm256_mul_pd(T[h], pieceTransmittance), mask);
+      finished |= static_cast<unsigned>(
+        _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(T[h], _mm256_set1_pd(cutoff), _CMP_NGT_UQ), mask))) << (4 * h);
+    }
+    segments += __builtin_popcount(live);
+  }
+  return segments;
+}
+
 } // namespace
 
 // A function of the default target that calls the AVX2 one: GCC would otherwise read a
@@ -324,6 +589,24 @@ void TransferFunctionPiecesAvx2(const TransferFunctionView& v, const PieceBatch&
 {
   Pieces<M, I>(v, in, out);
 }
+
+template <OpticalModel M, Quadrature R>
+std::int64_t TransferFunctionPacketsAvx2(const TransferFunctionView& v,
+  const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
+  std::size_t n, PacketResult* results)
+{
+  return Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
+}
+
+#define VO_INSTANTIATE_PACKETS(M, R)                                                               \
+  template std::int64_t TransferFunctionPacketsAvx2<OpticalModel::M, Quadrature::R>(               \
+    const TransferFunctionView&, const Occupancy<ScalarVolume>*, double, double, const PacketRay*, \
+    std::size_t, PacketResult*);
+VO_INSTANTIATE_PACKETS(AbsorptionOnly, Midpoint)
+VO_INSTANTIATE_PACKETS(AbsorptionOnly, Riemann)
+VO_INSTANTIATE_PACKETS(EmissionAbsorption, Midpoint)
+VO_INSTANTIATE_PACKETS(EmissionAbsorption, Riemann)
+#undef VO_INSTANTIATE_PACKETS
 
 #define VO_INSTANTIATE(M, I)                                                                       \
   template void TransferFunctionPiecesAvx2<OpticalModel::M, Interpolation::I>(                     \

@@ -134,6 +134,8 @@ public:
   static constexpr OpticalModel Model = M;
   /// One-sample pieces go through Pieces(), a batch at a time.
   static constexpr bool Batched = true;
+  /// Whether whole rays may go through the packet path (Packet.h), see PacketView().
+  static constexpr bool Packets = I == Interpolation::Trilinear;
 
   /// simd: evaluate batches with AVX2 if the CPU has it (same bits either way).
   TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false)
@@ -177,6 +179,10 @@ public:
       out.Set(k, this->Piece(p, in.Length[k]));
     }
   }
+
+  /// The table and volume as the packet path reads them, or null where it does not run
+  /// (no AVX2, or the SIMD path switched off).
+  const TransferFunctionView* PacketView() const { return this->Simd ? &this->View : nullptr; }
 
   /// The interpolated scalar at p (from the corner layout where the volume has one: the
   /// same bits, fewer cache lines).
@@ -317,6 +323,7 @@ public:
   /// No batch evaluator (log1p and exp per sample have no bit-identical vector form
   /// here), and batching alone made this medium 15-20% slower: piece by piece.
   static constexpr bool Batched = false;
+  static constexpr bool Packets = false;
 
   ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour)
     : Volume(v)

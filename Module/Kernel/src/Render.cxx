@@ -1,6 +1,7 @@
 #include "vo/Render.h"
 
 #include "Media.h"
+#include "Packet.h"
 #include "Projection.h"
 #include "ScatteringIntegrator.h"
 #include "Traversal.h"
@@ -238,6 +239,14 @@ private:
   }
 };
 
+/// The equidistant lattice's anchor of pixel (px, py)'s ray: the eye's distance to t = 0,
+/// plus the pixel's jitter.
+double LatticeAnchor(const RenderSettings& settings, const Ray& ray, int px, int py)
+{
+  return ray.EyeDistance +
+    (settings.Jitter ? settings.SampleDistance * JitterFraction(px, py, settings.JitterSeed) : 0.0);
+}
+
 /// Cuts each visible range of a ray (o + t d, index space) into pieces with the chosen
 /// traversal, in compositing order O, and hands them to visit(a, b) until it returns
 /// false. Every range is cut on the same eye-anchored lattice (equidistant) or the same
@@ -255,10 +264,8 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
     OccupiedIntervals<Grid> occupied(occupancy, o, d, range.T0, range.T1);
     if (settings.Walk == Traversal::Equidistant)
     {
-      const double step = settings.SampleDistance;
-      const double eye = ray.EyeDistance +
-        (settings.Jitter ? step * JitterFraction(px, py, settings.JitterSeed) : 0.0);
-      ForEachEquidistantSegment<O>(range.T0, range.T1, eye, step, occupied, scratch.Intervals, visitLive);
+      ForEachEquidistantSegment<O>(range.T0, range.T1, LatticeAnchor(settings, ray, px, py),
+        settings.SampleDistance, occupied, scratch.Intervals, visitLive);
     }
     else
     {
@@ -274,11 +281,92 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
   }
 }
 
+/// RenderRows on the packet path (Packet.h): the rays of the rows, column by column as
+/// there, streamed through the packet loop a block at a time; each pixel gets the bits
+/// the ray-by-ray loop gives it.
+template <class Medium, Quadrature R>
+std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
+  const TransferFunctionView& view, const Occupancy<ScalarVolume>* occupancy, double cutoff,
+  Image& out, const PixelLattice& lattice, std::int64_t rowBegin, std::int64_t rowEnd,
+  std::int64_t& raysHit)
+{
+  constexpr std::size_t Block = 256; // rays per packet stream: about 20 kB of ray state
+  const ScalarVolume& volume = medium.Volume;
+  const Mat4& w2i = volume.WorldToIndex();
+  const Vec3 boxHi = volume.IndexBoxMax();
+  const int width = scene.Rays.Width();
+  TraversalScratch scratch;
+  std::vector<PacketRay> rays;
+  std::vector<PacketResult> results(Block);
+  std::vector<std::size_t> pixels;
+  rays.reserve(Block);
+  pixels.reserve(Block);
+  std::int64_t segments = 0;
+  auto integrate = [&]() {
+    segments += TransferFunctionPacketsAvx2<Medium::Model, R>(
+      view, occupancy, settings.SampleDistance, cutoff, rays.data(), rays.size(), results.data());
+    for (std::size_t r = 0; r < rays.size(); ++r)
+    {
+      Compositor<Medium::Model, CompositingOrder::FrontToBack> acc;
+      for (int c = 0; c < 3; ++c)
+      {
+        acc.L[c] = results[r].Radiance[c];
+      }
+      acc.T = results[r].Transmittance;
+      acc.A = results[r].Opacity;
+      acc.Write(&out.Radiance[4 * pixels[r]], out.Transmittance[pixels[r]]);
+    }
+    rays.clear();
+    pixels.clear();
+  };
+  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
+  {
+    for (std::int64_t row = rowBegin; row < rowEnd; ++row)
+    {
+      const int py = lattice.Row(row);
+      const std::size_t pixel = static_cast<std::size_t>(py) * width + px;
+      Ray ray;
+      Vec3 o, d;
+      if (!PixelRay(scene, w2i, boxHi, px, py, ray, o, d, scratch))
+      {
+        std::fill_n(&out.Radiance[4 * pixel], 4, 0.f);
+        out.Transmittance[pixel] = 1.f;
+        continue;
+      }
+      ++raysHit;
+      const Interval range = scratch.Visible[0]; // one range: no clipping on this path
+      rays.push_back({ { o.x, o.y, o.z }, { d.x, d.y, d.z }, LatticeAnchor(settings, ray, px, py),
+        range.T0, range.T1 });
+      pixels.push_back(pixel);
+      if (rays.size() == Block)
+      {
+        integrate();
+      }
+    }
+  }
+  if (!rays.empty())
+  {
+    integrate();
+  }
+  return segments;
+}
+
 template <class Medium, CompositingOrder O, Quadrature R>
 std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
   const Occupancy<typename Medium::Grid>* occupancy, double cutoff, Image& out,
   const PixelLattice& lattice, std::int64_t rowBegin, std::int64_t rowEnd, std::int64_t& raysHit)
 {
+#if VO_KERNEL_HAS_AVX2
+  if constexpr (Medium::Packets && O == CompositingOrder::FrontToBack && Packetable<Medium::Model, R>())
+  {
+    const TransferFunctionView* view = medium.PacketView();
+    if (view && settings.Walk == Traversal::Equidistant && !scene.Clip.Active())
+    {
+      return PacketRows<Medium, R>(
+        scene, settings, medium, *view, occupancy, cutoff, out, lattice, rowBegin, rowEnd, raysHit);
+    }
+  }
+#endif
   const auto& volume = medium.Volume;
   const Mat4& w2i = volume.WorldToIndex();
   const Vec3 boxHi = volume.IndexBoxMax();

@@ -151,60 +151,150 @@ private:
   int Steps = 0, MaxSteps = 0;
 };
 
-/// Equidistant traversal: the ray range [t0, t1] cut at the lattice of distances
-/// k * step from the eye (k integer; `eyeDistance` is the eye's distance to t = 0, plus
-/// any jitter), so samples move neither with the volume nor with the clipping planes.
-/// Interior pieces are full steps; the first and last are partial and always visited. A
-/// full step is visited if it overlaps one of the occupied intervals (closed; drawn from
-/// `intervals.Next()`, in order), each at most once, so every evaluation point of any
-/// quadrature in an occupied region is visited. Positions come from the integer k, never from a running sum. Each piece goes
-/// to visit(a, b); visiting stops when it returns false.
-/// `scratch` holds the intervals for back to front (reused across rays: no allocation per ray).
+/// The equidistant lattice of a ray range [t0, t1]: distances k * step from the eye (k
+/// integer; `eyeDistance` is the eye's distance to t = 0, plus any jitter), so samples
+/// move neither with the volume nor with the clipping planes. Interior pieces are full
+/// steps [At(k), At(k + 1)]; positions come from the integer k, never from a running sum.
+class EquidistantLattice
+{
+public:
+  EquidistantLattice(double t0, double t1, double eyeDistance, double step)
+    : T0(t0)
+    , T1(t1)
+    , Eye(eyeDistance)
+    , Step(step)
+  {
+    const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
+    const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
+    this->Partial = first > last; // no lattice point inside: one partial piece [t0, t1]
+    if (!this->Partial)
+    {
+      this->K0 = static_cast<std::int64_t>(first);
+      this->K1 = static_cast<std::int64_t>(last);
+    }
+  }
+
+  double At(std::int64_t k) const { return static_cast<double>(k) * this->Step - this->Eye; }
+  /// Full steps [At(k), At(k + 1)], k in [kb, ke), that meet the closed interval i.
+  void StepsMeeting(const Interval& i, std::int64_t& kb, std::int64_t& ke) const
+  {
+    kb = std::max(this->K0, static_cast<std::int64_t>(std::ceil((i.T0 + this->Eye) / this->Step)) - 1);
+    ke = std::min(this->K1, static_cast<std::int64_t>(std::floor((i.T1 + this->Eye) / this->Step)) + 1);
+  }
+
+  double T0, T1, Eye, Step;
+  bool Partial = false;
+  std::int64_t K0 = 0, K1 = 0; // the first and last lattice points inside (t0, t1)
+};
+
+/// The pieces of a front-to-back equidistant traversal, produced lazily (a ray that
+/// stops early asks for no more): the first partial piece [t0, At(k0)], then the full
+/// steps that overlap an occupied interval (closed; drawn from `intervals.Next()`, in
+/// order) as runs of consecutive k, each step once, then the last partial piece
+/// [At(k1), t1]. Partial pieces are always produced (they may be slivers, b <= a).
+/// Every evaluation point of any quadrature in an occupied region is visited.
+template <class Intervals>
+class EquidistantWalk
+{
+public:
+  /// Either one piece [A, B] or the full steps k in [KBegin, KEnd) (non-empty).
+  struct Piece
+  {
+    bool Run;
+    double A, B;
+    std::int64_t KBegin, KEnd;
+  };
+
+  EquidistantWalk(const EquidistantLattice& lattice, Intervals& intervals)
+    : Lattice(lattice)
+    , Occupied(&intervals)
+    , NextStep(lattice.K0)
+  {
+  }
+
+  const EquidistantLattice& Steps() const { return this->Lattice; }
+
+  /// The next piece or run; false when the range is exhausted.
+  bool Next(Piece& out)
+  {
+    const EquidistantLattice& l = this->Lattice;
+    switch (this->Stage)
+    {
+      case 0:
+        this->Stage = l.Partial ? 3 : 1;
+        out = { false, l.T0, l.Partial ? l.T1 : l.At(l.K0), 0, 0 };
+        return true;
+      case 1:
+        for (Interval i; this->Occupied->Next(i);)
+        {
+          std::int64_t kb, ke;
+          l.StepsMeeting(i, kb, ke);
+          kb = std::max(kb, this->NextStep); // steps before NextStep were produced
+          this->NextStep = std::max(this->NextStep, ke);
+          if (kb < ke)
+          {
+            out = { true, 0, 0, kb, ke };
+            return true;
+          }
+        }
+        this->Stage = 2;
+        [[fallthrough]];
+      case 2:
+        this->Stage = 3;
+        out = { false, l.At(l.K1), l.T1, 0, 0 };
+        return true;
+      default:
+        return false;
+    }
+  }
+
+private:
+  EquidistantLattice Lattice;
+  Intervals* Occupied;
+  std::int64_t NextStep;
+  int Stage = 0; // 0: first partial piece, 1: runs, 2: last partial piece, 3: done
+};
+
+/// Equidistant traversal (EquidistantLattice, EquidistantWalk) of the ray range [t0, t1]
+/// in compositing order O: each piece goes to visit(a, b); visiting stops when it returns
+/// false. `scratch` holds the intervals for back to front (reused across rays: no
+/// allocation per ray).
 template <CompositingOrder O, class Intervals, class Visit>
 void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double step,
   Intervals& intervals, std::vector<Interval>& scratch, Visit&& visit)
 {
-  const double first = std::floor((t0 + eyeDistance) / step) + 1.0; // strictly after t0
-  const double last = std::ceil((t1 + eyeDistance) / step) - 1.0;   // strictly before t1
-  if (first > last)
-  {
-    visit(t0, t1);
-    return;
-  }
-  const auto k0 = static_cast<std::int64_t>(first);
-  const auto k1 = static_cast<std::int64_t>(last);
-  auto at = [&](std::int64_t k) { return static_cast<double>(k) * step - eyeDistance; };
-  // Full steps [at(k), at(k + 1)], k in [k0, k1), that meet [i.T0, i.T1].
-  auto range = [&](const Interval& i, std::int64_t& kb, std::int64_t& ke) {
-    kb = std::max(k0, static_cast<std::int64_t>(std::ceil((i.T0 + eyeDistance) / step)) - 1);
-    ke = std::min(k1, static_cast<std::int64_t>(std::floor((i.T1 + eyeDistance) / step)) + 1);
-  };
-  std::int64_t kb, ke;
+  const EquidistantLattice lattice(t0, t1, eyeDistance, step);
   if constexpr (O == CompositingOrder::FrontToBack)
   {
-    if (!visit(t0, at(k0)))
+    EquidistantWalk<Intervals> walk(lattice, intervals);
+    for (typename EquidistantWalk<Intervals>::Piece p; walk.Next(p);)
     {
-      return;
-    }
-    std::int64_t next = k0; // steps before `next` were visited: no step twice
-    Interval i;
-    while (intervals.Next(i))
-    {
-      range(i, kb, ke);
-      for (std::int64_t k = std::max(kb, next); k < ke; ++k)
+      if (!p.Run)
       {
-        if (!visit(at(k), at(k + 1)))
+        if (!visit(p.A, p.B))
+        {
+          return;
+        }
+        continue;
+      }
+      for (std::int64_t k = p.KBegin; k < p.KEnd; ++k)
+      {
+        if (!visit(lattice.At(k), lattice.At(k + 1)))
         {
           return;
         }
       }
-      next = std::max(next, ke);
     }
-    visit(at(k1), t1);
   }
   else
   {
-    visit(at(k1), t1);
+    if (lattice.Partial)
+    {
+      visit(t0, t1);
+      return;
+    }
+    const std::int64_t k0 = lattice.K0, k1 = lattice.K1;
+    visit(lattice.At(k1), t1);
     std::vector<Interval>& all = scratch; // back to front needs them from the far end
     all.clear();
     for (Interval i; intervals.Next(i);)
@@ -214,14 +304,15 @@ void ForEachEquidistantSegment(double t0, double t1, double eyeDistance, double 
     std::int64_t next = k1; // steps at or after `next` were visited
     for (auto i = all.rbegin(); i != all.rend(); ++i)
     {
-      range(*i, kb, ke);
+      std::int64_t kb, ke;
+      lattice.StepsMeeting(*i, kb, ke);
       for (std::int64_t k = std::min(ke, next) - 1; k >= kb; --k)
       {
-        visit(at(k), at(k + 1));
+        visit(lattice.At(k), lattice.At(k + 1));
       }
       next = std::min(next, kb);
     }
-    visit(t0, at(k0));
+    visit(t0, lattice.At(k0));
   }
 }
 
