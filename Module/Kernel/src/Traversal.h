@@ -83,7 +83,8 @@ public:
       const double p = o[a] + t0 * d[a];
       this->B[a] = std::clamp(static_cast<int>(std::floor(p / Size)), 0, nb[a] - 1);
       this->Step[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
-      this->TNext[a] = this->Step[a] == 0 ? std::numeric_limits<double>::infinity() : this->Crossing(a);
+      this->TNext[a] = this->Step[a] == 0 ? std::numeric_limits<double>::infinity() : this->Crossing(a, this->B[a]);
+      this->TAfter[a] = this->Step[a] == 0 ? this->TNext[a] : this->Crossing(a, this->B[a] + this->Step[a]);
     }
   }
 
@@ -124,7 +125,10 @@ public:
       }
       else
       {
-        this->TNext[a] = this->Crossing(a);
+        // The crossing out of the new block was computed a block ahead: the division is
+        // off the walk's critical path.
+        this->TNext[a] = this->TAfter[a];
+        this->TAfter[a] = this->Crossing(a, this->B[a] + this->Step[a]);
       }
       if (open && !occupied)
       {
@@ -136,18 +140,19 @@ public:
 
 private:
   static constexpr double Size = Grid::BlockCells;
-  /// Where the ray leaves block B along axis a: from the origin, not by accumulation, so
+  /// Where the ray leaves block b along axis a: from the origin, not by accumulation, so
   /// boundaries stay where the grid has them.
-  double Crossing(int a) const
+  double Crossing(int a, int b) const
   {
-    return ((this->Step[a] > 0 ? this->B[a] + 1 : this->B[a]) * Size - this->O[a]) / this->D[a];
+    return ((this->Step[a] > 0 ? b + 1 : b) * Size - this->O[a]) / this->D[a];
   }
 
   const Occupancy<Grid>* Occ;
   Vec3 O, D;
   double T, T1;
   int B[3] = { 0, 0, 0 }, Step[3] = { 0, 0, 0 };
-  double TNext[3] = { 0, 0, 0 };
+  double TNext[3] = { 0, 0, 0 };  // where the ray leaves block B along each axis
+  double TAfter[3] = { 0, 0, 0 }; // where it leaves the next block along that axis
   int Steps = 0, MaxSteps = 0;
 };
 
