@@ -189,26 +189,14 @@ VO_AVX2 __m256d High(__m256 x)
   return _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1));
 }
 
-/// c0 - x c1.
-VO_AVX2 __m256d Term(__m256d x, double c0, double c1)
-{
-  return _mm256_sub_pd(_mm256_set1_pd(c0), _mm256_mul_pd(x, _mm256_set1_pd(c1)));
-}
-
-/// vo::Attenuation for four optical depths: the Estrin series below 1/8, exp() beyond.
-/// Returns the opacities and sets the transmittances.
+/// vo::Attenuation for four optical depths: its series in every lane, its exp() branch in the
+/// lanes at or beyond the series' limit. Returns the opacities and sets the transmittances.
 VO_AVX2 __m256d Attenuation4(__m256d x, __m256d& transmittance)
 {
-  const __m256d x2 = _mm256_mul_pd(x, x), x4 = _mm256_mul_pd(x2, x2), x8 = _mm256_mul_pd(x4, x4);
-  const __m256d q0 = Term(x, 1.0, 1.0 / 2.0), q1 = Term(x, 1.0 / 6.0, 1.0 / 24.0);
-  const __m256d q2 = Term(x, 1.0 / 120.0, 1.0 / 720.0), q3 = Term(x, 1.0 / 5040.0, 1.0 / 40320.0);
-  const __m256d q4 = Term(x, 1.0 / 362880.0, 1.0 / 3628800.0);
-  const __m256d p = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(q0, _mm256_mul_pd(x2, q1)),
-                                    _mm256_mul_pd(x4, _mm256_add_pd(q2, _mm256_mul_pd(x2, q3)))),
-    _mm256_mul_pd(x8, q4));
-  __m256d opacity = _mm256_mul_pd(x, p);
+  __m256d opacity;
+  OpacitySeries(x, opacity);
   transmittance = _mm256_sub_pd(_mm256_set1_pd(1.0), opacity);
-  int large = _mm256_movemask_pd(_mm256_cmp_pd(x, _mm256_set1_pd(0.125), _CMP_GE_OQ));
+  int large = _mm256_movemask_pd(_mm256_cmp_pd(x, _mm256_set1_pd(OpacitySeriesLimit), _CMP_GE_OQ));
   if (large)
   {
     alignas(32) double xs[4], t[4], a[4];
@@ -219,8 +207,7 @@ VO_AVX2 __m256d Attenuation4(__m256d x, __m256d& transmittance)
     {
       if (large & 1)
       {
-        t[l] = std::exp(-xs[l]);
-        a[l] = 1.0 - t[l];
+        Attenuation(xs[l], t[l], a[l]); // its exp() branch
       }
     }
     transmittance = _mm256_load_pd(t);

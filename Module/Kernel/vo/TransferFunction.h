@@ -196,23 +196,37 @@ private:
   float MaxRadiance = 0.f;
 };
 
+/// x times the Taylor series of (1 - e^-x) / x to degree 9, in Estrin's form (see
+/// Attenuation). One definition for one optical depth (V = double) and for SIMD lanes of
+/// them (GCC vector types such as __m256d, whose operators act per lane and broadcast a
+/// double operand), so the scalar and the vector paths share the arithmetic bit for bit.
+/// (By reference: a vector type by value would change the ABI of a function not compiled
+/// for AVX, and GCC warns about that even where the call is always inlined.)
+template <class V>
+VO_INLINE void OpacitySeries(const V& x, V& opacity)
+{
+  // Coefficients (-1)^k / (k + 1)!, k = 0..9.
+  const V x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+  const V q0 = 1.0 - x * (1.0 / 2.0), q1 = 1.0 / 6.0 - x * (1.0 / 24.0);
+  const V q2 = 1.0 / 120.0 - x * (1.0 / 720.0), q3 = 1.0 / 5040.0 - x * (1.0 / 40320.0);
+  const V q4 = 1.0 / 362880.0 - x * (1.0 / 3628800.0);
+  opacity = x * ((q0 + x2 * q1) + x4 * (q2 + x2 * q3) + x8 * q4);
+}
+
+/// The optical depth below which Attenuation takes OpacitySeries instead of exp().
+constexpr double OpacitySeriesLimit = 0.125;
+
 /// Transmittance e^-x and opacity 1 - e^-x of optical depth x >= 0, each to double
-/// precision relative to itself. For x < 1/8 the opacity is x times the Taylor series of
-/// (1 - e^-x) / x to degree 9 (truncation below x^10 / 11! < 3e-17 relative), which is
-/// also exact as x -> 0 where 1 - e^-x would cancel; beyond, e^-x with the opacity as its
-/// complement (>= 0.117, so no cancellation). The series is evaluated in Estrin's form:
-/// four dependent multiply-adds instead of Horner's ten, since this sits on every sample.
+/// precision relative to itself. For x < 1/8 the opacity is OpacitySeries(x) (truncation
+/// below x^10 / 11! < 3e-17 relative), which is also exact as x -> 0 where 1 - e^-x would
+/// cancel; beyond, e^-x with the opacity as its complement (>= 0.117, so no cancellation).
+/// Estrin's form takes four dependent multiply-adds instead of Horner's ten, since this
+/// sits on every sample.
 VO_INLINE void Attenuation(double x, double& transmittance, double& opacity)
 {
-  if (x < 0.125)
+  if (x < OpacitySeriesLimit)
   {
-    // Coefficients (-1)^k / (k + 1)!, k = 0..9.
-    const double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
-    const double q0 = 1.0 - x * (1.0 / 2.0), q1 = 1.0 / 6.0 - x * (1.0 / 24.0);
-    const double q2 = 1.0 / 120.0 - x * (1.0 / 720.0), q3 = 1.0 / 5040.0 - x * (1.0 / 40320.0);
-    const double q4 = 1.0 / 362880.0 - x * (1.0 / 3628800.0);
-    const double p = (q0 + x2 * q1) + x4 * (q2 + x2 * q3) + x8 * q4;
-    opacity = x * p;
+    OpacitySeries(x, opacity);
     transmittance = 1.0 - opacity;
   }
   else
