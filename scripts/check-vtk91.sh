@@ -44,6 +44,12 @@ src=/src
 [ "$study" -eq 0 ] || src=/src-accuracy
 [ "$(id -u)" -eq 0 ] || { echo "check-vtk91: needs root (debootstrap, chroot)" >&2; exit 1; }
 
+# One run per chroot at a time: a run unmounts on exit what it mounted (/proc, /sys, /dev),
+# which would pull them from under another run in the same chroot.
+mkdir -p "$(dirname "$root")"
+exec 9> "$root.lock"
+flock -n 9 || { echo "check-vtk91: waiting for another run using $root" >&2; flock 9; }
+
 packages="libvtk9-dev cmake g++ make libgtest-dev libbenchmark-dev xvfb xauth libgl1-mesa-dri"
 
 if [ ! -x "$root/usr/bin/apt-get" ]; then # debootstrap done (the packages come below)
