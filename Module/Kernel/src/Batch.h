@@ -24,6 +24,51 @@ namespace vo
 namespace detail
 {
 
+/// Per-lane operations for PieceOptics: one piece as a double here, SIMD lanes of pieces
+/// in the vector paths (a specialisation beside them, e.g. PieceLanes<__m256d>).
+template <class V>
+struct PieceLanes;
+template <>
+struct PieceLanes<double>
+{
+  using Float = float; ///< a radiance stored as float
+  static VO_INLINE void Attenuation(double depth, double& transmittance, double& opacity)
+  {
+    vo::Attenuation(depth, transmittance, opacity);
+  }
+  static VO_INLINE float Saturated(double v) { return SaturatedFloat(v); }
+};
+
+/// The optics of one piece of a transfer-function medium, for model M: `depth` the piece's
+/// optical depth (glow x length for emission only, extinction x length otherwise), `colour`
+/// the medium's colour; gives the transmittance, the opacity and the radiance (the colour
+/// weighted by the opacity, or by the depth for emission only). One definition for one
+/// piece (V = double: TransferFunctionMedium::Piece) and for SIMD lanes of pieces (the
+/// AVX2 batch and packet loops), so that they compute the same bits.
+template <OpticalModel M, class V>
+VO_INLINE void PieceOptics(const V& depth, const V colour[3], V& transmittance, V& opacity,
+  typename PieceLanes<V>::Float radiance[3])
+{
+  using Lanes = PieceLanes<V>;
+  V weight; // of the colour
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    transmittance = V{} + 1.0;
+    opacity = V{};
+    weight = depth;
+  }
+  else
+  {
+    Lanes::Attenuation(depth, transmittance, opacity);
+    weight = opacity;
+  }
+  for (int c = 0; c < 3; ++c)
+  {
+    radiance[c] = M == OpticalModel::AbsorptionOnly ? typename Lanes::Float{}
+                                                    : Lanes::Saturated(colour[c] * weight);
+  }
+}
+
 /// The point o + t d of a ray (index space) where a rule takes its medium, rounded to
 /// float once.
 VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])

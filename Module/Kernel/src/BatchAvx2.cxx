@@ -189,44 +189,50 @@ VO_AVX2 __m256d High(__m256 x)
   return _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1));
 }
 
-/// vo::Attenuation for four optical depths: its series in every lane, its exp() branch in the
-/// lanes at or beyond the series' limit. Returns the opacities and sets the transmittances.
-VO_AVX2 __m256d Attenuation4(__m256d x, __m256d& transmittance)
+} // namespace
+
+/// Four doubles and four floats as GCC vector types: their operators act per lane (and
+/// broadcast a scalar operand), so PieceOptics' one definition compiles for them; inlined
+/// into the AVX2 functions below, it becomes AVX2 code.
+typedef double Double4 __attribute__((vector_size(32)));
+typedef float Float4 __attribute__((vector_size(16)));
+
+/// PieceOptics for four pieces: vo::Attenuation's series in every lane and its exp() branch
+/// in the lanes at or beyond the series' limit; radiances rounded as SaturatedFloat rounds
+/// them. Generic vector code without target builtins: a default-target function cannot
+/// inline an AVX2 one.
+template <>
+struct PieceLanes<Double4>
 {
-  __m256d opacity;
-  OpacitySeries(x, opacity);
-  transmittance = _mm256_sub_pd(_mm256_set1_pd(1.0), opacity);
-  int large = _mm256_movemask_pd(_mm256_cmp_pd(x, _mm256_set1_pd(OpacitySeriesLimit), _CMP_GE_OQ));
-  if (large)
+  using Float = Float4;
+  static VO_INLINE void Attenuation(const Double4& x, Double4& transmittance, Double4& opacity)
   {
-    alignas(32) double xs[4], t[4], a[4];
-    _mm256_store_pd(xs, x);
-    _mm256_store_pd(t, transmittance);
-    _mm256_store_pd(a, opacity);
-    for (int l = 0; l < 4; ++l, large >>= 1)
+    OpacitySeries(x, opacity);
+    transmittance = 1.0 - opacity;
+    const auto large = x >= OpacitySeriesLimit; // all ones where true
+    if (large[0] | large[1] | large[2] | large[3])
     {
-      if (large & 1)
+      for (int l = 0; l < 4; ++l)
       {
-        Attenuation(xs[l], t[l], a[l]); // its exp() branch
+        if (large[l])
+        {
+          double t, a;
+          vo::Attenuation(x[l], t, a); // its exp() branch
+          transmittance[l] = t;
+          opacity[l] = a;
+        }
       }
     }
-    transmittance = _mm256_load_pd(t);
-    opacity = _mm256_load_pd(a);
   }
-  return opacity;
-}
+  static VO_INLINE Float4 Saturated(const Double4& v)
+  {
+    constexpr double largest = 3.4028234663852886e38; // FLT_MAX, as in SaturatedFloat
+    return __builtin_convertvector(v < largest ? v : largest, Float4);
+  }
+};
 
-/// min(v, FLT_MAX) as in SaturatedFloat (v < FLT_MAX ? v : FLT_MAX), rounded to float.
-VO_AVX2 __m128 Saturated4(__m256d v)
+namespace
 {
-  return _mm256_cvtpd_ps(_mm256_min_pd(v, _mm256_set1_pd(3.4028234663852886e38)));
-}
-
-/// SaturatedFloat(double(colour) * weight) for four lanes, stored.
-VO_AVX2 void Scale4(__m256d colour, __m256d weight, float* out)
-{
-  _mm_storeu_ps(out, Saturated4(_mm256_mul_pd(colour, weight)));
-}
 
 /// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
 /// interpolation for eight scalars: field[0] the model's density (glow or extinction),
@@ -298,30 +304,18 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     {
       const int at = g + 4 * h;
       const __m256d depth = _mm256_mul_pd(h == 0 ? Low(density) : High(density), length[h]);
-      __m256d weight; // of the colour: glow * length, or the opacity
-      if constexpr (M == OpticalModel::EmissionOnly)
-      {
-        weight = depth;
-        _mm256_storeu_pd(out.Transmittance + at, _mm256_set1_pd(1.0));
-        _mm256_storeu_pd(out.Opacity + at, _mm256_setzero_pd());
-      }
-      else
-      {
-        __m256d transmittance;
-        weight = Attenuation4(depth, transmittance);
-        _mm256_storeu_pd(out.Transmittance + at, transmittance);
-        _mm256_storeu_pd(out.Opacity + at, weight);
-      }
+      Double4 colourLanes[3], transmittance, opacity;
       for (int c = 0; c < 3; ++c)
       {
-        if constexpr (M == OpticalModel::AbsorptionOnly)
-        {
-          _mm_storeu_ps(out.Radiance[c] + at, _mm_setzero_ps());
-        }
-        else
-        {
-          Scale4(h == 0 ? Low(colour[c]) : High(colour[c]), weight, out.Radiance[c] + at);
-        }
+        colourLanes[c] = h == 0 ? Low(colour[c]) : High(colour[c]);
+      }
+      Float4 radiance[3];
+      PieceOptics<M>(Double4(depth), colourLanes, transmittance, opacity, radiance);
+      _mm256_storeu_pd(out.Transmittance + at, transmittance);
+      _mm256_storeu_pd(out.Opacity + at, opacity);
+      for (int c = 0; c < 3; ++c)
+      {
+        _mm_storeu_ps(out.Radiance[c] + at, radiance[c]);
       }
     }
   }
@@ -545,15 +539,20 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     for (int h = 0; h < 2; ++h)
     {
       const __m256d depth = _mm256_mul_pd(h == 0 ? Low(field[0]) : High(field[0]), length[h]);
-      __m256d pieceTransmittance;
-      const __m256d pieceOpacity = Attenuation4(depth, pieceTransmittance);
+      Double4 colour[3], transmittance, opacity;
+      for (int c = 0; c < 3 && Emits; ++c)
+      {
+        colour[c] = h == 0 ? Low(field[1 + c]) : High(field[1 + c]);
+      }
+      Float4 radiance[3];
+      PieceOptics<M>(Double4(depth), colour, transmittance, opacity, radiance);
+      const __m256d pieceTransmittance = transmittance, pieceOpacity = opacity;
       const __m256d mask = LaneMask4(live, h);
       if constexpr (Emits)
       {
         for (int c = 0; c < 3; ++c)
         {
-          const __m256d colour = h == 0 ? Low(field[1 + c]) : High(field[1 + c]);
-          const __m256d pieceL = _mm256_cvtps_pd(Saturated4(_mm256_mul_pd(colour, pieceOpacity)));
+          const __m256d pieceL = _mm256_cvtps_pd(radiance[c]);
           L[c][h] = _mm256_blendv_pd(L[c][h], _mm256_add_pd(L[c][h], _mm256_mul_pd(T[h], pieceL)), mask);
         }
       }

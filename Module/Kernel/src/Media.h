@@ -211,23 +211,14 @@ public:
     }
     const MediumSample& a = this->Tf.Entry(i);
     const MediumSample& b = this->Tf.Entry(i + 1);
-    if constexpr (M == OpticalModel::EmissionOnly)
+    const float density = M == OpticalModel::EmissionOnly ? a.Glow + w * (b.Glow - a.Glow)
+                                                          : a.Extinction + w * (b.Extinction - a.Extinction);
+    double colour[3];
+    for (int c = 0; c < 3; ++c)
     {
-      const double gl = (a.Glow + w * (b.Glow - a.Glow)) * length;
-      for (int c = 0; c < 3; ++c)
-      {
-        s.Radiance[c] = SaturatedFloat((a.Color[c] + w * (b.Color[c] - a.Color[c])) * gl);
-      }
-      return s;
+      colour[c] = M == OpticalModel::AbsorptionOnly ? 0.0 : a.Color[c] + w * (b.Color[c] - a.Color[c]);
     }
-    Attenuation((a.Extinction + w * (b.Extinction - a.Extinction)) * length, s.Transmittance, s.Opacity);
-    if constexpr (M == OpticalModel::EmissionAbsorption)
-    {
-      for (int c = 0; c < 3; ++c)
-      {
-        s.Radiance[c] = SaturatedFloat((a.Color[c] + w * (b.Color[c] - a.Color[c])) * s.Opacity);
-      }
-    }
+    PieceOptics<M>(density * length, colour, s.Transmittance, s.Opacity, s.Radiance);
     return s;
   }
   /// The analytic integrator: the scalar taken linear between the piece's ends pa and pb,
