@@ -92,7 +92,8 @@ void ConvertToFloat(const T* in, vtkIdType n, double scale, float* out)
 template <class Work>
 void RunThreaded(int numberOfThreads, Work&& work)
 {
-#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 2, 0)
+  // vtkSMPTools::LocalScope exists since VTK 9.1, the oldest VTK this module builds with.
+#if VTK_VERSION_NUMBER >= VTK_VERSION_CHECK(9, 1, 0)
   vtkSMPTools::Config config;
   if (std::string(vtkSMPTools::GetBackend()) == "Sequential" &&
     !std::getenv("VTK_SMP_BACKEND_IN_USE"))
