@@ -98,8 +98,13 @@
         <IntRangeDomain name="range" min="1" max="1048576" />
         <Documentation>
           Multiple Scattering: light paths per pixel and render; still renders of an
-          unchanged scene add up.
+          unchanged scene add up. Single scattering with Jitter: the jittered sample
+          lattices averaged. Shown for the scattering models and Auto.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" values="3 4 5 6" />
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="Seed"
@@ -109,7 +114,12 @@
                          default_values="0"
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" />
-        <Documentation>Key of the scattering models' random numbers.</Documentation>
+        <Documentation>Key of the scattering models' random numbers (the same image for any
+          thread count). Shown for the scattering models and Auto.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" values="3 4 5 6" />
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="ShadowMethod"
@@ -127,6 +137,10 @@
           light-transmittance volume per light computed once per light, transfer function
           or volume change (faster, its error in docs/scattering.md).
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" values="4 6" />
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="ProgressiveLevels"
@@ -287,17 +301,40 @@
 
 
       <StringVectorProperty name="OpticalModelPlan"
+                            label="Plan"
                             command="GetOpticalModelPlan"
                             information_only="1"
+                            panel_visibility="default"
                             number_of_elements="1">
         <Documentation>
           Auto only: what the plan of the last render chose (the model, the sample distance,
           the early-termination error, each effect kept or dropped with its error bound),
           as the mapper's vtkOpticalModelEffectPlan describes it; empty when the optical
           model is not Auto or nothing was rendered. Each new plan is also written to the
-          log (vtkLogger, verbosity INFO).
+          log (vtkLogger, verbosity INFO). In the panel: a read-only text field (an
+          information property), refreshed by the button "Show Last Plan".
         </Documentation>
+        <Hints>
+          <Widget type="multi_line" />
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" value="6" />
+        </Hints>
       </StringVectorProperty>
+
+      <!-- ParaView's panel updates a representation's information properties only after
+           a command button (pqCommandPropertyWidget invokes the command, then updates the
+           proxy's information properties); the command itself has nothing to do. -->
+      <Property name="ShowOpticalModelPlan"
+                label="Show Last Plan"
+                command="ShowOpticalModelPlan">
+        <Documentation>
+          Auto only: reads the plan of the last render into the Plan field above.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" value="6" />
+        </Hints>
+      </Property>
 
       <!-- Settings being added by other work (each: a property here, then a line in the
            "Optical Model" group below): TargetError, ShadowsMethod, SamplesPerPixel,
@@ -359,6 +396,8 @@
                       panel_visibility="advanced" />
             <Property name="CroppingScale" exposed_name="OpticalModelCroppingScale"
                       panel_visibility="advanced" />
+            <Property name="OpticalModelPlan" />
+            <Property name="ShowOpticalModelPlan" />
             <Hints>
               <PropertyWidgetDecorator type="GenericDecorator"
                                        mode="visibility"
@@ -366,9 +405,181 @@
                                        value="Optical Model Volume" />
             </Hints>
           </PropertyGroup>
-          <Property name="OpticalModelPlan" />
+          <!-- The volume property's scattering and shading settings, shown where they act
+               (three groups of one label: ParaView shows them as one section). -->
+          <PropertyGroup label="Scattering">
+            <Property name="VolumeAnisotropy" exposed_name="OpticalModelVolumeAnisotropy" />
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="Representation"
+                                       value="Optical Model Volume" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalModel" values="3 4 5 6" />
+            </Hints>
+          </PropertyGroup>
+          <PropertyGroup label="Scattering">
+            <Property name="Shade" exposed_name="OpticalModelShade" />
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="Representation"
+                                       value="Optical Model Volume" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalModel" values="3 4 6" />
+            </Hints>
+          </PropertyGroup>
+          <PropertyGroup label="Scattering">
+            <Property name="Ambient" exposed_name="OpticalModelAmbient"
+                      panel_visibility="advanced" />
+            <Property name="Diffuse" exposed_name="OpticalModelDiffuse"
+                      panel_visibility="advanced" />
+            <Property name="Specular" exposed_name="OpticalModelSpecular"
+                      panel_visibility="advanced" />
+            <Property name="SpecularPower" exposed_name="OpticalModelSpecularPower"
+                      panel_visibility="advanced" />
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="Representation"
+                                       value="Optical Model Volume" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalModel" values="3 4 6" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalModelShade" value="1" />
+            </Hints>
+          </PropertyGroup>
         </ExposedProperties>
       </SubProxy>
+      <!-- The surface representation's settings, which do nothing on a volume, hidden for
+           "Optical Model Volume" as ParaView hides some of them for "Volume". pqProxyWidget
+           takes a property's decorators from the last group that lists it: these groups
+           (same labels, so the panel looks the same for the other representations) come
+           after the base proxy's and keep its rule for the other representations (Styling
+           and Lighting hidden for Volume, the others shown). The lighting coefficients this
+           mapper honours are in the "Scattering" groups above. Checked by
+           Testing/Python/TestPluginPanel.py, which also compares every other
+           representation's panel with ParaView's own. -->
+      <PropertyGroup label="Styling">
+        <Property name="Opacity" />
+        <Property name="PointSize" />
+        <Property name="LineWidth" />
+        <Property name="RenderLinesAsTubes" />
+        <Property name="RenderPointsAsSpheres" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Volume" inverse="1" />
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Lighting">
+        <Property name="Interpolation" />
+        <Property name="Specular" />
+        <Property name="SpecularColor" />
+        <Property name="SpecularPower" />
+        <Property name="Luminosity" />
+        <Property name="Ambient" />
+        <Property name="Diffuse" />
+        <Property name="Roughness" />
+        <Property name="Metallic" />
+        <Property name="EdgeTint" />
+        <Property name="Anisotropy" />
+        <Property name="AnisotropyRotation" />
+        <Property name="BaseIOR" />
+        <Property name="CoatStrength" />
+        <Property name="CoatIOR" />
+        <Property name="CoatRoughness" />
+        <Property name="CoatColor" />
+        <Property name="SelectTCoordArray" />
+        <Property name="SelectNormalArray" />
+        <Property name="SelectTangentArray" />
+        <Property name="Texture" />
+        <Property name="RepeatTextures" />
+        <Property name="InterpolateTextures" />
+        <Property name="SeamlessU" />
+        <Property name="SeamlessV" />
+        <Property name="UseMipmapTextures" />
+        <Property name="ShowTexturesOnBackface" />
+        <Property name="BaseColorTexture" />
+        <Property name="NormalTexture" />
+        <Property name="NormalScale" />
+        <Property name="CoatNormalTexture" />
+        <Property name="CoatNormalScale" />
+        <Property name="MaterialTexture" />
+        <Property name="OcclusionStrength" />
+        <Property name="AnisotropyTexture" />
+        <Property name="EmissiveTexture" />
+        <Property name="EmissiveFactor" />
+        <Property name="FlipTextures" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Volume" inverse="1" />
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Scalar Coloring">
+        <Property name="InterpolateScalarsBeforeMapping" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Edge Styling">
+        <Property name="EdgeColor" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Backface Styling">
+        <Property name="BackfaceRepresentation" />
+        <Property name="BackfaceAmbientColor" />
+        <Property name="BackfaceDiffuseColor" />
+        <Property name="BackfaceOpacity" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Transforming">
+        <Property name="CoordinateShiftScaleMethod" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Miscellaneous">
+        <Property name="Triangulate" />
+        <Property name="UseShaderReplacements" />
+        <Property name="ShaderReplacements" />
+        <Property name="NonlinearSubdivisionLevel" />
+        <Property name="BlockColorsDistinctValues" />
+        <Property name="UseDataPartitions" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Ray Tracing" panel_visibility="advanced">
+        <Property name="OSPRayUseScaleArray" />
+        <Property name="OSPRayScaleArray" />
+        <Property name="OSPRayScaleFunction" />
+        <Property name="OSPRayMaterial" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Representation" value="Optical Model Volume"
+                                   inverse="1" />
+        </Hints>
+      </PropertyGroup>
     </Extension>
   </ProxyGroup>
 </ServerManagerConfiguration>

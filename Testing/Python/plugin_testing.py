@@ -83,6 +83,13 @@ def hold_x_connection():
     return None
 
 
+def paraview_executable(name):
+    """ParaView's program `name` (pvpython, pvbatch, pvserver) next to this interpreter,
+    else the one on PATH."""
+    exe = os.path.join(os.path.dirname(sys.executable), name)
+    return exe if os.path.exists(exe) else (shutil.which(name) or name)
+
+
 def free_port():
     """A TCP port nobody listens on now (the OS picks it)."""
     with socket.socket() as s:

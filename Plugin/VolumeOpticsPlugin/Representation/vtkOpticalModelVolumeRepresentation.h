@@ -102,6 +102,14 @@ public:
    */
   const char* GetOpticalModelPlan();
 
+  /**
+   * The command of the panel's "Show Last Plan" button. It changes nothing: ParaView's
+   * command button updates the proxy's information properties after invoking its
+   * command, which is what refreshes the panel's read-only Plan field (ParaView's panel
+   * does not update a representation's information properties by itself).
+   */
+  void ShowOpticalModelPlan() {}
+
   /** The mapper this representation renders with (never null). */
   vtkOpticalModelVolumeMapper* GetOpticalModelMapper();
 
