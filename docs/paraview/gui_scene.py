@@ -23,3 +23,7 @@ display.ScalarOpacityUnitDistance = 2.0
 display.OpticalModel = os.environ.get("VOLUMEOPTICS_MODEL", "Emission and Absorption")
 view.ResetCamera()
 Render(view)
+if display.OpticalModel == "Auto":
+    # What the panel's "Show Last Plan" button does: the Plan field then shows the plan.
+    display.SMProxy.InvokeCommand("ShowOpticalModelPlan")
+    display.SMProxy.UpdatePropertyInformation()

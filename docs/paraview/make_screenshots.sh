@@ -22,3 +22,4 @@ shot() { # model, output file
 }
 shot "Emission and Absorption" "$here/gui-emission-absorption.png"
 shot "Absorption Only" "$here/gui-absorption-only.png"
+shot "Auto" "$here/gui-auto-plan.png"
