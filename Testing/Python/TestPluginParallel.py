@@ -12,10 +12,14 @@ premultiplied 8-bit RGBA. The mapper walks cells with analytic quadrature, so ea
 integrates exactly the cells 1 rank integrates on its part of every ray
 (plugin_testing.exact_per_cell).
 
-Emission only is rendered with a 4x larger Scalar Opacity Unit Distance (a quarter of
-the light) so that no channel reaches 255: IceT's 8-bit over operator does not
-saturate, and light of several pieces that sums past 255 wraps around (a known
-limitation, docs/paraview.md). The test checks that precondition.
+Emission only is rendered twice: dim (a 4x larger Scalar Opacity Unit Distance, a
+quarter of the light, no channel at 255) and bright (EMISSION_BRIGHT: the unit distance of
+the other models, so that the light of the pieces sums past 255; the test checks that
+more than 1% of the 1-rank pixels saturate). IceT's 8-bit over operator adds the pieces'
+light without saturating: rendered per piece, the bright case wrapped around (measured:
+max diff 255 levels at 2 ranks, 33 of 9216 pixels dark where 1 rank renders > 200).
+With several ranks emission only is therefore gathered and rendered by rank 0 like the
+scattering models below (GATHERED, tolerance 1 level: see there).
 
 Tolerance, in 8-bit levels per channel, for K ranks:
 - each rank's image is rounded to 8 bits before compositing (<= 0.5 each), IceT rounds
@@ -76,11 +80,13 @@ SCATTERING_UNIT_DISTANCE = 0.25
 LIT_BY_ENVIRONMENT = "Multiple Scattering, grey environment"
 ENVIRONMENT = [0.4, 0.4, 0.4]
 CELL_DATA = "Multiple Scattering, cell data"
-GATHERED = ("Single Scattering with Shadows", "Multiple Scattering", LIT_BY_ENVIRONMENT,
-            CELL_DATA)
+EMISSION_BRIGHT = "Emission Only, bright"
+GATHERED = ("Emission Only", EMISSION_BRIGHT, "Single Scattering with Shadows",
+            "Multiple Scattering", LIT_BY_ENVIRONMENT, CELL_DATA)
 
 
-ALL_MODELS = list(pt.MODELS) + list(pt.SCATTERING_MODELS) + [LIT_BY_ENVIRONMENT, CELL_DATA]
+ALL_MODELS = list(pt.MODELS) + [EMISSION_BRIGHT] + list(pt.SCATTERING_MODELS) + [
+    LIT_BY_ENVIRONMENT, CELL_DATA]
 
 
 def render(plugin, out):
@@ -95,6 +101,9 @@ def render(plugin, out):
         view.Background = pt.background_for(model)
         display.ScalarOpacityUnitDistance = 8.0 if model == "Emission Only" else 2.0
         pt.capture(view, model.replace(" ", ""), SIZE)
+    display.OpticalModel = "Emission Only"  # as bright as the other models: saturates
+    view.Background = pt.background_for("Emission Only")
+    pt.capture(view, image_name(EMISSION_BRIGHT)[:-len(".png")], SIZE)
     # A denser medium than above: the shadows, which cross the pieces' faces, are deep.
     display.ScalarOpacityUnitDistance = SCATTERING_UNIT_DISTANCE
     display.SamplesPerPixel = MULTIPLE_SCATTERING_SAMPLES
@@ -121,6 +130,10 @@ def render(plugin, out):
     cell_display.OpticalModel = "Multiple Scattering"
     view.Background = [0.0, 0.0, 0.0]
     pt.capture(view, CELL_DATA.replace(" ", ""), SIZE)
+
+
+def image_name(model):
+    return model.replace(" ", "") + ".png"
 
 
 def run_ranks(plugin, ranks, out):
@@ -157,9 +170,9 @@ def main():
             out = os.path.join(keep or root, "ranks%d" % ranks)
             os.makedirs(out, exist_ok=True)
             run_ranks(plugin, ranks, out)
-            images[ranks] = {m: pt.read_png(os.path.join(out, m.replace(" ", "") + ".png"))
+            images[ranks] = {m: pt.read_png(os.path.join(out, image_name(m)))
                              for m in ALL_MODELS
-                             if os.path.exists(os.path.join(out, m.replace(" ", "") + ".png"))}
+                             if os.path.exists(os.path.join(out, image_name(m)))}
         for model in ALL_MODELS:
             one = images[1].get(model)
             if not pt.check(one is not None, "%s: 1-rank image written" % model):
@@ -172,6 +185,10 @@ def main():
             if model == "Emission Only":  # the only model whose light exceeds its alpha
                 pt.check(one.max() < 255, "%s, 1 rank: no channel saturates (max %d)"
                          % (model, one.max()))
+            if model == EMISSION_BRIGHT:  # the pieces' light sums past 255
+                saturated = (one.max(axis=2) == 255).mean()
+                pt.check(saturated > 0.01, "%s, 1 rank: %.1f%% of the pixels saturate (> 1%%)"
+                         % (model, 100 * saturated))
             for ranks in (2, 3):
                 other = images[ranks].get(model)
                 if not pt.check(other is not None, "%s: %d-rank image written" % (model, ranks)):

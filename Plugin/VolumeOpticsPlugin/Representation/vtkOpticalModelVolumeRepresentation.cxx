@@ -125,13 +125,18 @@ void vtkOpticalModelVolumeRepresentation::RegatherIfNeeded()
 bool vtkOpticalModelVolumeRepresentation::NeedsWholeVolume()
 {
   // Shadow rays and scattered paths leave the sample's neighbourhood: a piece alone lacks
-  // the medium they cross. Emission, absorption and single scattering without shadows
-  // depend on the view ray's samples only, which the pieces split exactly.
+  // the medium they cross. Emission only is additive, and IceT's 8-bit over operator
+  // does not saturate: where the pieces' light sums past 255 the composite wraps around
+  // (measured: 255 levels, dark pixels where 1 rank renders white), so one rank renders
+  // the whole volume and clamps once. Absorption, emission-absorption and single
+  // scattering without shadows keep light <= alpha (no overflow) and depend on the view
+  // ray's samples only, which the pieces split exactly.
   vtkOpticalModelVolumeMapper* mapper = this->GetOpticalModelMapper();
   const int model = mapper->GetOpticalModel() == vtkOpticalModelVolumeMapper::AUTO
     ? mapper->GetFullModel()
     : mapper->GetOpticalModel();
-  return model == vtkOpticalModelVolumeMapper::SINGLE_SCATTERING_SHADOWS ||
+  return model == vtkOpticalModelVolumeMapper::EMISSION_ONLY ||
+    model == vtkOpticalModelVolumeMapper::SINGLE_SCATTERING_SHADOWS ||
     model == vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING;
 }
 
@@ -224,9 +229,10 @@ int vtkOpticalModelVolumeRepresentation::RequestData(
   {
     return 1; // each rank renders its piece, composited by the view
   }
-  // Shadows and multiple scattering: rank 0 gathers the pieces and renders the whole
-  // volume; the other ranks render nothing and add nothing to the composite. Every rank
-  // reaches this point in the same pipeline update, as the collective Gather needs.
+  // Emission only, shadows and multiple scattering: rank 0 gathers the pieces and renders
+  // the whole volume; the other ranks render nothing and add nothing to the composite.
+  // Every rank reaches this point in the same pipeline update, as the collective Gather
+  // needs.
   auto local = vtkSmartPointer<vtkImageData>::New();
   if (auto* piece = vtkImageData::SafeDownCast(this->Cache))
   {
@@ -234,11 +240,11 @@ int vtkOpticalModelVolumeRepresentation::RequestData(
   }
   else if (this->Cache)
   {
-    vtkWarningMacro(<< "Shadows and multiple scattering on several ranks need the whole volume "
-                       "on one rank; a "
+    vtkWarningMacro(<< "Emission only, shadows and multiple scattering on several ranks need "
+                       "the whole volume on one rank; a "
                     << this->Cache->GetClassName()
                     << " is not gathered, so each rank renders its piece alone (light paths "
-                       "end at the piece's faces).");
+                       "end at the piece's faces, emission may wrap past white).");
   }
   std::vector<vtkSmartPointer<vtkDataObject>> pieces;
   controller->Gather(local, pieces, 0);

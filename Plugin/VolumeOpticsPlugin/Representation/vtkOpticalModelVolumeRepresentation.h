@@ -17,10 +17,12 @@
  * view (warning once) so that the volume is drawn after the translucent geometry, and
  * gives it back when removed from the view.
  *
- * With several ranks, single scattering with shadows and multiple scattering (also as
- * Auto's full model) are rendered by rank 0 from the whole volume, gathered from the
- * pieces when the data or the model changes; the other ranks draw nothing. Light paths
- * then cross the pieces' faces as in a 1-rank render; the cost is the whole volume's
+ * With several ranks, emission only, single scattering with shadows and multiple
+ * scattering (also as Auto's full model) are rendered by rank 0 from the whole volume,
+ * gathered from the pieces when the data or the model changes; the other ranks draw
+ * nothing. Light paths then cross the pieces' faces as in a 1-rank render, and emission
+ * only's light is clamped once (IceT's 8-bit over operator adds the pieces' light
+ * without saturating: sums past 255 wrapped around). The cost is the whole volume's
  * memory on rank 0, one gather per data change and a 1-rank render time.
  *
  * In remote and parallel rendering the view's FXAA is turned off while the representation
@@ -121,9 +123,10 @@ protected:
   ~vtkOpticalModelVolumeRepresentation() override;
 
   /**
-   * The superclass's, then, for shadows and multiple scattering (also as Auto's full
-   * model) with several ranks: the pieces gathered into the whole volume on rank 0 and
-   * nothing on the others, so that light paths cross the pieces' faces.
+   * The superclass's, then, for emission only, shadows and multiple scattering (also as
+   * Auto's full model) with several ranks: the pieces gathered into the whole volume on
+   * rank 0 and nothing on the others, so that light paths cross the pieces' faces and
+   * emission only's light saturates once instead of wrapping in the composite.
    */
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
