@@ -7,6 +7,11 @@ paraview_add_plugin(VolumeOpticsPlugin
   SERVER_MANAGER_XML VolumeOpticsRepresentation.xml VolumeOpticsFilters.xml
   # `import volumeoptics` after LoadPlugin (it finds the compiled module, see there).
   PYTHON_MODULES volumeoptics/__init__.py
+  # A server without a client that has the plugin registers no proxies (the client would
+  # abort on the unknown class): see VolumeOpticsPluginInitializer.h.
+  SOURCES VolumeOpticsPluginInitializer.cxx VolumeOpticsPluginInitializer.h
+  INITIALIZERS VolumeOpticsPluginInitialize
+  EXTRA_INCLUDES VolumeOpticsPluginInitializer.h
   REQUIRED_ON_SERVER
   REQUIRED_ON_CLIENT
   XML_DOCUMENTATION OFF)

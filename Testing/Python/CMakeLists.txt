@@ -55,7 +55,7 @@ set_tests_properties(VolumeOptics.Python.PluginClientServer
   PROPERTIES
     LABELS "Python;Plugin;Rendering"
     SKIP_RETURN_CODE 125
-    TIMEOUT 120)
+    TIMEOUT 300)
 
 # The "Optical Model" panel group: every property reaches the mapper.
 add_test(NAME VolumeOptics.Python.PluginPanel

@@ -20,6 +20,17 @@ background (vtkOpticalModelVolumeMapper::SetCompositedBackground). Its paths dep
 the seed and the pixel only, so the float images are equal; the 8-bit blends differ as
 derived in TestPluginParallel.py (tolerance 2 levels).
 
+Loading the plugin on the server only (LoadPlugin(..., remote=True) alone) used to make
+the client abort (SIGABRT in vtkSIProxy) as soon as image data was shown. A child
+pvpython does exactly that, shows and renders a Wavelet, then loads the plugin on the
+client too: it must exit normally (no signal), render the image data with ParaView's own
+representations, offer no "Optical Model Volume", and print the server's message that
+says to load the plugin on the client first, then the client's message that the server
+was loaded first (VolumeOpticsPluginInitializer.h). Another child loads the plugin in
+its built-in session first (as the GUI does at start-up), then connects and loads it on
+the server: the new session must offer "Optical Model Volume" (the plugin marks every
+remote session its client opens).
+
 Usage: pvpython TestPluginClientServer.py PLUGIN   (under xvfb-run)
 """
 
@@ -40,9 +51,7 @@ ENVIRONMENT = [0.4, 0.4, 0.4]
 
 def start_server():
     """Starts pvserver on a free port; returns (process, port) once it accepts."""
-    exe = os.path.join(os.path.dirname(sys.executable), "pvserver")
-    if not os.path.exists(exe):
-        exe = "pvserver"
+    exe = pt.paraview_executable("pvserver")
     for _ in range(3):  # another process may take the port between pick and bind
         port = pt.free_port()
         server = subprocess.Popen([exe, "--server-port=%d" % port], stdout=subprocess.PIPE,
@@ -88,8 +97,92 @@ def render_models(plugin, remote):
     return images
 
 
+def remote_only(plugin):
+    """The child: the plugin on the server only, then on the client too."""
+    from paraview.simple import Render, Show, Wavelet
+    server, port = start_server()
+    try:
+        Disconnect()
+        Connect("localhost", port)
+        LoadPlugin(plugin, remote=True, ns=globals())
+        view = pt.render_view(32)
+        display = Show(Wavelet(), view)
+        Render(view)
+        types = display.GetProperty("RepresentationTypesInfo")
+        print("TYPES %s" % "|".join(types), flush=True)
+        print("REMOTE-ONLY RENDERED", flush=True)
+        LoadPlugin(plugin, remote=False, ns=globals())
+        print("CLIENT LOADED", flush=True)
+        Disconnect()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    os._exit(0)
+
+
+def local_first(plugin):
+    """The child: the plugin loaded built-in, then a server connected and loaded."""
+    from paraview.simple import Render, Show, Wavelet
+    LoadPlugin(plugin, remote=False, ns=globals())
+    server, port = start_server()
+    try:
+        Disconnect()
+        Connect("localhost", port)
+        LoadPlugin(plugin, remote=True, ns=globals())
+        view = pt.render_view(32)
+        display = Show(Wavelet(), view)
+        display.Representation = "Optical Model Volume"
+        Render(view)
+        print("TYPES %s" % "|".join(display.GetProperty("RepresentationTypesInfo")), flush=True)
+        Disconnect()
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    os._exit(0)
+
+
+def run_child(plugin, mode):
+    child = subprocess.run([pt.paraview_executable("pvpython"), os.path.abspath(__file__), plugin,
+                            mode], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           universal_newlines=True, timeout=180)
+    return child.returncode, child.stdout
+
+
+def check_local_first(plugin):
+    code, out = run_child(plugin, "--local-first")
+    types = [line for line in out.splitlines() if line.startswith("TYPES ")]
+    pt.check(code == 0 and len(types) == 1 and "Optical Model Volume" in types[0],
+             "built-in load, then connect and remote=True: Optical Model Volume offered (code %d)"
+             % code)
+    if code != 0 or not types:
+        print(out[-3000:])
+
+
+def check_remote_only(plugin):
+    code, out = run_child(plugin, "--remote-only")
+    pt.check(code == 0, "remote=True alone: the client exits normally (code %d%s)"
+             % (code, ", a signal" if code < 0 else ""))
+    pt.check("REMOTE-ONLY RENDERED" in out, "remote=True alone: image data is shown and rendered")
+    types = [line for line in out.splitlines() if line.startswith("TYPES ")]
+    pt.check(len(types) == 1 and "Outline" in types[0] and "Optical Model Volume" not in types[0],
+             "remote=True alone: ParaView's representations, no Optical Model Volume (%s)"
+             % (types[0][:80] if types else "none listed"))
+    pt.check("Load the plugin on the client too" in out,
+             "remote=True alone: the server's message says to load it on the client too")
+    pt.check("CLIENT LOADED" in out and "loaded on the server before the client" in out,
+             "then remote=False: the client says the server was loaded first")
+    if code != 0 or "CLIENT LOADED" not in out:
+        print(out[-3000:])
+
+
 def main():
     plugin = pt.plugin_path()
+    if "--remote-only" in sys.argv:
+        remote_only(plugin)
+    if "--local-first" in sys.argv:
+        local_first(plugin)
+    check_remote_only(plugin)
+    check_local_first(plugin)
     x_connection = pt.hold_x_connection()  # noqa: F841 (kept open until exit)
     server, port = start_server()
     try:

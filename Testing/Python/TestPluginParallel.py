@@ -137,10 +137,7 @@ def image_name(model):
 
 
 def run_ranks(plugin, ranks, out):
-    exe_dir = os.path.dirname(sys.executable)
-    pvbatch = os.path.join(exe_dir, "pvbatch")
-    if not os.path.exists(pvbatch):
-        pvbatch = "pvbatch"
+    pvbatch = pt.paraview_executable("pvbatch")
     mpiexec = os.environ.get("MPIEXEC", "mpiexec")
     command = [mpiexec, "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), pvbatch,
                os.path.abspath(__file__), plugin, "--render", out]
