@@ -97,33 +97,12 @@ def render_models(plugin, remote):
     return images
 
 
-def remote_only(plugin):
-    """The child: the plugin on the server only, then on the client too."""
+def child_session(plugin, local_first):
+    """The child: loads the plugin built-in first (local_first) or on the server only
+    (and then on the client), shows and renders a Wavelet and prints its types."""
     from paraview.simple import Render, Show, Wavelet
-    server, port = start_server()
-    try:
-        Disconnect()
-        Connect("localhost", port)
-        LoadPlugin(plugin, remote=True, ns=globals())
-        view = pt.render_view(32)
-        display = Show(Wavelet(), view)
-        Render(view)
-        types = display.GetProperty("RepresentationTypesInfo")
-        print("TYPES %s" % "|".join(types), flush=True)
-        print("REMOTE-ONLY RENDERED", flush=True)
+    if local_first:
         LoadPlugin(plugin, remote=False, ns=globals())
-        print("CLIENT LOADED", flush=True)
-        Disconnect()
-    finally:
-        server.terminate()
-        server.wait(timeout=30)
-    os._exit(0)
-
-
-def local_first(plugin):
-    """The child: the plugin loaded built-in, then a server connected and loaded."""
-    from paraview.simple import Render, Show, Wavelet
-    LoadPlugin(plugin, remote=False, ns=globals())
     server, port = start_server()
     try:
         Disconnect()
@@ -131,9 +110,14 @@ def local_first(plugin):
         LoadPlugin(plugin, remote=True, ns=globals())
         view = pt.render_view(32)
         display = Show(Wavelet(), view)
-        display.Representation = "Optical Model Volume"
+        if local_first:
+            display.Representation = "Optical Model Volume"
         Render(view)
         print("TYPES %s" % "|".join(display.GetProperty("RepresentationTypesInfo")), flush=True)
+        print("RENDERED", flush=True)
+        if not local_first:
+            LoadPlugin(plugin, remote=False, ns=globals())
+            print("CLIENT LOADED", flush=True)
         Disconnect()
     finally:
         server.terminate()
@@ -151,7 +135,8 @@ def run_child(plugin, mode):
 def check_local_first(plugin):
     code, out = run_child(plugin, "--local-first")
     types = [line for line in out.splitlines() if line.startswith("TYPES ")]
-    pt.check(code == 0 and len(types) == 1 and "Optical Model Volume" in types[0],
+    pt.check(code == 0 and len(types) == 1 and "Optical Model Volume" in types[0]
+             and "RENDERED" in out,
              "built-in load, then connect and remote=True: Optical Model Volume offered (code %d)"
              % code)
     if code != 0 or not types:
@@ -162,7 +147,7 @@ def check_remote_only(plugin):
     code, out = run_child(plugin, "--remote-only")
     pt.check(code == 0, "remote=True alone: the client exits normally (code %d%s)"
              % (code, ", a signal" if code < 0 else ""))
-    pt.check("REMOTE-ONLY RENDERED" in out, "remote=True alone: image data is shown and rendered")
+    pt.check("RENDERED" in out, "remote=True alone: image data is shown and rendered")
     types = [line for line in out.splitlines() if line.startswith("TYPES ")]
     pt.check(len(types) == 1 and "Outline" in types[0] and "Optical Model Volume" not in types[0],
              "remote=True alone: ParaView's representations, no Optical Model Volume (%s)"
@@ -177,10 +162,8 @@ def check_remote_only(plugin):
 
 def main():
     plugin = pt.plugin_path()
-    if "--remote-only" in sys.argv:
-        remote_only(plugin)
-    if "--local-first" in sys.argv:
-        local_first(plugin)
+    if "--remote-only" in sys.argv or "--local-first" in sys.argv:
+        child_session(plugin, local_first="--local-first" in sys.argv)
     check_remote_only(plugin)
     check_local_first(plugin)
     x_connection = pt.hold_x_connection()  # noqa: F841 (kept open until exit)
