@@ -37,7 +37,8 @@ bool IsServerProcess()
 {
   const auto type = vtkProcessModule::GetProcessType();
   return type == vtkProcessModule::PROCESS_SERVER ||
-    type == vtkProcessModule::PROCESS_DATA_SERVER || type == vtkProcessModule::PROCESS_RENDER_SERVER;
+    type == vtkProcessModule::PROCESS_DATA_SERVER ||
+    type == vtkProcessModule::PROCESS_RENDER_SERVER;
 }
 
 /// Whether the session runs on other processes (a client connected to a server).
@@ -46,10 +47,16 @@ bool IsRemote(vtkSMSession* session)
   return session && (session->GetProcessRoles() & vtkPVSession::SERVERS) != vtkPVSession::SERVERS;
 }
 
+/// The client's proxy manager, if ParaView has made it.
+vtkSMProxyManager* ProxyManager()
+{
+  return vtkSMProxyManager::IsInitialized() ? vtkSMProxyManager::GetProxyManager() : nullptr;
+}
+
 /// Whether the server of `session` has loaded this plugin (its plugin list).
 bool ServerHasPlugin(vtkSMSession* session)
 {
-  vtkSMProxyManager* pm = vtkSMProxyManager::IsInitialized() ? vtkSMProxyManager::GetProxyManager() : nullptr;
+  vtkSMProxyManager* pm = ProxyManager();
   vtkPVPluginsInformation* info =
     pm && pm->GetPluginManager() ? pm->GetPluginManager()->GetRemoteInformation(session) : nullptr;
   for (unsigned int i = 0; info && i < info->GetNumberOfPlugins(); ++i)
@@ -96,9 +103,7 @@ void MarkRemoteSession(vtkSMSession* session)
 /// session is set only while it processes a request).
 vtkSMSession* ClientSession()
 {
-  return vtkSMProxyManager::IsInitialized()
-    ? vtkSMProxyManager::GetProxyManager()->GetActiveSession()
-    : nullptr;
+  return ProxyManager() ? ProxyManager()->GetActiveSession() : nullptr;
 }
 
 void OnConnectionCreated(vtkObject*, unsigned long, void*, void* sessionId)
