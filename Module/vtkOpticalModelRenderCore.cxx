@@ -1111,7 +1111,7 @@ vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, con
     {
       if (settings.Model == vo::OpticalModel::MultipleScattering)
       {
-        vo::SettleNoise(this->LastPlan, samples);
+        vo::SettleNoise(this->LastPlan, scene, samples);
       }
       else
       {

@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <tuple>
 
 namespace
 {
@@ -451,7 +453,7 @@ double NoiseExcess(const ScatteringCase& c, vo::EffectPlan& plan)
   const double bg = c.Requested.BackgroundRadianceBound;
   vo::RadianceAccumulator planned, reference;
   vo::RenderScatteringSamples(scene, plan.Settings, planned);
-  vo::SettleNoise(plan, planned);
+  vo::SettleNoise(plan, scene, planned);
   vo::RenderSettings ref = c.Requested;
   ref.Scattering.SamplesPerPixel = 2048;
   ref.Scattering.Seed = 12345;
@@ -479,8 +481,7 @@ TEST(EffectPlan, MultipleScatteringSamplesArePlannedForTheNoiseBudget)
 {
   // A thick white medium lit from above over a grey background: multiple scattering kept.
   auto c = Scattering(vo::OpticalModel::MultipleScattering, 0.5, 0.95, true, 0.5);
-  double lastSamples = 0;
-  for (double target : { 8e-2, 4e-2 })
+  for (double target : { 0.3, 0.15 })
   {
     vo::EffectPlanRequest req;
     req.TargetError = target;
@@ -488,26 +489,136 @@ TEST(EffectPlan, MultipleScatteringSamplesArePlannedForTheNoiseBudget)
     vo::EffectPlan plan = vo::PlanEffects(c.Scene->View, c.Requested, req);
     ASSERT_EQ(plan.Settings.Model, vo::OpticalModel::MultipleScattering) << plan.Describe();
     const int n = plan.Settings.Scattering.SamplesPerPixel;
-    // The a-priori bound meets the target, and not by a wide margin: n is the least count
-    // that does (ceil of (z sigma / e)^2, so n - 1 samples would not).
+    // The a-priori bound meets the target, and n is the least count that does: allowed one
+    // sample fewer, the plan (same pilot: same seed) says it cannot.
     EXPECT_LE(plan.EstimatedTotalError, target) << plan.Describe();
-    EXPECT_GT(plan.NoiseBound * std::sqrt(n / (n - 1.0)), target) << plan.Describe();
-    // z for 99 % over the 16 x 16 x 3 channels of the frame.
-    EXPECT_NEAR(plan.NoiseZ, vo::NoiseQuantile(0.99, 16 * 16 * 3), 1e-12);
-    // Halving the target quadruples the samples (up to the ceiling).
-    if (lastSamples > 0)
-    {
-      EXPECT_NEAR(n / lastSamples, 4.0, 4.0 / lastSamples + 1e-9) << plan.Describe();
-    }
-    lastSamples = n;
+    req.MaxSamplesPerPixel = n - 1;
+    const vo::EffectPlan fewer = vo::PlanEffects(c.Scene->View, c.Requested, req);
+    EXPECT_GT(fewer.EstimatedTotalError, target) << fewer.Describe();
+    EXPECT_NE(fewer.Describe().find("above its budget"), std::string::npos) << fewer.Describe();
+    // The empirical-Bernstein deviations: sqrt(2 ln(4 / delta)), delta = (1 - 0.99) / 2
+    // over the 16 x 16 x 3 channels of the frame.
+    EXPECT_NEAR(plan.NoiseDeviations, std::sqrt(2 * std::log(4 / (0.005 / (16 * 16 * 3)))), 1e-12);
     // Realised: within the settled bound plus the reference's own noise, every channel.
     EXPECT_LE(NoiseExcess(c, plan), 0.0) << plan.Describe();
-    // The settled bound (the render's own standard errors) agrees with the pilot's
-    // forecast: the pilot's 16-path deviations are uncertain by 1 / sqrt(2 x 16) = 18 %
-    // each, its largest over the check rays more; a factor 2 either way is far outside.
+    // The settled bound (the render's own standard errors and the same range term) agrees
+    // with the pilot's forecast: the pilot's 16-path deviations are uncertain by
+    // 1 / sqrt(2 x 16) = 18 % each, its largest over the check rays more; a factor 2
+    // either way is far outside.
     EXPECT_LE(plan.NoiseBound, 2 * target) << plan.Describe();
     EXPECT_GE(plan.NoiseBound, 0.5 * target) << plan.Describe();
+    std::cout << "target " << target << ": " << n << " paths per pixel, range term "
+              << plan.NoiseRangeTerm << ", path range " << plan.PathRange << " below "
+              << plan.PathEvents << " events\n";
   }
+}
+
+TEST(EffectPlan, PathRangeBoundsEveryPath)
+{
+  // One path per pixel and seed: each pixel's sample is one path's displayed value, which
+  // the derived range must bound (a path of PathEvents or more events, beyond it, has a
+  // probability below 0.005 over all of them). Thick and white (long paths), thin, with a
+  // forward-peaked phase and a background (the escape term).
+  for (const auto& [alpha, albedo, g] : { std::tuple{ 0.5, 0.95, 0.0 }, std::tuple{ 0.9, 1.0, 0.0 },
+         std::tuple{ 0.05, 0.7, 0.8 } })
+  {
+    auto c = Scattering(vo::OpticalModel::MultipleScattering, alpha, albedo, true, 0.5);
+    c.Scene->View.PhaseAnisotropy = g;
+    vo::EffectPlan plan = vo::PlanEffects(c.Scene->View, c.Requested, {});
+    ASSERT_EQ(plan.Settings.Model, vo::OpticalModel::MultipleScattering) << plan.Describe();
+    vo::RenderSettings one = plan.Settings;
+    one.Scattering.SamplesPerPixel = 1;
+    const double bg = c.Requested.BackgroundRadianceBound;
+    vo::RadianceAccumulator all;
+    double largest = 0;
+    for (std::uint32_t seed = 0; seed < 64; ++seed)
+    {
+      one.Scattering.Seed = seed;
+      vo::RadianceAccumulator path;
+      vo::RenderScatteringSamples(c.Scene->View, one, path);
+      vo::Image img;
+      path.Write(img);
+      for (std::size_t p = 0; p < img.Transmittance.size(); ++p)
+      {
+        for (int ch = 0; ch < 3; ++ch)
+        {
+          largest = std::max(largest, double(img.Radiance[4 * p + ch]) + bg * img.Transmittance[p]);
+        }
+      }
+      if (seed == 0)
+      {
+        all = path;
+      }
+      else
+      {
+        all.Merge(path, 1);
+      }
+    }
+    vo::SettleNoise(plan, c.Scene->View, all); // the terms for 64 x 256 paths
+    EXPECT_LE(largest, plan.PathRange) << plan.Describe();
+    std::cout << "alpha " << alpha << ", albedo " << albedo << ", g " << g << ": largest path "
+              << largest << ", range " << plan.PathRange << " (" << plan.PathEvents << " events)\n";
+  }
+}
+
+TEST(EffectPlan, MultipleScatteringPixelBoundHoldsWhereFewPathsCollide)
+{
+  // Thin (optical depth ~0.03), so most of a pixel's 64 paths never collide and return
+  // 0 with a spread of 0: the sample standard error alone says nothing there. The
+  // reference is deterministic: the converged single scattering with shadows S; the true
+  // multiple-scattering image is in [S, S + the bound of the orders >= 2] (black
+  // background: no environment term), that bound taken from a plan that drops them.
+  auto c = Scattering(vo::OpticalModel::MultipleScattering, 0.01, 0.9, true);
+  vo::EffectPlanRequest loose;
+  loose.TargetError = 1e-1;
+  const vo::EffectPlan dropped = vo::PlanEffects(c.Scene->View, c.Requested, loose);
+  ASSERT_NE(Find(dropped, "multiple scattering"), nullptr);
+  ASSERT_FALSE(Find(dropped, "multiple scattering")->On) << dropped.Describe();
+  const double orders = Find(dropped, "multiple scattering")->ErrorBound;
+  vo::EffectPlanRequest req;
+  req.TargetError = 1e-2 * orders; // too tight to drop them: multiple scattering kept
+  req.MaxSamplesPerPixel = 64;     // and the samples capped: the rare-path regime
+  vo::EffectPlan plan = vo::PlanEffects(c.Scene->View, c.Requested, req);
+  ASSERT_EQ(plan.Settings.Model, vo::OpticalModel::MultipleScattering) << plan.Describe();
+  ASSERT_EQ(plan.Settings.Scattering.SamplesPerPixel, 64) << plan.Describe();
+  vo::RadianceAccumulator samples;
+  vo::RenderScatteringSamples(c.Scene->View, plan.Settings, samples);
+  vo::Image planned;
+  samples.Write(planned);
+  vo::SettleNoise(plan, c.Scene->View, samples);
+  const std::vector<float> estimate = vo::PixelErrorEstimate(c.Scene->View, plan, planned);
+  const Reference ref = Converged(c.Scene->View, vo::OpticalModel::SingleScatteringShadows, 1.0 / 64, 1.0);
+  const double bg = c.Requested.BackgroundRadianceBound;
+  // The statement: with probability 0.99 no pixel's channel is off by more than its bound,
+  // so at this fixed seed no pixel may miss (a false failure has probability <= 1 %). The
+  // bound without its range term (the deviations alone, a Gaussian-like bound) is shown to
+  // miss in many pixels: the range term is what covers the paths that rarely collide.
+  int misses = 0, missesWithoutRange = 0, zeroSpread = 0;
+  for (std::size_t p = 0; p < estimate.size(); ++p)
+  {
+    ASSERT_TRUE(std::isfinite(estimate[p])) << "pixel " << p;
+    double err = 0, se = 0;
+    for (int ch = 0; ch < 3; ++ch)
+    {
+      for (double b : { 0.0, bg })
+      {
+        const double got = double(planned.Radiance[4 * p + ch]) + b * planned.Transmittance[p];
+        const double lo = double(ref.Image.Radiance[4 * p + ch]) + b * ref.Image.Transmittance[p];
+        // Distance to the interval [lo, lo + orders], the reference's own error allowed for.
+        err = std::max(err, std::max(lo - got, got - lo - orders) - ref.OwnError);
+      }
+      se = std::max(se, samples.StdError(p, ch) + bg * samples.StdError(p, 3));
+    }
+    zeroSpread += se == 0;
+    misses += err > estimate[p];
+    missesWithoutRange += err > plan.NoiseDeviations * se;
+  }
+  EXPECT_EQ(misses, 0) << plan.Describe();
+  EXPECT_GT(missesWithoutRange, 0.01 * estimate.size()) << plan.Describe();
+  std::cout << "thin multiple scattering, 64 paths: " << zeroSpread << " of " << estimate.size()
+            << " pixels with zero spread; " << missesWithoutRange
+            << " pixels miss the bound without its range term, " << misses << " with it (range term "
+            << plan.NoiseRangeTerm << ")\n";
 }
 
 TEST(EffectPlan, SingleScatteringTerminationIsSettledAfterTheRender)

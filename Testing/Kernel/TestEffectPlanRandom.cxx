@@ -229,7 +229,7 @@ TEST(EffectPlanRandom, RealisedErrorNeverAboveTheEstimateOn1000Scenes)
     {
       vo::RenderScatteringSamples(scene, plan.Settings, plannedSamples);
       plannedSamples.Write(planned);
-      vo::SettleNoise(plan, plannedSamples);
+      vo::SettleNoise(plan, scene, plannedSamples);
     }
     else
     {

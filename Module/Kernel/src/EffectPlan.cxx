@@ -303,6 +303,31 @@ const char* ModelName(OpticalModel m)
   }
 }
 
+/// The lights' summed irradiance (largest channel) anywhere inside the volume's box of
+/// longest diagonal `chord`: a directional light's own; a positional one's at most
+/// I / (d - R)^2, d its distance from the box's centre and R = chord / 2, if it is outside
+/// that sphere; else unbounded near it (`bounded` false, that light counted as 0).
+double IrradianceBound(const Scene& scene, double chord, bool& bounded)
+{
+  double irradiance = 0;
+  bounded = true;
+  Mat4 i2w;
+  const bool placed = Invert(scene.Volume->WorldToIndex(), i2w);
+  const Vec3 centre = TransformPoint(i2w, 0.5 * scene.Volume->IndexBoxMax());
+  for (const Light& light : scene.Lights)
+  {
+    double falloff = 1.0; // irradiance per unit Irradiance, at most, inside the box
+    if (light.Type == Light::Kind::Positional)
+    {
+      const double clearance = Length(light.Position - centre) - 0.5 * chord;
+      bounded = bounded && placed && clearance > 0;
+      falloff = clearance > 0 ? 1.0 / (clearance * clearance) : 0.0;
+    }
+    irradiance += falloff * *std::max_element(light.Irradiance, light.Irradiance + 3);
+  }
+  return irradiance;
+}
+
 /// The scattering models' skips (bounds from ../shared/notes/numerics.md). The source is
 /// scattered light only: albedo omega <= omega_max (the colour TF where the medium
 /// absorbs), lights of summed irradiance E (directional: its own; positional: at most
@@ -322,22 +347,8 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
 {
   RenderSettings& s = plan.Settings;
   const double omega = reach.MaxSourceColour;
-  double irradiance = 0;
   bool bounded = true;
-  Mat4 i2w;
-  const bool placed = Invert(scene.Volume->WorldToIndex(), i2w);
-  const Vec3 centre = TransformPoint(i2w, 0.5 * scene.Volume->IndexBoxMax());
-  for (const Light& light : scene.Lights)
-  {
-    double falloff = 1.0; // irradiance per unit Irradiance, at most, inside the box
-    if (light.Type == Light::Kind::Positional)
-    {
-      const double clearance = Length(light.Position - centre) - 0.5 * chord;
-      bounded = bounded && placed && clearance > 0;
-      falloff = clearance > 0 ? 1.0 / (clearance * clearance) : 0.0;
-    }
-    irradiance += falloff * *std::max_element(light.Irradiance, light.Irradiance + 3);
-  }
+  const double irradiance = IrradianceBound(scene, chord, bounded);
   const double b = *std::max_element(scene.BackgroundRadiance, scene.BackgroundRadiance + 3);
   const double* emitted = s.Scattering.EmissionRadiance;
   const bool emits = std::max(emitted[0], std::max(emitted[1], emitted[2])) > 0;
@@ -418,25 +429,136 @@ double PlanScattering(EffectPlan& plan, const Scene& scene, const MediumReach& r
   return spent;
 }
 
-/// The largest standard error of a displayed channel radiance + B transmittance, over the
-/// pixels of `samples` (the two errors added: a bound for any correlation).
+/// What one light path of multiple scattering (Scattering.cxx, MultipleScatteringRows) can
+/// carry, from the scene alone. With omega the largest albedo, E the lights' irradiance
+/// bound, p_max the phase maximum, e_max the largest EmissionRadiance channel, b the
+/// background (environment) radiance, a = 1 - e^-tau (tau on the box's longest chord), the
+/// roulette's cap s_max = 0.95 and gamma = max(1, omega / s_max):
+/// - the throughput's largest channel before event j is P_j <= gamma^j: P_0 = 1; the albedo
+///   multiplies it by at most omega (Q_j <= omega P_j); from event RouletteFrom - 1 on the
+///   roulette divides by min(Q_j, s_max), giving max(1, Q_j / s_max) <= gamma P_j;
+/// - event j adds P_j e_max (emission) + Q_j E p_max (next-event estimation, transmittance
+///   <= 1) <= gamma^j C, C = e_max + omega p_max E; an escape after N >= 1 events adds at
+///   most gamma^N b: a path of N events carries X_N <= C sum_{j < N} gamma^j + b gamma^N;
+/// - each event needs a real collision, at most a likely from any point in any direction
+///   (delta tracking samples the free flight exactly), and from event RouletteFrom on a
+///   roulette survival, at most s = min(omega, s_max) (P_j = 1 when omega <= s_max), so
+///   P(N >= k) <= a^k s^max(0, k - RouletteFrom); N <= MaxEvents always.
+/// The displayed channel adds B t, t the ratio-tracked view transmittance in [0, 1].
+struct PathReach
+{
+  double Source = 0;     ///< C, per event
+  double Escape = 0;     ///< b
+  double Displayed = 0;  ///< B (BackgroundRadianceBound)
+  double LogCollide = 0; ///< ln a
+  double LogSurvive = 0; ///< ln s
+  double LogGrowth = 0;  ///< ln gamma
+  bool Bounded = true;   ///< false: a light inside the box's bounding sphere
+};
+
+PathReach PathReachOf(const Scene& scene, const RenderSettings& settings)
+{
+  PathReach r;
+  const MediumReach reach = ReachOf(*scene.TransferFunction, *scene.Volume);
+  double chord = 0, voxel = 0;
+  BoxLengths(*scene.Volume, chord, voxel);
+  const double omega = std::min(reach.MaxSourceColour, 1.0);
+  const double irradiance = IrradianceBound(scene, chord, r.Bounded);
+  const double* emitted = settings.Scattering.EmissionRadiance;
+  r.Source = std::max({ emitted[0], emitted[1], emitted[2], 0.0 }) +
+    omega * HenyeyGreenstein(scene.PhaseAnisotropy).MaxDensity() * irradiance;
+  r.Escape = std::max(*std::max_element(scene.BackgroundRadiance, scene.BackgroundRadiance + 3), 0.0);
+  r.Displayed = std::max(settings.BackgroundRadianceBound, 0.0);
+  r.LogCollide = std::log(-std::expm1(-reach.MaxExtinction * chord));
+  r.LogSurvive = std::log(std::min(omega, MultipleScatteringMaxSurvival));
+  r.LogGrowth = std::log(std::max(1.0, omega / MultipleScatteringMaxSurvival));
+  return r;
+}
+
+/// ln P(N >= k) (bound above).
+double LogEventsTail(const PathReach& r, int k)
+{
+  if (k > MultipleScatteringMaxEvents)
+  {
+    return -std::numeric_limits<double>::infinity();
+  }
+  return k * r.LogCollide + std::max(0, k - MultipleScatteringRouletteFrom) * r.LogSurvive;
+}
+
+/// The largest radiance a path of n events carries, X_n above.
+double PathValueBound(const PathReach& r, int n)
+{
+  double sum = 0, growth = 1; // gamma^j
+  for (int j = 0; j < n; ++j)
+  {
+    sum += growth * r.Source;
+    growth *= std::exp(r.LogGrowth);
+  }
+  return sum + (n > 0 ? growth * r.Escape : 0.0);
+}
+
+/// The noise terms for `samples` paths per pixel over `pixels` pixels at `confidence`:
+/// sets PathEvents, PathRange, NoiseDeviations and NoiseRangeTerm of `plan`.
+void NoiseTerms(EffectPlan& plan, const PathReach& r, double pixels, double samples, double confidence)
+{
+  const double alpha = std::clamp(1.0 - confidence, 1.0e-300, 1.0);
+  // Half of alpha: that some path of the frame has PathEvents events or more.
+  const double logTail = std::log(0.5 * alpha) - std::log(std::max(pixels * samples, 1.0));
+  int k = 1;
+  while (LogEventsTail(r, k) > logTail)
+  {
+    ++k;
+  }
+  plan.PathEvents = k;
+  // The truncated paths (N < k) are within [0, PathRange]; the expected radiance of those
+  // with N >= k, the truncation's bias, is at most sum_{n >= k} P(N >= n) X_n.
+  plan.PathRange = PathValueBound(r, k - 1) + r.Displayed;
+  double bias = 0;
+  for (int n = k; n <= MultipleScatteringMaxEvents; ++n)
+  {
+    const double term = std::exp(LogEventsTail(r, n)) * PathValueBound(r, n);
+    bias += term;
+    if (!(term > 1.0e-18 * bias) || !std::isfinite(bias))
+    {
+      break; // the terms fall geometrically (ratio at most a omega) once they are this small
+    }
+  }
+  // The other half over the 3 channels of every pixel, two-sided (Maurer and Pontil 2009,
+  // Theorem 4, each side at delta / 2): |mean - E| <= sqrt(2 V ln(4 / delta) / n) +
+  // 7 R ln(4 / delta) / (3 (n - 1)), V the sample variance.
+  const double delta = 0.5 * alpha / (3.0 * std::max(pixels, 1.0));
+  const double log4 = std::log(4.0 / delta);
+  plan.NoiseDeviations = std::sqrt(2.0 * log4);
+  plan.NoiseRangeTerm = samples >= 2 && r.Bounded
+    ? 7.0 * plan.PathRange * log4 / (3.0 * (samples - 1.0)) + bias
+    : std::numeric_limits<double>::infinity();
+}
+
+/// The standard error of pixel p's displayed channel c, radiance + B transmittance (the two
+/// sample deviations added: the deviation of a sum is at most the sum of the deviations).
+double DisplayedStdError(const RadianceAccumulator& samples, double bg, std::size_t p, int c)
+{
+  return samples.StdError(p, c) + bg * samples.StdError(p, 3);
+}
+
+/// The largest displayed standard error over the pixels of `samples`.
 double LargestDisplayedStdError(const RadianceAccumulator& samples, double bg)
 {
   double worst = 0;
   const std::size_t n = static_cast<std::size_t>(samples.Width()) * samples.Height();
   for (std::size_t p = 0; p < n; ++p)
   {
-    const double t = bg * samples.StdError(p, 3);
     for (int c = 0; c < 3; ++c)
     {
-      worst = std::max(worst, samples.StdError(p, c) + t);
+      worst = std::max(worst, DisplayedStdError(samples, bg, p, c));
     }
   }
   return worst;
 }
 
-/// Multiple scattering kept: the samples per pixel for the noise budget, from the largest
-/// per-ray standard deviation of a pilot on the check grid (sigma / sqrt(n) per pixel).
+/// Multiple scattering kept: the least samples per pixel whose bound meets the noise
+/// budget, from the largest per-ray standard deviation of a pilot on the check grid
+/// (sigma / sqrt(n) per pixel) and the proven path range (which needs no pilot).
 void PlanNoise(EffectPlan& plan, const Scene& scene, const EffectPlanRequest& request,
   double bg, const ParallelFor& parallelFor)
 {
@@ -452,19 +574,38 @@ void PlanNoise(EffectPlan& plan, const Scene& scene, const EffectPlanRequest& re
   plan.CheckRenders = 1;
   const double sigma = std::sqrt(static_cast<double>(pilotSamples)) * LargestDisplayedStdError(samples, bg);
   const double pixels = static_cast<double>(scene.Rays.Width()) * scene.Rays.Height();
-  plan.NoiseZ = NoiseQuantile(request.NoiseConfidence, 3.0 * pixels);
+  const PathReach reach = PathReachOf(scene, s);
+  plan.NoiseConfidence = request.NoiseConfidence;
   const double budget = plan.TargetError - plan.SkippedEffectsBound;
-  const double wanted = std::ceil(std::pow(plan.NoiseZ * sigma / budget, 2.0));
-  // At least the pilot's count: fewer samples give too unreliable a standard error.
+  auto bound = [&](int n) {
+    NoiseTerms(plan, reach, pixels, n, request.NoiseConfidence);
+    return plan.NoiseDeviations * sigma / std::sqrt(static_cast<double>(n)) + plan.NoiseRangeTerm;
+  };
+  // At least the pilot's count: fewer samples give too unreliable a standard error. The
+  // bound falls with n (the range term as ln(n) / n): the least n by bisection.
   const int maxSamples = std::max(request.MaxSamplesPerPixel, pilotSamples);
-  const int n = static_cast<int>(std::clamp(wanted, static_cast<double>(pilotSamples), static_cast<double>(maxSamples)));
+  int lo = pilotSamples, hi = maxSamples;
+  if (bound(lo) > budget)
+  {
+    while (hi - lo > 1)
+    {
+      const int mid = lo + (hi - lo) / 2;
+      (bound(mid) > budget ? lo : hi) = mid;
+    }
+  }
+  else
+  {
+    hi = lo;
+  }
+  const int n = hi;
   s.Scattering.SamplesPerPixel = n;
-  plan.NoiseBound = plan.NoiseZ * sigma / std::sqrt(static_cast<double>(n));
+  plan.NoiseBound = bound(n);
   plan.Effects.push_back({ "samples per pixel", true,
     std::to_string(n) + " light paths (pilot: " + std::to_string(pilotSamples) + " on " +
-      std::to_string(plan.CheckRayCount) + " rays, largest deviation " + Str(sigma) + "), noise <= " +
-      Str(plan.NoiseBound) + " with confidence " + Str(request.NoiseConfidence) +
-      (wanted > maxSamples ? ": above its budget " + Str(budget) + " at the most samples allowed" : ""),
+      std::to_string(plan.CheckRayCount) + " rays, largest deviation " + Str(sigma) +
+      "; a path carries at most " + Str(plan.PathRange) + " below " + std::to_string(plan.PathEvents) +
+      " events), noise <= " + Str(plan.NoiseBound) + " with confidence " + Str(request.NoiseConfidence) +
+      (plan.NoiseBound > budget ? ": above its budget " + Str(budget) + " at the most samples allowed" : ""),
     0.0 });
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
 }
@@ -494,7 +635,8 @@ std::string EffectPlan::Describe() const
   if (this->Settings.Model == OpticalModel::MultipleScattering)
   {
     s << ", noise <= " << this->NoiseBound << " (" << this->Settings.Scattering.SamplesPerPixel
-      << " samples per pixel, " << this->NoiseZ << " standard errors)";
+      << " samples per pixel: " << this->NoiseDeviations << " standard errors + " << this->NoiseRangeTerm
+      << " for paths of at most " << this->PathRange << ", at confidence " << this->NoiseConfidence << ")";
   }
   s << ", total ~ " << this->EstimatedTotalError << "\n";
   return s.str();
@@ -735,18 +877,33 @@ void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.TerminationBound + plan.StepErrorEstimate;
 }
 
-void SettleNoise(EffectPlan& plan, const RadianceAccumulator& samples)
+void SettleNoise(EffectPlan& plan, const Scene& scene, const RadianceAccumulator& samples)
 {
-  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseZ > 0))
+  plan.PixelNoiseBound.clear();
+  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseDeviations > 0) ||
+    !scene.TransferFunction || !scene.Volume)
   {
     return;
   }
-  const double pixels = static_cast<double>(samples.Width()) * samples.Height();
-  // The z planned was for the frame's pixel count; an accumulator of another size is
-  // judged by its own.
-  const double z = pixels > 0 ? plan.NoiseZ : 0.0;
-  plan.NoiseBound =
-    z * LargestDisplayedStdError(samples, std::max(plan.Settings.BackgroundRadianceBound, 0.0));
+  const std::size_t pixels = static_cast<std::size_t>(samples.Width()) * samples.Height();
+  const double bg = std::max(plan.Settings.BackgroundRadianceBound, 0.0);
+  // The terms for the frame rendered: its pixels and its own sample count.
+  NoiseTerms(plan, PathReachOf(scene, plan.Settings), static_cast<double>(pixels), samples.Samples(),
+    plan.NoiseConfidence);
+  plan.PixelNoiseBound.resize(pixels);
+  plan.NoiseBound = 0;
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    double se = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      se = std::max(se, DisplayedStdError(samples, bg, p, c));
+    }
+    const double bound = plan.NoiseDeviations * se + plan.NoiseRangeTerm;
+    // Rounded up to float: the stored bound is never below the one derived.
+    plan.PixelNoiseBound[p] = std::nextafter(static_cast<float>(bound), std::numeric_limits<float>::infinity());
+    plan.NoiseBound = std::max(plan.NoiseBound, bound);
+  }
   plan.EstimatedTotalError = plan.SkippedEffectsBound + plan.NoiseBound;
 }
 
@@ -766,6 +923,16 @@ std::vector<float> PixelErrorEstimate(
   const Scene& scene, const EffectPlan& plan, const Image& image, const ParallelFor& parallelFor)
 {
   const std::size_t n = image.Transmittance.size();
+  if (plan.Settings.Model == OpticalModel::MultipleScattering && plan.PixelNoiseBound.size() == n)
+  {
+    std::vector<float> out(n);
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      out[p] = std::nextafter(static_cast<float>(plan.SkippedEffectsBound + plan.PixelNoiseBound[p]),
+        std::numeric_limits<float>::infinity());
+    }
+    return out;
+  }
   if (!(plan.StepErrorEstimate >= 0) || plan.Settings.Model == OpticalModel::MultipleScattering)
   {
     return std::vector<float>(n, std::numeric_limits<float>::quiet_NaN());

@@ -753,12 +753,12 @@ std::int64_t MultipleScatteringRows(const ScatteringMedium<I>& medium, const Ren
   std::uint32_t firstSample, int samples, RadianceAccumulator& pass, std::int64_t rowBegin,
   std::int64_t rowEnd, std::int64_t& raysHit)
 {
-  // Russian roulette from this many scattering events on, with survival probability the
-  // path throughput's largest channel, at most 0.95; paths end after MaxEvents regardless
-  // (the light they could still carry is below 0.95^(MaxEvents - RouletteFrom): no bias
-  // that a double can show).
-  constexpr int RouletteFrom = 3, MaxEvents = 16384;
-  constexpr double MaxSurvival = 0.95;
+  // Russian roulette from RouletteFrom scattering events on, with survival probability the
+  // path throughput's largest channel, at most MaxSurvival; paths end after MaxEvents
+  // regardless (the light they could still carry is below 0.95^(MaxEvents - RouletteFrom):
+  // no bias that a double can show).
+  constexpr int RouletteFrom = MultipleScatteringRouletteFrom, MaxEvents = MultipleScatteringMaxEvents;
+  constexpr double MaxSurvival = MultipleScatteringMaxSurvival;
   const Scene& scene = medium.S;
   const double* background = scene.BackgroundRadiance;
   const double* emission = settings.Scattering.EmissionRadiance;

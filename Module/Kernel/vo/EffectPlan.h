@@ -38,8 +38,8 @@ struct EffectPlanRequest
   /// the plan says its estimate exceeds the target).
   int PilotSamples = 16;
   int MaxSamplesPerPixel = 4096;
-  /// The probability (Gaussian approximation of the mean of many paths) that no displayed
-  /// channel of any pixel is off by more than the plan's noise bound.
+  /// The probability that no displayed channel of any pixel is off by more than the plan's
+  /// noise bound (an empirical-Bernstein bound with a proven per-path range: see NoiseBound).
   double NoiseConfidence = 0.99;
 };
 
@@ -66,13 +66,25 @@ struct EffectPlan
   /// change from halving the step, times a safety factor of 2; 0 when nothing is visible.
   /// An estimate, not a bound: a feature thinner than the check grid's spacing is not seen.
   double StepErrorEstimate = 0.0;
-  /// Multiple scattering kept: z times the largest standard error of a displayed channel
-  /// (radiance + B transmittance, B = BackgroundRadianceBound), z the two-sided Gaussian
-  /// quantile for NoiseConfidence shared over every channel of every pixel (Bonferroni):
-  /// with that confidence no channel's noise exceeds it. Planned from the pilot, settled
-  /// from the render's own samples by SettleNoise. 0 for the deterministic models.
+  /// Multiple scattering kept: the largest over the frame's displayed channels (radiance +
+  /// B transmittance, B = BackgroundRadianceBound) of the empirical-Bernstein bound
+  /// NoiseDeviations * se + NoiseRangeTerm, se the channel's standard error (Maurer and
+  /// Pontil 2009, two-sided, each channel at (1 - NoiseConfidence) / 2 / (3 pixels), union
+  /// bound) for paths truncated at PathEvents scattering events, whose displayed value is
+  /// in [0, PathRange]; the other half of 1 - NoiseConfidence is the chance that any path
+  /// of the frame has more events, whose expected share is in NoiseRangeTerm (derivation:
+  /// docs/effect-plan.md). With that confidence no channel's noise exceeds it, even where
+  /// every path of a pixel returned 0. Planned from the pilot, settled from the render's
+  /// own samples by SettleNoise. 0 for the deterministic models.
   double NoiseBound = 0.0;
-  double NoiseZ = 0.0; ///< the z of NoiseBound
+  double NoiseDeviations = 0.0; ///< sqrt(2 ln(4 / delta)): the standard errors counted
+  double NoiseRangeTerm = 0.0;  ///< 7 PathRange ln(4 / delta) / (3 (n - 1)) + the tail's bias
+  double PathRange = 0.0;       ///< largest displayed value of a path with < PathEvents events
+  int PathEvents = 0;           ///< the truncation (paths of fewer events are in range)
+  double NoiseConfidence = 0.0; ///< the request's, kept for SettleNoise
+  /// Per pixel (largest displayed channel) the bound of NoiseBound with the pixel's own
+  /// standard error; filled by SettleNoise (row-major, the samples' size), else empty.
+  std::vector<float> PixelNoiseBound;
   double EstimatedTotalError = 0.0; ///< the four above added
   int CheckRayCount = 0;            ///< rays of the a-posteriori check
   int CheckRenders = 0;             ///< renders of the check grid the step search took
@@ -95,9 +107,10 @@ EffectPlan PlanEffects(const Scene& scene, const RenderSettings& requested,
 /// is 0 when no path through the box is optically deep enough for a shadow ray to stop.
 void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image);
 
-/// After the multiple-scattering render of plan.Settings into `samples`: NoiseBound from
-/// the render's own per-pixel standard errors (see EffectPlan::NoiseBound).
-void SettleNoise(EffectPlan& plan, const RadianceAccumulator& samples);
+/// After the multiple-scattering render of plan.Settings into `samples`: NoiseBound and
+/// PixelNoiseBound from the render's own per-pixel standard errors and sample count (see
+/// EffectPlan::NoiseBound). `scene` is the one rendered (the path range is derived from it).
+void SettleNoise(EffectPlan& plan, const Scene& scene, const RadianceAccumulator& samples);
 
 /// z with P(|N(0, 1)| > z) = (1 - confidence) / comparisons: by the union bound, that many
 /// Gaussian errors are all within z standard deviations with at least `confidence`.
@@ -108,8 +121,9 @@ double NoiseQuantile(double confidence, double comparisons);
 /// stopped early) plus, for the step, twice the
 /// Richardson estimate |I_2h - I_h| / 3 of the largest change in the pixel's 3 x 3
 /// neighbourhood when the step is doubled (one more render at half the samples). One float per pixel, the largest over the
-/// displayed channels; NaN where the plan did not estimate the step, and for multiple
-/// scattering (its per-pixel error is noise: RadianceStdError).
+/// displayed channels; NaN where the plan did not estimate the step. Multiple scattering
+/// (no step, no termination: tracking is exact): the skipped effects' bound plus the
+/// pixel's PixelNoiseBound (SettleNoise must have run on the render of `image`; NaN if not).
 std::vector<float> PixelErrorEstimate(const Scene& scene, const EffectPlan& plan,
   const Image& image, const ParallelFor& parallelFor = SerialFor);
 

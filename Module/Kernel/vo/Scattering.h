@@ -58,6 +58,14 @@ struct ScatteringSettings
   PhongShading Shading;
 };
 
+/// Multiple scattering's path termination (the estimator in Scattering.cxx; the effect
+/// plan's noise bound reads the same numbers): Russian roulette from this many scattering
+/// events on, with survival probability the path throughput's largest channel, at most
+/// MultipleScatteringMaxSurvival; a path ends after MultipleScatteringMaxEvents regardless.
+constexpr int MultipleScatteringRouletteFrom = 3;
+constexpr int MultipleScatteringMaxEvents = 16384;
+constexpr double MultipleScatteringMaxSurvival = 0.95;
+
 /// One light's transmittance lattice (ShadowMethod::LightVolume).
 struct LightTransmittanceGrid
 {
