@@ -70,7 +70,7 @@ add_executable(volumeoptics-effect-plan-study EffectPlan/EffectPlanStudy.cxx
   AccuracyStudy/StudyScenes.cxx)
 target_include_directories(volumeoptics-effect-plan-study PRIVATE AccuracyStudy)
 target_link_libraries(volumeoptics-effect-plan-study PRIVATE
-  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics VolumeOpticsKernel)
 vtk_module_autoinit(TARGETS volumeoptics-effect-plan-study
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
 

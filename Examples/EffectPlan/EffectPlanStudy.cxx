@@ -2,13 +2,16 @@
 // error it realises: for each scene and target error, the plan chosen, the time of a frame
 // under AUTO (plan included), the time of the same settings set by hand (the plan's
 // overhead), the time of the full model at a converged setting, the realised error against
-// that converged render, and the plan's estimate. The CT head also lit by a sun, with and
+// that converged render, and the plan's estimate; and the time the full physical model,
+// multiple scattering lit by the sun, would take to get its noise within AUTO's realised
+// error (extrapolated from its measured time per path and per-path deviation). The CT head also lit by a sun, with and
 // without Phong shading (full model: single scattering). Then, through
 // vtkOpticalModelVolumeMapper in an off-screen window, AUTO's frames against the same
 // settings set by hand. Writes a Markdown table (stdout and --out FILE) and a CSV beside it.
 //
 //   volumeoptics-effect-plan-study [--data DIR] [--out docs/effect-plan-table.md]
 //                                  [--size 256] [--threads 2] [--repeats 3]
+//                                  [--ms-frames 8] [--ms-paths 8]
 #include "CTHeadScene.h"
 #include "StudyScenes.h"
 
@@ -27,6 +30,8 @@
 #include "vtkRenderer.h"
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
+
+#include "vo/EffectPlan.h" // NoiseQuantile
 
 #include <algorithm>
 #include <cmath>
@@ -124,7 +129,7 @@ void CloudCamera(vtkCamera* cam)
   cam->SetViewAngle(30);
 }
 
-vtkSmartPointer<vtkOpticalModelRayCaster> Caster(const StudyScene& s, int size, int threads)
+vtkSmartPointer<vtkOpticalModelRayCaster> Caster(const StudyScene& s, int size, int threads, bool sunlit)
 {
   auto rc = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
   rc->SetInputData(s.Volume);
@@ -132,7 +137,7 @@ vtkSmartPointer<vtkOpticalModelRayCaster> Caster(const StudyScene& s, int size, 
   rc->SetCamera(s.Camera);
   rc->SetOutputSize(size, size);
   rc->SetNumberOfThreads(threads);
-  if (s.Lit)
+  if (sunlit)
   {
     // The sun from the upper left front, irradiance 1, towards the focal point.
     vtkNew<vtkLight> sun;
@@ -207,12 +212,64 @@ double TimeFramesMs(vtkRenderWindow* renWin, int repeats, double* first)
   return voex::Median(t);
 }
 
+/// What the full physical model costs on a scene: multiple scattering (its shadows are
+/// part of it) lit by the same sun, measured at `spp` paths per pixel over `frames` seeds.
+struct MultipleScatteringCost
+{
+  double MsPerPath = 0; ///< median frame time per path per pixel, ms
+  double Deviation = 0; ///< largest per-path standard deviation of a displayed channel
+};
+
+MultipleScatteringCost MeasureMultipleScattering(const StudyScene& s, int size, int threads, int frames, int spp)
+{
+  auto rc = Caster(s, size, threads, true);
+  rc->SetOpticalModel(vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING);
+  rc->SetSamplesPerPixel(spp);
+  std::vector<voex::FloatImage> images;
+  std::vector<double> ms, radianceVariance; // per path, pooled over the frames
+  for (int f = 0; f < frames; ++f)
+  {
+    rc->SetSeed(f + 1);
+    const double t0 = voex::NowMs();
+    rc->Update();
+    ms.push_back(voex::NowMs() - t0);
+    images.push_back(voex::FromRayCasterOutput(rc->GetOutput()));
+    auto* se = vtkFloatArray::SafeDownCast(rc->GetOutput()->GetPointData()->GetArray("RadianceStdError"));
+    radianceVariance.resize(images.back().Rgb.size(), 0.0);
+    for (std::size_t i = 0; se && i < radianceVariance.size(); ++i)
+    {
+      radianceVariance[i] += spp * double(se->GetValue(i)) * se->GetValue(i) / frames;
+    }
+  }
+  MultipleScatteringCost cost;
+  cost.MsPerPath = voex::Median(ms) / spp;
+  // A displayed channel RGB + T B (B up to 1) deviates by at most the sum of the two
+  // deviations: the radiance's from the frames' own standard errors, the transmittance's
+  // (not an output array) from its spread over the frames.
+  const std::size_t pixels = images[0].Transmittance.size();
+  for (std::size_t p = 0; p < pixels; ++p)
+  {
+    double mean = 0, square = 0;
+    for (const auto& img : images)
+    {
+      mean += img.Transmittance[p] / frames;
+      square += double(img.Transmittance[p]) * img.Transmittance[p] / frames;
+    }
+    const double deviationT = std::sqrt(std::max(square - mean * mean, 0.0) * frames / (frames - 1) * spp);
+    for (int c = 0; c < 3; ++c)
+    {
+      cost.Deviation = std::max(cost.Deviation, std::sqrt(radianceVariance[3 * p + c]) + deviationT);
+    }
+  }
+  return cost;
+}
+
 } // namespace
 
 int main(int argc, char* argv[])
 {
   voex::Options opt(argc, argv);
-  if (!opt.CheckKnown({ "data", "out", "size", "threads", "repeats" }))
+  if (!opt.CheckKnown({ "data", "out", "size", "threads", "repeats", "ms-frames", "ms-paths" }))
   {
     return 2;
   }
@@ -272,13 +329,21 @@ int main(int argc, char* argv[])
     scenes.push_back(std::move(s));
   }
 
+  const int msFrames = opt.GetInt("ms-frames", 8), msPaths = opt.GetInt("ms-paths", 8);
+  const double zFrame = vo::NoiseQuantile(0.99, 3.0 * size * size);
   std::ostringstream md, csv;
   md << "Machine: " << voex::CpuModel() << ", " << voex::LogicalCpuCount() << " CPUs, load "
      << voex::LoadAverage() << "; VTK " << voex::VtkVersion() << "; " << size << " x " << size
      << ", " << threads << " threads, median of " << repeats << ".\n\n";
-  md << "| scene | full model | target | model chosen | step (voxels) | AUTO first frame ms (plans) | AUTO next frames ms (plan reused) | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  csv << "scene,full_model,target,model,step_voxels,auto_first_ms,auto_ms,by_hand_ms,converged_ms,realised,estimate\n";
+  md << "The last two columns: multiple scattering lit by the same sun (the full physical model; its "
+        "shadows are part of it), extrapolated from measured numbers: its time per path per pixel "
+        "(median of " << msFrames << " frames of " << msPaths << " paths) times the paths per pixel "
+        "whose noise at 99 % over the frame's channels (Gaussian, z = " << zFrame << ") is within AUTO's "
+        "realised error, from the largest per-path deviation of a displayed channel measured on "
+        "those frames.\n\n";
+  md << "| scene | full model | target | model chosen | step (voxels) | AUTO first frame ms (plans) | AUTO next frames ms (plan reused) | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised | multiple scattering to AUTO's realised error ms, extrapolated (paths per pixel) | that / AUTO next frames |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  csv << "scene,full_model,target,model,step_voxels,auto_first_ms,auto_ms,by_hand_ms,converged_ms,realised,estimate,ms_ms_extrapolated,ms_paths\n";
   const std::vector<double> targets = { 1e-2, 1e-3, 1e-4 };
   for (const auto& s : scenes)
   {
@@ -294,7 +359,7 @@ int main(int argc, char* argv[])
     double finest = s->Voxel / 32;
     for (double target : targets)
     {
-      auto rc = Caster(*s, size, threads);
+      auto rc = Caster(*s, size, threads, s->Lit);
       rc->SetOpticalModelToAuto();
       rc->SetFullModel(s->FullModel);
       rc->SetTargetError(target);
@@ -309,7 +374,7 @@ int main(int argc, char* argv[])
       r.Estimate = plan->GetEstimatedTotalError();
       r.Description = plan->GetDescription();
       r.Image = voex::FromRayCasterOutput(rc->GetOutput());
-      auto hand = Caster(*s, size, threads);
+      auto hand = Caster(*s, size, threads, s->Lit);
       hand->SetOpticalModel(r.Model);
       hand->SetSampleDistance(r.Step);
       hand->SetEarlyTerminationError(plan->GetEarlyTerminationError());
@@ -320,7 +385,7 @@ int main(int argc, char* argv[])
     // The converged full model, midpoint at a quarter of the finest planned step (at most
     // 1/32 voxel), no termination; its own error by step doubling (second order: a third of
     // the change; first order with Phong, whose source has kinks: all of it) is printed.
-    auto ref = Caster(*s, size, threads);
+    auto ref = Caster(*s, size, threads, s->Lit);
     ref->SetOpticalModel(s->FullModel);
     ref->SetSampleDistance(finest);
     ref->SetEarlyTerminationError(0);
@@ -330,19 +395,24 @@ int main(int argc, char* argv[])
     ref->Update();
     const double refOwn = MaxDisplayedError(voex::FromRayCasterOutput(ref->GetOutput()), converged) /
       (s->Property->GetShade(0) ? 1 : 3);
+    const MultipleScatteringCost full = MeasureMultipleScattering(*s, size, threads, msFrames, msPaths);
     for (const Planned& r : rows)
     {
       const double realised = MaxDisplayedError(r.Image, converged);
-      char row[512];
+      // Paths per pixel for the full model's noise to be within AUTO's realised error.
+      const double paths = std::ceil(std::pow(zFrame * full.Deviation / std::max(realised, 1e-300), 2.0));
+      const double fullMs = paths * full.MsPerPath;
+      char row[640];
       std::snprintf(row, sizeof row,
-        "| %s | %s | %g | %s | %.3g | %.0f | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f |\n",
+        "| %s | %s | %g | %s | %.3g | %.0f | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f | %.2g (%.2g) | %.2g |\n",
         s->Name.c_str(), ModelName(s->FullModel), r.Target, ModelName(r.Model), r.Step / s->Voxel,
         r.FirstMs, r.AutoMs, r.HandMs, refMs, finest / s->Voxel, refOwn, realised, r.Estimate,
-        realised > 0 ? r.Estimate / realised : 0.0);
+        realised > 0 ? r.Estimate / realised : 0.0, fullMs, paths, fullMs / r.AutoMs);
       md << row;
       csv << '"' << s->Name << "\"," << ModelName(s->FullModel) << ',' << r.Target << ','
           << ModelName(r.Model) << ',' << r.Step / s->Voxel << ',' << r.FirstMs << ',' << r.AutoMs
-          << ',' << r.HandMs << ',' << refMs << ',' << realised << ',' << r.Estimate << "\n";
+          << ',' << r.HandMs << ',' << refMs << ',' << realised << ',' << r.Estimate << ','
+          << fullMs << ',' << paths << "\n";
       std::cout << s->Name << " @ " << r.Target << ":\n" << r.Description << std::flush;
     }
   }

@@ -193,10 +193,6 @@ double SkipBound(const vo::EffectPlan& plan, const std::string& name)
 }
 
 constexpr int Scenes = 1000;
-// Monte Carlo comparisons: at most (scenes) x (10 x 10 pixels) of them. Each is checked at
-// k standard errors of the difference, k from the union bound for a false-failure rate of
-// 1e-3 for the whole test (Gaussian approximation of the means).
-const double K = vo::NoiseQuantile(1.0 - 1e-3, Scenes * 100.0);
 constexpr int ReferencePaths = 256; // multiple-scattering reference, paths per pixel
 
 TEST(EffectPlanRandom, NoiseQuantileIsTheGaussianQuantile)
@@ -209,7 +205,9 @@ TEST(EffectPlanRandom, NoiseQuantileIsTheGaussianQuantile)
 
 TEST(EffectPlanRandom, RealisedErrorNeverAboveTheEstimateOn1000Scenes)
 {
-  int deterministic = 0, monteCarlo = 0, planOverTarget = 0, misses = 0, forecastMissed = 0;
+  int deterministic = 0, monteCarlo = 0, planOverTarget = 0, misses = 0, missesWithoutRange = 0,
+      forecastMissed = 0, plannedMcFrames = 0;
+  double plannedPaths = 0;
   std::array<int, 6> chosen{};
   for (unsigned seed = 1; seed <= Scenes; ++seed)
   {
@@ -227,6 +225,8 @@ TEST(EffectPlanRandom, RealisedErrorNeverAboveTheEstimateOn1000Scenes)
     const bool plannedMc = plan.Settings.Model == vo::OpticalModel::MultipleScattering;
     if (plannedMc)
     {
+      plannedPaths += plan.Settings.Scattering.SamplesPerPixel;
+      ++plannedMcFrames;
       vo::RenderScatteringSamples(scene, plan.Settings, plannedSamples);
       plannedSamples.Write(planned);
       vo::SettleNoise(plan, scene, plannedSamples);
@@ -305,55 +305,81 @@ TEST(EffectPlanRandom, RealisedErrorNeverAboveTheEstimateOn1000Scenes)
       reference.Transmittance[p] = tau.Transmittance[p];
       ownT = std::max(ownT, bg * std::abs(double(tau2.Transmittance[p]) - tau.Transmittance[p]) / 3.0);
     }
-    // The same holds for the radiance where few paths collide (an optically thin pixel: all
-    // 256 can miss, spread 0): each standard error is taken as its frame's largest.
-    double seRef = 0;
-    for (double se : DisplayedStdError(refSamples, 0.0))
-    {
-      seRef = std::max(seRef, se);
-    }
-    // The planned image's T has the same rare events, and its pixel's own spread can be 0
-    // where the mean is not: its standard error is taken as the frame's largest (as the
-    // plan's NoiseBound does).
-    double sePlanned = 0;
+    // The reference's radiance noise is bounded as the plan bounds its own: the empirical-
+    // Bernstein bound with the proven path range, per pixel, at confidence 1 - 1e-3 (its T
+    // is deterministic: no background term).
+    vo::EffectPlan refPlan;
+    refPlan.Settings = ref;
+    refPlan.Settings.BackgroundRadianceBound = 0;
+    refPlan.NoiseConfidence = 1 - 1e-3;
+    vo::SettleNoise(refPlan, scene, refSamples);
+    const std::vector<double> seRef = DisplayedStdError(refSamples, 0.0);
+    // The planned image's bound per pixel: a deterministic plan's estimate (skips, step,
+    // termination; the step's an estimate), a Monte Carlo plan's ErrorEstimate (skips plus
+    // its per-pixel noise bound).
+    std::vector<double> plannedBound(planned.Transmittance.size(), plan.EstimatedTotalError);
+    std::vector<double> sePlanned(planned.Transmittance.size(), 0.0);
     if (plannedMc)
     {
-      for (double se : DisplayedStdError(plannedSamples, bg))
+      const std::vector<float> pixel = vo::PixelErrorEstimate(scene, plan, planned);
+      sePlanned = DisplayedStdError(plannedSamples, bg);
+      for (std::size_t p = 0; p < pixel.size(); ++p)
       {
-        sePlanned = std::max(sePlanned, se);
+        plannedBound[p] = pixel[p];
       }
     }
-    // The deterministic parts of the estimate (skips, step, termination) are bounds (the
-    // step's an estimate); the noise part is checked at K standard errors.
-    const double deterministicPart = plan.EstimatedTotalError - plan.NoiseBound;
-    bool exceeded = false;
+    bool exceeded = false, exceededWithoutRange = false;
+    double worstExcess = -1e300; // the largest realised error less its bound, for the log
     for (std::size_t p = 0; p < planned.Transmittance.size(); ++p)
     {
-      const double err = DisplayedError(planned, reference, bg, p);
-      const double se = std::hypot(sePlanned, seRef);
-      // Planned deterministic: its estimate plus the reference's noise at K; planned Monte
-      // Carlo: its stated-confidence bound, with the reference's noise at K.
-      exceeded = exceeded || err > deterministicPart + ownT + K * se ||
-        (plannedMc && err > plan.EstimatedTotalError + ownT + K * seRef);
+      const double err = DisplayedError(planned, reference, bg, p) - ownT;
+      worstExcess = std::max(worstExcess, err - plannedBound[p] - refPlan.PixelNoiseBound[p]);
+      exceeded = exceeded || err > plannedBound[p] + refPlan.PixelNoiseBound[p];
+      // The same without the range terms: the deviations alone (a Gaussian-like bound).
+      const double gaussian = plan.SkippedEffectsBound + (plannedMc ? plan.NoiseDeviations * sePlanned[p] : plannedBound[p]);
+      exceededWithoutRange = exceededWithoutRange || err > gaussian + refPlan.NoiseDeviations * seRef[p];
     }
     if (exceeded)
     {
-      std::cout << "beyond the bound and " << K << " standard errors: " << why;
+      std::cout << "beyond the bound by " << worstExcess << ": " << why;
     }
+    missesWithoutRange += exceededWithoutRange;
     misses += exceeded;
     monteCarlo += 1;
   }
   // A deterministic plan met its target wherever it did not say it could not.
   EXPECT_EQ(planOverTarget, 0);
-  // Against a Monte Carlo reference the statement is per frame and probabilistic: the
-  // noise bound holds with probability 0.99, the reference's noise is within K standard
-  // errors with 1 - 1e-3 over the whole test; so at most about 1 % of these frames may miss.
-  // Binomially, more than 1 % + 4 standard deviations (sqrt(0.01 * 0.99 n)) is a false
-  // failure at a rate below 1e-4. (The sample standard error misses rare paths: an
-  // optically thin pixel whose 256 paths all escape has a spread of 0; such frames are
-  // among the misses, printed above.)
-  EXPECT_LE(misses, 0.01 * monteCarlo + 4.0 * std::sqrt(0.0099 * monteCarlo))
-    << misses << " of " << monteCarlo;
+  // Against a Monte Carlo reference the statement is per frame and probabilistic: a frame
+  // misses only if the plan's noise bound fails (probability <= 0.01, its NoiseConfidence)
+  // or the reference's does (<= 1e-3), so the misses are at most Binomial(frames, 0.011)
+  // in distribution; the allowance is its quantile for a false failure below 1e-4 (the
+  // exact tail, summed here).
+  const double rate = 0.011;
+  int allowance = 0;
+  for (double tail = 1; allowance <= monteCarlo; ++allowance)
+  {
+    // P(X > allowance) = 1 - sum_{k <= allowance} C(n, k) r^k (1 - r)^(n - k)
+    double cdf = 0;
+    for (int k = 0; k <= allowance; ++k)
+    {
+      cdf += std::exp(std::lgamma(monteCarlo + 1.0) - std::lgamma(k + 1.0) - std::lgamma(monteCarlo - k + 1.0) +
+        k * std::log(rate) + (monteCarlo - k) * std::log1p(-rate));
+    }
+    tail = 1 - cdf;
+    if (tail <= 1e-4)
+    {
+      break;
+    }
+  }
+  EXPECT_LE(misses, allowance) << misses << " of " << monteCarlo;
+  // Without the range terms (the sample deviations alone, as a Gaussian bound would have
+  // it) the same frames miss well beyond that: the range term is what covers the paths
+  // that rarely reach a light (all of a pixel's paths return 0 with a spread of 0).
+  EXPECT_GT(missesWithoutRange, allowance) << missesWithoutRange << " of " << monteCarlo;
+  std::cout << "Monte Carlo frames: " << misses << " of " << monteCarlo << " missed (allowed "
+            << allowance << "), " << missesWithoutRange << " without the range terms; planned Monte Carlo: "
+            << plannedMcFrames << " frames, mean " << (plannedMcFrames ? plannedPaths / plannedMcFrames : 0.0)
+            << " paths per pixel\n";
   // Every branch was exercised: each model chosen at least once, both kinds of reference.
   for (int m = 0; m < 6; ++m)
   {

@@ -514,9 +514,14 @@ void NoiseTerms(EffectPlan& plan, const PathReach& r, double pixels, double samp
   // with N >= k, the truncation's bias, is at most sum_{n >= k} P(N >= n) X_n.
   plan.PathRange = PathValueBound(r, k - 1) + r.Displayed;
   double bias = 0;
+  const double growthPerEvent = std::exp(r.LogGrowth);
+  double growth = std::exp((k - 1) * r.LogGrowth);      // gamma^(n - 1)
+  double sources = PathValueBound(r, k - 1) - (k > 1 ? growth * r.Escape : 0.0); // C sum_{j < n - 1}
   for (int n = k; n <= MultipleScatteringMaxEvents; ++n)
   {
-    const double term = std::exp(LogEventsTail(r, n)) * PathValueBound(r, n);
+    sources += growth * r.Source; // now C sum_{j < n} gamma^j
+    growth *= growthPerEvent;     // gamma^n
+    const double term = std::exp(LogEventsTail(r, n)) * (sources + growth * r.Escape);
     bias += term;
     if (!(term > 1.0e-18 * bias) || !std::isfinite(bias))
     {
@@ -880,8 +885,8 @@ void SettleTermination(EffectPlan& plan, const Scene& scene, const Image& image)
 void SettleNoise(EffectPlan& plan, const Scene& scene, const RadianceAccumulator& samples)
 {
   plan.PixelNoiseBound.clear();
-  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseDeviations > 0) ||
-    !scene.TransferFunction || !scene.Volume)
+  if (plan.Settings.Model != OpticalModel::MultipleScattering || !(plan.NoiseConfidence > 0) ||
+    !(plan.NoiseConfidence < 1) || !scene.TransferFunction || !scene.Volume)
   {
     return;
   }

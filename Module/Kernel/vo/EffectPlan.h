@@ -81,7 +81,7 @@ struct EffectPlan
   double NoiseRangeTerm = 0.0;  ///< 7 PathRange ln(4 / delta) / (3 (n - 1)) + the tail's bias
   double PathRange = 0.0;       ///< largest displayed value of a path with < PathEvents events
   int PathEvents = 0;           ///< the truncation (paths of fewer events are in range)
-  double NoiseConfidence = 0.0; ///< the request's, kept for SettleNoise
+  double NoiseConfidence = 0.0; ///< the request's, kept for SettleNoise (0: not planned)
   /// Per pixel (largest displayed channel) the bound of NoiseBound with the pixel's own
   /// standard error; filled by SettleNoise (row-major, the samples' size), else empty.
   std::vector<float> PixelNoiseBound;
