@@ -10,6 +10,7 @@
 #include "vtkCamera.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkLight.h"
 #include "vtkNew.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
@@ -275,6 +276,44 @@ TEST(EffectPlanVtk, FullModelMultipleScatteringWithoutLightsIsAbsorptionOnly)
   ASSERT_TRUE(plan->GetValid());
   EXPECT_EQ(plan->GetOpticalModel(), vtkOpticalModelVolumeMapper::ABSORPTION_ONLY) << plan->GetDescription();
   EXPECT_TRUE(AllFinite(o));
+}
+
+TEST(EffectPlanVtk, MultipleScatteringErrorEstimateIsItsPerPixelBound)
+{
+  // A thick, light grey medium under a sun: multiple scattering kept; its "ErrorEstimate"
+  // is the skipped effects' bound plus the pixel's own noise bound (kernel:
+  // EffectPlan.MultipleScatteringPixelBoundHoldsWhereFewPathsCollide checks it against a
+  // reference): finite everywhere, its largest the plan's total.
+  auto image = Blob();
+  auto prop = MakeProperty({ { 0, 0 }, { 1, 0.6 } }, { { 0, { 0.9, 0.9, 0.9 } }, { 1, { 0.9, 0.9, 0.9 } } }, 0.1);
+  auto rc = MakeCaster(image, prop, View(), 8, 8); // small: the bound's range term wants many paths
+  vtkNew<vtkLight> sun;
+  sun->SetPositional(false);
+  sun->SetPosition(0.5, 3, 0.5);
+  sun->SetFocalPoint(0.5, 0.5, 0.5);
+  sun->SetIntensity(1.0);
+  rc->AddLight(sun);
+  rc->SetOpticalModelToAuto();
+  rc->SetFullModel(vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING);
+  rc->SetTargetError(0.1);
+  const Output o = Execute(rc);
+  vtkOpticalModelEffectPlan* plan = rc->GetLastPlan();
+  ASSERT_TRUE(plan->GetValid());
+  ASSERT_EQ(plan->GetOpticalModel(), vtkOpticalModelVolumeMapper::MULTIPLE_SCATTERING) << plan->GetDescription();
+  EXPECT_TRUE(AllFinite(o));
+  auto* estimate =
+    vtkFloatArray::SafeDownCast(rc->GetOutput()->GetPointData()->GetArray("ErrorEstimate"));
+  ASSERT_NE(estimate, nullptr);
+  ASSERT_EQ(estimate->GetNumberOfTuples(), 8 * 8);
+  double largest = 0;
+  for (vtkIdType p = 0; p < estimate->GetNumberOfTuples(); ++p)
+  {
+    const float e = estimate->GetValue(p);
+    ASSERT_TRUE(std::isfinite(e) && e > 0) << "pixel " << p;
+    largest = std::max(largest, double(e));
+  }
+  // Float rounding (up) of each pixel's value: a relative 2^-23.
+  EXPECT_NEAR(largest, plan->GetEstimatedTotalError(), 2.4e-7 * largest) << plan->GetDescription();
 }
 
 } // namespace
