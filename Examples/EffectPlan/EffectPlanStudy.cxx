@@ -335,15 +335,15 @@ int main(int argc, char* argv[])
   md << "Machine: " << voex::CpuModel() << ", " << voex::LogicalCpuCount() << " CPUs, load "
      << voex::LoadAverage() << "; VTK " << voex::VtkVersion() << "; " << size << " x " << size
      << ", " << threads << " threads, median of " << repeats << ".\n\n";
-  md << "The last two columns: multiple scattering lit by the same sun (the full physical model; its "
+  md << "The last three columns: multiple scattering lit by the same sun (the full physical model; its "
         "shadows are part of it), extrapolated from measured numbers: its time per path per pixel "
         "(median of " << msFrames << " frames of " << msPaths << " paths) times the paths per pixel "
         "whose noise at 99 % over the frame's channels (Gaussian, z = " << zFrame << ") is within AUTO's "
         "realised error, from the largest per-path deviation of a displayed channel measured on "
-        "those frames.\n\n";
-  md << "| scene | full model | target | model chosen | step (voxels) | AUTO first frame ms (plans) | AUTO next frames ms (plan reused) | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised | multiple scattering to AUTO's realised error ms, extrapolated (paths per pixel) | that / AUTO next frames |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  csv << "scene,full_model,target,model,step_voxels,auto_first_ms,auto_ms,by_hand_ms,converged_ms,realised,estimate,ms_ms_extrapolated,ms_paths\n";
+        "those frames; and the same for its noise to be within the target.\n\n";
+  md << "| scene | full model | target | model chosen | step (voxels) | AUTO first frame ms (plans) | AUTO next frames ms (plan reused) | same by hand ms | converged full model ms (step) | realised error | estimate | estimate / realised | multiple scattering to AUTO's realised error ms, extrapolated (paths per pixel) | that / AUTO next frames | multiple scattering to the target ms, extrapolated (paths per pixel) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  csv << "scene,full_model,target,model,step_voxels,auto_first_ms,auto_ms,by_hand_ms,converged_ms,realised,estimate,ms_ms_extrapolated,ms_paths,ms_target_ms_extrapolated,ms_target_paths\n";
   const std::vector<double> targets = { 1e-2, 1e-3, 1e-4 };
   for (const auto& s : scenes)
   {
@@ -400,19 +400,23 @@ int main(int argc, char* argv[])
     {
       const double realised = MaxDisplayedError(r.Image, converged);
       // Paths per pixel for the full model's noise to be within AUTO's realised error.
-      const double paths = std::ceil(std::pow(zFrame * full.Deviation / std::max(realised, 1e-300), 2.0));
+      auto pathsFor = [&](double error) {
+        return std::ceil(std::pow(zFrame * full.Deviation / std::max(error, 1e-300), 2.0));
+      };
+      const double paths = pathsFor(realised), targetPaths = pathsFor(r.Target);
       const double fullMs = paths * full.MsPerPath;
       char row[640];
       std::snprintf(row, sizeof row,
-        "| %s | %s | %g | %s | %.3g | %.0f | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f | %.2g (%.2g) | %.2g |\n",
+        "| %s | %s | %g | %s | %.3g | %.0f | %.0f | %.0f | %.0f (%.3g voxel, own error %.1e) | %.2e | %.2e | %.1f | %.2g (%.2g) | %.2g | %.2g (%.2g) |\n",
         s->Name.c_str(), ModelName(s->FullModel), r.Target, ModelName(r.Model), r.Step / s->Voxel,
         r.FirstMs, r.AutoMs, r.HandMs, refMs, finest / s->Voxel, refOwn, realised, r.Estimate,
-        realised > 0 ? r.Estimate / realised : 0.0, fullMs, paths, fullMs / r.AutoMs);
+        realised > 0 ? r.Estimate / realised : 0.0, fullMs, paths, fullMs / r.AutoMs,
+        targetPaths * full.MsPerPath, targetPaths);
       md << row;
       csv << '"' << s->Name << "\"," << ModelName(s->FullModel) << ',' << r.Target << ','
           << ModelName(r.Model) << ',' << r.Step / s->Voxel << ',' << r.FirstMs << ',' << r.AutoMs
           << ',' << r.HandMs << ',' << refMs << ',' << realised << ',' << r.Estimate << ','
-          << fullMs << ',' << paths << "\n";
+          << fullMs << ',' << paths << ',' << targetPaths * full.MsPerPath << ',' << targetPaths << "\n";
       std::cout << s->Name << " @ " << r.Target << ":\n" << r.Description << std::flush;
     }
   }
