@@ -521,7 +521,11 @@ void NoiseTerms(EffectPlan& plan, const PathReach& r, double pixels, double samp
   {
     sources += growth * r.Source; // now C sum_{j < n} gamma^j
     growth *= growthPerEvent;     // gamma^n
-    const double term = std::exp(LogEventsTail(r, n)) * (sources + growth * r.Escape);
+    const double value = sources + growth * r.Escape;
+    // (A tail that underflows where the value overflows: 0 * inf, taken as unbounded.)
+    const double term = value < std::numeric_limits<double>::infinity()
+      ? std::exp(LogEventsTail(r, n)) * value
+      : std::numeric_limits<double>::infinity();
     bias += term;
     if (!(term > 1.0e-18 * bias) || !std::isfinite(bias))
     {
