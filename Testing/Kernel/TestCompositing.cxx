@@ -224,21 +224,25 @@ void SimdChangesNoBitOn(double scale, double shift)
         {
           for (auto walk : { vo::Traversal::Equidistant, vo::Traversal::CellWalk })
           {
-            auto s = Settings(model, order, 1e-3);
-            s.Interp = interp;
-            s.Rule = rule;
-            s.Walk = walk;
-            s.SampleDistance = 0.007;
-            const Toggled t = RenderToggled(mixed.View, s, &vo::RenderSettings::Simd);
-            EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale;
-            EXPECT_EQ(t.SegmentsOff, t.SegmentsOn);
-            ++compared;
+            for (bool regular : { false, true }) // RenderSettings::RegularStepTable
+            {
+              auto s = Settings(model, order, 1e-3);
+              s.Interp = interp;
+              s.Rule = rule;
+              s.Walk = walk;
+              s.SampleDistance = 0.007;
+              s.RegularStepTable = regular;
+              const Toggled t = RenderToggled(mixed.View, s, &vo::RenderSettings::Simd);
+              EXPECT_TRUE(t.SameBits) << "scalars scaled by " << scale << " regular " << regular;
+              EXPECT_EQ(t.SegmentsOff, t.SegmentsOn);
+              ++compared;
+            }
           }
         }
       }
     }
   }
-  EXPECT_EQ(compared, 48);
+  EXPECT_EQ(compared, 96);
 }
 }
 

@@ -1,7 +1,8 @@
 // The packet path (src/Packet.h: eight rays per AVX2 loop for emission + absorption and
 // absorption only, trilinear, equidistant, front to back) gives every pixel the bits and
 // the piece count of the ray-by-ray scalar loop, on every setting it covers: both rules,
-// jitter, empty-space skipping on and off, termination on and off, an opaque-geometry
+// jitter, empty-space skipping on and off, termination on and off, the regular-step fast
+// path (RenderSettings::RegularStepTable) on and off, an opaque-geometry
 // depth buffer, int16-exact volumes (corner layout) and float ones, images whose columns
 // are not a multiple of the packet width and rays that miss the volume.
 #include "KernelScenes.h"
@@ -62,7 +63,7 @@ TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
     {
       for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Riemann })
       {
-        for (int variant = 0; variant < 8; ++variant)
+        for (int variant = 0; variant < 16; ++variant)
         {
           vo::RenderSettings s;
           s.Model = model;
@@ -72,6 +73,7 @@ TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
           s.JitterSeed = 5;
           s.SkipEmptySpace = variant & 2;
           s.EarlyTerminationError = variant & 4 ? 1e-3 : 0.0;
+          s.RegularStepTable = variant & 8; // the regular-step fast path's own packet loop
           const Toggled t = RenderToggled(scene->View, s, &vo::RenderSettings::Simd);
           EXPECT_TRUE(t.SameBits) << "integer " << integer << " model " << static_cast<int>(model)
                                   << " rule " << static_cast<int>(rule) << " variant " << variant;
@@ -82,7 +84,7 @@ TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
       }
     }
   }
-  EXPECT_EQ(settingsCompared, 64);
+  EXPECT_EQ(settingsCompared, 128);
 }
 
 // Opaque geometry in front of part of the volume cuts each ray at its own depth.
@@ -133,4 +135,41 @@ TEST(Packets, IndependentOfThreadsAndBlocks)
   EXPECT_EQ(serial.Segments, threaded.Segments);
   s.Simd = false;
   EXPECT_TRUE(SameBits(a, RenderImage(scene->View, s, ThreadedFor(2, 5))));
+}
+
+// The regular-step fast path integrates the pieces the exact path integrates (without
+// termination, whose float test may stop a step apart), and its image is a different one
+// (the setting does act) within its error bound: per sample the table-spacing term
+// (dSigma step)^2 / 8 (Media.h, BuildStepTable) plus float rounding; over a ray the
+// per-sample errors add (|d(prod)| <= sum of |d factor|), so a channel is off by at most
+// n (tableTerm + 4 * 2^-24) with n the ray's pieces.
+TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
+{
+  const auto scene = PacketScene(true, 29, 17);
+  for (bool simd : { false, true })
+  {
+    vo::RenderSettings s;
+    s.SampleDistance = 0.013;
+    s.EarlyTerminationError = 0.0;
+    s.Simd = simd;
+    vo::RenderStats exactStats, fastStats;
+    const vo::Image exact = RenderImage(scene->View, s, vo::SerialFor, &exactStats);
+    s.RegularStepTable = true;
+    const vo::Image fast = RenderImage(scene->View, s, vo::SerialFor, &fastStats);
+    EXPECT_EQ(exactStats.Segments, fastStats.Segments);
+    EXPECT_FALSE(SameBits(exact, fast));
+    // The largest extinction step between neighbouring entries of PacketScene's table:
+    // opacity 0.995 next to 0 or 0.12 at unit 0.05, i.e. sigma = -ln(0.005) / 0.05.
+    const double dSigma = -std::log(1 - 0.995) / 0.05;
+    const double tableTerm = (dSigma * s.SampleDistance) * (dSigma * s.SampleDistance) / 8 +
+      2 * 0.03 * 28 * dSigma * s.SampleDistance / 8; // 2 |dC| dSigma step / 8, |dC| <= 0.03 * 28
+    const double n = std::sqrt(3.0) * 2.0 / s.SampleDistance + 2; // box diagonal (index space 12 / world 2) / step
+    double worst = 0;
+    for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
+    {
+      worst = std::max(worst, std::fabs(static_cast<double>(exact.Radiance[i]) - fast.Radiance[i]));
+    }
+    EXPECT_LE(worst, n * (tableTerm + 4 * FloatEps));
+    EXPECT_GT(worst, 0.0);
+  }
 }

@@ -78,6 +78,51 @@ VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
   p[2] = static_cast<float>(o.z + t * d.z);
 }
 
+/// The regular-step fast path (RenderSettings::RegularStepTable): one ray's compositing
+/// state in float, front to back. One definition for the ray-by-ray loop and for the
+/// packet loop's partial pieces; the packet loop's full steps do AddStep's operations in
+/// the same order on eight lanes, so both give the same bits.
+struct StepCompositor
+{
+  float L[3] = { 0.f, 0.f, 0.f };
+  float T = 1.f;
+  float A = 0.f;
+
+  /// A full lattice step: its opacity and opacity-weighted colour (the corrected table).
+  VO_INLINE void AddStep(float opacity, const float weighted[3])
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      this->L[c] = this->L[c] + this->T * weighted[c];
+    }
+    this->A = this->A + this->T * opacity;
+    this->T = this->T * (1.f - opacity);
+  }
+  /// A partial piece, from the exact path's optics.
+  VO_INLINE void AddPiece(const SegmentOptics& s)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      this->L[c] = this->L[c] + this->T * s.Radiance[c];
+    }
+    this->A = this->A + this->T * static_cast<float>(s.Opacity);
+    this->T = this->T * static_cast<float>(s.Transmittance);
+  }
+  /// Whether the rest of the ray can still matter (Compositor::Add's test, in float).
+  VO_INLINE bool Live(float cutoff) const { return this->T > cutoff; }
+};
+
+/// Full steps of a run are positioned p0 + j dp (float, j = 0, 1, ... from the run's first
+/// step, whose point p0 comes from RayPoint); a run is cut into chunks of at most this
+/// many steps so that j stays exact in float (and each chunk restarts from RayPoint).
+constexpr std::int64_t RegularStepChunk = std::int64_t(1) << 20;
+
+/// One coordinate of a full step j of a chunk: p0 + j dp, in float (no contraction).
+VO_INLINE float StepPoint(float p0, float j, float dp)
+{
+  return p0 + j * dp;
+}
+
 /// Up to Capacity pieces of one ray o + t d (index space): the ray parameter t where
 /// each one's medium is taken, and its length (world units).
 struct PieceBatch
@@ -134,6 +179,9 @@ struct TransferFunctionView
   bool HalveValues = false; // GridVolume::InterpolatesHalved()
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
+  /// The regular-step table (RenderSettings::RegularStepTable), the same layout: opacity
+  /// for one full step and opacity-weighted colour, then differences; null when off.
+  const float* StepEntries = nullptr;
   TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
   std::int32_t Size = 0;  // table entries (>= 2)
 };

@@ -168,14 +168,14 @@ VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
 
 /// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
 /// field f of every lane. One aligned load per lane and an 8 x 8 transpose.
-VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8])
+VO_AVX2 void LoadEntries(const float* entries, __m256i i, __m256 out[8])
 {
   alignas(32) std::int32_t index[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(index), i);
   __m256 r[8];
   for (int l = 0; l < 8; ++l)
   {
-    r[l] = _mm256_load_ps(v.Entries + TransferFunctionView::EntryFloats * index[l]);
+    r[l] = _mm256_load_ps(entries + TransferFunctionView::EntryFloats * index[l]);
   }
   Transpose8(r, out);
 }
@@ -236,8 +236,10 @@ namespace
 
 /// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
 /// interpolation for eight scalars: field[0] the model's density (glow or extinction),
-/// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN.
-VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4])
+/// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN. From the
+/// view's regular-step table instead (`entries` = v.StepEntries): the step's opacity and
+/// opacity-weighted colour.
+VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4], const float* entries)
 {
   __m256 x = _mm256_mul_ps(
     _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
@@ -250,7 +252,7 @@ VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4])
   const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
   const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
   __m256 entry[8];
-  LoadEntries(v, i, entry);
+  LoadEntries(entries, i, entry);
   for (int f = 0; f < 4; ++f)
   {
     field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
@@ -297,7 +299,7 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     }
 
     __m256 field[4];
-    Classify8(v, Sample8<I>(v, p), field);
+    Classify8(v, Sample8<I>(v, p), field, v.Entries);
     const __m256 density = field[0];
     const __m256* colour = field + 1;
     for (int h = 0; h < 2; ++h) // four doubles at a time
@@ -533,7 +535,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
       p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), liveMask);
     }
     __m256 field[4];
-    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field);
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.Entries);
 
     // TransferFunctionMedium::Piece, then Compositor::Add (front to back), lane by lane.
     for (int h = 0; h < 2; ++h)
@@ -566,6 +568,253 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   return segments;
 }
 
+/// The regular-step loop's lane state (StepCompositor's fields, the chunk's step j and
+/// its end), in registers and in memory.
+struct StepRegisters
+{
+  __m256 L[3], T, A, J, JEnd;
+};
+struct StepLanes
+{
+  alignas(32) float L[3][8] = {}, T[8] = {}, A[8] = {}, J[8] = {}, JEnd[8] = {};
+};
+VO_AVX2 void Spill(const StepRegisters& r, StepLanes& m)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    _mm256_store_ps(m.L[c], r.L[c]);
+  }
+  _mm256_store_ps(m.T, r.T);
+  _mm256_store_ps(m.A, r.A);
+  _mm256_store_ps(m.J, r.J); // JEnd changes only in memory
+}
+VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    r.L[c] = _mm256_load_ps(m.L[c]);
+  }
+  r.T = _mm256_load_ps(m.T);
+  r.A = _mm256_load_ps(m.A);
+  r.J = _mm256_load_ps(m.J);
+  r.JEnd = _mm256_load_ps(m.JEnd);
+}
+
+/// TransferFunctionMedium::Piece for one piece (a partial one of the regular-step loop):
+/// the batch path's operations on its point broadcast to every lane, lane 0 kept.
+template <OpticalModel M>
+VO_AVX2 SegmentOptics OnePiece(const TransferFunctionView& v, const float point[3], double length)
+{
+  const __m256 p[3] = { _mm256_set1_ps(point[0]), _mm256_set1_ps(point[1]), _mm256_set1_ps(point[2]) };
+  __m256 field[4];
+  Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.Entries);
+  Double4 colour[3], transmittance, opacity;
+  for (int c = 0; c < 3; ++c)
+  {
+    colour[c] = Low(field[1 + c]);
+  }
+  Float4 radiance[3];
+  PieceOptics<M>(Double4(_mm256_mul_pd(Low(field[0]), _mm256_set1_pd(length))), colour, transmittance, opacity, radiance);
+  SegmentOptics s;
+  s.Transmittance = transmittance[0];
+  s.Opacity = opacity[0];
+  for (int c = 0; c < 3; ++c)
+  {
+    s.Radiance[c] = radiance[c][0];
+  }
+  return s;
+}
+
+/// The packet loop of the regular-step fast path (RenderSettings::RegularStepTable; the
+/// view has a step table): RegularStepRay of Render.cxx, lane by lane, in the same
+/// operations. A lane's partial pieces are integrated when its walk hands them out
+/// (OnePiece, StepCompositor::AddPiece on the lane's state); every vector step is a full
+/// lattice step of each live lane's current chunk: position p0 + j dp, the step table,
+/// StepCompositor::AddStep's float compositing in eight lanes.
+template <OpticalModel M, Quadrature R>
+__attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFunctionView& v,
+  const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
+  std::size_t n, PacketResult* results)
+{
+  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Walk = EquidistantWalk<Intervals>;
+  constexpr int Lanes = 8;
+  constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
+  const float cutoffF = static_cast<float>(cutoff);
+  // Lane state in memory (StepCompositor's fields, the chunk's j and its end, its first
+  // point and the step along the ray), and the same in registers between refills.
+  StepLanes m;
+  float(&L)[3][Lanes] = m.L;
+  float(&T)[Lanes] = m.T;
+  float(&A)[Lanes] = m.A;
+  float(&J)[Lanes] = m.J;
+  float(&JEnd)[Lanes] = m.JEnd;
+  alignas(32) float p0[3][Lanes] = {}, dp[3][Lanes] = {};
+  double origin[3][Lanes] = {}, direction[3][Lanes] = {};
+  std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // lattice k at j = 0, the run's end
+  std::size_t ray[Lanes] = {};
+  std::optional<Intervals> intervals[Lanes];
+  std::optional<Walk> walks[Lanes];
+  unsigned active = 0, finished = 0;
+  std::size_t next = 0;
+  std::int64_t segments = 0;
+  StepRegisters r;
+  __m256(&rL)[3] = r.L;
+  __m256 &rT = r.T, &rA = r.A, &rJ = r.J, &rJEnd = r.JEnd;
+  auto lane = [&](int l) {
+    StepCompositor s;
+    for (int c = 0; c < 3; ++c)
+    {
+      s.L[c] = L[c][l];
+    }
+    s.T = T[l];
+    s.A = A[l];
+    return s;
+  };
+  auto setLane = [&](int l, const StepCompositor& s) {
+    for (int c = 0; c < 3; ++c)
+    {
+      L[c][l] = s.L[c];
+    }
+    T[l] = s.T;
+    A[l] = s.A;
+  };
+  auto retire = [&](int l) {
+    PacketResult& r = results[ray[l]];
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Radiance[c] = L[c][l];
+    }
+    r.Transmittance = T[l];
+    r.Opacity = A[l];
+    active &= ~(1u << l);
+  };
+  auto start = [&](int l, std::size_t r) {
+    const PacketRay& in = rays[r];
+    ray[l] = r;
+    for (int a = 0; a < 3; ++a)
+    {
+      origin[a][l] = in.Origin[a];
+      direction[a][l] = in.Direction[a];
+      dp[a][l] = static_cast<float>(step * in.Direction[a]);
+    }
+    setLane(l, StepCompositor{});
+    J[l] = JEnd[l] = 0.f;
+    chunkK[l] = runEnd[l] = 0;
+    intervals[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
+      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
+    walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *intervals[l]);
+    active |= 1u << l;
+  };
+  auto point = [&](int l, double t, float p[3]) {
+    RayPoint({ origin[0][l], origin[1][l], origin[2][l] }, { direction[0][l], direction[1][l], direction[2][l] }, t, p);
+  };
+  auto startChunk = [&](int l, std::int64_t k0, std::int64_t kEnd) {
+    const EquidistantLattice& lattice = walks[l]->Steps();
+    const double a = lattice.At(k0);
+    float p[3];
+    point(l, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(k0 + 1)), p);
+    for (int c = 0; c < 3; ++c)
+    {
+      p0[c][l] = p[c];
+    }
+    chunkK[l] = k0;
+    runEnd[l] = kEnd;
+    J[l] = 0.f;
+    JEnd[l] = static_cast<float>(std::min(kEnd - k0, RegularStepChunk));
+  };
+  Reload(m, r);
+
+  for (;;)
+  {
+    const unsigned chunkEnded = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(rJ, rJEnd, _CMP_GE_OQ))) & active;
+    const unsigned due = finished | chunkEnded | (next < n ? ~active & 0xFFu : 0u);
+    if (due)
+    {
+      Spill(r, m);
+      for (unsigned bits = due; bits; bits &= bits - 1)
+      {
+        const int l = __builtin_ctz(bits);
+        if (finished >> l & 1u)
+        {
+          retire(l);
+        }
+        for (;;)
+        {
+          if (active >> l & 1u)
+          {
+            const std::int64_t k = chunkK[l] + static_cast<std::int64_t>(JEnd[l]);
+            if (k < runEnd[l])
+            {
+              startChunk(l, k, runEnd[l]); // the run's next chunk
+              break;
+            }
+            typename Walk::Piece piece;
+            if (walks[l]->Next(piece))
+            {
+              if (piece.Run)
+              {
+                startChunk(l, piece.KBegin, piece.KEnd);
+                break;
+              }
+              if (piece.B > piece.A) // else a rounding sliver
+              {
+                float p[3];
+                point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+                StepCompositor s = lane(l);
+                s.AddPiece(OnePiece<M>(v, p, piece.B - piece.A));
+                setLane(l, s);
+                ++segments;
+                if (!s.Live(cutoffF))
+                {
+                  retire(l);
+                }
+              }
+              continue;
+            }
+            retire(l); // the ray left its range
+          }
+          if (next >= n)
+          {
+            break;
+          }
+          start(l, next++);
+        }
+      }
+      finished = 0;
+      Reload(m, r);
+      if (!active)
+      {
+        break;
+      }
+    }
+
+    // One full step of every active lane's chunk; other lanes read position 0.
+    const __m256 live = LaneMask8(active);
+    __m256 p[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      p[a] = _mm256_and_ps(_mm256_add_ps(_mm256_load_ps(p0[a]), _mm256_mul_ps(rJ, _mm256_load_ps(dp[a]))), live);
+    }
+    __m256 field[4];
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
+    // StepCompositor::AddStep
+    if constexpr (Emits)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        rL[c] = _mm256_blendv_ps(rL[c], _mm256_add_ps(rL[c], _mm256_mul_ps(rT, field[1 + c])), live);
+      }
+    }
+    rA = _mm256_blendv_ps(rA, _mm256_add_ps(rA, _mm256_mul_ps(rT, field[0])), live);
+    rT = _mm256_blendv_ps(rT, _mm256_mul_ps(rT, _mm256_sub_ps(_mm256_set1_ps(1.f), field[0])), live);
+    finished |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(_mm256_cmp_ps(rT, _mm256_set1_ps(cutoffF), _CMP_NGT_UQ), live)));
+    rJ = _mm256_add_ps(rJ, _mm256_set1_ps(1.f));
+    segments += __builtin_popcount(active);
+  }
+  return segments;
+}
+
 } // namespace
 
 // A function of the default target that calls the AVX2 one: GCC would otherwise read a
@@ -581,7 +830,8 @@ std::int64_t TransferFunctionPacketsAvx2(const TransferFunctionView& v,
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  return Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
+  return v.StepEntries ? RegularPackets<M, R>(v, occupancy, step, cutoff, rays, n, results)
+                       : Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
 }
 
 #define VO_INSTANTIATE_PACKETS(M, R)                                                               \

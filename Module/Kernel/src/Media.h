@@ -138,7 +138,10 @@ public:
   static constexpr bool Packets = I == Interpolation::Trilinear;
 
   /// simd: evaluate batches with AVX2 if the CPU has it (same bits either way).
-  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false)
+  /// regularStep > 0 (world units): build the regular-step table for that step
+  /// (RenderSettings::RegularStepTable; emission + absorption and absorption only).
+  TransferFunctionMedium(
+    const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false, double regularStep = 0.0)
     : Volume(v)
     , Tf(tf)
   {
@@ -154,6 +157,10 @@ public:
     }
     const int* dims = v.Dimensions();
     const double points = static_cast<double>(dims[0]) * dims[1] * dims[2];
+    if (M != OpticalModel::EmissionOnly && regularStep > 0 && n >= 2)
+    {
+      this->BuildStepTable(regularStep);
+    }
     this->Simd = simd && CpuHasAvx2() && points < 2147483648.0 && n >= 2;
     if (this->Simd)
     {
@@ -235,6 +242,28 @@ public:
     return PreintegratedOptics<M>(this->Tf, this->Tf.Coordinate(sa), this->Tf.Coordinate(sb), length);
   }
 
+  /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
+  const float* StepTable() const { return this->StepEntries; }
+  /// A full lattice step at p from the regular-step table: its opacity and opacity-weighted
+  /// colour, linear between entries (what the packet loop's Classify8 computes from it).
+  VO_INLINE void Step(const float p[3], float& opacity, float weighted[3]) const
+  {
+    int i;
+    float w;
+    opacity = 0.f;
+    weighted[0] = weighted[1] = weighted[2] = 0.f;
+    if (!SplitTableCoordinate(this->Tf.Coordinate(this->ScalarAt(p)), this->Tf.Size(), i, w))
+    {
+      return; // NaN: empty space
+    }
+    const float* e = this->StepEntries + TransferFunctionView::EntryFloats * static_cast<std::size_t>(i);
+    opacity = e[0] + w * e[4];
+    for (int c = 0; c < 3; ++c)
+    {
+      weighted[c] = e[1 + c] + w * e[5 + c];
+    }
+  }
+
   /// Whether scalars in [lo, hi] can meet a TF entry of nonzero extinction, counting the
   /// neighbours that linear table interpolation reads.
   bool MayContribute(float lo, float hi) const
@@ -250,21 +279,16 @@ public:
   }
 
 private:
-  /// The table as the SIMD path reads it (TransferFunctionView).
-  void BuildView()
+  /// A table in the TransferFunctionView layout into `storage`, 32-byte aligned: for each
+  /// entry i < n - 1 the four fields(entry i) then their float differences to entry i + 1.
+  template <class Fields>
+  const float* BuildEntries(std::vector<float>& storage, Fields&& fields) const
   {
     constexpr int F = TransferFunctionView::EntryFloats;
     const int n = this->Tf.Size();
-    this->Entries.assign(F * static_cast<std::size_t>(n - 1) + F, 0.f); // + F: room to align
-    float* table = this->Entries.data();
+    storage.assign(F * static_cast<std::size_t>(n - 1) + F, 0.f); // + F: room to align
+    float* table = storage.data();
     table += (F - (reinterpret_cast<std::uintptr_t>(table) / sizeof(float)) % F) % F;
-    auto fields = [](const MediumSample& m, float out[4]) {
-      out[0] = M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction;
-      for (int c = 0; c < 3; ++c)
-      {
-        out[1 + c] = m.Color[c];
-      }
-    };
     for (int i = 0; i + 1 < n; ++i)
     {
       float a[4], b[4];
@@ -276,7 +300,44 @@ private:
         table[F * i + 4 + f] = b[f] - a[f];
       }
     }
-    this->View.Entries = table;
+    return table;
+  }
+
+  /// The regular-step table for full steps of `step` world units: per entry the exact
+  /// opacity of a step through that entry's medium, alpha_i = 1 - exp(-sigma_i step)
+  /// (double, rounded once), and alpha_i C_i. Linear interpolation between entries
+  /// replaces 1 - exp(-sigma(w) step) C(w) (sigma, C linear in the weight w): its error
+  /// per sample is at most max |f''| / 8 over the entry (the linear-interpolation bound),
+  /// i.e. (dSigma step)^2 / 8 for the opacity and (2 |dC| dSigma step + C (dSigma step)^2)
+  /// / 8 for a colour channel, dSigma and dC the differences between neighbouring
+  /// entries: second order in the table spacing, zero where the TF is flat. The rest is
+  /// float rounding: a few ulps (2^-24 relative) per table read and per composite, so
+  /// the transmittance after n steps is off by at most about 3 n 2^-24 relative, and a
+  /// position p0 + j dp by about 2^-23 of the box size (j dp spans at most the box).
+  void BuildStepTable(double step)
+  {
+    this->StepEntries = this->BuildEntries(this->StepStorage, [step](const MediumSample& m, float out[4]) {
+      const double opacity = -std::expm1(-static_cast<double>(m.Extinction) * step);
+      out[0] = static_cast<float>(opacity);
+      for (int c = 0; c < 3; ++c)
+      {
+        out[1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
+      }
+    });
+  }
+
+  /// The table as the SIMD path reads it (TransferFunctionView).
+  void BuildView()
+  {
+    this->View.Entries = this->BuildEntries(this->Entries, [](const MediumSample& m, float out[4]) {
+      out[0] = M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction;
+      for (int c = 0; c < 3; ++c)
+      {
+        out[1 + c] = m.Color[c];
+      }
+    });
+    this->View.StepEntries = this->StepEntries;
+    const int n = this->Tf.Size();
     const int* dims = this->Volume.Dimensions();
     this->View.Values = this->Volume.Data();
     for (int a = 0; a < 3; ++a)
@@ -299,6 +360,8 @@ private:
   const std::int16_t* Quads = nullptr; // Volume.CornerQuads() for trilinear, or null
   bool Simd = false;
   std::vector<float> Entries;
+  std::vector<float> StepStorage; // holds StepEntries
+  const float* StepEntries = nullptr;
   TransferFunctionView View;
 };
 

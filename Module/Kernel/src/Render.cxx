@@ -282,6 +282,83 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
   }
 }
 
+/// The regular-step fast path (RenderSettings::RegularStepTable) of one ray o + t d, ray by
+/// ray: the equidistant walk of every visible range, front to back; partial pieces by the
+/// exact one-sample path (medium.Piece), full steps from the regular-step table at float
+/// positions p0 + j dp per chunk of a run (StepPoint), all composited in float
+/// (StepCompositor). The packet loop (Packets with a step table) computes the same bits.
+template <class Medium, Quadrature R>
+StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medium,
+  const Occupancy<ScalarVolume>* occupancy, float cutoff, const Ray& ray, int px, int py, Vec3 o,
+  Vec3 d, const TraversalScratch& scratch, std::int64_t& segments)
+{
+  using Intervals = OccupiedIntervals<ScalarVolume>;
+  const double step = settings.SampleDistance;
+  const float dp[3] = { static_cast<float>(step * d.x), static_cast<float>(step * d.y),
+    static_cast<float>(step * d.z) };
+  StepCompositor acc;
+  for (const Interval& range : scratch.Visible)
+  {
+    Intervals occupied(occupancy, o, d, range.T0, range.T1);
+    const EquidistantLattice lattice(range.T0, range.T1, LatticeAnchor(settings, ray, px, py), step);
+    EquidistantWalk<Intervals> walk(lattice, occupied);
+    for (typename EquidistantWalk<Intervals>::Piece piece; walk.Next(piece);)
+    {
+      if (!piece.Run)
+      {
+        if (piece.B > piece.A) // else a rounding sliver
+        {
+          float p[3];
+          RayPoint(o, d, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+          acc.AddPiece(medium.Piece(p, piece.B - piece.A));
+          ++segments;
+          if (!acc.Live(cutoff))
+          {
+            return acc;
+          }
+        }
+        continue;
+      }
+      for (std::int64_t k0 = piece.KBegin; k0 < piece.KEnd; k0 += RegularStepChunk)
+      {
+        const double a = lattice.At(k0);
+        float p0[3];
+        RayPoint(o, d, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(k0 + 1)), p0);
+        const std::int64_t steps = std::min(piece.KEnd - k0, RegularStepChunk);
+        for (std::int64_t j = 0; j < steps; ++j)
+        {
+          const float fj = static_cast<float>(j);
+          const float p[3] = { StepPoint(p0[0], fj, dp[0]), StepPoint(p0[1], fj, dp[1]),
+            StepPoint(p0[2], fj, dp[2]) };
+          float opacity, weighted[3];
+          medium.Step(p, opacity, weighted);
+          acc.AddStep(opacity, weighted);
+          ++segments;
+          if (!acc.Live(cutoff))
+          {
+            return acc;
+          }
+        }
+      }
+    }
+  }
+  return acc;
+}
+
+/// The pixel of a float compositing state (through Compositor::Write, as every path).
+template <OpticalModel M>
+void WriteSteps(const StepCompositor& s, float rgba[4], float& transmittance)
+{
+  Compositor<M, CompositingOrder::FrontToBack> acc;
+  for (int c = 0; c < 3; ++c)
+  {
+    acc.L[c] = s.L[c];
+  }
+  acc.T = s.T;
+  acc.A = s.A;
+  acc.Write(rgba, transmittance);
+}
+
 /// RenderRows on the packet path (Packet.h): the rays of the rows, column by column as
 /// there, streamed through the packet loop a block at a time; each pixel gets the bits
 /// the ray-by-ray loop gives it.
@@ -368,6 +445,12 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
     }
   }
 #endif
+  constexpr bool regularRule = O == CompositingOrder::FrontToBack && (R == Quadrature::Midpoint || R == Quadrature::Riemann);
+  bool regular = false; // the regular-step fast path, ray by ray
+  if constexpr (Medium::Batched && regularRule)
+  {
+    regular = medium.StepTable() && settings.Walk == Traversal::Equidistant;
+  }
   const auto& volume = medium.Volume;
   const Mat4& w2i = volume.WorldToIndex();
   const Vec3 boxHi = volume.IndexBoxMax();
@@ -396,6 +479,16 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         continue;
       }
       ++raysHit;
+      if constexpr (Medium::Batched && regularRule)
+      {
+        if (regular)
+        {
+          WriteSteps<Medium::Model>(RegularStepRay<Medium, R>(settings, medium, occupancy,
+                                      static_cast<float>(cutoff), ray, px, py, o, d, scratch, segments),
+            rgba, out.Transmittance[pixel]);
+          continue;
+        }
+      }
 
       Compositor<Medium::Model, O> acc;
       batch.Origin = o;
@@ -710,7 +803,10 @@ RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& imag
     return run(ClassifiedMedium<M, I>(
       *scene.Classified, scene.ClassifiedUnitDistance, scene.ClassifiedMaxColour));
   }
-  return run(TransferFunctionMedium<M, I>(*scene.Volume, *scene.TransferFunction, s.Simd));
+  const bool regular = s.RegularStepTable && s.Walk == Traversal::Equidistant &&
+    s.Order == CompositingOrder::FrontToBack && (s.Rule == Quadrature::Midpoint || s.Rule == Quadrature::Riemann);
+  return run(TransferFunctionMedium<M, I>(
+    *scene.Volume, *scene.TransferFunction, s.Simd, regular ? s.SampleDistance : 0.0));
 }
 
 template <OpticalModel M>

@@ -126,6 +126,16 @@ struct RenderSettings
   /// Evaluate one-sample pieces (Riemann, midpoint) eight at a time with AVX2 when the
   /// CPU has it. Exact: the image is bit-for-bit the same either way, only faster.
   bool Simd = true;
+  /// The regular-step fast path (not exact; off by default): with the equidistant
+  /// traversal, front to back, a one-sample rule (midpoint, Riemann), emission + absorption
+  /// or absorption only, every full lattice step reads a table corrected once per entry
+  /// for SampleDistance (opacity 1 - exp(-sigma SampleDistance) and opacity-weighted colour,
+  /// float, linear between entries: no transcendental per sample), steps its position in
+  /// float from the run's first point, and composites in float; the partial pieces at the
+  /// range ends keep the exact path. Bit-identical with and without Simd. Its error
+  /// (bounded in Media.h, RegularStepTable; measured in docs/benchmark.md) is a table-
+  /// spacing term plus float rounding per sample. Ignored by the other settings.
+  bool RegularStepTable = false;
   BlendMode Blend = BlendMode::Composite;
   /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
   double AverageIntensityRange[2] = { -1.0e300, 1.0e300 };
