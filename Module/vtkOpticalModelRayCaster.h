@@ -151,6 +151,22 @@ public:
 
   ///@{
   /**
+   * The regular-step fast path (default off; not exact, so no existing image changes): with
+   * the equidistant traversal, front to back, the midpoint or Riemann rule, emission +
+   * absorption or absorption only, every full lattice step reads a transfer-function table
+   * whose opacity is corrected once per entry for the sample distance (no exponential per
+   * sample), steps its position in float and composites in float; the partial pieces at
+   * the range ends keep the exact path. Bit-identical with UseSimd on and off. Its error
+   * against the exact path is measured in docs/benchmark.md (on the CT head an RMSE far
+   * below the sampling error). Ignored by the other settings.
+   */
+  vtkSetMacro(RegularStepTable, bool);
+  vtkGetMacro(RegularStepTable, bool);
+  vtkBooleanMacro(RegularStepTable, bool);
+  ///@}
+
+  ///@{
+  /**
    * Brightest background the output will be composited over; early termination keeps
    * the composited pixel within EarlyTerminationError for backgrounds up to it (default 1).
    */
@@ -244,6 +260,7 @@ protected:
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
+  bool RegularStepTable = false;
   double BackgroundRadianceBound = 1.0;
   int ProgressiveLevels = 0;
   vtkIdType LastNumberOfSamples = 0;

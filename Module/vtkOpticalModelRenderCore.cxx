@@ -746,6 +746,7 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
   s.Jitter = params.Jitter;
   s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
   s.Simd = params.UseSimd;
+  s.RegularStepTable = params.RegularStepTable;
 
   // SampleDistance <= 0 asks for the automatic distance (the default); only a value the
   // API cannot mean (NaN, infinity) is an error, reported once per value.
@@ -837,6 +838,7 @@ void vtkOpticalModelRenderCore::PrintParameters(
   os << indent << "Jitter: " << (p.Jitter ? "On" : "Off") << " (seed " << p.JitterSeed << ")\n";
   os << indent << "UseSimd: " << (p.UseSimd ? "On" : "Off")
      << (vo::SimdAvailable() ? " (AVX2 available)" : " (no AVX2 on this CPU or build)") << "\n";
+  os << indent << "RegularStepTable: " << (p.RegularStepTable ? "On" : "Off") << "\n";
   os << indent << "EarlyTerminationError: " << p.EarlyTerminationError << "\n";
   os << indent << "NumberOfThreads: " << p.NumberOfThreads << "\n";
 }
@@ -1040,7 +1042,8 @@ std::vector<std::uint64_t> PlanKeyOf(
   add(scene.PhaseAnisotropy);
   k.insert(k.end(), { static_cast<std::uint64_t>(s.Model), static_cast<std::uint64_t>(s.Order),
                       static_cast<std::uint64_t>(s.Interp), static_cast<std::uint64_t>(s.Blend),
-                      static_cast<std::uint64_t>(s.Jitter), s.JitterSeed, s.SkipEmptySpace, s.Simd });
+                      static_cast<std::uint64_t>(s.Jitter), s.JitterSeed, s.SkipEmptySpace, s.Simd,
+                      s.RegularStepTable });
   add(s.SampleDistance), add(s.EarlyTerminationError), add(s.BackgroundRadianceBound);
   const vo::ScatteringSettings& sc = s.Scattering;
   k.insert(k.end(), { static_cast<std::uint64_t>(sc.Shadows),

@@ -57,6 +57,7 @@ struct vtkOpticalModelParameters
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
+  bool RegularStepTable = false; ///< vo::RenderSettings::RegularStepTable
   /// Factor on the sample distance (resolved, automatic or given): > 1 for interactive
   /// renders of a mapper with AutoAdjustSampleDistances on.
   double SampleDistanceScale = 1.0;
@@ -84,6 +85,7 @@ struct vtkOpticalModelParameters
     p.Jitter = r->GetJitter();
     p.JitterSeed = r->GetJitterSeed();
     p.UseSimd = r->GetUseSimd();
+    p.RegularStepTable = r->GetRegularStepTable();
     p.VectorMode = r->GetVectorMode();
     p.VectorComponent = r->GetVectorComponent();
     p.SamplesPerPixel = r->GetSamplesPerPixel();

@@ -89,7 +89,7 @@ struct Result
   std::string Mapper;
   std::string Tf;
   int Size = 0;
-  int Kind = 0; // 0 this mapper, 1 fixed point
+  int Kind = 0; // 0 this mapper, 1 fixed point, 2 this mapper with RegularStepTable on
   double SampleDistance = 0;
   int Threads = 0;
   double MedianMs = 0;
@@ -188,6 +188,14 @@ int main(int argc, char* argv[])
   omMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   omMapper->SetEarlyTerminationError(terminationError);
   omMapper->SetUseSimd(!opt.Has("no-simd"));
+  // The same mapper with the regular-step fast path (RegularStepTable): timed beside the
+  // default in every view, so both are measured in one run.
+  vtkNew<vtkOpticalModelVolumeMapper> tableMapper;
+  tableMapper->SetInputData(volume);
+  tableMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  tableMapper->SetEarlyTerminationError(terminationError);
+  tableMapper->SetUseSimd(omMapper->GetUseSimd());
+  tableMapper->SetRegularStepTable(true);
 
   vtkNew<vtkFixedPointVolumeRayCastMapper> fpMapper;
   fpMapper->SetInputData(volume);
@@ -199,9 +207,10 @@ int main(int argc, char* argv[])
   fpMapper->SetLockSampleDistanceToInputSpacing(fpLock ? 1 : 0);
   const int fpDefaultThreads = fpMapper->GetNumberOfThreads();
 
-  // Two volumes, one per mapper, sharing the data and the property; only one is visible
-  // at a time. Frames of the two mappers alternate (ABBA...), so load from other processes
-  // on a shared machine falls on both alike; the per-pair time ratio is reported too.
+  // Three volumes, one per mapper (this one, the fixed-point one, this one with
+  // RegularStepTable), sharing the data and the property; only one is visible at a time.
+  // Frames of the mappers alternate (ABC CBA ...), so load from other processes on a
+  // shared machine falls on all alike; the per-view time ratio is reported too.
   vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tfs[0]);
   vtkNew<vtkVolume> actor;
   actor->SetProperty(property);
@@ -212,11 +221,20 @@ int main(int argc, char* argv[])
   fpActor->SetMapper(fpMapper);
   fpActor->VisibilityOff();
   ren->AddVolume(fpActor);
-  vtkVolume* actors[2] = { actor, fpActor };
-  vtkVolumeMapper* mappers[2] = { omMapper, fpMapper };
+  vtkNew<vtkVolume> tableActor;
+  tableActor->SetProperty(property);
+  tableActor->SetMapper(tableMapper);
+  tableActor->VisibilityOff();
+  ren->AddVolume(tableActor);
+  constexpr int Kinds = 3;
+  vtkVolume* actors[Kinds] = { actor, fpActor, tableActor };
+  vtkVolumeMapper* mappers[Kinds] = { omMapper, fpMapper, tableMapper };
+  vtkOpticalModelVolumeMapper* ours[Kinds] = { omMapper, nullptr, tableMapper };
   auto show = [&](int kind) {
-    actors[kind]->VisibilityOn();
-    actors[1 - kind]->VisibilityOff();
+    for (int k = 0; k < Kinds; ++k)
+    {
+      actors[k]->SetVisibility(k == kind);
+    }
   };
 
   // The standard camera, with the clipping range the renderer itself picks; the reference
@@ -258,7 +276,9 @@ int main(int argc, char* argv[])
             << ", front-to-back, Traversal " << omMapper->GetTraversal() << ", Quadrature "
             << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults), UseSimd "
             << (omMapper->GetUseSimd() ? "on" : "off") << " (AVX2 "
-            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available") << " here)\n"
+            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available")
+            << " here); timed twice: RegularStepTable off (the default) and on (the regular-step "
+               "fast path)\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
                "= 1), LockSampleDistanceToInputSpacing "
@@ -269,12 +289,15 @@ int main(int argc, char* argv[])
                "(two vtkVolumes, one visible); errors from the read-back at the standard camera\n";
 
   std::vector<Result> results;
-  std::vector<double> pairRatios; // per (tf, size, threads, distance): median of fixed-point / this
+  // per (tf, size, threads, distance) and variant of this mapper (default, RegularStepTable):
+  // the median over the views of fixed-point / this
+  std::vector<double> pairRatios;
   for (const std::string& tf : tfs)
   {
     property = voex::MakeBenchmarkProperty(tf);
     actor->SetProperty(property);
     fpActor->SetProperty(property);
+    tableActor->SetProperty(property);
     for (double sizeValue : sizes)
     {
       const int size = static_cast<int>(sizeValue);
@@ -314,23 +337,25 @@ int main(int argc, char* argv[])
       {
         const int threads = static_cast<int>(threadValue);
         omMapper->SetNumberOfThreads(threads);
+        tableMapper->SetNumberOfThreads(threads);
         fpMapper->SetNumberOfThreads(threads > 0 ? threads : fpDefaultThreads);
         for (double d : distances)
         {
           omMapper->SetSampleDistance(d);
+          tableMapper->SetSampleDistance(d);
           fpMapper->SetSampleDistance(static_cast<float>(d));
           fpMapper->SetInteractiveSampleDistance(static_cast<float>(d));
-          Result r[2];
-          for (int kind = 0; kind < 2; ++kind)
+          Result r[Kinds];
+          for (int kind = 0; kind < Kinds; ++kind)
           {
             r[kind].Kind = kind;
             r[kind].Tf = tf;
             r[kind].Size = size;
             r[kind].SampleDistance = d;
             r[kind].Mapper = kind == 1 ? "vtkFixedPointVolumeRayCastMapper"
-              : omMapper->GetUseSimd() ? "vtkOpticalModelVolumeMapper"
-                                       : "vtkOpticalModelVolumeMapper (UseSimd off)";
-            r[kind].Threads = kind == 0
+              : std::string("vtkOpticalModelVolumeMapper") + (omMapper->GetUseSimd() ? "" : " (UseSimd off)") +
+                (kind == 2 ? " RegularStepTable" : "");
+            r[kind].Threads = kind != 1
               ? (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
               : fpMapper->GetNumberOfThreads();
             show(kind);
@@ -347,7 +372,7 @@ int main(int argc, char* argv[])
             {
               char name[256];
               std::snprintf(name, sizeof name, "/benchmark-%s-%s-%gmm", tag.c_str(),
-                kind == 0 ? "opticalmodel" : "fixedpoint", d);
+                kind == 0 ? "opticalmodel" : kind == 1 ? "fixedpoint" : "opticalmodel-table", d);
               voex::WritePNG(shot, imagesDir + name + ".png");
               voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), imagesDir + name + "-error.png");
             }
@@ -355,16 +380,16 @@ int main(int argc, char* argv[])
 
           // Speed: a new view every frame (the camera rocks by 0.5 degree), both mappers at
           // each view, in alternating order.
-          std::vector<double> wall[2], cpu[2], own[2], ratios;
+          std::vector<double> wall[Kinds], cpu[Kinds], own[Kinds], ratios[2];
           camera->DeepCopy(refCamera);
           for (int i = 0; i < frames; ++i)
           {
             camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
             ren->ResetCameraClippingRange();
-            double frameMs[2] = { 0, 0 };
-            for (int j = 0; j < 2; ++j)
+            double frameMs[Kinds] = { 0, 0, 0 };
+            for (int j = 0; j < Kinds; ++j)
             {
-              const int kind = (i % 2 == 0) ? j : 1 - j;
+              const int kind = (i % 2 == 0) ? j : Kinds - 1 - j;
               show(kind);
               const double c0 = voex::CpuMs();
               const double t0 = voex::NowMs();
@@ -374,14 +399,15 @@ int main(int argc, char* argv[])
               wall[kind].push_back(frameMs[kind]);
               cpu[kind].push_back(voex::CpuMs() - c0);
               own[kind].push_back(1000.0 * mappers[kind]->GetTimeToDraw());
-              if (kind == 0)
+              if (ours[kind])
               {
-                r[0].Samples = static_cast<long long>(omMapper->GetLastNumberOfSamples());
+                r[kind].Samples = static_cast<long long>(ours[kind]->GetLastNumberOfSamples());
               }
             }
-            ratios.push_back(frameMs[1] / frameMs[0]);
+            ratios[0].push_back(frameMs[1] / frameMs[0]);
+            ratios[1].push_back(frameMs[1] / frameMs[2]);
           }
-          for (int kind = 0; kind < 2; ++kind)
+          for (int kind = 0; kind < Kinds; ++kind)
           {
             r[kind].MedianMs = voex::Median(wall[kind]);
             r[kind].MinMs = *std::min_element(wall[kind].begin(), wall[kind].end());
@@ -390,11 +416,13 @@ int main(int argc, char* argv[])
             r[kind].MapperMs = voex::Median(own[kind]);
             results.push_back(r[kind]);
           }
-          pairRatios.push_back(voex::Median(ratios));
+          pairRatios.push_back(voex::Median(ratios[0]));
+          pairRatios.push_back(voex::Median(ratios[1]));
           camera->DeepCopy(refCamera);
           std::cout << "  measured " << tag << " threads " << r[0].Threads << " / " << r[1].Threads
                     << ", " << d << " mm: " << Fmt("%.1f", r[0].MedianMs) << " / "
-                    << Fmt("%.1f", r[1].MedianMs) << " ms\n"
+                    << Fmt("%.1f", r[1].MedianMs) << " ms; RegularStepTable " << Fmt("%.1f", r[2].MedianMs)
+                    << " ms\n"
                     << std::flush;
         }
       }
@@ -425,28 +453,35 @@ int main(int argc, char* argv[])
                "ms / ray segments.\n"
             << "Load average " << loadBefore << " before, " << loadAfter << " after.\n"
             << "\n### Same sample distance\n\n"
-            << "| TF | size | threads | sample distance (mm) | time ratio fixed-point / this (of "
-               "medians) | median of per-view ratios | CPU time ratio | RMSE ratio fixed-point / "
-               "this | 2x faster and lower error? |\n"
-            << "|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+            << "| TF | size | threads | sample distance (mm) | this mapper | time ratio fixed-point / "
+               "this (of medians) | median of per-view ratios | CPU time ratio | RMSE ratio "
+               "fixed-point / this | 2x faster and lower error? |\n"
+            << "|---|---:|---:|---:|---|---:|---:|---:|---:|---|\n";
   // Worst case over the TFs, per (size, threads, distance): the smallest time ratio.
   std::map<std::string, std::pair<double, std::string>> worst;
   std::map<std::string, bool> worstError; // whether every TF there had lower error
-  for (std::size_t i = 0; i + 1 < results.size(); i += 2)
+  // results: per setting this mapper, the fixed-point one, this mapper with the table.
+  auto variant = [](const Result& om) { return om.Kind == 2 ? "RegularStepTable" : "default"; };
+  for (std::size_t i = 0; i < results.size(); ++i)
   {
+    if (results[i].Kind == 1)
+    {
+      continue;
+    }
+    const std::size_t setting = i / Kinds;
     const Result& om = results[i];
-    const Result& fp = results[i + 1];
+    const Result& fp = results[Kinds * setting + 1];
     const double speedup = fp.MedianMs / om.MedianMs;
     const double errRatio = fp.Error.Rmse / om.Error.Rmse;
     const bool holds = speedup >= 2.0 && om.Error.Rmse < fp.Error.Rmse;
     std::cout << "| " << om.Tf << " | " << om.Size << " | " << om.Threads << " | "
-              << om.SampleDistance << " | " << Fmt("%.2f", speedup) << " | "
-              << Fmt("%.2f", pairRatios[i / 2]) << " | " << Fmt("%.2f", fp.CpuMs / om.CpuMs)
+              << om.SampleDistance << " | " << variant(om) << " | " << Fmt("%.2f", speedup) << " | "
+              << Fmt("%.2f", pairRatios[2 * setting + (om.Kind == 2)]) << " | " << Fmt("%.2f", fp.CpuMs / om.CpuMs)
               << " | " << Fmt("%.2f", errRatio) << " | " << (holds ? "yes" : "no")
               << (speedup < 2.0 ? " (speed)" : "") << (om.Error.Rmse >= fp.Error.Rmse ? " (error)" : "")
               << " |\n";
     char key[128];
-    std::snprintf(key, sizeof key, "| %d | %d | %g |", om.Size, om.Threads, om.SampleDistance);
+    std::snprintf(key, sizeof key, "| %s | %d | %d | %g |", variant(om), om.Size, om.Threads, om.SampleDistance);
     auto w = worst.find(key);
     if (w == worst.end() || speedup < w->second.first)
     {
@@ -455,9 +490,9 @@ int main(int argc, char* argv[])
     worstError[key] = (worstError.count(key) ? worstError[key] : true) && om.Error.Rmse < fp.Error.Rmse;
   }
   std::cout << "\n### Worst case over the transfer functions\n\n"
-            << "| size | threads | sample distance (mm) | worst time ratio fixed-point / this | "
-               "its TF | lower error at every TF? |\n"
-            << "|---:|---:|---:|---:|---|---|\n";
+            << "| this mapper | size | threads | sample distance (mm) | worst time ratio fixed-point / "
+               "this | its TF | lower error at every TF? |\n"
+            << "|---|---:|---:|---:|---:|---|---|\n";
   for (const auto& w : worst)
   {
     std::cout << w.first << " " << Fmt("%.2f", w.second.first) << " | " << w.second.second << " | "
@@ -468,23 +503,29 @@ int main(int argc, char* argv[])
   // distances measured).
   std::cout << "\n### At equal error (this mapper at the fastest measured distance whose RMSE is "
                "at most the fixed-point mapper's)\n\n"
-            << "| TF | size | threads | fixed-point distance (mm) | fixed-point ms / RMSE | this "
-               "mapper's distance | its ms / RMSE | time ratio |\n"
-            << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (std::size_t i = 0; i + 1 < results.size(); i += 2)
+            << "| TF | size | threads | this mapper | fixed-point distance (mm) | fixed-point ms / "
+               "RMSE | this mapper's distance | its ms / RMSE | time ratio |\n"
+            << "|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
+  for (std::size_t i = 0; i < results.size(); ++i)
   {
-    const Result& fp = results[i + 1];
-    const int threads = results[i].Threads; // this mapper's count in the fixed-point run's pair
+    if (results[i].Kind == 1)
+    {
+      continue;
+    }
+    const Result& fp = results[i / Kinds * Kinds + 1];
+    const int kind = results[i].Kind;
+    const int threads = results[i].Threads; // this mapper's count in the fixed-point run's set
     const Result* best = nullptr;
     for (const Result& om : results)
     {
-      if (om.Kind == 0 && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
+      if (om.Kind == kind && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
         om.Error.Rmse <= fp.Error.Rmse && (!best || om.MedianMs < best->MedianMs))
       {
         best = &om;
       }
     }
-    std::cout << "| " << fp.Tf << " | " << fp.Size << " | " << fp.Threads << " | " << fp.SampleDistance
+    std::cout << "| " << fp.Tf << " | " << fp.Size << " | " << fp.Threads << " | " << variant(results[i])
+              << " | " << fp.SampleDistance
               << " | " << Fmt("%.1f", fp.MedianMs) << " / " << Fmt("%.5f", fp.Error.Rmse) << " | ";
     if (best)
     {

@@ -36,7 +36,8 @@ void Usage()
                "  --size N          image size in pixels (default 512)\n"
                "  --threads LIST    thread counts (default 1,2)\n"
                "  --frames N        timed frames per setting (default 7)\n"
-               "  --paths LIST      simd, portable (default both)\n";
+               "  --paths LIST      simd, portable, simd-table, portable-table (default simd,portable;\n"
+               "                    -table: RegularStepTable on, the regular-step fast path)\n";
 }
 }
 
@@ -108,7 +109,8 @@ int main(int argc, char* argv[])
       caster->SetSampleDistance(d);
       for (const std::string& path : paths)
       {
-        caster->SetUseSimd(path == "simd");
+        caster->SetUseSimd(path.rfind("simd", 0) == 0);
+        caster->SetRegularStepTable(path.size() > 6 && path.compare(path.size() - 6, 6, "-table") == 0);
         double oneThread = 0;
         for (int threads : threadCounts)
         {
