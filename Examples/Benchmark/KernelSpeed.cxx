@@ -27,6 +27,65 @@
 
 namespace
 {
+/// The regular-step fast path's error (RenderSettings::RegularStepTable): on the standard
+/// view, float images of the exact path (the default) and of the fast path at each
+/// distance, against each other and against the converged reference (no termination,
+/// 1/16 of the smallest spacing). Returns the exit code.
+int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::string>& tfs,
+  const std::vector<double>& distances)
+{
+  double spacing[3];
+  volume->GetSpacing(spacing);
+  const double refStep = std::min({ spacing[0], spacing[1], spacing[2] }) / 16;
+  std::cout << "# Regular-step fast path: error on the CT head, " << size << "x" << size
+            << ", emission + absorption, EarlyTerminationError 1e-3 (reference: step " << refStep
+            << " mm, no termination)\n\n"
+            << "| TF | distance (mm) | fast vs exact: RMSE | max | exact vs reference: RMSE | max | "
+               "fast vs reference: RMSE | max |\n"
+            << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const std::string& tf : tfs)
+  {
+    vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tf);
+    if (!property)
+    {
+      std::cerr << "error: unknown transfer function '" << tf << "'\n";
+      return 2;
+    }
+    vtkNew<vtkCamera> camera;
+    voex::SetupCTHeadCamera(camera, volume);
+    double ms = 0;
+    long long samples = 0;
+    const voex::FloatImage reference =
+      voex::RenderReference(volume, property, camera, size, refStep, 0, true, ms, samples);
+    vtkNew<vtkOpticalModelRayCaster> caster;
+    caster->SetInputData(volume);
+    caster->SetVolumeProperty(property);
+    caster->SetCamera(camera);
+    caster->SetOutputSize(size, size);
+    caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+    caster->SetEarlyTerminationError(1e-3);
+    for (double d : distances)
+    {
+      caster->SetSampleDistance(d);
+      voex::FloatImage image[2];
+      for (int fast = 0; fast < 2; ++fast)
+      {
+        caster->SetRegularStepTable(fast == 1);
+        caster->Update();
+        image[fast] = voex::FromRayCasterOutput(caster->GetOutput());
+      }
+      const voex::ImageError between = voex::CompareFloat(image[1], image[0]);
+      const voex::ImageError exact = voex::CompareFloat(image[0], reference);
+      const voex::ImageError fast = voex::CompareFloat(image[1], reference);
+      char line[256];
+      std::snprintf(line, sizeof line, "| %s | %g | %.3g | %.3g | %.5f | %.4f | %.5f | %.4f |\n", tf.c_str(), d,
+        between.Rmse, between.MaxAbs, exact.Rmse, exact.MaxAbs, fast.Rmse, fast.MaxAbs);
+      std::cout << line << std::flush;
+    }
+  }
+  return 0;
+}
+
 void Usage()
 {
   std::cout << "usage: volumeoptics-kernel-speed [options]\n"
@@ -37,19 +96,22 @@ void Usage()
                "  --threads LIST    thread counts (default 1,2)\n"
                "  --frames N        timed frames per setting (default 7)\n"
                "  --paths LIST      simd, portable, simd-table, portable-table (default simd,portable;\n"
-               "                    -table: RegularStepTable on, the regular-step fast path)\n";
+               "                    -table: RegularStepTable on, the regular-step fast path)\n"
+               "  --errors          instead of timing: the regular-step fast path's error on the\n"
+               "                    standard view against the exact path and against the\n"
+               "                    converged reference (step 1/16 of the smallest spacing)\n";
 }
 }
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "help" });
+  voex::Options opt(argc, argv, { "help", "errors" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths" }) ||
+  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -77,6 +139,10 @@ int main(int argc, char* argv[])
     }
   }
   const std::vector<std::string> paths = voex::SplitList(opt.Get("paths", "simd,portable"));
+  if (opt.Has("errors"))
+  {
+    return RegularStepErrors(volume, size, voex::SplitList(opt.Get("tfs", "faint,bone,iso")), distances);
+  }
 
   std::cout << "# Kernel speed: CT head, " << size << "x" << size
             << ", emission + absorption, trilinear, EarlyTerminationError 1e-3\n\n"

@@ -16,8 +16,13 @@ using namespace vo_test;
 
 namespace
 {
-/// The random scene with its field scaled to integers (corner layout) or left as floats.
-std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h)
+/// Colour channel c of PacketScene's smooth table at entry i.
+double SmoothColour(int i, int c) { return 0.1 + 0.01 * i + 0.05 * c; } // <= 0.83
+
+/// The random scene with its field scaled to integers (corner layout) or left as floats;
+/// smooth: a table of 64 entries, opacity rising linearly 0 .. 0.5, colours linear
+/// (SmoothColour), instead of one with empty entries and nearly opaque spikes.
+std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h, bool smooth = false)
 {
   const auto random = RandomScene(31, w, h, 0.05, 12);
   const int n = 12;
@@ -29,6 +34,19 @@ std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h)
     for (int c = 0; c < 3; ++c)
     {
       rgb[3 * i + c] = 0.1 + 0.03 * ((i + 5 * c) % 29);
+    }
+  }
+  if (smooth)
+  {
+    alpha.assign(64, 0.0);
+    rgb.assign(3 * 64, 0.0);
+    for (int i = 0; i < 64; ++i)
+    {
+      alpha[i] = 0.5 * i / 63.0;
+      for (int c = 0; c < 3; ++c)
+      {
+        rgb[3 * i + c] = SmoothColour(i, c);
+      }
     }
   }
   double lo = 0.0, hi = 2.5;
@@ -139,13 +157,23 @@ TEST(Packets, IndependentOfThreadsAndBlocks)
 
 // The regular-step fast path integrates the pieces the exact path integrates (without
 // termination, whose float test may stop a step apart), and its image is a different one
-// (the setting does act) within its error bound: per sample the table-spacing term
-// (dSigma step)^2 / 8 (Media.h, BuildStepTable) plus float rounding; over a ray the
-// per-sample errors add (|d(prod)| <= sum of |d factor|), so a channel is off by at most
-// n (tableTerm + 4 * 2^-24) with n the ray's pieces.
+// (the setting does act) within its error bound. Per sample the table-spacing term
+// (Media.h, BuildStepTable): (dSigma step)^2 / 8 for the opacity, (2 |dC| dSigma step +
+// C (dSigma step)^2) / 8 for a colour; plus float rounding, 6 2^-24 per step (table,
+// position, compositing). Over a ray the errors add (|prod a - prod b| <= sum |a - b| for
+// factors in [0, 1], and likewise for the radiance terms T_k alpha_k C_k, C <= 1), so a
+// channel is off by at most n (term + 6 2^-24), n the ray's pieces.
 TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
 {
-  const auto scene = PacketScene(true, 29, 17);
+  const auto scene = PacketScene(true, 29, 17, true);
+  const double unit = 0.05;
+  double dSigma = 0, dC = 0; // the largest differences between neighbouring entries
+  for (int i = 0; i + 1 < 64; ++i)
+  {
+    const double a0 = 0.5 * i / 63.0, a1 = 0.5 * (i + 1) / 63.0;
+    dSigma = std::max(dSigma, (std::log(1 - a0) - std::log(1 - a1)) / unit);
+    dC = std::max(dC, SmoothColour(i + 1, 2) - SmoothColour(i, 2));
+  }
   for (bool simd : { false, true })
   {
     vo::RenderSettings s;
@@ -158,18 +186,48 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
     const vo::Image fast = RenderImage(scene->View, s, vo::SerialFor, &fastStats);
     EXPECT_EQ(exactStats.Segments, fastStats.Segments);
     EXPECT_FALSE(SameBits(exact, fast));
-    // The largest extinction step between neighbouring entries of PacketScene's table:
-    // opacity 0.995 next to 0 or 0.12 at unit 0.05, i.e. sigma = -ln(0.005) / 0.05.
-    const double dSigma = -std::log(1 - 0.995) / 0.05;
-    const double tableTerm = (dSigma * s.SampleDistance) * (dSigma * s.SampleDistance) / 8 +
-      2 * 0.03 * 28 * dSigma * s.SampleDistance / 8; // 2 |dC| dSigma step / 8, |dC| <= 0.03 * 28
-    const double n = std::sqrt(3.0) * 2.0 / s.SampleDistance + 2; // box diagonal (index space 12 / world 2) / step
+    const double x = dSigma * s.SampleDistance;
+    const double term = (2 * dC * x + x * x) / 8 + 6 * FloatEps; // C <= 1 (SmoothColour)
+    const double n = std::sqrt(3.0) / s.SampleDistance + 2; // the unit box's diagonal / step, + 2 ends
     double worst = 0;
     for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
     {
       worst = std::max(worst, std::fabs(static_cast<double>(exact.Radiance[i]) - fast.Radiance[i]));
     }
-    EXPECT_LE(worst, n * (tableTerm + 4 * FloatEps));
+    EXPECT_LE(worst, n * term);
     EXPECT_GT(worst, 0.0);
+  }
+}
+
+// Closed form: a homogeneous slab seen straight through has T = exp(-sigma depth) and
+// radiance C (1 - T). A flat TF makes the regular-step table exact up to the rounding of
+// each entry, so the fast path is off only by float rounding: per full step the opacity's
+// rounding, 1 - opacity's and the product's (3 roundings of 2^-24 relative, opacity <= 1/2
+// here), so T is off by at most 3 n 2^-24 relative after n steps; each radiance term
+// T_k (alpha C) carries the same plus its own two roundings, and their float sum n more:
+// |dL| <= (5 n + 3) 2^-24 C. One more rounding for the float pixel.
+TEST(Packets, RegularStepTableOnAHomogeneousSlabIsTheClosedFormToFloatRounding)
+{
+  const double depth = 2.0, alpha = 0.3, unit = 0.05;
+  const std::vector<double> rgb{ 0.9, 0.5, 0.2 };
+  const auto scene = HomogeneousSlab(depth, alpha, rgb, unit);
+  const double sigma = -std::log(1 - alpha) / unit;
+  const double t = std::exp(-sigma * depth);
+  for (bool simd : { false, true })
+  {
+    vo::RenderSettings s;
+    s.SampleDistance = 0.013;
+    s.EarlyTerminationError = 0.0;
+    s.Simd = simd;
+    s.RegularStepTable = true;
+    vo::RenderStats stats;
+    const vo::Image img = RenderImage(scene->View, s, vo::SerialFor, &stats);
+    const double n = static_cast<double>(stats.Segments);
+    EXPECT_GT(n, depth / s.SampleDistance - 1); // every step was integrated
+    EXPECT_NEAR(img.Transmittance[0], t, (3 * n + 1) * FloatEps * t);
+    for (int c = 0; c < 3; ++c)
+    {
+      EXPECT_NEAR(img.Radiance[c], rgb[c] * (1 - t), (5 * n + 4) * FloatEps * rgb[c]) << "channel " << c;
+    }
   }
 }
