@@ -182,6 +182,11 @@ struct TransferFunctionView
   /// The regular-step table (RenderSettings::RegularStepTable), the same layout: opacity
   /// for one full step and opacity-weighted colour, then differences; null when off.
   const float* StepEntries = nullptr;
+  /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
+  /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a
+  /// vector. Set by the caller of the packet loop (PacketRows).
+  SegmentOptics (*PieceOf)(const void* medium, const float p[3], double length) = nullptr;
+  const void* Medium = nullptr;
   TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
   std::int32_t Size = 0;  // table entries (>= 2)
 };

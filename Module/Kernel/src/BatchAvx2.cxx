@@ -600,35 +600,11 @@ VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
   r.JEnd = _mm256_load_ps(m.JEnd);
 }
 
-/// TransferFunctionMedium::Piece for one piece (a partial one of the regular-step loop):
-/// the batch path's operations on its point broadcast to every lane, lane 0 kept.
-template <OpticalModel M>
-VO_AVX2 SegmentOptics OnePiece(const TransferFunctionView& v, const float point[3], double length)
-{
-  const __m256 p[3] = { _mm256_set1_ps(point[0]), _mm256_set1_ps(point[1]), _mm256_set1_ps(point[2]) };
-  __m256 field[4];
-  Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.Entries);
-  Double4 colour[3], transmittance, opacity;
-  for (int c = 0; c < 3; ++c)
-  {
-    colour[c] = Low(field[1 + c]);
-  }
-  Float4 radiance[3];
-  PieceOptics<M>(Double4(_mm256_mul_pd(Low(field[0]), _mm256_set1_pd(length))), colour, transmittance, opacity, radiance);
-  SegmentOptics s;
-  s.Transmittance = transmittance[0];
-  s.Opacity = opacity[0];
-  for (int c = 0; c < 3; ++c)
-  {
-    s.Radiance[c] = radiance[c][0];
-  }
-  return s;
-}
-
 /// The packet loop of the regular-step fast path (RenderSettings::RegularStepTable; the
 /// view has a step table): RegularStepRay of Render.cxx, lane by lane, in the same
 /// operations. A lane's partial pieces are integrated when its walk hands them out
-/// (OnePiece, StepCompositor::AddPiece on the lane's state); every vector step is a full
+/// (the medium's own Piece, v.PieceOf; StepCompositor::AddPiece on the lane's state);
+/// every vector step is a full
 /// lattice step of each live lane's current chunk: position p0 + j dp, the step table,
 /// StepCompositor::AddStep's float compositing in eight lanes.
 template <OpticalModel M, Quadrature R>
@@ -762,7 +738,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
                 float p[3];
                 point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
                 StepCompositor s = lane(l);
-                s.AddPiece(OnePiece<M>(v, p, piece.B - piece.A));
+                s.AddPiece(v.PieceOf(v.Medium, p, piece.B - piece.A));
                 setLane(l, s);
                 ++segments;
                 if (!s.Live(cutoffF))

@@ -380,9 +380,14 @@ std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, cons
   rays.reserve(Block);
   pixels.reserve(Block);
   std::int64_t segments = 0;
+  TransferFunctionView v = view;
+  v.Medium = &medium;
+  v.PieceOf = [](const void* m, const float p[3], double length) {
+    return static_cast<const Medium*>(m)->Piece(p, length);
+  };
   auto integrate = [&]() {
     segments += TransferFunctionPacketsAvx2<Medium::Model, R>(
-      view, occupancy, settings.SampleDistance, cutoff, rays.data(), rays.size(), results.data());
+      v, occupancy, settings.SampleDistance, cutoff, rays.data(), rays.size(), results.data());
     for (std::size_t r = 0; r < rays.size(); ++r)
     {
       Compositor<Medium::Model, CompositingOrder::FrontToBack> acc;
