@@ -179,8 +179,11 @@ struct TransferFunctionView
   bool HalveValues = false; // GridVolume::InterpolatesHalved()
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
-  /// The regular-step table (RenderSettings::RegularStepTable), the same layout: opacity
-  /// for one full step and opacity-weighted colour, then differences; null when off.
+  /// The regular-step table (RenderSettings::RegularStepTable), or null when off: for every
+  /// entry i < n PackedEntryFloats floats, the opacity of one full step and the opacity-
+  /// weighted colour, no differences (taken in float where read); 16-byte aligned, one
+  /// float vector of padding after the last entry.
+  static constexpr int PackedEntryFloats = 4;
   const float* StepEntries = nullptr;
   /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
   /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a

@@ -256,11 +256,11 @@ public:
     {
       return; // NaN: empty space
     }
-    const float* e = this->StepEntries + TransferFunctionView::EntryFloats * static_cast<std::size_t>(i);
-    opacity = e[0] + w * e[4];
+    const float* e = this->StepEntries + TransferFunctionView::PackedEntryFloats * static_cast<std::size_t>(i);
+    opacity = e[0] + w * (e[4] - e[0]);
     for (int c = 0; c < 3; ++c)
     {
-      weighted[c] = e[1 + c] + w * e[5 + c];
+      weighted[c] = e[1 + c] + w * (e[5 + c] - e[1 + c]);
     }
   }
 
@@ -314,16 +314,25 @@ private:
   /// float rounding: a few ulps (2^-24 relative) per table read and per composite, so
   /// the transmittance after n steps is off by at most about 3 n 2^-24 relative, and a
   /// position p0 + j dp by about 2^-23 of the box size (j dp spans at most the box).
+  /// Packed (TransferFunctionView::StepEntries): four floats per entry, no differences.
   void BuildStepTable(double step)
   {
-    this->StepEntries = this->BuildEntries(this->StepStorage, [step](const MediumSample& m, float out[4]) {
+    constexpr int F = TransferFunctionView::PackedEntryFloats;
+    const int n = this->Tf.Size();
+    this->StepStorage.assign(F * static_cast<std::size_t>(n) + 2 * F, 0.f); // + F: to align, + F: padding
+    float* table = this->StepStorage.data();
+    table += (F - (reinterpret_cast<std::uintptr_t>(table) / sizeof(float)) % F) % F;
+    for (int i = 0; i < n; ++i)
+    {
+      const MediumSample& m = this->Tf.Entry(i);
       const double opacity = -std::expm1(-static_cast<double>(m.Extinction) * step);
-      out[0] = static_cast<float>(opacity);
+      table[F * i] = static_cast<float>(opacity);
       for (int c = 0; c < 3; ++c)
       {
-        out[1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
+        table[F * i + 1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
       }
-    });
+    }
+    this->StepEntries = table;
   }
 
   /// The table as the SIMD path reads it (TransferFunctionView).
