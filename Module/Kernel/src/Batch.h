@@ -167,23 +167,22 @@ struct BatchOptics
 };
 
 /// A scalar volume and a transfer-function table as plain arrays, for the SIMD path.
-/// Each table entry i < n - 1 is 8 floats, 32-byte aligned: the model's density (glow for
-/// emission only, else extinction) and the colour at entry i, then their differences to
-/// entry i + 1 (computed in float, as the scalar lookup computes them).
+/// Each table entry i < n is EntryFloats floats, 16-byte aligned, one float vector of
+/// padding after the last: the model's density (glow for emission only, else extinction)
+/// and the colour at entry i. The reader takes the differences to entry i + 1 in float, as
+/// the scalar lookup does; one 256-bit load brings both entries, and the table is half
+/// the size of one that stored the differences (fewer cache misses).
 struct TransferFunctionView
 {
-  static constexpr int EntryFloats = 8;
+  static constexpr int EntryFloats = 4;
   const float* Values = nullptr; // the grid, x fastest
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
   bool HalveValues = false; // GridVolume::InterpolatesHalved()
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
-  /// The regular-step table (RenderSettings::RegularStepTable), or null when off: for every
-  /// entry i < n PackedEntryFloats floats, the opacity of one full step and the opacity-
-  /// weighted colour, no differences (taken in float where read); 16-byte aligned, one
-  /// float vector of padding after the last entry.
-  static constexpr int PackedEntryFloats = 4;
+  /// The regular-step table (RenderSettings::RegularStepTable), the same layout: the
+  /// opacity of one full step and the opacity-weighted colour; null when off.
   const float* StepEntries = nullptr;
   /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
   /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a

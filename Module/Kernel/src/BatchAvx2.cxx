@@ -166,12 +166,10 @@ VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
   return Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]);
 }
 
-/// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
-/// field f of every lane. One aligned load per lane and an 8 x 8 transpose. Packed: a
-/// table of four fields per entry and no differences (the regular-step table, half the
-/// cache footprint): one unaligned load per lane brings entries i and i + 1, and the
-/// differences are taken here, the float subtraction the other tables store.
-template <bool Packed>
+/// Table entries i and their differences to entries i + 1 (TransferFunctionView) of eight
+/// lanes, transposed: out[f] holds field f of every lane, out[4 + f] its difference. One
+/// unaligned load of both entries per lane, an 8 x 8 transpose, then the float
+/// subtraction the scalar lookup does.
 VO_AVX2 void LoadEntries(const float* entries, __m256i i, __m256 out[8])
 {
   alignas(32) std::int32_t index[8];
@@ -179,16 +177,12 @@ VO_AVX2 void LoadEntries(const float* entries, __m256i i, __m256 out[8])
   __m256 r[8];
   for (int l = 0; l < 8; ++l)
   {
-    r[l] = Packed ? _mm256_loadu_ps(entries + TransferFunctionView::PackedEntryFloats * index[l])
-                  : _mm256_load_ps(entries + TransferFunctionView::EntryFloats * index[l]);
+    r[l] = _mm256_loadu_ps(entries + TransferFunctionView::EntryFloats * index[l]);
   }
   Transpose8(r, out);
-  if constexpr (Packed)
+  for (int f = 0; f < 4; ++f)
   {
-    for (int f = 0; f < 4; ++f)
-    {
-      out[4 + f] = _mm256_sub_ps(out[4 + f], out[f]);
-    }
+    out[4 + f] = _mm256_sub_ps(out[4 + f], out[f]);
   }
 }
 
@@ -249,9 +243,8 @@ namespace
 /// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
 /// interpolation for eight scalars: field[0] the model's density (glow or extinction),
 /// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN. From the
-/// view's regular-step table instead (`entries` = v.StepEntries, Packed): the step's
-/// opacity and opacity-weighted colour.
-template <bool Packed = false>
+/// view's regular-step table instead (`entries` = v.StepEntries): the step's opacity and
+/// opacity-weighted colour.
 VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4], const float* entries)
 {
   __m256 x = _mm256_mul_ps(
@@ -265,7 +258,7 @@ VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4],
   const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
   const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
   __m256 entry[8];
-  LoadEntries<Packed>(entries, i, entry);
+  LoadEntries(entries, i, entry);
   for (int f = 0; f < 4; ++f)
   {
     field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
@@ -786,7 +779,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
       p[a] = _mm256_and_ps(_mm256_add_ps(_mm256_load_ps(p0[a]), _mm256_mul_ps(rJ, _mm256_load_ps(dp[a]))), live);
     }
     __m256 field[4];
-    Classify8<true>(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
     // StepCompositor::AddStep
     if constexpr (Emits)
     {

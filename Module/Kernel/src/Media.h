@@ -256,7 +256,7 @@ public:
     {
       return; // NaN: empty space
     }
-    const float* e = this->StepEntries + TransferFunctionView::PackedEntryFloats * static_cast<std::size_t>(i);
+    const float* e = this->StepEntries + TransferFunctionView::EntryFloats * static_cast<std::size_t>(i);
     opacity = e[0] + w * (e[4] - e[0]);
     for (int c = 0; c < 3; ++c)
     {
@@ -279,26 +279,19 @@ public:
   }
 
 private:
-  /// A table in the TransferFunctionView layout into `storage`, 32-byte aligned: for each
-  /// entry i < n - 1 the four fields(entry i) then their float differences to entry i + 1.
+  /// A table in the TransferFunctionView layout into `storage`: for each entry the four
+  /// fields(entry), 16-byte aligned, one float vector of padding after the last.
   template <class Fields>
   const float* BuildEntries(std::vector<float>& storage, Fields&& fields) const
   {
     constexpr int F = TransferFunctionView::EntryFloats;
     const int n = this->Tf.Size();
-    storage.assign(F * static_cast<std::size_t>(n - 1) + F, 0.f); // + F: room to align
+    storage.assign(F * static_cast<std::size_t>(n) + 2 * F, 0.f); // + F: room to align, + F: padding
     float* table = storage.data();
     table += (F - (reinterpret_cast<std::uintptr_t>(table) / sizeof(float)) % F) % F;
-    for (int i = 0; i + 1 < n; ++i)
+    for (int i = 0; i < n; ++i)
     {
-      float a[4], b[4];
-      fields(this->Tf.Entry(i), a);
-      fields(this->Tf.Entry(i + 1), b);
-      for (int f = 0; f < 4; ++f)
-      {
-        table[F * i + f] = a[f];
-        table[F * i + 4 + f] = b[f] - a[f];
-      }
+      fields(this->Tf.Entry(i), table + F * i);
     }
     return table;
   }
@@ -314,31 +307,22 @@ private:
   /// float rounding: a few ulps (2^-24 relative) per table read and per composite, so
   /// the transmittance after n steps is off by at most about 3 n 2^-24 relative, and a
   /// position p0 + j dp by about 2^-23 of the box size (j dp spans at most the box).
-  /// Packed (TransferFunctionView::StepEntries): four floats per entry, no differences.
   void BuildStepTable(double step)
   {
-    constexpr int F = TransferFunctionView::PackedEntryFloats;
-    const int n = this->Tf.Size();
-    this->StepStorage.assign(F * static_cast<std::size_t>(n) + 2 * F, 0.f); // + F: to align, + F: padding
-    float* table = this->StepStorage.data();
-    table += (F - (reinterpret_cast<std::uintptr_t>(table) / sizeof(float)) % F) % F;
-    for (int i = 0; i < n; ++i)
-    {
-      const MediumSample& m = this->Tf.Entry(i);
+    this->StepEntries = this->BuildEntries(this->StepStorage, [step](const MediumSample& m, float* out) {
       const double opacity = -std::expm1(-static_cast<double>(m.Extinction) * step);
-      table[F * i] = static_cast<float>(opacity);
+      out[0] = static_cast<float>(opacity);
       for (int c = 0; c < 3; ++c)
       {
-        table[F * i + 1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
+        out[1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
       }
-    }
-    this->StepEntries = table;
+    });
   }
 
   /// The table as the SIMD path reads it (TransferFunctionView).
   void BuildView()
   {
-    this->View.Entries = this->BuildEntries(this->Entries, [](const MediumSample& m, float out[4]) {
+    this->View.Entries = this->BuildEntries(this->Entries, [](const MediumSample& m, float* out) {
       out[0] = M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction;
       for (int c = 0; c < 3; ++c)
       {
