@@ -44,6 +44,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
   Vtk/TestRayCaster.cxx
+  Vtk/TestRegularStepTable.cxx
   Vtk/TestScatteringVtk.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestEffectPlanVtk.cxx
