@@ -22,10 +22,9 @@ double SmoothColour(int i, int c) { return 0.1 + 0.01 * i + 0.05 * c; } // <= 0.
 /// The random scene with its field scaled to integers (corner layout) or left as floats;
 /// smooth: a table of 64 entries, opacity rising linearly 0 .. 0.5, colours linear
 /// (SmoothColour), instead of one with empty entries and nearly opaque spikes.
-std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h, bool smooth = false)
+std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h, bool smooth = false, int n = 12)
 {
-  const auto random = RandomScene(31, w, h, 0.05, 12);
-  const int n = 12;
+  const auto random = RandomScene(31, w, h, 0.05, n);
   std::vector<float> values(random->Volume.Data(), random->Volume.Data() + n * n * n);
   std::vector<double> alpha(40), rgb(3 * 40);
   for (int i = 0; i < 40; ++i)
@@ -156,7 +155,8 @@ TEST(Packets, IndependentOfThreadsAndBlocks)
 }
 
 // The regular-step fast path integrates the pieces the exact path integrates (without
-// termination, whose float test may stop a step apart), and its image is a different one
+// termination, whose float test may stop a step apart) but the partial ones in empty
+// blocks, which add nothing, and its image is a different one
 // (the setting does act) within its error bound. Per sample the table-spacing term
 // (Media.h, BuildStepTable): (dSigma step)^2 / 8 for the opacity, (2 |dC| dSigma step +
 // C (dSigma step)^2) / 8 for a colour; plus float rounding, 6 2^-24 per step (table,
@@ -184,7 +184,9 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
     const vo::Image exact = RenderImage(scene->View, s, vo::SerialFor, &exactStats);
     s.RegularStepTable = true;
     const vo::Image fast = RenderImage(scene->View, s, vo::SerialFor, &fastStats);
-    EXPECT_EQ(exactStats.Segments, fastStats.Segments);
+    // The same pieces, less the partial ones in empty blocks (at most two per ray).
+    EXPECT_LE(fastStats.Segments, exactStats.Segments);
+    EXPECT_GE(fastStats.Segments, exactStats.Segments - 2 * 29 * 17);
     EXPECT_FALSE(SameBits(exact, fast));
     const double x = dSigma * s.SampleDistance;
     const double term = (2 * dC * x + x * x) / 8 + 6 * FloatEps; // C <= 1 (SmoothColour)
@@ -228,6 +230,28 @@ TEST(Packets, RegularStepTableOnAHomogeneousSlabIsTheClosedFormToFloatRounding)
     for (int c = 0; c < 3; ++c)
     {
       EXPECT_NEAR(img.Radiance[c], rgb[c] * (1 - t), (5 * n + 4) * FloatEps * rgb[c]) << "channel " << c;
+    }
+  }
+}
+
+// Empty-space skipping stays exact on the regular-step fast path, also where it skips
+// the partial pieces in empty blocks (InEmptyBlock): the same bits with it on and off,
+// with and without SIMD, and fewer pieces.
+TEST(Packets, RegularStepTableSkippingChangesNoBit)
+{
+  for (bool integer : { true, false })
+  {
+    const auto scene = PacketScene(integer, 29, 17, false, 41); // 5^3 blocks, some empty
+    for (bool simd : { false, true })
+    {
+      vo::RenderSettings s;
+      s.SampleDistance = 0.013;
+      s.EarlyTerminationError = 1e-3;
+      s.Simd = simd;
+      s.RegularStepTable = true;
+      const Toggled t = RenderToggled(scene->View, s, &vo::RenderSettings::SkipEmptySpace);
+      EXPECT_TRUE(t.SameBits) << "integer " << integer << " simd " << simd;
+      EXPECT_LT(t.SegmentsOn, t.SegmentsOff);
     }
   }
 }

@@ -112,10 +112,20 @@ struct StepCompositor
   VO_INLINE bool Live(float cutoff) const { return this->T > cutoff; }
 };
 
-/// Full steps of a run are positioned p0 + j dp (float, j = 0, 1, ... from the run's first
-/// step, whose point p0 comes from RayPoint); a run is cut into chunks of at most this
-/// many steps so that j stays exact in float (and each chunk restarts from RayPoint).
-constexpr std::int64_t RegularStepChunk = std::int64_t(1) << 20;
+/// Full steps are positioned p0 + j dp in float: the lattice is cut into chunks of this
+/// many steps, fixed on the lattice (ChunkAnchor), p0 the point of the chunk's first
+/// step from RayPoint, j = k - anchor. So a step's position depends only on its k, not on
+/// where the run holding it starts: empty-space skipping stays exact. The anchor is at
+/// most 127 steps from a step in the volume, so |j dp| stays within the box's scale and
+/// the positions within about 2^-23 of it (j dp rounds relative to itself).
+constexpr std::int64_t RegularStepChunk = 128;
+
+/// The first lattice step of the chunk holding step k (RegularStepChunk).
+VO_INLINE std::int64_t ChunkAnchor(std::int64_t k)
+{
+  const std::int64_t r = k % RegularStepChunk;
+  return k - (r < 0 ? r + RegularStepChunk : r);
+}
 
 /// One coordinate of a full step j of a chunk: p0 + j dp, in float (no contraction).
 VO_INLINE float StepPoint(float p0, float j, float dp)

@@ -633,7 +633,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   float(&JEnd)[Lanes] = m.JEnd;
   alignas(32) float p0[3][Lanes] = {}, dp[3][Lanes] = {};
   double origin[3][Lanes] = {}, direction[3][Lanes] = {};
-  std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // lattice k at j = 0, the run's end
+  std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // the chunk's anchor (j = 0), the run's end
   std::size_t ray[Lanes] = {};
   std::optional<Intervals> intervals[Lanes];
   std::optional<Walk> walks[Lanes];
@@ -691,19 +691,21 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   auto point = [&](int l, double t, float p[3]) {
     RayPoint({ origin[0][l], origin[1][l], origin[2][l] }, { direction[0][l], direction[1][l], direction[2][l] }, t, p);
   };
-  auto startChunk = [&](int l, std::int64_t k0, std::int64_t kEnd) {
+  // Steps [k, min(kEnd, the chunk's end)) of the run [k, kEnd) (RegularStepChunk).
+  auto startChunk = [&](int l, std::int64_t k, std::int64_t kEnd) {
     const EquidistantLattice& lattice = walks[l]->Steps();
-    const double a = lattice.At(k0);
+    const std::int64_t anchor = ChunkAnchor(k);
+    const double a = lattice.At(anchor);
     float p[3];
-    point(l, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(k0 + 1)), p);
+    point(l, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(anchor + 1)), p);
     for (int c = 0; c < 3; ++c)
     {
       p0[c][l] = p[c];
     }
-    chunkK[l] = k0;
+    chunkK[l] = anchor;
     runEnd[l] = kEnd;
-    J[l] = 0.f;
-    JEnd[l] = static_cast<float>(std::min(kEnd - k0, RegularStepChunk));
+    J[l] = static_cast<float>(k - anchor);
+    JEnd[l] = static_cast<float>(std::min(kEnd, anchor + RegularStepChunk) - anchor);
   };
   Reload(m, r);
 
@@ -739,10 +741,10 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
                 startChunk(l, piece.KBegin, piece.KEnd);
                 break;
               }
-              if (piece.B > piece.A) // else a rounding sliver
+              float p[3];
+              point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+              if (piece.B > piece.A && !InEmptyBlock(occupancy, p)) // else a sliver, or nothing to add
               {
-                float p[3];
-                point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
                 StepCompositor s = lane(l);
                 s.AddPiece(v.PieceOf(v.Medium, p, piece.B - piece.A));
                 setLane(l, s);
@@ -773,7 +775,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
 
     // One full step of every active lane's chunk; other lanes read position 0.
     const __m256 live = LaneMask8(active);
-    __m256 p[3];
+    __m256 p[3]; // StepPoint
     for (int a = 0; a < 3; ++a)
     {
       p[a] = _mm256_and_ps(_mm256_add_ps(_mm256_load_ps(p0[a]), _mm256_mul_ps(rJ, _mm256_load_ps(dp[a]))), live);

@@ -306,7 +306,7 @@ private:
   /// entries: second order in the table spacing, zero where the TF is flat. The rest is
   /// float rounding: a few ulps (2^-24 relative) per table read and per composite, so
   /// the transmittance after n steps is off by at most about 3 n 2^-24 relative, and a
-  /// position p0 + j dp by about 2^-23 of the box size (j dp spans at most the box).
+  /// position p0 + j dp by about 2^-23 of its size (j < RegularStepChunk, Batch.h).
   void BuildStepTable(double step)
   {
     this->StepEntries = this->BuildEntries(this->StepStorage, [step](const MediumSample& m, float* out) {

@@ -15,6 +15,7 @@
 #include "Batch.h"
 #include "Traversal.h"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -36,6 +37,28 @@ struct PacketResult
 {
   double Radiance[3], Transmittance, Opacity;
 };
+
+/// Whether a point p (index space) of the regular-step fast path lies in a block that
+/// `occupancy` (null: none) marks empty. A one-sample piece there adds exactly nothing
+/// (Occupancy: transmittance 1, radiance 0; the trilinear cell of p, int(p) per axis, is
+/// one of its block's cells), so the fast path skips it without reading the volume: the
+/// partial pieces where rays enter and leave the box are mostly such, and their reads
+/// miss the cache.
+inline bool InEmptyBlock(const Occupancy<ScalarVolume>* occupancy, const float p[3])
+{
+  if (!occupancy)
+  {
+    return false;
+  }
+  const int* nb = occupancy->Blocks().BlockCounts();
+  int b[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    const int i = static_cast<int>(std::floor(p[a] / static_cast<float>(ScalarVolume::BlockCells)));
+    b[a] = i < 0 ? 0 : (i > nb[a] - 1 ? nb[a] - 1 : i);
+  }
+  return !occupancy->Occupied(b);
+}
 
 /// Whether the packet path covers model M with rule R (the rest of the conditions is the
 /// caller's: trilinear, equidistant, front to back, no clipping, the AVX2 view).

@@ -284,8 +284,8 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
 
 /// The regular-step fast path (RenderSettings::RegularStepTable) of one ray o + t d, ray by
 /// ray: the equidistant walk of every visible range, front to back; partial pieces by the
-/// exact one-sample path (medium.Piece), full steps from the regular-step table at float
-/// positions p0 + j dp per chunk of a run (StepPoint), all composited in float
+/// exact one-sample path (medium.Piece; skipped in empty blocks, InEmptyBlock), full steps from the regular-step table at float
+/// positions p0 + j dp per lattice chunk (StepPoint, ChunkAnchor), all composited in float
 /// (StepCompositor). The packet loop (Packets with a step table) computes the same bits.
 template <class Medium, Quadrature R>
 StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medium,
@@ -306,10 +306,10 @@ StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medi
     {
       if (!piece.Run)
       {
-        if (piece.B > piece.A) // else a rounding sliver
+        float p[3];
+        RayPoint(o, d, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+        if (piece.B > piece.A && !InEmptyBlock(occupancy, p)) // else a sliver, or nothing to add
         {
-          float p[3];
-          RayPoint(o, d, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
           acc.AddPiece(medium.Piece(p, piece.B - piece.A));
           ++segments;
           if (!acc.Live(cutoff))
@@ -319,13 +319,13 @@ StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medi
         }
         continue;
       }
-      for (std::int64_t k0 = piece.KBegin; k0 < piece.KEnd; k0 += RegularStepChunk)
+      for (std::int64_t k = piece.KBegin; k < piece.KEnd;)
       {
-        const double a = lattice.At(k0);
+        const std::int64_t anchor = ChunkAnchor(k), end = std::min(piece.KEnd, anchor + RegularStepChunk);
+        const double a = lattice.At(anchor);
         float p0[3];
-        RayPoint(o, d, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(k0 + 1)), p0);
-        const std::int64_t steps = std::min(piece.KEnd - k0, RegularStepChunk);
-        for (std::int64_t j = 0; j < steps; ++j)
+        RayPoint(o, d, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(anchor + 1)), p0);
+        for (std::int64_t j = k - anchor; j < end - anchor; ++j)
         {
           const float fj = static_cast<float>(j);
           const float p[3] = { StepPoint(p0[0], fj, dp[0]), StepPoint(p0[1], fj, dp[1]),
@@ -339,6 +339,7 @@ StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medi
             return acc;
           }
         }
+        k = end;
       }
     }
   }
