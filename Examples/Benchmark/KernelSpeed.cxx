@@ -27,6 +27,21 @@
 
 namespace
 {
+/// The ray caster this program measures: the CT head through `property`, emission +
+/// absorption, EarlyTerminationError 1e-3, size x size.
+vtkSmartPointer<vtkOpticalModelRayCaster> MeasuredCaster(
+  vtkImageData* volume, vtkVolumeProperty* property, vtkCamera* camera, int size)
+{
+  auto caster = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
+  caster->SetInputData(volume);
+  caster->SetVolumeProperty(property);
+  caster->SetCamera(camera);
+  caster->SetOutputSize(size, size);
+  caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+  caster->SetEarlyTerminationError(1e-3);
+  return caster;
+}
+
 /// The regular-step fast path's error (RenderSettings::RegularStepTable): on the standard
 /// view, float images of the exact path (the default) and of the fast path at each
 /// distance, against each other and against the converged reference (no termination,
@@ -57,13 +72,7 @@ int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::str
     long long samples = 0;
     const voex::FloatImage reference =
       voex::RenderReference(volume, property, camera, size, refStep, 0, true, ms, samples);
-    vtkNew<vtkOpticalModelRayCaster> caster;
-    caster->SetInputData(volume);
-    caster->SetVolumeProperty(property);
-    caster->SetCamera(camera);
-    caster->SetOutputSize(size, size);
-    caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
-    caster->SetEarlyTerminationError(1e-3);
+    vtkSmartPointer<vtkOpticalModelRayCaster> caster = MeasuredCaster(volume, property, camera, size);
     for (double d : distances)
     {
       caster->SetSampleDistance(d);
@@ -163,13 +172,7 @@ int main(int argc, char* argv[])
     }
     vtkNew<vtkCamera> camera;
     voex::SetupCTHeadCamera(camera, volume);
-    vtkNew<vtkOpticalModelRayCaster> caster;
-    caster->SetInputData(volume);
-    caster->SetVolumeProperty(property);
-    caster->SetCamera(camera);
-    caster->SetOutputSize(size, size);
-    caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
-    caster->SetEarlyTerminationError(1e-3);
+    vtkSmartPointer<vtkOpticalModelRayCaster> caster = MeasuredCaster(volume, property, camera, size);
     for (double d : distances)
     {
       caster->SetSampleDistance(d);

@@ -382,6 +382,89 @@ VO_AVX2 void Reload(const PacketLanes& m, PacketRegisters& r)
   }
 }
 
+/// The rays of a packet stream as the lanes take them (both packet loops): the ray each
+/// lane holds, its origin and direction (index space, lane-major for vector loads), its
+/// own block walk and lattice walk, which lanes hold a ray, and the next ray to take.
+struct LaneRays
+{
+  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Walk = EquidistantWalk<Intervals>;
+  alignas(32) double Origin[3][8] = {}, Direction[3][8] = {};
+  std::size_t Ray[8] = {};
+  std::optional<Intervals> Occupied[8];
+  std::optional<Walk> Walks[8];
+  unsigned Active = 0;  // lanes holding a ray
+  std::size_t Next = 0; // the next ray of the stream
+
+  /// Lane l takes the stream's next ray, rays[Next].
+  void Start(int l, const PacketRay* rays, const Occupancy<ScalarVolume>* occupancy, double step)
+  {
+    const PacketRay& in = rays[this->Next];
+    this->Ray[l] = this->Next++;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Origin[a][l] = in.Origin[a];
+      this->Direction[a][l] = in.Direction[a];
+    }
+    this->Occupied[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
+      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
+    this->Walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *this->Occupied[l]);
+    this->Active |= 1u << l;
+  }
+  /// Lane l's ray is done: its compositing state goes to results.
+  template <class Value>
+  void Retire(int l, const Value (&radiance)[3][8], const Value (&transmittance)[8], const Value (&opacity)[8],
+    PacketResult* results)
+  {
+    PacketResult& r = results[this->Ray[l]];
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Radiance[c] = radiance[c][l];
+    }
+    r.Transmittance = transmittance[l];
+    r.Opacity = opacity[l];
+    this->Active &= ~(1u << l);
+  }
+};
+
+/// The refill of the lanes in `due` (both packet loops): a lane in `finished` (terminated)
+/// retires its ray; then each lane asks take(l) for its next vector work, true if it has
+/// some; false: its ray is done (take may have retired it already), and the lane takes the
+/// stream's next ray while rays remain. Scalar code: take, start and retire hold no
+/// target builtins.
+template <class Take, class Start, class Retire>
+VO_INLINE void Refill(const LaneRays& stream, unsigned due, unsigned finished, std::size_t n, Take&& take,
+  Start&& start, Retire&& retire)
+{
+  for (unsigned bits = due; bits; bits &= bits - 1)
+  {
+    const int l = __builtin_ctz(bits);
+    if (finished >> l & 1u)
+    {
+      retire(l);
+    }
+    for (;;)
+    {
+      if (stream.Active >> l & 1u)
+      {
+        if (take(l))
+        {
+          break;
+        }
+        if (stream.Active >> l & 1u)
+        {
+          retire(l); // the ray left its range
+        }
+      }
+      if (stream.Next >= n)
+      {
+        break;
+      }
+      start(l);
+    }
+  }
+}
+
 /// The packet loop (Packet.h). Lane l of every array and vector is one ray; vectors of
 /// doubles hold lanes 4 h .. 4 h + 3 in half h. Per step every live lane takes its next
 /// piece: a full lattice step k (from its current run [k, kEnd)) or a single partial
@@ -392,11 +475,14 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  using Intervals = OccupiedIntervals<ScalarVolume>;
-  using Walk = EquidistantWalk<Intervals>;
+  using Walk = LaneRays::Walk;
   constexpr int Lanes = 8;
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
-  alignas(32) double origin[3][Lanes] = {}, direction[3][Lanes] = {}, eye[Lanes] = {};
+  LaneRays stream;
+  double(&origin)[3][Lanes] = stream.Origin;
+  double(&direction)[3][Lanes] = stream.Direction;
+  unsigned& active = stream.Active;
+  alignas(32) double eye[Lanes] = {};
   alignas(32) double pieceA[Lanes] = {}, pieceB[Lanes] = {};
   PacketLanes lanes;
   double(&radiance)[3][Lanes] = lanes.L;
@@ -404,13 +490,8 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   double(&opacity)[Lanes] = lanes.A;
   double(&k)[Lanes] = lanes.K;
   double(&kEnd)[Lanes] = lanes.KEnd;
-  std::size_t ray[Lanes] = {};
-  std::optional<Intervals> intervals[Lanes];
-  std::optional<Walk> walks[Lanes];
-  unsigned active = 0;   // lanes holding a ray
   unsigned single = 0;   // lanes whose next piece is [pieceA, pieceB]
   unsigned finished = 0; // lanes whose ray terminated
-  std::size_t next = 0;  // the next ray of the stream
   std::int64_t segments = 0;
 
   // Compositing state and runs in registers; spilled to the lanes when lanes change.
@@ -420,33 +501,17 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   auto& A = regs.A;
   auto& kv = regs.K;
   auto& kEndv = regs.KEnd;
-  auto retire = [&](int l) {
-    PacketResult& r = results[ray[l]];
+  auto retire = [&](int l) { stream.Retire(l, radiance, transmittance, opacity, results); };
+  auto start = [&](int l) {
+    eye[l] = rays[stream.Next].EyeDistance;
+    stream.Start(l, rays, occupancy, step);
     for (int c = 0; c < 3; ++c)
     {
-      r.Radiance[c] = radiance[c][l];
+      radiance[c][l] = 0.0;
     }
-    r.Transmittance = transmittance[l];
-    r.Opacity = opacity[l];
-    active &= ~(1u << l);
-  };
-  auto start = [&](int l, std::size_t r) {
-    const PacketRay& in = rays[r];
-    ray[l] = r;
-    for (int a = 0; a < 3; ++a)
-    {
-      origin[a][l] = in.Origin[a];
-      direction[a][l] = in.Direction[a];
-      radiance[a][l] = 0.0;
-    }
-    eye[l] = in.EyeDistance;
     transmittance[l] = 1.0;
     opacity[l] = 0.0;
     k[l] = kEnd[l] = 0.0;
-    intervals[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
-      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
-    walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *intervals[l]);
-    active |= 1u << l;
   };
   Reload(lanes, regs);
 
@@ -457,46 +522,30 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     const unsigned runEnded = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(kv[0], kEndv[0], _CMP_GE_OQ)) |
                                 _mm256_movemask_pd(_mm256_cmp_pd(kv[1], kEndv[1], _CMP_GE_OQ)) << 4) &
       active & ~single;
-    const unsigned due = finished | runEnded | (next < n ? ~active & 0xFFu : 0u);
+    const unsigned due = finished | runEnded | (stream.Next < n ? ~active & 0xFFu : 0u);
     if (due)
     {
       Spill(regs, lanes);
-      for (unsigned bits = due; bits; bits &= bits - 1)
-      {
-        const int l = __builtin_ctz(bits);
-        if (finished >> l & 1u)
+      auto take = [&](int l) { // the lane's next run or partial piece
+        typename Walk::Piece piece;
+        if (!stream.Walks[l]->Next(piece))
         {
-          retire(l);
+          return false;
         }
-        for (;;)
+        if (piece.Run)
         {
-          typename Walk::Piece piece;
-          if (active >> l & 1u)
-          {
-            if (walks[l]->Next(piece))
-            {
-              if (piece.Run)
-              {
-                k[l] = static_cast<double>(piece.KBegin);
-                kEnd[l] = static_cast<double>(piece.KEnd);
-              }
-              else
-              {
-                single |= 1u << l;
-                pieceA[l] = piece.A;
-                pieceB[l] = piece.B;
-              }
-              break;
-            }
-            retire(l); // the ray left its range
-          }
-          if (next >= n)
-          {
-            break;
-          }
-          start(l, next++);
+          k[l] = static_cast<double>(piece.KBegin);
+          kEnd[l] = static_cast<double>(piece.KEnd);
         }
-      }
+        else
+        {
+          single |= 1u << l;
+          pieceA[l] = piece.A;
+          pieceB[l] = piece.B;
+        }
+        return true;
+      };
+      Refill(stream, due, finished, n, take, start, retire);
       finished = 0;
       Reload(lanes, regs);
       if (!active)
@@ -618,8 +667,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  using Intervals = OccupiedIntervals<ScalarVolume>;
-  using Walk = EquidistantWalk<Intervals>;
+  using Walk = LaneRays::Walk;
   constexpr int Lanes = 8;
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
   const float cutoffF = static_cast<float>(cutoff);
@@ -632,13 +680,10 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   float(&J)[Lanes] = m.J;
   float(&JEnd)[Lanes] = m.JEnd;
   alignas(32) float p0[3][Lanes] = {}, dp[3][Lanes] = {};
-  double origin[3][Lanes] = {}, direction[3][Lanes] = {};
   std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // the chunk's anchor (j = 0), the run's end
-  std::size_t ray[Lanes] = {};
-  std::optional<Intervals> intervals[Lanes];
-  std::optional<Walk> walks[Lanes];
-  unsigned active = 0, finished = 0;
-  std::size_t next = 0;
+  LaneRays stream;
+  unsigned& active = stream.Active;
+  unsigned finished = 0;
   std::int64_t segments = 0;
   StepRegisters r;
   __m256(&rL)[3] = r.L;
@@ -661,39 +706,25 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
     T[l] = s.T;
     A[l] = s.A;
   };
-  auto retire = [&](int l) {
-    PacketResult& r = results[ray[l]];
-    for (int c = 0; c < 3; ++c)
-    {
-      r.Radiance[c] = L[c][l];
-    }
-    r.Transmittance = T[l];
-    r.Opacity = A[l];
-    active &= ~(1u << l);
-  };
-  auto start = [&](int l, std::size_t r) {
-    const PacketRay& in = rays[r];
-    ray[l] = r;
+  auto retire = [&](int l) { stream.Retire(l, L, T, A, results); };
+  auto start = [&](int l) {
+    stream.Start(l, rays, occupancy, step);
     for (int a = 0; a < 3; ++a)
     {
-      origin[a][l] = in.Origin[a];
-      direction[a][l] = in.Direction[a];
-      dp[a][l] = static_cast<float>(step * in.Direction[a]);
+      dp[a][l] = static_cast<float>(step * stream.Direction[a][l]);
     }
     setLane(l, StepCompositor{});
     J[l] = JEnd[l] = 0.f;
     chunkK[l] = runEnd[l] = 0;
-    intervals[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
-      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
-    walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *intervals[l]);
-    active |= 1u << l;
   };
   auto point = [&](int l, double t, float p[3]) {
-    RayPoint({ origin[0][l], origin[1][l], origin[2][l] }, { direction[0][l], direction[1][l], direction[2][l] }, t, p);
+    const double(&o)[3][Lanes] = stream.Origin;
+    const double(&d)[3][Lanes] = stream.Direction;
+    RayPoint({ o[0][l], o[1][l], o[2][l] }, { d[0][l], d[1][l], d[2][l] }, t, p);
   };
   // Steps [k, min(kEnd, the chunk's end)) of the run [k, kEnd) (RegularStepChunk).
   auto startChunk = [&](int l, std::int64_t k, std::int64_t kEnd) {
-    const EquidistantLattice& lattice = walks[l]->Steps();
+    const EquidistantLattice& lattice = stream.Walks[l]->Steps();
     const std::int64_t anchor = ChunkAnchor(k);
     const double a = lattice.At(anchor);
     float p[3];
@@ -712,59 +743,48 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   for (;;)
   {
     const unsigned chunkEnded = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(rJ, rJEnd, _CMP_GE_OQ))) & active;
-    const unsigned due = finished | chunkEnded | (next < n ? ~active & 0xFFu : 0u);
+    const unsigned due = finished | chunkEnded | (stream.Next < n ? ~active & 0xFFu : 0u);
     if (due)
     {
       Spill(r, m);
-      for (unsigned bits = due; bits; bits &= bits - 1)
-      {
-        const int l = __builtin_ctz(bits);
-        if (finished >> l & 1u)
-        {
-          retire(l);
-        }
+      // The lane's next chunk: of its run, or of the next run after the partial pieces
+      // before it (integrated here); false when its ray is done (retired if terminated).
+      auto take = [&](int l) {
         for (;;)
         {
-          if (active >> l & 1u)
+          const std::int64_t k = chunkK[l] + static_cast<std::int64_t>(JEnd[l]);
+          if (k < runEnd[l])
           {
-            const std::int64_t k = chunkK[l] + static_cast<std::int64_t>(JEnd[l]);
-            if (k < runEnd[l])
-            {
-              startChunk(l, k, runEnd[l]); // the run's next chunk
-              break;
-            }
-            typename Walk::Piece piece;
-            if (walks[l]->Next(piece))
-            {
-              if (piece.Run)
-              {
-                startChunk(l, piece.KBegin, piece.KEnd);
-                break;
-              }
-              float p[3];
-              point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
-              if (piece.B > piece.A && !InEmptyBlock(occupancy, p)) // else a sliver, or nothing to add
-              {
-                StepCompositor s = lane(l);
-                s.AddPiece(v.PieceOf(v.Medium, p, piece.B - piece.A));
-                setLane(l, s);
-                ++segments;
-                if (!s.Live(cutoffF))
-                {
-                  retire(l);
-                }
-              }
-              continue;
-            }
-            retire(l); // the ray left its range
+            startChunk(l, k, runEnd[l]); // the run's next chunk
+            return true;
           }
-          if (next >= n)
+          typename Walk::Piece piece;
+          if (!stream.Walks[l]->Next(piece))
           {
-            break;
+            return false;
           }
-          start(l, next++);
+          if (piece.Run)
+          {
+            startChunk(l, piece.KBegin, piece.KEnd);
+            return true;
+          }
+          float p[3];
+          point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+          if (piece.B > piece.A && !InEmptyBlock(occupancy, p)) // else a sliver, or nothing to add
+          {
+            StepCompositor s = lane(l);
+            s.AddPiece(v.PieceOf(v.Medium, p, piece.B - piece.A));
+            setLane(l, s);
+            ++segments;
+            if (!s.Live(cutoffF))
+            {
+              retire(l);
+              return false;
+            }
+          }
         }
-      }
+      };
+      Refill(stream, due, finished, n, take, start, retire);
       finished = 0;
       Reload(m, r);
       if (!active)
