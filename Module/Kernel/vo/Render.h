@@ -131,8 +131,9 @@ struct RenderSettings
   /// or absorption only, every full lattice step reads a table corrected once per entry
   /// for SampleDistance (opacity 1 - exp(-sigma SampleDistance) and opacity-weighted colour,
   /// float, linear between entries: no transcendental per sample), steps its position in
-  /// float from the run's first point, and composites in float; the partial pieces at the
-  /// range ends keep the exact path. Bit-identical with and without Simd. Its error
+  /// float from fixed lattice chunks, and composites in float; the partial pieces at the
+  /// range ends keep the exact path (skipped in empty blocks, where they add nothing).
+  /// Bit-identical with and without Simd, and with and without SkipEmptySpace. Its error
   /// (bounded in Media.h, RegularStepTable; measured in docs/benchmark.md) is a table-
   /// spacing term plus float rounding per sample. Ignored by the other settings.
   bool RegularStepTable = false;
