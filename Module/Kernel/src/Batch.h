@@ -78,6 +78,61 @@ VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
   p[2] = static_cast<float>(o.z + t * d.z);
 }
 
+/// The regular-step fast path (RenderSettings::RegularStepTable): one ray's compositing
+/// state in float, front to back. One definition for the ray-by-ray loop and for the
+/// packet loop's partial pieces; the packet loop's full steps do AddStep's operations in
+/// the same order on eight lanes, so both give the same bits.
+struct StepCompositor
+{
+  float L[3] = { 0.f, 0.f, 0.f };
+  float T = 1.f;
+  float A = 0.f;
+
+  /// A full lattice step: its opacity and opacity-weighted colour (the corrected table).
+  VO_INLINE void AddStep(float opacity, const float weighted[3])
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      this->L[c] = this->L[c] + this->T * weighted[c];
+    }
+    this->A = this->A + this->T * opacity;
+    this->T = this->T * (1.f - opacity);
+  }
+  /// A partial piece, from the exact path's optics.
+  VO_INLINE void AddPiece(const SegmentOptics& s)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      this->L[c] = this->L[c] + this->T * s.Radiance[c];
+    }
+    this->A = this->A + this->T * static_cast<float>(s.Opacity);
+    this->T = this->T * static_cast<float>(s.Transmittance);
+  }
+  /// Whether the rest of the ray can still matter (Compositor::Add's test, in float).
+  VO_INLINE bool Live(float cutoff) const { return this->T > cutoff; }
+};
+
+/// Full steps are positioned p0 + j dp in float: the lattice is cut into chunks of this
+/// many steps, fixed on the lattice (ChunkAnchor), p0 the point of the chunk's first
+/// step from RayPoint, j = k - anchor. So a step's position depends only on its k, not on
+/// where the run holding it starts: empty-space skipping stays exact. The anchor is at
+/// most 127 steps from a step in the volume, so |j dp| stays within the box's scale and
+/// the positions within about 2^-23 of it (j dp rounds relative to itself).
+constexpr std::int64_t RegularStepChunk = 128;
+
+/// The first lattice step of the chunk holding step k (RegularStepChunk).
+VO_INLINE std::int64_t ChunkAnchor(std::int64_t k)
+{
+  const std::int64_t r = k % RegularStepChunk;
+  return k - (r < 0 ? r + RegularStepChunk : r);
+}
+
+/// One coordinate of a full step j of a chunk: p0 + j dp, in float (no contraction).
+VO_INLINE float StepPoint(float p0, float j, float dp)
+{
+  return p0 + j * dp;
+}
+
 /// Up to Capacity pieces of one ray o + t d (index space): the ray parameter t where
 /// each one's medium is taken, and its length (world units).
 struct PieceBatch
@@ -122,18 +177,28 @@ struct BatchOptics
 };
 
 /// A scalar volume and a transfer-function table as plain arrays, for the SIMD path.
-/// Each table entry i < n - 1 is 8 floats, 32-byte aligned: the model's density (glow for
-/// emission only, else extinction) and the colour at entry i, then their differences to
-/// entry i + 1 (computed in float, as the scalar lookup computes them).
+/// Each table entry i < n is EntryFloats floats, 16-byte aligned, one float vector of
+/// padding after the last: the model's density (glow for emission only, else extinction)
+/// and the colour at entry i. The reader takes the differences to entry i + 1 in float, as
+/// the scalar lookup does; one 256-bit load brings both entries, and the table is half
+/// the size of one that stored the differences (fewer cache misses).
 struct TransferFunctionView
 {
-  static constexpr int EntryFloats = 8;
+  static constexpr int EntryFloats = 4;
   const float* Values = nullptr; // the grid, x fastest
   std::int32_t Dims[3] = { 0, 0, 0 };
   std::int32_t StrideY = 0, StrideZ = 0;
   bool HalveValues = false; // GridVolume::InterpolatesHalved()
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
+  /// The regular-step table (RenderSettings::RegularStepTable), the same layout: the
+  /// opacity of one full step and the opacity-weighted colour; null when off.
+  const float* StepEntries = nullptr;
+  /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
+  /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a
+  /// vector. Set by the caller of the packet loop (PacketRows).
+  SegmentOptics (*PieceOf)(const void* medium, const float p[3], double length) = nullptr;
+  const void* Medium = nullptr;
   TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
   std::int32_t Size = 0;  // table entries (>= 2)
 };

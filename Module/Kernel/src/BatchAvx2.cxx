@@ -166,18 +166,24 @@ VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
   return Lerp8(Lerp8(c00, c10, f[1]), Lerp8(c01, c11, f[1]), f[2]);
 }
 
-/// The table entries (TransferFunctionView) of eight lanes, transposed: out[f] holds
-/// field f of every lane. One aligned load per lane and an 8 x 8 transpose.
-VO_AVX2 void LoadEntries(const TransferFunctionView& v, __m256i i, __m256 out[8])
+/// Table entries i and their differences to entries i + 1 (TransferFunctionView) of eight
+/// lanes, transposed: out[f] holds field f of every lane, out[4 + f] its difference. One
+/// unaligned load of both entries per lane, an 8 x 8 transpose, then the float
+/// subtraction the scalar lookup does.
+VO_AVX2 void LoadEntries(const float* entries, __m256i i, __m256 out[8])
 {
   alignas(32) std::int32_t index[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(index), i);
   __m256 r[8];
   for (int l = 0; l < 8; ++l)
   {
-    r[l] = _mm256_load_ps(v.Entries + TransferFunctionView::EntryFloats * index[l]);
+    r[l] = _mm256_loadu_ps(entries + TransferFunctionView::EntryFloats * index[l]);
   }
   Transpose8(r, out);
+  for (int f = 0; f < 4; ++f)
+  {
+    out[4 + f] = _mm256_sub_ps(out[4 + f], out[f]);
+  }
 }
 
 VO_AVX2 __m256d Low(__m256 x)
@@ -236,8 +242,10 @@ namespace
 
 /// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
 /// interpolation for eight scalars: field[0] the model's density (glow or extinction),
-/// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN.
-VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4])
+/// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN. From the
+/// view's regular-step table instead (`entries` = v.StepEntries): the step's opacity and
+/// opacity-weighted colour.
+VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4], const float* entries)
 {
   __m256 x = _mm256_mul_ps(
     _mm256_sub_ps(_mm256_mul_ps(s, _mm256_set1_ps(v.Map.Prescale)), _mm256_set1_ps(v.Map.Origin)),
@@ -250,7 +258,7 @@ VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4])
   const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(x), _mm256_set1_epi32(v.Size - 2));
   const __m256 w = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i));
   __m256 entry[8];
-  LoadEntries(v, i, entry);
+  LoadEntries(entries, i, entry);
   for (int f = 0; f < 4; ++f)
   {
     field[f] = _mm256_and_ps(_mm256_add_ps(entry[f], _mm256_mul_ps(w, entry[f + 4])), valid);
@@ -297,7 +305,7 @@ __attribute__((target("avx2"))) void Pieces(const TransferFunctionView& v, const
     }
 
     __m256 field[4];
-    Classify8(v, Sample8<I>(v, p), field);
+    Classify8(v, Sample8<I>(v, p), field, v.Entries);
     const __m256 density = field[0];
     const __m256* colour = field + 1;
     for (int h = 0; h < 2; ++h) // four doubles at a time
@@ -374,6 +382,89 @@ VO_AVX2 void Reload(const PacketLanes& m, PacketRegisters& r)
   }
 }
 
+/// The rays of a packet stream as the lanes take them (both packet loops): the ray each
+/// lane holds, its origin and direction (index space, lane-major for vector loads), its
+/// own block walk and lattice walk, which lanes hold a ray, and the next ray to take.
+struct LaneRays
+{
+  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Walk = EquidistantWalk<Intervals>;
+  alignas(32) double Origin[3][8] = {}, Direction[3][8] = {};
+  std::size_t Ray[8] = {};
+  std::optional<Intervals> Occupied[8];
+  std::optional<Walk> Walks[8];
+  unsigned Active = 0;  // lanes holding a ray
+  std::size_t Next = 0; // the next ray of the stream
+
+  /// Lane l takes the stream's next ray, rays[Next].
+  void Start(int l, const PacketRay* rays, const Occupancy<ScalarVolume>* occupancy, double step)
+  {
+    const PacketRay& in = rays[this->Next];
+    this->Ray[l] = this->Next++;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Origin[a][l] = in.Origin[a];
+      this->Direction[a][l] = in.Direction[a];
+    }
+    this->Occupied[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
+      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
+    this->Walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *this->Occupied[l]);
+    this->Active |= 1u << l;
+  }
+  /// Lane l's ray is done: its compositing state goes to results.
+  template <class Value>
+  void Retire(int l, const Value (&radiance)[3][8], const Value (&transmittance)[8], const Value (&opacity)[8],
+    PacketResult* results)
+  {
+    PacketResult& r = results[this->Ray[l]];
+    for (int c = 0; c < 3; ++c)
+    {
+      r.Radiance[c] = radiance[c][l];
+    }
+    r.Transmittance = transmittance[l];
+    r.Opacity = opacity[l];
+    this->Active &= ~(1u << l);
+  }
+};
+
+/// The refill of the lanes in `due` (both packet loops): a lane in `finished` (terminated)
+/// retires its ray; then each lane asks take(l) for its next vector work, true if it has
+/// some; false: its ray is done (take may have retired it already), and the lane takes the
+/// stream's next ray while rays remain. Scalar code: take, start and retire hold no
+/// target builtins.
+template <class Take, class Start, class Retire>
+VO_INLINE void Refill(const LaneRays& stream, unsigned due, unsigned finished, std::size_t n, Take&& take,
+  Start&& start, Retire&& retire)
+{
+  for (unsigned bits = due; bits; bits &= bits - 1)
+  {
+    const int l = __builtin_ctz(bits);
+    if (finished >> l & 1u)
+    {
+      retire(l);
+    }
+    for (;;)
+    {
+      if (stream.Active >> l & 1u)
+      {
+        if (take(l))
+        {
+          break;
+        }
+        if (stream.Active >> l & 1u)
+        {
+          retire(l); // the ray left its range
+        }
+      }
+      if (stream.Next >= n)
+      {
+        break;
+      }
+      start(l);
+    }
+  }
+}
+
 /// The packet loop (Packet.h). Lane l of every array and vector is one ray; vectors of
 /// doubles hold lanes 4 h .. 4 h + 3 in half h. Per step every live lane takes its next
 /// piece: a full lattice step k (from its current run [k, kEnd)) or a single partial
@@ -384,11 +475,14 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  using Intervals = OccupiedIntervals<ScalarVolume>;
-  using Walk = EquidistantWalk<Intervals>;
+  using Walk = LaneRays::Walk;
   constexpr int Lanes = 8;
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
-  alignas(32) double origin[3][Lanes] = {}, direction[3][Lanes] = {}, eye[Lanes] = {};
+  LaneRays stream;
+  double(&origin)[3][Lanes] = stream.Origin;
+  double(&direction)[3][Lanes] = stream.Direction;
+  unsigned& active = stream.Active;
+  alignas(32) double eye[Lanes] = {};
   alignas(32) double pieceA[Lanes] = {}, pieceB[Lanes] = {};
   PacketLanes lanes;
   double(&radiance)[3][Lanes] = lanes.L;
@@ -396,13 +490,8 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   double(&opacity)[Lanes] = lanes.A;
   double(&k)[Lanes] = lanes.K;
   double(&kEnd)[Lanes] = lanes.KEnd;
-  std::size_t ray[Lanes] = {};
-  std::optional<Intervals> intervals[Lanes];
-  std::optional<Walk> walks[Lanes];
-  unsigned active = 0;   // lanes holding a ray
   unsigned single = 0;   // lanes whose next piece is [pieceA, pieceB]
   unsigned finished = 0; // lanes whose ray terminated
-  std::size_t next = 0;  // the next ray of the stream
   std::int64_t segments = 0;
 
   // Compositing state and runs in registers; spilled to the lanes when lanes change.
@@ -412,33 +501,17 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   auto& A = regs.A;
   auto& kv = regs.K;
   auto& kEndv = regs.KEnd;
-  auto retire = [&](int l) {
-    PacketResult& r = results[ray[l]];
+  auto retire = [&](int l) { stream.Retire(l, radiance, transmittance, opacity, results); };
+  auto start = [&](int l) {
+    eye[l] = rays[stream.Next].EyeDistance;
+    stream.Start(l, rays, occupancy, step);
     for (int c = 0; c < 3; ++c)
     {
-      r.Radiance[c] = radiance[c][l];
+      radiance[c][l] = 0.0;
     }
-    r.Transmittance = transmittance[l];
-    r.Opacity = opacity[l];
-    active &= ~(1u << l);
-  };
-  auto start = [&](int l, std::size_t r) {
-    const PacketRay& in = rays[r];
-    ray[l] = r;
-    for (int a = 0; a < 3; ++a)
-    {
-      origin[a][l] = in.Origin[a];
-      direction[a][l] = in.Direction[a];
-      radiance[a][l] = 0.0;
-    }
-    eye[l] = in.EyeDistance;
     transmittance[l] = 1.0;
     opacity[l] = 0.0;
     k[l] = kEnd[l] = 0.0;
-    intervals[l].emplace(occupancy, Vec3{ in.Origin[0], in.Origin[1], in.Origin[2] },
-      Vec3{ in.Direction[0], in.Direction[1], in.Direction[2] }, in.T0, in.T1);
-    walks[l].emplace(EquidistantLattice(in.T0, in.T1, in.EyeDistance, step), *intervals[l]);
-    active |= 1u << l;
   };
   Reload(lanes, regs);
 
@@ -449,46 +522,30 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     const unsigned runEnded = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(kv[0], kEndv[0], _CMP_GE_OQ)) |
                                 _mm256_movemask_pd(_mm256_cmp_pd(kv[1], kEndv[1], _CMP_GE_OQ)) << 4) &
       active & ~single;
-    const unsigned due = finished | runEnded | (next < n ? ~active & 0xFFu : 0u);
+    const unsigned due = finished | runEnded | (stream.Next < n ? ~active & 0xFFu : 0u);
     if (due)
     {
       Spill(regs, lanes);
-      for (unsigned bits = due; bits; bits &= bits - 1)
-      {
-        const int l = __builtin_ctz(bits);
-        if (finished >> l & 1u)
+      auto take = [&](int l) { // the lane's next run or partial piece
+        typename Walk::Piece piece;
+        if (!stream.Walks[l]->Next(piece))
         {
-          retire(l);
+          return false;
         }
-        for (;;)
+        if (piece.Run)
         {
-          typename Walk::Piece piece;
-          if (active >> l & 1u)
-          {
-            if (walks[l]->Next(piece))
-            {
-              if (piece.Run)
-              {
-                k[l] = static_cast<double>(piece.KBegin);
-                kEnd[l] = static_cast<double>(piece.KEnd);
-              }
-              else
-              {
-                single |= 1u << l;
-                pieceA[l] = piece.A;
-                pieceB[l] = piece.B;
-              }
-              break;
-            }
-            retire(l); // the ray left its range
-          }
-          if (next >= n)
-          {
-            break;
-          }
-          start(l, next++);
+          k[l] = static_cast<double>(piece.KBegin);
+          kEnd[l] = static_cast<double>(piece.KEnd);
         }
-      }
+        else
+        {
+          single |= 1u << l;
+          pieceA[l] = piece.A;
+          pieceB[l] = piece.B;
+        }
+        return true;
+      };
+      Refill(stream, due, finished, n, take, start, retire);
       finished = 0;
       Reload(lanes, regs);
       if (!active)
@@ -533,7 +590,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
       p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), liveMask);
     }
     __m256 field[4];
-    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field);
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.Entries);
 
     // TransferFunctionMedium::Piece, then Compositor::Add (front to back), lane by lane.
     for (int h = 0; h < 2; ++h)
@@ -566,6 +623,202 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   return segments;
 }
 
+/// The regular-step loop's lane state (StepCompositor's fields, the chunk's step j and
+/// its end), in registers and in memory.
+struct StepRegisters
+{
+  __m256 L[3], T, A, J, JEnd;
+};
+struct StepLanes
+{
+  alignas(32) float L[3][8] = {}, T[8] = {}, A[8] = {}, J[8] = {}, JEnd[8] = {};
+};
+VO_AVX2 void Spill(const StepRegisters& r, StepLanes& m)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    _mm256_store_ps(m.L[c], r.L[c]);
+  }
+  _mm256_store_ps(m.T, r.T);
+  _mm256_store_ps(m.A, r.A);
+  _mm256_store_ps(m.J, r.J); // JEnd changes only in memory
+}
+VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    r.L[c] = _mm256_load_ps(m.L[c]);
+  }
+  r.T = _mm256_load_ps(m.T);
+  r.A = _mm256_load_ps(m.A);
+  r.J = _mm256_load_ps(m.J);
+  r.JEnd = _mm256_load_ps(m.JEnd);
+}
+
+/// The packet loop of the regular-step fast path (RenderSettings::RegularStepTable; the
+/// view has a step table): RegularStepRay of Render.cxx, lane by lane, in the same
+/// operations. A lane's partial pieces are integrated when its walk hands them out
+/// (the medium's own Piece, v.PieceOf; StepCompositor::AddPiece on the lane's state);
+/// every vector step is a full
+/// lattice step of each live lane's current chunk: position p0 + j dp, the step table,
+/// StepCompositor::AddStep's float compositing in eight lanes.
+template <OpticalModel M, Quadrature R>
+__attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFunctionView& v,
+  const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
+  std::size_t n, PacketResult* results)
+{
+  using Walk = LaneRays::Walk;
+  constexpr int Lanes = 8;
+  constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
+  const float cutoffF = static_cast<float>(cutoff);
+  // Lane state in memory (StepCompositor's fields, the chunk's j and its end, its first
+  // point and the step along the ray), and the same in registers between refills.
+  StepLanes m;
+  float(&L)[3][Lanes] = m.L;
+  float(&T)[Lanes] = m.T;
+  float(&A)[Lanes] = m.A;
+  float(&J)[Lanes] = m.J;
+  float(&JEnd)[Lanes] = m.JEnd;
+  alignas(32) float p0[3][Lanes] = {}, dp[3][Lanes] = {};
+  std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // the chunk's anchor (j = 0), the run's end
+  LaneRays stream;
+  unsigned& active = stream.Active;
+  unsigned finished = 0;
+  std::int64_t segments = 0;
+  StepRegisters r;
+  __m256(&rL)[3] = r.L;
+  __m256 &rT = r.T, &rA = r.A, &rJ = r.J, &rJEnd = r.JEnd;
+  auto lane = [&](int l) {
+    StepCompositor s;
+    for (int c = 0; c < 3; ++c)
+    {
+      s.L[c] = L[c][l];
+    }
+    s.T = T[l];
+    s.A = A[l];
+    return s;
+  };
+  auto setLane = [&](int l, const StepCompositor& s) {
+    for (int c = 0; c < 3; ++c)
+    {
+      L[c][l] = s.L[c];
+    }
+    T[l] = s.T;
+    A[l] = s.A;
+  };
+  auto retire = [&](int l) { stream.Retire(l, L, T, A, results); };
+  auto start = [&](int l) {
+    stream.Start(l, rays, occupancy, step);
+    for (int a = 0; a < 3; ++a)
+    {
+      dp[a][l] = static_cast<float>(step * stream.Direction[a][l]);
+    }
+    setLane(l, StepCompositor{});
+    J[l] = JEnd[l] = 0.f;
+    chunkK[l] = runEnd[l] = 0;
+  };
+  auto point = [&](int l, double t, float p[3]) {
+    const double(&o)[3][Lanes] = stream.Origin;
+    const double(&d)[3][Lanes] = stream.Direction;
+    RayPoint({ o[0][l], o[1][l], o[2][l] }, { d[0][l], d[1][l], d[2][l] }, t, p);
+  };
+  // Steps [k, min(kEnd, the chunk's end)) of the run [k, kEnd) (RegularStepChunk).
+  auto startChunk = [&](int l, std::int64_t k, std::int64_t kEnd) {
+    const EquidistantLattice& lattice = stream.Walks[l]->Steps();
+    const std::int64_t anchor = ChunkAnchor(k);
+    const double a = lattice.At(anchor);
+    float p[3];
+    point(l, R == Quadrature::Riemann ? a : 0.5 * (a + lattice.At(anchor + 1)), p);
+    for (int c = 0; c < 3; ++c)
+    {
+      p0[c][l] = p[c];
+    }
+    chunkK[l] = anchor;
+    runEnd[l] = kEnd;
+    J[l] = static_cast<float>(k - anchor);
+    JEnd[l] = static_cast<float>(std::min(kEnd, anchor + RegularStepChunk) - anchor);
+  };
+  Reload(m, r);
+
+  for (;;)
+  {
+    const unsigned chunkEnded = static_cast<unsigned>(_mm256_movemask_ps(_mm256_cmp_ps(rJ, rJEnd, _CMP_GE_OQ))) & active;
+    const unsigned due = finished | chunkEnded | (stream.Next < n ? ~active & 0xFFu : 0u);
+    if (due)
+    {
+      Spill(r, m);
+      // The lane's next chunk: of its run, or of the next run after the partial pieces
+      // before it (integrated here); false when its ray is done (retired if terminated).
+      auto take = [&](int l) {
+        for (;;)
+        {
+          const std::int64_t k = chunkK[l] + static_cast<std::int64_t>(JEnd[l]);
+          if (k < runEnd[l])
+          {
+            startChunk(l, k, runEnd[l]); // the run's next chunk
+            return true;
+          }
+          typename Walk::Piece piece;
+          if (!stream.Walks[l]->Next(piece))
+          {
+            return false;
+          }
+          if (piece.Run)
+          {
+            startChunk(l, piece.KBegin, piece.KEnd);
+            return true;
+          }
+          float p[3];
+          point(l, R == Quadrature::Riemann ? piece.A : 0.5 * (piece.A + piece.B), p);
+          if (piece.B > piece.A && !InEmptyBlock(occupancy, p)) // else a sliver, or nothing to add
+          {
+            StepCompositor s = lane(l);
+            s.AddPiece(v.PieceOf(v.Medium, p, piece.B - piece.A));
+            setLane(l, s);
+            ++segments;
+            if (!s.Live(cutoffF))
+            {
+              retire(l);
+              return false;
+            }
+          }
+        }
+      };
+      Refill(stream, due, finished, n, take, start, retire);
+      finished = 0;
+      Reload(m, r);
+      if (!active)
+      {
+        break;
+      }
+    }
+
+    // One full step of every active lane's chunk; other lanes read position 0.
+    const __m256 live = LaneMask8(active);
+    __m256 p[3]; // StepPoint
+    for (int a = 0; a < 3; ++a)
+    {
+      p[a] = _mm256_and_ps(_mm256_add_ps(_mm256_load_ps(p0[a]), _mm256_mul_ps(rJ, _mm256_load_ps(dp[a]))), live);
+    }
+    __m256 field[4];
+    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
+    // StepCompositor::AddStep
+    if constexpr (Emits)
+    {
+      for (int c = 0; c < 3; ++c)
+      {
+        rL[c] = _mm256_blendv_ps(rL[c], _mm256_add_ps(rL[c], _mm256_mul_ps(rT, field[1 + c])), live);
+      }
+    }
+    rA = _mm256_blendv_ps(rA, _mm256_add_ps(rA, _mm256_mul_ps(rT, field[0])), live);
+    rT = _mm256_blendv_ps(rT, _mm256_mul_ps(rT, _mm256_sub_ps(_mm256_set1_ps(1.f), field[0])), live);
+    finished |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(_mm256_cmp_ps(rT, _mm256_set1_ps(cutoffF), _CMP_NGT_UQ), live)));
+    rJ = _mm256_add_ps(rJ, _mm256_set1_ps(1.f));
+    segments += __builtin_popcount(active);
+  }
+  return segments;
+}
+
 } // namespace
 
 // A function of the default target that calls the AVX2 one: GCC would otherwise read a
@@ -581,7 +834,8 @@ std::int64_t TransferFunctionPacketsAvx2(const TransferFunctionView& v,
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  return Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
+  return v.StepEntries ? RegularPackets<M, R>(v, occupancy, step, cutoff, rays, n, results)
+                       : Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
 }
 
 #define VO_INSTANTIATE_PACKETS(M, R)                                                               \
