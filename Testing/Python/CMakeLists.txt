@@ -97,6 +97,11 @@ set_tests_properties(VolumeOptics.Python.PluginPanel VolumeOptics.Python.PluginP
     SKIP_RETURN_CODE 125
     TIMEOUT 300)
 
+# The two tests that start MPI jobs (pvserver; mpiexec -n 2, 3 pvbatch) never run side by
+# side: once in a session both failed together under ctest -j2 (not reproduced since).
+set_tests_properties(VolumeOptics.Python.PluginClientServer VolumeOptics.Python.PluginParallel
+  PROPERTIES RESOURCE_LOCK volumeoptics_mpi_jobs)
+
 # `import volumeoptics` after LoadPlugin with PYTHONPATH cleared.
 add_test(NAME VolumeOptics.Python.PluginPythonImport
   COMMAND "${CMAKE_COMMAND}" -E env --unset=PYTHONPATH "${volumeoptics_pvpython}"
