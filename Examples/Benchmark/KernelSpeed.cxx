@@ -42,6 +42,21 @@ vtkSmartPointer<vtkOpticalModelRayCaster> MeasuredCaster(
   return caster;
 }
 
+/// The benchmark's transfer function `tf` and the standard view of the CT head; false (and
+/// a message) for an unknown TF.
+bool MeasuredView(const std::string& tf, vtkImageData* volume, vtkSmartPointer<vtkVolumeProperty>& property,
+  vtkCamera* camera)
+{
+  property = voex::MakeBenchmarkProperty(tf);
+  if (!property)
+  {
+    std::cerr << "error: unknown transfer function '" << tf << "'\n";
+    return false;
+  }
+  voex::SetupCTHeadCamera(camera, volume);
+  return true;
+}
+
 /// The regular-step fast path's error (RenderSettings::RegularStepTable): on the standard
 /// view, float images of the exact path (the default) and of the fast path at each
 /// distance, against each other and against the converged reference (no termination,
@@ -60,14 +75,12 @@ int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::str
             << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& tf : tfs)
   {
-    vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tf);
-    if (!property)
+    vtkSmartPointer<vtkVolumeProperty> property;
+    vtkNew<vtkCamera> camera;
+    if (!MeasuredView(tf, volume, property, camera))
     {
-      std::cerr << "error: unknown transfer function '" << tf << "'\n";
       return 2;
     }
-    vtkNew<vtkCamera> camera;
-    voex::SetupCTHeadCamera(camera, volume);
     double ms = 0;
     long long samples = 0;
     const voex::FloatImage reference =
@@ -164,14 +177,12 @@ int main(int argc, char* argv[])
             << "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& tf : voex::SplitList(opt.Get("tfs", "faint,bone,iso")))
   {
-    vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tf);
-    if (!property)
+    vtkSmartPointer<vtkVolumeProperty> property;
+    vtkNew<vtkCamera> camera;
+    if (!MeasuredView(tf, volume, property, camera))
     {
-      std::cerr << "error: unknown transfer function '" << tf << "'\n";
       return 2;
     }
-    vtkNew<vtkCamera> camera;
-    voex::SetupCTHeadCamera(camera, volume);
     vtkSmartPointer<vtkOpticalModelRayCaster> caster = MeasuredCaster(volume, property, camera, size);
     for (double d : distances)
     {
