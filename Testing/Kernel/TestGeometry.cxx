@@ -108,6 +108,45 @@ TEST(PixelRays, PerspectiveAndParallelMatchTheCamera)
   EXPECT_NEAR(persp.DepthToDistance(32, 24, 1.0), persp.Generate(32, 24).TMax, 1e-9);
 }
 
+// Generate forms a ray from per-column and per-row products of the clip-to-world matrix;
+// the rays must be the ones of the plain formula (unproject the pixel centre at the near
+// and far planes with TransformPoint), bit for bit, since images are compared bit for bit
+// across paths and runs. Off-axis, tilted and parallel cameras, odd and even grids.
+TEST(PixelRays, PerPixelTermsGiveTheBitsOfThePlainUnprojection)
+{
+  const vo::Vec3 eye{ 0.3, -2, 7 };
+  for (bool parallel : { false, true })
+  {
+    for (int size : { 1, 2, 37 })
+    {
+      const auto rays = vo::PixelRays::LookAt(eye, { 1.1, 0.4, -0.2 }, { 0.2, 1, 0.1 }, 47.0,
+        parallel, 1.7, 0.25, 90, size + 3, size);
+      for (int py = 0; py < rays.Height(); ++py)
+      {
+        for (int px = 0; px < rays.Width(); ++px)
+        {
+          const double x = 2.0 * (px + 0.5) / rays.Width() - 1.0;
+          const double y = 2.0 * (py + 0.5) / rays.Height() - 1.0;
+          const vo::Vec3 nearPt = rays.UnprojectNdc(x, y, -1.0);
+          const vo::Vec3 farPt = rays.UnprojectNdc(x, y, 1.0);
+          const vo::Vec3 span = farPt - nearPt;
+          const double len = vo::Length(span);
+          const vo::Ray r = rays.Generate(px, py);
+          EXPECT_EQ(r.TMax, len);
+          for (int k = 0; k < 3; ++k)
+          {
+            EXPECT_EQ(r.Origin[k], nearPt[k]);
+            EXPECT_EQ(r.Direction[k], ((1.0 / len) * span)[k]);
+          }
+          const double depth = 0.37;
+          EXPECT_EQ(rays.DepthToDistance(px, py, depth),
+            vo::Length(rays.UnprojectNdc(x, y, 2.0 * depth - 1.0) - nearPt));
+        }
+      }
+    }
+  }
+}
+
 // fromEye: a ray starts at the eye (perspective) or the eye's plane (parallel), with its
 // origin, direction, far end and eye distance unchanged (the samples do not move).
 TEST(PixelRays, FromEyeStartsAtTheEyeWithoutMovingTheRay)

@@ -71,23 +71,6 @@ bool Invert(const Mat4& a, Mat4& out)
   return true;
 }
 
-Vec3 TransformPoint(const Mat4& a, Vec3 p)
-{
-  double r[4];
-  for (int i = 0; i < 4; ++i)
-  {
-    r[i] = a(i, 0) * p.x + a(i, 1) * p.y + a(i, 2) * p.z + a(i, 3);
-  }
-  const double invW = 1.0 / r[3];
-  return { r[0] * invW, r[1] * invW, r[2] * invW };
-}
-
-Vec3 TransformVector(const Mat4& a, Vec3 v)
-{
-  return { a(0, 0) * v.x + a(0, 1) * v.y + a(0, 2) * v.z,
-    a(1, 0) * v.x + a(1, 1) * v.y + a(1, 2) * v.z, a(2, 0) * v.x + a(2, 1) * v.y + a(2, 2) * v.z };
-}
-
 bool IsAffine(const Mat4& a)
 {
   const double scale = std::fabs(a(3, 3));

@@ -12,7 +12,21 @@ PixelRays::PixelRays(const Mat4& clipToWorld, Vec3 eye, int width, int height, b
   , W(width)
   , H(height)
   , FromEye(fromEye)
+  , ColumnTerms(width > 0 ? width : 0)
+  , RowTerms(height > 0 ? height : 0)
 {
+  auto terms = [this](std::vector<std::array<double, 4>>& out, int column, int size) {
+    for (std::size_t k = 0; k < out.size(); ++k)
+    {
+      const double ndc = 2.0 * (static_cast<double>(k) + 0.5) / size - 1.0;
+      for (int i = 0; i < 4; ++i)
+      {
+        out[k][i] = this->ClipToWorld(i, column) * ndc;
+      }
+    }
+  };
+  terms(this->ColumnTerms, 0, width);
+  terms(this->RowTerms, 1, height);
 }
 
 PixelRays PixelRays::LookAt(Vec3 eye, Vec3 focalPoint, Vec3 viewUp, double viewAngleDeg,
@@ -62,23 +76,24 @@ PixelRays PixelRays::LookAt(Vec3 eye, Vec3 focalPoint, Vec3 viewUp, double viewA
   return PixelRays(clipToWorld, eye, width, height, fromEye);
 }
 
-void PixelRays::PixelToNdc(int px, int py, double& x, double& y) const
+Vec3 PixelRays::Unproject(int px, int py, double ndcZ) const
 {
-  x = 2.0 * (px + 0.5) / this->W - 1.0;
-  y = 2.0 * (py + 0.5) / this->H - 1.0;
-}
-
-Vec3 PixelRays::Unproject(double ndcX, double ndcY, double ndcZ) const
-{
-  return TransformPoint(this->ClipToWorld, { ndcX, ndcY, ndcZ });
+  // The same operations in the same order as TransformPoint: the same bits.
+  const std::array<double, 4>& c = this->ColumnTerms[static_cast<std::size_t>(px)];
+  const std::array<double, 4>& r = this->RowTerms[static_cast<std::size_t>(py)];
+  double h[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    h[i] = c[i] + r[i] + this->ClipToWorld(i, 2) * ndcZ + this->ClipToWorld(i, 3);
+  }
+  const double invW = 1.0 / h[3];
+  return { h[0] * invW, h[1] * invW, h[2] * invW };
 }
 
 Ray PixelRays::Generate(int px, int py) const
 {
-  double x, y;
-  this->PixelToNdc(px, py, x, y);
-  const Vec3 nearPt = this->Unproject(x, y, -1.0);
-  const Vec3 farPt = this->Unproject(x, y, 1.0);
+  const Vec3 nearPt = this->Unproject(px, py, -1.0);
+  const Vec3 farPt = this->Unproject(px, py, 1.0);
   const Vec3 span = farPt - nearPt;
   const double len = Length(span);
   Ray r;
@@ -96,51 +111,9 @@ Ray PixelRays::Generate(int px, int py) const
 
 double PixelRays::DepthToDistance(int px, int py, double depth) const
 {
-  double x, y;
-  this->PixelToNdc(px, py, x, y);
-  const Vec3 nearPt = this->Unproject(x, y, -1.0);
-  const Vec3 p = this->Unproject(x, y, 2.0 * depth - 1.0);
+  const Vec3 nearPt = this->Unproject(px, py, -1.0);
+  const Vec3 p = this->Unproject(px, py, 2.0 * depth - 1.0);
   return Length(p - nearPt);
-}
-
-bool ClipToBox(Vec3 o, Vec3 d, Vec3 lo, Vec3 hi, double& t0, double& t1)
-{
-  for (int k = 0; k < 3; ++k)
-  {
-    // A direction component this small cannot cross the slab within any finite t
-    // we could represent; treating it as zero avoids 0 * inf = NaN for origins on a face.
-    if (std::fabs(d[k]) <= DBL_MIN)
-    {
-      if (!(o[k] >= lo[k] && o[k] <= hi[k]))
-      {
-        return false;
-      }
-      continue;
-    }
-    const double inv = 1.0 / d[k];
-    double a = (lo[k] - o[k]) * inv;
-    double b = (hi[k] - o[k]) * inv;
-    if (a > b)
-    {
-      const double tmp = a;
-      a = b;
-      b = tmp;
-    }
-    // Written so that a NaN bound (from inf - inf on absurd inputs) never widens the range.
-    if (a > t0)
-    {
-      t0 = a;
-    }
-    if (b < t1)
-    {
-      t1 = b;
-    }
-    if (!(t0 < t1))
-    {
-      return false;
-    }
-  }
-  return t0 < t1;
 }
 
 } // namespace vo

@@ -53,11 +53,27 @@ Mat4 operator*(const Mat4& a, const Mat4& b);
 /// Inverse by cofactors; returns false (and leaves `out` untouched) if singular.
 bool Invert(const Mat4& a, Mat4& out);
 
+// Inline: they are in every ray's set-up. (The kernel is built without contraction
+// into fused multiply-adds, so the bits do not depend on where they are inlined.)
+
 /// Applies `a` to the homogeneous point (p, 1) and divides by w.
-Vec3 TransformPoint(const Mat4& a, Vec3 p);
+inline Vec3 TransformPoint(const Mat4& a, Vec3 p)
+{
+  double r[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    r[i] = a(i, 0) * p.x + a(i, 1) * p.y + a(i, 2) * p.z + a(i, 3);
+  }
+  const double invW = 1.0 / r[3];
+  return { r[0] * invW, r[1] * invW, r[2] * invW };
+}
 
 /// Applies the linear 3x3 part of `a` to a direction.
-Vec3 TransformVector(const Mat4& a, Vec3 v);
+inline Vec3 TransformVector(const Mat4& a, Vec3 v)
+{
+  return { a(0, 0) * v.x + a(0, 1) * v.y + a(0, 2) * v.z,
+    a(1, 0) * v.x + a(1, 1) * v.y + a(1, 2) * v.z, a(2, 0) * v.x + a(2, 1) * v.y + a(2, 2) * v.z };
+}
 
 /// True if the last row is (0, 0, 0, 1) within rounding: an affine map.
 bool IsAffine(const Mat4& a);

@@ -3,6 +3,11 @@
 
 #include "vo/Math.h"
 
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <vector>
+
 namespace vo
 {
 
@@ -47,7 +52,15 @@ public:
   int Width() const { return this->W; }
   int Height() const { return this->H; }
 
+  /// The ray through the centre of pixel (px, py), 0 <= px < Width(), 0 <= py < Height().
   Ray Generate(int px, int py) const;
+
+  /// The world point at normalised device coordinates (x, y, z), each in [-1, 1] inside
+  /// the view volume.
+  Vec3 UnprojectNdc(double x, double y, double z) const
+  {
+    return TransformPoint(this->ClipToWorld, { x, y, z });
+  }
 
   /// The same camera over a width x height grid of pixels (e.g. a sparse grid of check
   /// rays spread over the frame).
@@ -56,19 +69,24 @@ public:
     return PixelRays(this->ClipToWorld, this->Eye, width, height, this->FromEye);
   }
 
-  /// Distance along the ray of pixel (px, py) to the point at window depth
+  /// Distance along the ray of pixel (px, py) (in the grid, as for Generate) to the point at window depth
   /// `depth` in [0, 1] (OpenGL depth-buffer convention: 0 near, 1 far).
   double DepthToDistance(int px, int py, double depth) const;
 
 private:
-  Vec3 Unproject(double ndcX, double ndcY, double ndcZ) const;
-  void PixelToNdc(int px, int py, double& x, double& y) const;
+  /// The world point of pixel (px, py) at normalised device depth ndcZ: bit for bit
+  /// TransformPoint(ClipToWorld, (x, y, ndcZ)) at the pixel's centre, from the terms below.
+  Vec3 Unproject(int px, int py, double ndcZ) const;
 
   Mat4 ClipToWorld;
   Vec3 Eye;
   int W = 0;
   int H = 0;
   bool FromEye = false;
+  /// Per column the products ClipToWorld(i, 0) * x and per row ClipToWorld(i, 1) * y at
+  /// the pixel centres' device coordinates: a ray then costs only the sums and divisions
+  /// (ray set-up was 12-22 % of a frame when each ray formed them).
+  std::vector<std::array<double, 4>> ColumnTerms, RowTerms;
 };
 
 /// The part [t0, t1] of a ray's parameter range that lies in the closed box
@@ -77,6 +95,45 @@ private:
 /// inside or on a face, and grazing rays: a ray that only touches an edge or a corner
 /// gives an empty range, a ray lying in a face plane runs along the face (the box is
 /// closed). Returns false if the clipped range is empty (t0 >= t1).
-bool ClipToBox(Vec3 o, Vec3 d, Vec3 lo, Vec3 hi, double& t0, double& t1);
+inline bool ClipToBox(Vec3 o, Vec3 d, Vec3 lo, Vec3 hi, double& t0, double& t1)
+{
+  for (int k = 0; k < 3; ++k)
+  {
+    // A direction component this small cannot cross the slab within any finite t
+    // we could represent; treating it as zero avoids 0 * inf = NaN for origins on a face.
+    if (std::fabs(d[k]) <= DBL_MIN)
+    {
+      if (!(o[k] >= lo[k] && o[k] <= hi[k]))
+      {
+        return false;
+      }
+      continue;
+    }
+    const double inv = 1.0 / d[k];
+    double a = (lo[k] - o[k]) * inv;
+    double b = (hi[k] - o[k]) * inv;
+    if (a > b)
+    {
+      const double tmp = a;
+      a = b;
+      b = tmp;
+    }
+    // Written so that a NaN bound (from inf - inf on absurd inputs) never widens the range.
+    if (a > t0)
+    {
+      t0 = a;
+    }
+    if (b < t1)
+    {
+      t1 = b;
+    }
+    if (!(t0 < t1))
+    {
+      return false;
+    }
+  }
+  return t0 < t1;
+}
+
 
 } // namespace vo
