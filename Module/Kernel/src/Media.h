@@ -232,15 +232,18 @@ public:
   /// the table integrated along it by PreintegratedOptics (exact when the piece crosses
   /// few table entries, bounded cost and error otherwise). Exact for fields linear along
   /// the piece (linear fields; axis-aligned rays in cells of a trilinear one) up to that.
-  SegmentOptics Analytic(const float pa[3], const float pb[3], double length) const
+  /// The ends are given by their table coordinates (AnalyticEnd): consecutive pieces
+  /// share an end, so the renderer looks each one up once.
+  SegmentOptics Analytic(float xa, float xb, double length) const
   {
-    const float sa = this->Volume.template Scalar<I>(pa), sb = this->Volume.template Scalar<I>(pb);
-    if (!(sa == sa) || !(sb == sb))
+    if (!(xa == xa) || !(xb == xb))
     {
       return {}; // a piece touching a NaN voxel is empty space
     }
-    return PreintegratedOptics<M>(this->Tf, this->Tf.Coordinate(sa), this->Tf.Coordinate(sb), length);
+    return PreintegratedOptics<M>(this->Tf, xa, xb, length);
   }
+  /// The table coordinate of the scalar at a piece end p (NaN stays NaN).
+  VO_INLINE float AnalyticEnd(const float p[3]) const { return this->Tf.Coordinate(this->ScalarAt(p)); }
 
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
   const float* StepTable() const { return this->StepEntries; }
@@ -410,10 +413,12 @@ public:
   /// Opacity-weighted colours interpolate linearly, but sigma = -ln(1 - alpha) / u does
   /// not: no exact piece integral exists here, so the analytic rule falls back to the
   /// trapezoid rule (documented on Quadrature::Analytic).
-  SegmentOptics Analytic(const float pa[3], const float pb[3], double length) const
+  SegmentOptics Analytic(const MediumSample& a, const MediumSample& b, double length) const
   {
-    return TrapezoidOptics<M>(this->At(pa), this->At(pb), length);
+    return TrapezoidOptics<M>(a, b, length);
   }
+  /// A piece end's medium (looked up once for the two pieces that share it).
+  MediumSample AnalyticEnd(const float p[3]) const { return this->At(p); }
   bool MayContribute(float, float maxAlpha) const { return maxAlpha > 0.f; }
   double MaxSourceRadiance() const { return M == OpticalModel::AbsorptionOnly ? 0.0 : this->MaxColour; }
 

@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <utility>
 
 namespace vo
 {
@@ -516,6 +517,19 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         endMedium[0] = medium.At(p);
         return endMedium[0];
       };
+      // Analytic: consecutive pieces share an end, so keep the last end's lookup.
+      double lastEndT = nan;
+      decltype(medium.AnalyticEnd(std::declval<const float*>())) lastEnd{};
+      auto analyticEnd = [&](double t) VO_INLINE_LAMBDA {
+        if (t != lastEndT)
+        {
+          float p[3];
+          position(t, p);
+          lastEndT = t;
+          lastEnd = medium.AnalyticEnd(p);
+        }
+        return lastEnd;
+      };
       bool terminated = false;
       auto flush = [&]() VO_INLINE_LAMBDA { // evaluates and composites the batch
         if constexpr (Medium::Batched)
@@ -544,10 +558,8 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         else if constexpr (R == Quadrature::Analytic)
         {
           ++segments;
-          float pa[3], pb[3];
-          position(a, pa);
-          position(b, pb);
-          return acc.Add(medium.Analytic(pa, pb, b - a), cutoff);
+          const auto ea = analyticEnd(a);
+          return acc.Add(medium.Analytic(ea, analyticEnd(b), b - a), cutoff);
         }
         else if constexpr (!Medium::Batched)
         {
