@@ -6,14 +6,16 @@
 // program (docs/analytic.md).
 //
 //   volumeoptics-analytic-benchmark --data DIR [--size N] [--repeat R] [--reference-step H]
-//                                   [--skip-reference] [--adversarial-size N]
+//                                   [--skip-reference] [--adversarial-size N] [--tf NAME-PART]
+//
+// Times are the CPU time of the rendering thread (medians), so that other jobs on the
+// machine change them less than wall time.
 #include "vo/Render.h"
 #include "vo/TransferFunction.h"
 #include "vo/Volume.h"
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -26,12 +28,17 @@
 #include <thread>
 #include <vector>
 
+#include <time.h>
+
 namespace
 {
+/// CPU time of the calling thread (every timed render runs on it): on a machine shared
+/// with other jobs, wall time also counts the time slices the others get.
 double NowMs()
 {
-  using clock = std::chrono::steady_clock;
-  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 double Median(std::vector<double> v)
@@ -281,6 +288,7 @@ int main(int argc, char** argv)
   int size = 128, repeat = 3, adversarialSize = 64;
   double referenceStep = 1.0 / 32;
   bool reference = true;
+  std::string only; // render only the TFs whose name contains this
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -297,11 +305,13 @@ int main(int argc, char** argv)
       reference = false;
     else if (a == "--adversarial-size")
       adversarialSize = std::stoi(next());
+    else if (a == "--tf")
+      only = next();
     else
     {
       std::cerr << "usage: " << argv[0]
                 << " --data DIR [--size N] [--repeat R] [--reference-step H] [--skip-reference]"
-                   " [--adversarial-size N]\n";
+                   " [--adversarial-size N] [--tf NAME-PART]\n";
       return 2;
     }
   }
@@ -368,6 +378,10 @@ int main(int argc, char** argv)
               "reference self-difference |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const NamedTf& tf : CTHeadTransferFunctions())
   {
+    if (tf.Name.find(only) == std::string::npos)
+    {
+      continue;
+    }
     const vo::TransferFunctionTable table = TableOf(tf);
     vo::Scene scene;
     scene.Volume = &head;

@@ -286,7 +286,7 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
       double x1 = xb;
       if (k < parts || emitting < depth)
       {
-        x1 = tf.CoordinateAfterDepth(x0, emitting / parts / perEntry, forward);
+        x1 = tf.CoordinateAfterDepth(x0, emitting / parts / perEntry, forward, xb);
         x1 = std::clamp(x1, lo, hi);
       }
       const TableIntegral part = x0 == xa && x1 == xb ? whole : between(x0, x1);

@@ -94,69 +94,6 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
   }
 }
 
-TableIntegral TableIntegral::OfInterval(
-  const MediumSample& a, const MediumSample& b, double w0, double w1, IntegralFields fields)
-{
-  // The entry's medium restarted at w0 in double: p(t) = p(w0) + t dp for t in [0, h],
-  // and int_0^h (p0 + t dp)(q0 + t dq) dt = p0 q0 h + (p0 dq + q0 dp) h^2 / 2 + dp dq h^3 / 3.
-  const double h = w1 - w0;
-  auto at = [w0](double p, double dp) { return p + w0 * dp; };
-  auto product = [h](double p0, double dp, double q0, double dq) {
-    return h * (p0 * q0 + h * (0.5 * (p0 * dq + q0 * dp) + h * (dp * dq * (1.0 / 3.0))));
-  };
-  const double ds = static_cast<double>(b.Extinction) - a.Extinction, s0 = at(a.Extinction, ds);
-  const double dg = static_cast<double>(b.Glow) - a.Glow, g0 = at(a.Glow, dg);
-  TableIntegral r;
-  r.Depth = h * (s0 + 0.5 * h * ds);
-  for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
-  {
-    const double dc = static_cast<double>(b.Color[c]) - a.Color[c], c0 = at(a.Color[c], dc);
-    r.Source[c] = product(s0, ds, c0, dc);
-    r.Emission[c] = fields == IntegralFields::All ? product(g0, dg, c0, dc) : 0.0;
-  }
-  return r;
-}
-
-TableIntegral TableIntegral::Plus(const MediumSample& a, const MediumSample& b, double w) const
-{
-  TableIntegral r = OfInterval(a, b, 0.0, w);
-  r.Depth += this->Depth;
-  for (int c = 0; c < 3; ++c)
-  {
-    r.Source[c] += this->Source[c];
-    r.Emission[c] += this->Emission[c];
-  }
-  return r;
-}
-
-TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1, IntegralFields fields) const
-{
-  const int n = this->Size();
-  x0 = std::clamp(x0, 0.0, static_cast<double>(n - 1));
-  x1 = std::clamp(x1, x0, static_cast<double>(n - 1));
-  const int i0 = std::min(static_cast<int>(x0), n - 2), i1 = std::min(static_cast<int>(x1), n - 2);
-  // From x0 to the end of its entry, or to x1 in the same entry.
-  TableIntegral r = TableIntegral::OfInterval(
-    this->Medium[i0], this->Medium[i0 + 1], x0 - i0, i1 == i0 ? x1 - i0 : 1.0, fields);
-  if (i1 == i0)
-  {
-    return r;
-  }
-  // The whole entries between (a difference of running sums, 0 for none), then the
-  // start of x1's entry.
-  const TableIntegral& from = this->Integrals[i0 + 1];
-  const TableIntegral& to = this->Integrals[i1];
-  const TableIntegral tail =
-    TableIntegral::OfInterval(this->Medium[i1], this->Medium[i1 + 1], 0.0, x1 - i1, fields);
-  r.Depth += (to.Depth - from.Depth) + tail.Depth;
-  for (int c = 0; c < 3; ++c)
-  {
-    r.Source[c] += (to.Source[c] - from.Source[c]) + tail.Source[c];
-    r.Emission[c] += (to.Emission[c] - from.Emission[c]) + tail.Emission[c];
-  }
-  return r;
-}
-
 namespace
 {
 /// The distance v >= 0 over which a linear extinction starting at s0 >= 0 with slope ds
@@ -169,7 +106,7 @@ double DistanceForDepth(double s0, double ds, double r)
 }
 }
 
-double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, bool forward) const
+double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, bool forward, double limit) const
 {
   const int n = this->Size();
   const double last = n - 1;
@@ -195,7 +132,10 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
       return last;
     }
     // The entry j > i0 with Integrals[j].Depth <= target < Integrals[j + 1].Depth.
-    auto above = std::upper_bound(this->Integrals.begin() + i0 + 1, this->Integrals.end(), target,
+    // Entries past ceil(limit) hold no answer the caller keeps: not searched.
+    const auto end = this->Integrals.begin() +
+      static_cast<std::ptrdiff_t>(std::clamp(std::ceil(limit) + 1, static_cast<double>(i0 + 2), static_cast<double>(n)));
+    auto above = std::upper_bound(this->Integrals.begin() + i0 + 1, end, target,
       [](double d, const TableIntegral& e) { return d < e.Depth; });
     const int j = static_cast<int>(above - this->Integrals.begin()) - 1;
     const MediumSample &ja = this->Medium[j], &jb = this->Medium[j + 1];
@@ -218,7 +158,9 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
     return 0.0;
   }
   // The entry j < i0 with Integrals[j].Depth < target <= Integrals[j + 1].Depth.
-  auto atOrAbove = std::lower_bound(this->Integrals.begin(), this->Integrals.begin() + i0 + 1, target,
+  const auto begin = this->Integrals.begin() +
+    static_cast<std::ptrdiff_t>(std::clamp(std::floor(limit), 0.0, static_cast<double>(i0)));
+  auto atOrAbove = std::lower_bound(begin, this->Integrals.begin() + i0 + 1, target,
     [](const TableIntegral& e, double d) { return e.Depth < d; });
   const int j = std::max(static_cast<int>(atOrAbove - this->Integrals.begin()) - 1, 0);
   const MediumSample &ja = this->Medium[j], &jb = this->Medium[j + 1];

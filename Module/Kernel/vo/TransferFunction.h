@@ -3,6 +3,7 @@
 
 #include "vo/Volume.h" // VO_INLINE
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -152,8 +153,14 @@ public:
   /// The coordinate x, from `start` towards higher coordinates (forward) or lower ones,
   /// where the depth IntegralBetween(start, x) (or (x, start)) reaches `depth` >= 0; the
   /// table's end if it never does. Within start's entry by the quadratic's root, beyond
-  /// by a binary search over the running depths.
-  double CoordinateAfterDepth(double start, double depth, bool forward) const;
+  /// by a binary search over the running depths. Where that coordinate lies beyond `limit`
+  /// (in the direction of travel) the result is only known to lie at or beyond it too
+  /// (the search stops there): callers that clamp to limit get the same value.
+  double CoordinateAfterDepth(double start, double depth, bool forward, double limit) const;
+  double CoordinateAfterDepth(double start, double depth, bool forward) const
+  {
+    return this->CoordinateAfterDepth(start, depth, forward, forward ? this->Size() - 1.0 : 0.0);
+  }
   /// Largest colour channel the integrator can weight by a nonzero extinction: over the
   /// entries with nonzero extinction and their two neighbours, since linear
   /// interpolation between an absorbing entry and a transparent one reads the
@@ -195,6 +202,71 @@ private:
   TableCoordinateMap Map;
   float MaxRadiance = 0.f;
 };
+
+// The running integrals, inline: the analytic quadrature evaluates them several times per
+// ray piece (Preintegration.h).
+inline TableIntegral TableIntegral::OfInterval(
+  const MediumSample& a, const MediumSample& b, double w0, double w1, IntegralFields fields)
+{
+  // The entry's medium restarted at w0 in double: p(t) = p(w0) + t dp for t in [0, h],
+  // and int_0^h (p0 + t dp)(q0 + t dq) dt = p0 q0 h + (p0 dq + q0 dp) h^2 / 2 + dp dq h^3 / 3.
+  const double h = w1 - w0;
+  auto at = [w0](double p, double dp) { return p + w0 * dp; };
+  auto product = [h](double p0, double dp, double q0, double dq) {
+    return h * (p0 * q0 + h * (0.5 * (p0 * dq + q0 * dp) + h * (dp * dq * (1.0 / 3.0))));
+  };
+  const double ds = static_cast<double>(b.Extinction) - a.Extinction, s0 = at(a.Extinction, ds);
+  const double dg = static_cast<double>(b.Glow) - a.Glow, g0 = at(a.Glow, dg);
+  TableIntegral r;
+  r.Depth = h * (s0 + 0.5 * h * ds);
+  for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
+  {
+    const double dc = static_cast<double>(b.Color[c]) - a.Color[c], c0 = at(a.Color[c], dc);
+    r.Source[c] = product(s0, ds, c0, dc);
+    r.Emission[c] = fields == IntegralFields::All ? product(g0, dg, c0, dc) : 0.0;
+  }
+  return r;
+}
+
+inline TableIntegral TableIntegral::Plus(const MediumSample& a, const MediumSample& b, double w) const
+{
+  TableIntegral r = OfInterval(a, b, 0.0, w);
+  r.Depth += this->Depth;
+  for (int c = 0; c < 3; ++c)
+  {
+    r.Source[c] += this->Source[c];
+    r.Emission[c] += this->Emission[c];
+  }
+  return r;
+}
+
+inline TableIntegral TransferFunctionTable::IntegralBetween(double x0, double x1, IntegralFields fields) const
+{
+  const int n = this->Size();
+  x0 = std::clamp(x0, 0.0, static_cast<double>(n - 1));
+  x1 = std::clamp(x1, x0, static_cast<double>(n - 1));
+  const int i0 = std::min(static_cast<int>(x0), n - 2), i1 = std::min(static_cast<int>(x1), n - 2);
+  // From x0 to the end of its entry, or to x1 in the same entry.
+  TableIntegral r = TableIntegral::OfInterval(
+    this->Medium[i0], this->Medium[i0 + 1], x0 - i0, i1 == i0 ? x1 - i0 : 1.0, fields);
+  if (i1 == i0)
+  {
+    return r;
+  }
+  // The whole entries between (a difference of running sums, 0 for none), then the
+  // start of x1's entry.
+  const TableIntegral& from = this->Integrals[i0 + 1];
+  const TableIntegral& to = this->Integrals[i1];
+  const TableIntegral tail =
+    TableIntegral::OfInterval(this->Medium[i1], this->Medium[i1 + 1], 0.0, x1 - i1, fields);
+  r.Depth += (to.Depth - from.Depth) + tail.Depth;
+  for (int c = 0; c < 3; ++c)
+  {
+    r.Source[c] += (to.Source[c] - from.Source[c]) + tail.Source[c];
+    r.Emission[c] += (to.Emission[c] - from.Emission[c]) + tail.Emission[c];
+  }
+  return r;
+}
 
 /// x times the Taylor series of (1 - e^-x) / x to degree 9, in Estrin's form (see
 /// Attenuation). One definition for one optical depth (V = double) and for SIMD lanes of
