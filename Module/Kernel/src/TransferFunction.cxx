@@ -92,6 +92,11 @@ TransferFunctionTable::TransferFunctionTable(double lo, double hi,
   {
     this->Integrals[i + 1] = this->Integrals[i].Plus(this->Medium[i], this->Medium[i + 1], 1.0);
   }
+  this->Depths.resize(n);
+  for (int i = 0; i < n; ++i)
+  {
+    this->Depths[i] = this->Integrals[i].Depth;
+  }
 }
 
 namespace
@@ -126,21 +131,20 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
       const double s0 = a.Extinction + (start - i0) * ds;
       return std::min(start + DistanceForDepth(s0, ds, depth), static_cast<double>(i0 + 1));
     }
-    const double target = this->Integrals[i0 + 1].Depth + (depth - inEntry);
-    if (!(target < this->Integrals[n - 1].Depth))
+    const double target = this->Depths[i0 + 1] + (depth - inEntry);
+    if (!(target < this->Depths[n - 1]))
     {
       return last;
     }
-    // The entry j > i0 with Integrals[j].Depth <= target < Integrals[j + 1].Depth.
+    // The entry j > i0 with Depths[j] <= target < Depths[j + 1].
     // Entries past ceil(limit) hold no answer the caller keeps: not searched.
-    const auto end = this->Integrals.begin() +
+    const auto end = this->Depths.begin() +
       static_cast<std::ptrdiff_t>(std::clamp(std::ceil(limit) + 1, static_cast<double>(i0 + 2), static_cast<double>(n)));
-    auto above = std::upper_bound(this->Integrals.begin() + i0 + 1, end, target,
-      [](double d, const TableIntegral& e) { return d < e.Depth; });
-    const int j = static_cast<int>(above - this->Integrals.begin()) - 1;
+    auto above = std::upper_bound(this->Depths.begin() + i0 + 1, end, target);
+    const int j = static_cast<int>(above - this->Depths.begin()) - 1;
     const MediumSample &ja = this->Medium[j], &jb = this->Medium[j + 1];
     const double v = DistanceForDepth(
-      ja.Extinction, static_cast<double>(jb.Extinction) - ja.Extinction, target - this->Integrals[j].Depth);
+      ja.Extinction, static_cast<double>(jb.Extinction) - ja.Extinction, target - this->Depths[j]);
     return std::min(j + v, static_cast<double>(j + 1));
   }
   const int i0 = std::clamp(static_cast<int>(std::ceil(start)) - 1, 0, n - 2);
@@ -152,20 +156,19 @@ double TransferFunctionTable::CoordinateAfterDepth(double start, double depth, b
     const double s0 = a.Extinction + (start - i0) * ds;
     return std::max(start - DistanceForDepth(s0, -ds, depth), static_cast<double>(i0));
   }
-  const double target = this->Integrals[i0].Depth - (depth - inEntry);
+  const double target = this->Depths[i0] - (depth - inEntry);
   if (!(target > 0))
   {
     return 0.0;
   }
-  // The entry j < i0 with Integrals[j].Depth < target <= Integrals[j + 1].Depth.
-  const auto begin = this->Integrals.begin() +
+  // The entry j < i0 with Depths[j] < target <= Depths[j + 1].
+  const auto begin = this->Depths.begin() +
     static_cast<std::ptrdiff_t>(std::clamp(std::floor(limit), 0.0, static_cast<double>(i0)));
-  auto atOrAbove = std::lower_bound(begin, this->Integrals.begin() + i0 + 1, target,
-    [](const TableIntegral& e, double d) { return e.Depth < d; });
-  const int j = std::max(static_cast<int>(atOrAbove - this->Integrals.begin()) - 1, 0);
+  auto atOrAbove = std::lower_bound(begin, this->Depths.begin() + i0 + 1, target);
+  const int j = std::max(static_cast<int>(atOrAbove - this->Depths.begin()) - 1, 0);
   const MediumSample &ja = this->Medium[j], &jb = this->Medium[j + 1];
   const double v = DistanceForDepth(
-    jb.Extinction, static_cast<double>(ja.Extinction) - jb.Extinction, this->Integrals[j + 1].Depth - target);
+    jb.Extinction, static_cast<double>(ja.Extinction) - jb.Extinction, this->Depths[j + 1] - target);
   return std::max(j + 1 - v, static_cast<double>(j));
 }
 

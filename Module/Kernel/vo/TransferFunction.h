@@ -198,6 +198,8 @@ public:
 private:
   std::vector<MediumSample> Medium;
   std::vector<TableIntegral> Integrals; // Integrals[i]: from entry 0 to entry i
+  // Integrals[i].Depth packed: CoordinateAfterDepth's search reads 8 bytes per entry, not 56.
+  std::vector<double> Depths;
   double RangeLo = 0, RangeHi = 1, Unit = 1;
   TableCoordinateMap Map;
   float MaxRadiance = 0.f;
