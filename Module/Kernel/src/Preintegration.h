@@ -307,8 +307,11 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
         partDepth = emitting / parts;
         std::copy(m.Color, m.Color + 3, mean);
       }
-      double t, opacity;
-      Attenuation(partDepth, t, opacity);
+      double t = out.Transmittance, opacity = out.Opacity; // one part: the piece's own
+      if (partDepth != depth)
+      {
+        Attenuation(partDepth, t, opacity);
+      }
       for (int c = 0; c < 3; ++c)
       {
         L[c] += T * mean[c] * opacity;
