@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -39,11 +40,17 @@ namespace
 {
 /// CPU time of the calling thread (every timed render runs on it): on a machine shared
 /// with other jobs, wall time also counts the time slices the others get.
+/// (Wall time where the platform has no thread clock.)
 double NowMs()
 {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+#else
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+#endif
 }
 
 double Median(std::vector<double> v)
