@@ -7,11 +7,6 @@
 //
 //   volumeoptics-analytic-benchmark --data DIR [--size N] [--repeat R] [--reference-step H]
 //                                   [--skip-reference] [--adversarial-size N] [--tf NAME-PART]
-//                                   [--classified]
-//
-// --classified measures instead the other path of issue 11 without a vector form: the CT
-// head pre-classified into RGBA voxels through the same TFs, the exact per-sample opacity
-// correction against the regular-step one (RenderSettings::RegularStepTable).
 //
 // Times are the CPU time of the rendering thread (medians), so that other jobs on the
 // machine change them less than wall time.
@@ -207,45 +202,6 @@ bool ReadCTHead(const std::string& dataDir, vo::ScalarVolume& volume)
   return true;
 }
 
-/// The CT head pre-classified through a TF's nodes (Levoy: opacity-weighted colour and
-/// opacity per voxel, (alpha C, alpha)).
-vo::ClassifiedVolume Classify(const vo::ScalarVolume& head, const NamedTf& tf)
-{
-  const int* dims = head.Dimensions();
-  const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
-  std::vector<float> rgba(4 * n);
-  for (std::size_t p = 0; p < n; ++p)
-  {
-    const double v = head.Data()[p];
-    const double alpha = tf.Opacity.At(v)[0];
-    const std::vector<double> c = tf.Colour.At(v);
-    for (int k = 0; k < 3; ++k)
-    {
-      rgba[4 * p + k] = static_cast<float>(alpha * c[k]);
-    }
-    rgba[4 * p + 3] = static_cast<float>(alpha);
-  }
-  return vo::ClassifiedVolume(dims[0], dims[1], dims[2], std::move(rgba), head.WorldToIndex());
-}
-
-/// Largest difference of two images' RGB radiance and transmittance.
-double MaxDifference(const vo::Image& a, const vo::Image& b)
-{
-  double worst = 0;
-  for (std::size_t k = 0; k < a.Radiance.size(); ++k)
-  {
-    if (k % 4 != 3)
-    {
-      worst = std::max(worst, std::fabs(static_cast<double>(a.Radiance[k]) - b.Radiance[k]));
-    }
-  }
-  for (std::size_t p = 0; p < a.Transmittance.size(); ++p)
-  {
-    worst = std::max(worst, std::fabs(static_cast<double>(a.Transmittance[p]) - b.Transmittance[p]));
-  }
-  return worst;
-}
-
 /// Looking at the face along +y, as the examples' standard camera does.
 vo::PixelRays CTHeadCamera(int size)
 {
@@ -340,7 +296,6 @@ int main(int argc, char** argv)
   double referenceStep = 1.0 / 32;
   bool reference = true;
   std::string only; // render only the TFs whose name contains this
-  bool classified = false; // the pre-classified section instead of the analytic one
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -359,20 +314,17 @@ int main(int argc, char** argv)
       adversarialSize = std::stoi(next());
     else if (a == "--tf")
       only = next();
-    else if (a == "--classified")
-      classified = true;
     else
     {
       std::cerr << "usage: " << argv[0]
                 << " --data DIR [--size N] [--repeat R] [--reference-step H] [--skip-reference]"
-                   " [--adversarial-size N] [--tf NAME-PART] [--classified]\n";
+                   " [--adversarial-size N] [--tf NAME-PART]\n";
       return 2;
     }
   }
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
 
   // The adversarial case first: it is the one that must finish.
-  if (!classified)
   {
     std::mt19937_64 rng(15);
     std::uniform_int_distribution<int> byte(0, 255);
@@ -422,39 +374,6 @@ int main(int argc, char** argv)
   if (!ReadCTHead(dataDir, head))
   {
     return 1;
-  }
-  if (classified)
-  {
-    // Pre-classified RGBA voxels: the exact path (log1p, exp, expm1 per sample) against
-    // the regular-step path (RenderSettings::RegularStepTable: OpacityDepth and Attenuation).
-    std::printf("## CT head pre-classified (RGBA), %dx%d, midpoint, one thread, median of %d, no early termination\n\n",
-      size, size, repeat);
-    std::printf("| TF | step mm | exact ms | regular-step ms | exact / regular-step | largest difference | "
-                "RMSE between them |\n|---|---|---|---|---|---|---|\n");
-    for (const NamedTf& tf : CTHeadTransferFunctions())
-    {
-      if (tf.Name.find(only) == std::string::npos)
-      {
-        continue;
-      }
-      const vo::ClassifiedVolume rgba = Classify(head, tf);
-      vo::Scene scene;
-      scene.Classified = &rgba;
-      scene.ClassifiedUnitDistance = tf.Unit;
-      scene.ClassifiedMaxColour = vo::MaxUnweightedColour(rgba);
-      scene.Rays = CTHeadCamera(size);
-      for (double step : { 1.0, 0.5 })
-      {
-        vo::RenderSettings s = Settings(vo::Quadrature::Midpoint, step);
-        const Timed exact = TimeRender(scene, s, repeat);
-        s.RegularStepTable = true;
-        const Timed fast = TimeRender(scene, s, repeat);
-        std::printf("| %s | %g | %.1f | %.1f | %.2fx | %.3g | %.3g |\n", tf.Name.c_str(), step, exact.Ms, fast.Ms,
-          exact.Ms / fast.Ms, MaxDifference(exact.Image, fast.Image), Rmse(exact.Image, fast.Image));
-        std::fflush(stdout);
-      }
-    }
-    return 0;
   }
   std::printf("## CT head, %dx%d, one thread, median of %d, no early termination\n\n", size, size, repeat);
   std::printf("Reference: midpoint at step %g mm on %u threads (and at twice that step, to show its own error).\n\n",

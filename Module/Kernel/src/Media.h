@@ -9,8 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
-#include <limits>
 #include <vector>
 
 namespace vo
@@ -363,79 +361,6 @@ private:
   TransferFunctionView View;
 };
 
-/// -ln(1 - alpha) for an opacity alpha in [0, 1] (+inf at 1), without a call of log1p:
-/// the optical depth per unit distance of a pre-classified sample (ClassifiedMedium's
-/// regular-step path). Below 2^-11 the series alpha (1 + alpha/2 + ... + alpha^4/5)
-/// (truncation below alpha^5/6 < 2^-57 relative); above, 1 - alpha is exact in double
-/// (alpha is a float, its last bit at least 2^-34), 1 - alpha = m 2^e, m in [1, 2), and
-/// ln m = ln mu + ln(1 + t) with mu the centre of m's 1/128-wide bucket (a table of 128
-/// logarithms, computed once with std::log), t = (m - mu) / mu (m - mu exact, |t| <=
-/// 2^-8) and ln(1 + t) to degree 6 (truncation below t^7 / 7 < 2^-58 relative). Buckets
-/// with mu >= sqrt 2 store ln(mu / 2) and add one to e, so that 1 - alpha just below 1
-/// (e = -1) gets no ln 2 - ln 2 cancellation. About a dozen roundings, on terms at most
-/// four times the result: within 16 x 2^-52 relative of log1p (measured: 3 x 2^-52;
-/// TestClassifiedRegularStep).
-class OpacityDepth
-{
-public:
-  static const OpacityDepth& Instance()
-  {
-    static const OpacityDepth table;
-    return table;
-  }
-
-  VO_INLINE double operator()(double alpha) const
-  {
-    constexpr double small = 1.0 / 2048; // 2^-11
-    if (alpha < small)
-    {
-      const double a2 = alpha * alpha;
-      return alpha * ((1.0 + alpha * 0.5) + a2 * ((1.0 / 3.0 + alpha * 0.25) + a2 * 0.2));
-    }
-    if (!(alpha < 1.0))
-    {
-      return std::numeric_limits<double>::infinity();
-    }
-    const double y = 1.0 - alpha; // exact, and >= 2^-24 (a normal double)
-    std::uint64_t bits;
-    std::memcpy(&bits, &y, sizeof bits);
-    const int i = static_cast<int>((bits >> 45) & 127); // m's top 7 fraction bits
-    const int e = static_cast<int>(bits >> 52) - 1023;
-    const std::uint64_t mantissa = (bits & ((std::uint64_t(1) << 52) - 1)) | (std::uint64_t(1023) << 52);
-    double m;
-    std::memcpy(&m, &mantissa, sizeof m);
-    const Bucket& b = this->Buckets[i];
-    const double t = (m - b.Centre) * b.Inverse;
-    const double t2 = t * t;
-    // ln(1 + t) = t - t^2/2 + t^3/3 - t^4/4 + t^5/5 - t^6/6
-    const double tail = t2 * ((-0.5 + t * (1.0 / 3.0)) + t2 * ((-0.25 + t * 0.2) + t2 * (-1.0 / 6.0)));
-    const double lnY = static_cast<double>(e + b.ExponentShift) * Ln2 + (b.LogCentre + (t + tail));
-    return -lnY;
-  }
-
-private:
-  static constexpr double Ln2 = 0.6931471805599453;
-  struct Bucket
-  {
-    double Centre = 1;    ///< mu, exactly representable
-    double Inverse = 1;   ///< 1 / mu, rounded
-    double LogCentre = 0; ///< ln mu, or ln(mu / 2) where ExponentShift is 1
-    int ExponentShift = 0;
-  };
-  OpacityDepth()
-  {
-    for (int i = 0; i < 128; ++i)
-    {
-      Bucket& b = this->Buckets[i];
-      b.Centre = 1.0 + (i + 0.5) / 128.0;
-      b.Inverse = 1.0 / b.Centre;
-      b.ExponentShift = b.Centre >= 1.4142135623730951 ? 1 : 0;
-      b.LogCentre = std::log(b.ExponentShift ? 0.5 * b.Centre : b.Centre);
-    }
-  }
-  Bucket Buckets[128];
-};
-
 /// Levoy's pre-classified voxels: opacity-weighted colour and opacity interpolated, the
 /// colour recovered as (alpha C) / alpha, the opacity (per unit distance u) corrected
 /// for the segment length.
@@ -450,14 +375,10 @@ public:
   static constexpr bool Batched = false;
   static constexpr bool Packets = false;
 
-  /// regularStep (RenderSettings::RegularStepTable): pieces get their optical depth from
-  /// OpacityDepth and their opacity from Attenuation (series below depth 1/8) instead of
-  /// log1p, exp and expm1; within a few double roundings of the exact path.
-  ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour, bool regularStep = false)
+  ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour)
     : Volume(v)
     , Unit(unit)
     , MaxColour(maxColour)
-    , Depth(regularStep ? &OpacityDepth::Instance() : nullptr)
   {
   }
 
@@ -523,16 +444,9 @@ private:
     }
     else
     {
-      if (this->Depth)
-      {
-        Attenuation(r * (*this->Depth)(alpha), o.Transmittance, o.Opacity); // inf: T = 0
-      }
-      else
-      {
-        const double x = r * std::log1p(-alpha); // -inf for alpha = 1, and r > 0
-        o.Transmittance = std::exp(x);
-        o.Opacity = -std::expm1(x);
-      }
+      const double x = r * std::log1p(-alpha); // -inf for alpha = 1, and r > 0
+      o.Transmittance = std::exp(x);
+      o.Opacity = -std::expm1(x);
       if constexpr (M == OpticalModel::EmissionAbsorption)
       {
         const double weight = alpha > 0 ? o.Opacity / alpha : r;
@@ -546,7 +460,6 @@ private:
   }
 
   double Unit, MaxColour;
-  const OpacityDepth* Depth; // the regular-step path's log, or null (exact path)
 };
 
 } // namespace detail

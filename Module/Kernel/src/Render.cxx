@@ -816,13 +816,13 @@ RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& imag
       ? RenderWith<CompositingOrder::FrontToBack>(scene, s, medium, image, pf, control)
       : RenderWith<CompositingOrder::BackToFront>(scene, s, medium, image, pf, control);
   };
-  const bool regular = s.RegularStepTable && s.Walk == Traversal::Equidistant &&
-    s.Order == CompositingOrder::FrontToBack && (s.Rule == Quadrature::Midpoint || s.Rule == Quadrature::Riemann);
   if (scene.Classified)
   {
     return run(ClassifiedMedium<M, I>(
-      *scene.Classified, scene.ClassifiedUnitDistance, scene.ClassifiedMaxColour, regular));
+      *scene.Classified, scene.ClassifiedUnitDistance, scene.ClassifiedMaxColour));
   }
+  const bool regular = s.RegularStepTable && s.Walk == Traversal::Equidistant &&
+    s.Order == CompositingOrder::FrontToBack && (s.Rule == Quadrature::Midpoint || s.Rule == Quadrature::Riemann);
   return run(TransferFunctionMedium<M, I>(
     *scene.Volume, *scene.TransferFunction, s.Simd, regular ? s.SampleDistance : 0.0));
 }

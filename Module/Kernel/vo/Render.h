@@ -136,9 +136,6 @@ struct RenderSettings
   /// Bit-identical with and without Simd, and with and without SkipEmptySpace. Its error
   /// (bounded in Media.h, RegularStepTable; measured in docs/benchmark.md) is a table-
   /// spacing term plus float rounding per sample. Ignored by the other settings.
-  /// Pre-classified (RGBA) volumes under the same conditions keep double compositing and
-  /// drop log1p, exp and expm1 per sample (ClassifiedMedium: a table-driven logarithm and
-  /// Attenuation's series), within a few double roundings of the exact path.
   bool RegularStepTable = false;
   BlendMode Blend = BlendMode::Composite;
   /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
