@@ -7,6 +7,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
   Kernel/TestCornerLayout.cxx
+  Kernel/TestDepthSegments.cxx
   Kernel/TestEffectPlan.cxx
   Kernel/TestEffectPlanRandom.cxx
   Kernel/TestGeometry.cxx

@@ -189,6 +189,24 @@ struct TraversalScratch
   std::vector<double> Cuts;
 };
 
+} // namespace
+
+void ClipToSceneDepths(const Scene& scene, int px, int py, double& t0, double& t1)
+{
+  const std::size_t pixel = static_cast<std::size_t>(py) * scene.Rays.Width() + px;
+  if (scene.Depth && scene.Depth[pixel] < 1.0f)
+  {
+    t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
+  }
+  if (scene.StartDepth && scene.StartDepth[pixel] > 0.0f)
+  {
+    // Depth 0 is the near plane, where the rays start anyway (not converted: same bits).
+    t0 = std::max(t0, scene.Rays.DepthToDistance(px, py, scene.StartDepth[pixel]));
+  }
+}
+
+namespace
+{
 /// The ray of pixel (px, py) in world and index space and its visible parts (in the
 /// volume's box, before the opaque geometry's depth, not clipped or cropped away) into
 /// scratch.Visible; false if nothing of it is visible.
@@ -198,11 +216,7 @@ bool PixelRay(const Scene& scene, const Mat4& w2i, Vec3 boxHi, int px, int py, R
   ray = scene.Rays.Generate(px, py);
   double t0 = ray.TMin;
   double t1 = ray.TMax;
-  const std::size_t pixel = static_cast<std::size_t>(py) * scene.Rays.Width() + px;
-  if (scene.Depth && scene.Depth[pixel] < 1.0f)
-  {
-    t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
-  }
+  ClipToSceneDepths(scene, px, py, t0, t1);
   o = TransformPoint(w2i, ray.Origin);
   d = TransformVector(w2i, ray.Direction);
   if (!IsFinite(o) || !IsFinite(d) || !ClipToBox(o, d, { 0, 0, 0 }, boxHi, t0, t1))

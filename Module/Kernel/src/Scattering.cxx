@@ -257,18 +257,14 @@ struct ScatteringMedium
     return true;
   }
 
-  /// The view ray of pixel (px, py), ended at the depth of opaque geometry, and its parts
+  /// The view ray of pixel (px, py), clipped to the scene's depths (ClipToSceneDepths), and its parts
   /// in the visible medium; false if it meets none.
   bool ViewRay(int px, int py, Ray& ray, Vec3& o, Vec3& d, std::vector<RayRange>& out) const
   {
     ray = this->S.Rays.Generate(px, py);
-    double t1 = ray.TMax;
-    const std::size_t pixel = static_cast<std::size_t>(py) * this->S.Rays.Width() + px;
-    if (this->S.Depth && this->S.Depth[pixel] < 1.0f)
-    {
-      t1 = std::min(t1, this->S.Rays.DepthToDistance(px, py, this->S.Depth[pixel]));
-    }
-    return this->Ranges(ray.Origin, ray.Direction, ray.TMin, t1, o, d, out);
+    double t0 = ray.TMin, t1 = ray.TMax;
+    ClipToSceneDepths(this->S, px, py, t0, t1);
+    return this->Ranges(ray.Origin, ray.Direction, t0, t1, o, d, out);
   }
 };
 

@@ -179,6 +179,11 @@ struct Scene
   /// Optional window depth ([0, 1], OpenGL convention) of opaque geometry per pixel,
   /// Width x Height, row by row from the bottom; rays stop there.
   const float* Depth = nullptr;
+  /// Optional window depth per pixel (same layout) where rays start: the ray of a pixel
+  /// integrates [StartDepth, Depth] only (a depth segment, as a depth-peeling stage asks
+  /// for). Segments are cut on the same sample lattice as the whole ray, so a ray cast
+  /// over [a, b] then [b, c] composites to the ray over [a, c] (to float rounding).
+  const float* StartDepth = nullptr;
   /// Clipping planes and cropping regions: rays integrate only their visible parts, cut
   /// exactly at the planes.
   Clipping Clip;
@@ -193,6 +198,11 @@ struct Scene
   /// are computed for this render only.
   LightVolumeCache* LightVolumes = nullptr;
 };
+
+/// Clips the parameter range [t0, t1] of pixel (px, py)'s ray (distance from the near
+/// plane, world units) to the scene's per-pixel depths: it ends at Depth and starts at
+/// StartDepth where they are given. The one place every renderer applies them.
+void ClipToSceneDepths(const Scene& scene, int px, int py, double& t0, double& t1);
 
 /// A float image: Radiance holds premultiplied linear RGBA (RGB = light the volume sends
 /// to the eye, excluding the background; A = 1 - Transmittance, grey). Over a background
