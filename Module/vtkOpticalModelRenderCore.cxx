@@ -946,7 +946,7 @@ void vtkOpticalModelRenderCore::SetLighting(vtkLightCollection* lights, const do
   }
 }
 
-void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float* depth,
+void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, PixelDepths depth,
   vo::Scene& scene, vo::RenderSettings& settings)
 {
   if (this->UseClassified)
@@ -961,7 +961,8 @@ void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float
     scene.TransferFunction = &this->Table;
   }
   scene.Rays = rays;
-  scene.Depth = depth;
+  scene.Depth = depth.End;
+  scene.StartDepth = depth.Start;
   settings = this->Settings;
   if (this->SceneOptions)
   {
@@ -990,7 +991,7 @@ void vtkOpticalModelRenderCore::MakeScene(const vo::PixelRays& rays, const float
 namespace
 {
 /// What an effect plan depends on besides the volume and the table (keyed by the caller):
-/// the placement, the rays (their corner and centre rays), the depth buffer's contents, the
+/// the placement, the rays (their corner and centre rays), the per-pixel depths, the
 /// clipping, the lights, the background, the phase, the requested settings, the target.
 std::vector<std::uint64_t> PlanKeyOf(
   const vo::Scene& scene, const vo::RenderSettings& s, double targetError)
@@ -1011,17 +1012,20 @@ std::vector<std::uint64_t> PlanKeyOf(
     const vo::Ray r = scene.Rays.Generate(px[0], px[1]);
     addVec(r.Origin), addVec(r.Direction), add(r.TMin), add(r.TMax), add(r.EyeDistance);
   }
-  std::uint64_t depth = 0; // FNV-1a of the depth buffer's bits
-  if (scene.Depth)
+  for (const float* depths : { scene.Depth, scene.StartDepth })
   {
-    depth = 1469598103934665603ull;
-    const auto* bytes = reinterpret_cast<const unsigned char*>(scene.Depth);
-    for (std::size_t i = 0; i < sizeof(float) * static_cast<std::size_t>(w) * h; ++i)
+    std::uint64_t depth = 0; // FNV-1a of the depths' bits
+    if (depths)
     {
-      depth = (depth ^ bytes[i]) * 1099511628211ull;
+      depth = 1469598103934665603ull;
+      const auto* bytes = reinterpret_cast<const unsigned char*>(depths);
+      for (std::size_t i = 0; i < sizeof(float) * static_cast<std::size_t>(w) * h; ++i)
+      {
+        depth = (depth ^ bytes[i]) * 1099511628211ull;
+      }
     }
+    k.push_back(depth);
   }
-  k.push_back(depth);
   for (const vo::ClipPlane& p : scene.Clip.Planes)
   {
     addVec(p.Origin), addVec(p.Normal);
@@ -1071,7 +1075,7 @@ void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)
 }
 } // namespace
 
-vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, const float* depth,
+vo::RenderStats vtkOpticalModelRenderCore::Render(const vo::PixelRays& rays, PixelDepths depth,
   vo::Image& image, const vo::RenderControl& control, vo::RadianceAccumulator* accumulator,
   std::vector<float>* radianceStdError, int progressiveLevels)
 {
@@ -1156,7 +1160,7 @@ void vtkOpticalModelRenderCore::GetLastPlan(vtkOpticalModelEffectPlan* plan) con
   }
 }
 
-bool vtkOpticalModelRenderCore::PixelErrorEstimate(const vo::PixelRays& rays, const float* depth,
+bool vtkOpticalModelRenderCore::PixelErrorEstimate(const vo::PixelRays& rays, PixelDepths depth,
   const vo::Image& image, std::vector<float>& estimate)
 {
   if (!this->Planned)

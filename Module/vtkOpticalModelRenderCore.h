@@ -140,13 +140,27 @@ public:
   /// World-space bounds of the prepared volume (after Prepare succeeded).
   void GetWorldBounds(double bounds[6]) const;
 
-  /// Renders the prepared scene; `depth` (optional) is the window depth per pixel;
+  /// The per-pixel window depths ([0, 1]) a render's rays are cut to (each optional, one
+  /// float per ray, row by row from the bottom): they end at End (opaque geometry) and
+  /// start at Start (a depth-peeling stage's segment). A bare pointer is the end.
+  struct PixelDepths
+  {
+    PixelDepths(const float* end = nullptr, const float* start = nullptr) // NOLINT: implicit
+      : End(end)
+      , Start(start)
+    {
+    }
+    const float* End;
+    const float* Start;
+  };
+
+  /// Renders the prepared scene; `depth` (optional) is the window depths per pixel;
   /// `control` carries the caller's progress, abort and level hooks. For the scattering
   /// models, `accumulator` (optional) receives the samples (progressive rendering: the
   /// caller keeps it while the scene is unchanged) and `radianceStdError` (optional) the
   /// standard error of each pixel's radiance, 3 per pixel. `progressiveLevels` as
   /// vo::RenderSettings::ProgressiveLevels.
-  vo::RenderStats Render(const vo::PixelRays& rays, const float* depth, vo::Image& image,
+  vo::RenderStats Render(const vo::PixelRays& rays, PixelDepths depth, vo::Image& image,
     const vo::RenderControl& control = {}, vo::RadianceAccumulator* accumulator = nullptr,
     std::vector<float>* radianceStdError = nullptr, int progressiveLevels = 0);
 
@@ -164,7 +178,7 @@ public:
   /// With OpticalModel AUTO, after Render of `image` with the same rays and depth: the
   /// per-pixel error estimate (vo::PixelErrorEstimate). False (and nothing written) if the
   /// last render was not planned.
-  bool PixelErrorEstimate(const vo::PixelRays& rays, const float* depth, const vo::Image& image,
+  bool PixelErrorEstimate(const vo::PixelRays& rays, PixelDepths depth, const vo::Image& image,
     std::vector<float>& estimate);
 
   /// Blend mode, clipping and cropping applied by Render (null: none); not owned.
@@ -183,7 +197,7 @@ private:
   bool PrepareSettings(vtkVolumeProperty* property, const vtkOpticalModelParameters& params);
   /// The kernel scene of the prepared volume for these rays, and the settings with the
   /// scene options applied.
-  void MakeScene(const vo::PixelRays& rays, const float* depth, vo::Scene& scene,
+  void MakeScene(const vo::PixelRays& rays, PixelDepths depth, vo::Scene& scene,
     vo::RenderSettings& settings);
 
   enum class Severity

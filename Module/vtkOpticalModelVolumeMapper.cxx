@@ -10,7 +10,9 @@
 #include "vtkImageData.h"
 #include "vtkLight.h"
 #include "vtkLightCollection.h"
+#include "vtkInformation.h"
 #include "vtkObjectFactory.h"
+#include "vtkOpenGLRenderPass.h"
 #include "vtkOpenGLQuadHelper.h"
 #include "vtkOpenGLRenderUtilities.h"
 #include "vtkOpenGLRenderWindow.h"
@@ -30,7 +32,28 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
+#include <string>
 
+
+/// A stage of vtkDualDepthPeelingPass that renders volumes, and the window depths
+/// ([0, 1]) it gives, read back from its textures: viewport-sized, row by row from the
+/// bottom, two per texel (the pass's (-near, far) encoding) except Opaque.
+struct vtkOpticalModelPeelingDepths
+{
+  /// The pass's stage is not public: they are told apart by the samplers its shader code
+  /// for the stage declares.
+  enum class Stage
+  {
+    None,               ///< not a volume stage (or not that pass): draw as usual
+    OutsideTranslucent, ///< before and behind all translucent geometry (two segments)
+    Peel,               ///< between the last peel and the new one (two segments)
+    AlphaBlend          ///< what is left between the peels after the last one (one)
+  };
+  Stage Current = Stage::None;
+  int Width = 0, Height = 0;
+  std::vector<float> Outer, Inner, Opaque, Range;
+};
 
 /**
  * Draws the kernel's premultiplied float image over the renderer's viewport: one texel
@@ -100,10 +123,92 @@ public:
     this->DrawTexture(renWin, this->Background);
   }
 
+  /// Lets `pass` complete the stage's shader (its code calls castRay() once or twice per
+  /// pixel, for the segments it computes) and reads back the depth textures it binds.
+  bool BeginPeelingStage(vtkRenderer* ren, vtkOpenGLRenderPass* pass,
+    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, vtkOpticalModelPeelingDepths& depths)
+  {
+    auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+    if (!renWin)
+    {
+      return false;
+    }
+    vtkOpenGLQuadHelper* quad = this->PeelingQuad(renWin, pass, mapper, vol, depths.Current);
+    if (!quad)
+    {
+      return false;
+    }
+    vtkShaderProgram* program = quad->Program;
+    pass->SetShaderParameters(program, mapper, vol, quad->VAO);
+    int width, height, x0, y0;
+    ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
+    depths.Width = width;
+    depths.Height = height;
+    vtkOpenGLState* state = renWin->GetState();
+    switch (depths.Current)
+    {
+      case vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent:
+        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height, depths.Outer) &&
+          ReadSampler(state, program, "innerDepthTex", GL_RG, 2, width, height, depths.Inner);
+      case vtkOpticalModelPeelingDepths::Stage::Peel:
+        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height, depths.Outer) &&
+          ReadSampler(state, program, "innerDepthTex", GL_RG, 2, width, height, depths.Inner) &&
+          ReadSampler(
+            state, program, "opaqueDepthTex", GL_DEPTH_COMPONENT, 1, width, height, depths.Opaque);
+      case vtkOpticalModelPeelingDepths::Stage::AlphaBlend:
+        return ReadSampler(state, program, "depthRangeTex", GL_RG, 2, width, height, depths.Range);
+      default:
+        return false;
+    }
+  }
+
+  /// Draws the stage with the pass's shader code: its castRay() calls get, in call order,
+  /// `first` and `second` (premultiplied RGBA per ray, the viewport magnified to them);
+  /// the pass's blending and draw buffers as it set them.
+  void DrawPeelingStage(vtkRenderer* ren, vtkOpenGLRenderPass* pass,
+    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, vtkOpticalModelPeelingDepths::Stage stage, const vo::Image& first,
+    const vo::Image& second)
+  {
+    auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
+    vtkOpenGLQuadHelper* quad = renWin ? this->PeelingQuad(renWin, pass, mapper, vol, stage) : nullptr;
+    if (!quad)
+    {
+      return;
+    }
+    this->Ready(this->Radiance, renWin);
+    this->Ready(this->SecondCast, renWin);
+    this->Radiance->Create2DFromRaw(
+      first.Width, first.Height, 4, VTK_FLOAT, const_cast<float*>(first.Radiance.data()));
+    this->SecondCast->Create2DFromRaw(
+      second.Width, second.Height, 4, VTK_FLOAT, const_cast<float*>(second.Radiance.data()));
+    vtkShaderProgram* program = quad->Program;
+    pass->SetShaderParameters(program, mapper, vol, quad->VAO);
+    int width, height, x0, y0;
+    ren->GetTiledSizeAndOrigin(&width, &height, &x0, &y0);
+    const float inverseSize[2] = { 1.0f / width, 1.0f / height };
+    program->SetUniform2f("in_inverseWindowSize", inverseSize);
+    vtkOpenGLState* state = renWin->GetState();
+    // The pass culls back faces for the GPU mapper's box; the quad has no back to cull.
+    vtkOpenGLState::ScopedglEnableDisable cull(state, GL_CULL_FACE);
+    state->vtkglDisable(GL_CULL_FACE);
+    vtkOpenGLState::ScopedglEnableDisable depthTest(state, GL_DEPTH_TEST);
+    vtkOpenGLState::ScopedglDepthMask depthMask(state);
+    state->vtkglDisable(GL_DEPTH_TEST);
+    state->vtkglDepthMask(GL_FALSE);
+    this->Radiance->Activate();
+    this->SecondCast->Activate();
+    program->SetUniformi("firstCast", this->Radiance->GetTextureUnit());
+    program->SetUniformi("secondCast", this->SecondCast->GetTextureUnit());
+    quad->Render();
+    this->SecondCast->Deactivate();
+    this->Radiance->Deactivate();
+  }
+
   void Release(vtkWindow* window)
   {
     this->Quad.reset();
-    for (vtkTextureObject* t : { this->Radiance.Get(), this->Background.Get() })
+    this->PeelingQuads.clear();
+    for (vtkTextureObject* t : { this->Radiance.Get(), this->Background.Get(), this->SecondCast.Get() })
     {
       if (t)
       {
@@ -113,6 +218,89 @@ public:
   }
 
 private:
+  /// The full-viewport quad whose fragment shader holds the GPU mapper's tags that the
+  /// pass fills for a volume stage (//VTK::DepthPeeling::Dec, //VTK::CallWorker::Impl)
+  /// and the functions its code calls: castRay() returns the CPU's result for the segment
+  /// of that call (first or second), transparent for an empty segment as the GPU
+  /// mapper's. One program per stage's code; null (and stage None) outside a volume stage.
+  vtkOpenGLQuadHelper* PeelingQuad(vtkOpenGLRenderWindow* renWin, vtkOpenGLRenderPass* pass,
+    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, vtkOpticalModelPeelingDepths::Stage& stage)
+  {
+    std::string fs = vtkOpenGLRenderUtilities::GetFullScreenQuadFragmentShaderTemplate();
+    vtkShaderProgram::Substitute(fs, "//VTK::FSQ::Decl",
+      "//VTK::DepthPeeling::Dec\n"
+      "uniform vec2 in_inverseWindowSize;\n"
+      "uniform sampler2D firstCast;\n"
+      "uniform sampler2D secondCast;\n"
+      // Above any alpha: the back segment is always composited (the CPU cast it anyway).
+      "const float g_opacityThreshold = 2.0;\n"
+      "int castCount = 0;\n"
+      "void initializeRayCast() {}\n"
+      "vec4 castRay(float zStart, float zEnd)\n"
+      "{\n"
+      "  vec4 segmentColor = castCount == 0 ? texture2D(firstCast, texCoord) : texture2D(secondCast, texCoord);\n"
+      "  ++castCount;\n"
+      "  return zStart < zEnd ? segmentColor : vec4(0.0);\n"
+      "}\n");
+    vtkShaderProgram::Substitute(fs, "//VTK::FSQ::Impl", "//VTK::CallWorker::Impl");
+    std::string vs = vtkOpenGLRenderUtilities::GetFullScreenQuadVertexShader();
+    std::string gs;
+    if (!pass->PreReplaceShaderValues(vs, gs, fs, mapper, vol) ||
+      !pass->PostReplaceShaderValues(vs, gs, fs, mapper, vol))
+    {
+      stage = vtkOpticalModelPeelingDepths::Stage::None;
+      return nullptr;
+    }
+    stage = fs.find("depthRangeTex") != std::string::npos ? vtkOpticalModelPeelingDepths::Stage::AlphaBlend
+      : fs.find("lastFrontColorTex") != std::string::npos  ? vtkOpticalModelPeelingDepths::Stage::Peel
+      : fs.find("outerDepthTex") != std::string::npos      ? vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent
+                                                           : vtkOpticalModelPeelingDepths::Stage::None;
+    if (stage == vtkOpticalModelPeelingDepths::Stage::None)
+    {
+      return nullptr;
+    }
+    std::unique_ptr<vtkOpenGLQuadHelper>& quad = this->PeelingQuads[fs];
+    if (!quad)
+    {
+      quad.reset(new vtkOpenGLQuadHelper(renWin, vs.c_str(), fs.c_str(), gs.c_str()));
+    }
+    else
+    {
+      renWin->GetShaderCache()->ReadyShaderProgram(quad->Program);
+    }
+    return quad->Program && quad->Program->GetCompiled() ? quad.get() : nullptr;
+  }
+
+  /// Reads back the viewport-sized texture the pass bound to sampler `name` of `program`
+  /// (`components` floats a texel in `format`); false if there is none of that size.
+  static bool ReadSampler(vtkOpenGLState* state, vtkShaderProgram* program, const char* name,
+    GLenum format, int components, int width, int height, std::vector<float>& out)
+  {
+    const GLint location = glGetUniformLocation(static_cast<GLuint>(program->GetHandle()), name);
+    GLint unit = -1;
+    if (location >= 0)
+    {
+      glGetUniformiv(static_cast<GLuint>(program->GetHandle()), location, &unit);
+    }
+    if (unit < 0)
+    {
+      return false;
+    }
+    vtkOpenGLState::ScopedglActiveTexture activeTexture(state);
+    state->vtkglActiveTexture(GL_TEXTURE0 + unit);
+    GLint texture = 0, texelsX = 0, texelsY = 0;
+    glGetIntegerv(GL_TEXTURE_BINDING_2D, &texture);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_WIDTH, &texelsX);
+    glGetTexLevelParameteriv(GL_TEXTURE_2D, 0, GL_TEXTURE_HEIGHT, &texelsY);
+    if (texture == 0 || texelsX != width || texelsY != height)
+    {
+      return false;
+    }
+    out.resize(static_cast<std::size_t>(components) * width * height);
+    glGetTexImage(GL_TEXTURE_2D, 0, format, GL_FLOAT, out.data());
+    return true;
+  }
+
   void Ready(vtkSmartPointer<vtkTextureObject>& texture, vtkOpenGLRenderWindow* renWin)
   {
     if (!texture)
@@ -160,7 +348,9 @@ private:
 
   vtkSmartPointer<vtkTextureObject> Radiance;
   vtkSmartPointer<vtkTextureObject> Background;
+  vtkSmartPointer<vtkTextureObject> SecondCast;
   std::unique_ptr<vtkOpenGLQuadHelper> Quad;
+  std::map<std::string, std::unique_ptr<vtkOpenGLQuadHelper>> PeelingQuads; // by shader code
 };
 
 namespace
@@ -188,6 +378,112 @@ bool OpaqueGeometryDrawn(vtkRenderer* ren)
     }
   }
   return false;
+}
+
+/// The pixel (of `size` along an axis) under the centre of ray `i` of `rays` along it.
+int PixelUnderRay(int i, int rays, int size)
+{
+  return std::min(size - 1, static_cast<int>((i + 0.5) * size / rays));
+}
+
+/// The depth-peeling pass found in the volume's keys (where the pass puts itself for the
+/// mappers that take part, vtkOpenGLRenderPass::RenderPasses()), or null.
+vtkOpenGLRenderPass* DepthPeelingPassOf(vtkVolume* vol)
+{
+  vtkInformation* info = vol->GetPropertyKeys();
+  if (!info || !info->Has(vtkOpenGLRenderPass::RenderPasses()))
+  {
+    return nullptr;
+  }
+  for (int i = 0, n = info->Length(vtkOpenGLRenderPass::RenderPasses()); i < n; ++i)
+  {
+    vtkObjectBase* pass = info->Get(vtkOpenGLRenderPass::RenderPasses(), i);
+    if (pass && pass->IsA("vtkDualDepthPeelingPass"))
+    {
+      return static_cast<vtkOpenGLRenderPass*>(pass);
+    }
+  }
+  return nullptr;
+}
+
+/// The depth segments [start, end] of the castRay() calls that the pass's code for the
+/// stage makes at texel p, in call order (an empty segment included: its call returns
+/// transparent), computed from the same depths as that code does; returns their number.
+int StageSegments(const vtkOpticalModelPeelingDepths& d, std::size_t p, float segment[2][2])
+{
+  using Stage = vtkOpticalModelPeelingDepths::Stage;
+  int n = 0;
+  auto add = [&](float start, float end) {
+    segment[n][0] = start;
+    segment[n][1] = end;
+    ++n;
+  };
+  if (d.Current == Stage::OutsideTranslucent)
+  {
+    // inner: (-nearest, farthest) translucent depth, x = -1 where there is none; outer.y:
+    // opaque depth, < 0 where there is none. Front of all translucent geometry, and
+    // behind it down to the opaque geometry; the whole ray where there is none.
+    const float innerNear = d.Inner[2 * p], innerFar = d.Inner[2 * p + 1];
+    const float opaque = d.Outer[2 * p + 1];
+    const bool hasOpaque = opaque >= 0.0f, hasTranslucent = innerNear != -1.0f;
+    float front[2] = { 1.0f, -1.0f }, back[2] = { 1.0f, -1.0f };
+    if (!hasTranslucent)
+    {
+      back[0] = 0.0f;
+      back[1] = hasOpaque ? innerFar : 1.0f;
+    }
+    else
+    {
+      front[0] = 0.0f;
+      front[1] = -innerNear;
+      back[0] = innerFar;
+      back[1] = hasOpaque ? opaque : 1.0f;
+    }
+    for (const float* range : { front, back })
+    {
+      if (range[0] < range[1])
+      {
+        add(range[0], range[1]);
+      }
+    }
+  }
+  else if (d.Current == Stage::Peel)
+  {
+    // From the last peels (outer) to the new ones (inner), in front and at the back;
+    // outer.x = -1: peeled through already. Clamped to the opaque depth.
+    const float outerNear = d.Outer[2 * p], outerFar = d.Outer[2 * p + 1];
+    const float innerNear = d.Inner[2 * p], innerFar = d.Inner[2 * p + 1];
+    if (outerNear == -1.0f)
+    {
+      return 0;
+    }
+    const float frontStart = -outerNear, backStart = innerFar, backEnd = outerFar;
+    float frontEnd = -innerNear;
+    const bool onlyBack = frontStart == backStart && frontEnd == backEnd;
+    const bool noInner = innerNear == -1.0f;
+    if (noInner)
+    {
+      frontEnd = outerFar; // the last peel: the front segment runs to the outer far depth
+    }
+    const bool endBehindOpaque = frontEnd >= d.Opaque[p];
+    if (endBehindOpaque)
+    {
+      frontEnd = d.Opaque[p];
+    }
+    if (!onlyBack)
+    {
+      add(frontStart, frontEnd);
+    }
+    if (!endBehindOpaque && !noInner)
+    {
+      add(backStart, backEnd);
+    }
+  }
+  else if (d.Current == Stage::AlphaBlend && d.Range[2 * p] != -1.0f)
+  {
+    add(-d.Range[2 * p], d.Range[2 * p + 1]);
+  }
+  return n;
 }
 
 /// Gives every pixel with light an alpha that survives 8-bit storage and sort-last
@@ -302,10 +598,27 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   {
     return; // nothing of the volume can be seen
   }
+  // Under the depth-peeling pass, each call is one of its stages (docs/paraview.md).
+  vtkOpenGLRenderPass* peelingPass =
+    this->TakePartInDepthPeeling ? DepthPeelingPassOf(vol) : nullptr;
+  vtkOpticalModelPeelingDepths peeling;
+  if (peelingPass && !this->Display->BeginPeelingStage(ren, peelingPass, this, vol, peeling))
+  {
+    if (peeling.Current != vtkOpticalModelPeelingDepths::Stage::None)
+    {
+      vtkErrorMacro(<< "The depth-peeling pass's depth textures could not be read back: the "
+                       "volume is not drawn in this stage.");
+      return;
+    }
+    peelingPass = nullptr; // the pass is in no volume stage: drawn as usual
+  }
+  // The stages of a peeled frame share the first one's rays.
+  const bool laterStage =
+    peelingPass && peeling.Current != vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent;
   // An interactive frame casts one ray per f x f pixels, drawn as a block.
-  const double imageStep = lod
-    ? this->NextImageSampleDistance(budget, this->LastFrameSeconds, params.SampleDistanceScale)
-    : 1.0;
+  const double imageStep = laterStage ? this->PeelingImageStep
+    : lod ? this->NextImageSampleDistance(budget, this->LastFrameSeconds, params.SampleDistanceScale)
+          : 1.0;
   const int raysX = std::max(1, static_cast<int>(std::ceil(width / imageStep)));
   const int raysY = std::max(1, static_cast<int>(std::ceil(height / imageStep)));
   vo::PixelRays rays;
@@ -314,6 +627,30 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     return;
   }
   this->LastImageSampleDistance = imageStep;
+  vtkRenderWindow* renWin = ren->GetRenderWindow();
+  vo::RenderControl control;
+  control.Abort = [renWin]() { return renWin->CheckAbortStatus() != 0; };
+  control.Progress = [this](double fraction) {
+    this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
+  };
+  this->SceneOptions->Update(this, input, vol->GetProperty());
+  this->Core->SetSceneOptions(this->SceneOptions.get());
+  if (peelingPass)
+  {
+    if (!laterStage)
+    {
+      this->PeelingImageStep = imageStep;
+      this->LastNumberOfPeelingStages = 0;
+      this->LastFrameSeconds = 0; // the stages' times add up to the frame's
+    }
+    this->RenderPeelingStage(ren, vol, peelingPass, peeling, rays, control);
+    this->LastFrameSeconds += vtkTimerLog::GetUniversalTime() - startSeconds;
+    this->LastFrameImageSampleDistance = imageStep;
+    this->LastFrameSampleScale = params.SampleDistanceScale;
+    this->LastFrameInteractive = lod;
+    return;
+  }
+  this->LastNumberOfPeelingStages = 0;
 
   // Opaque geometry drawn already ends the rays at its depth; with none, the buffer holds
   // the far plane everywhere, where the rays end anyway, so it is not read back.
@@ -329,10 +666,10 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       std::vector<float> coarse(static_cast<std::size_t>(raysX) * raysY);
       for (int y = 0; y < raysY; ++y)
       {
-        const int py = std::min(height - 1, static_cast<int>((y + 0.5) * height / raysY));
+        const int py = PixelUnderRay(y, raysY, height);
         for (int x = 0; x < raysX; ++x)
         {
-          const int px = std::min(width - 1, static_cast<int>((x + 0.5) * width / raysX));
+          const int px = PixelUnderRay(x, raysX, width);
           coarse[static_cast<std::size_t>(y) * raysX + x] =
             this->Depth[static_cast<std::size_t>(py) * width + px];
         }
@@ -342,12 +679,6 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
     depth = this->Depth.data();
   }
 
-  vtkRenderWindow* renWin = ren->GetRenderWindow();
-  vo::RenderControl control;
-  control.Abort = [renWin]() { return renWin->CheckAbortStatus() != 0; };
-  control.Progress = [this](double fraction) {
-    this->InvokeEvent(vtkCommand::VolumeMapperRenderProgressEvent, &fraction);
-  };
   // A still frame refines progressively: each level is shown in the window (over the
   // pixels drawn before the volume, kept aside) while the next one is cast.
   const bool progressive = !lod && this->ProgressiveLevels > 0 && this->Display->SaveBackground(ren);
@@ -368,8 +699,6 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
       }
     };
   }
-  this->SceneOptions->Update(this, input, vol->GetProperty());
-  this->Core->SetSceneOptions(this->SceneOptions.get());
   vo::RadianceAccumulator* accumulator = nullptr;
   if (this->Core->Scatters())
   {
@@ -394,6 +723,74 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   this->LastFrameImageSampleDistance = imageStep;
   this->LastFrameSampleScale = params.SampleDistanceScale;
   this->LastFrameInteractive = lod;
+}
+
+void vtkOpticalModelVolumeMapper::RenderPeelingStage(vtkRenderer* ren, vtkVolume* vol,
+  vtkOpenGLRenderPass* pass, const vtkOpticalModelPeelingDepths& depths, const vo::PixelRays& rays,
+  const vo::RenderControl& control)
+{
+  // Each ray's segments of this stage, as window depths: [Start, End], in the order the
+  // pass's code asks for them; a missing one is empty (start 1, end 0).
+  const int raysX = rays.Width(), raysY = rays.Height();
+  const std::size_t n = static_cast<std::size_t>(raysX) * raysY;
+  std::vector<float> start[2], end[2];
+  for (int i = 0; i < 2; ++i)
+  {
+    start[i].assign(n, 1.0f);
+    end[i].assign(n, 0.0f);
+  }
+  bool anySecond = false;
+  for (int y = 0; y < raysY; ++y)
+  {
+    const int py = PixelUnderRay(y, raysY, depths.Height);
+    for (int x = 0; x < raysX; ++x)
+    {
+      const std::size_t ray = static_cast<std::size_t>(y) * raysX + x;
+      const std::size_t texel =
+        static_cast<std::size_t>(py) * depths.Width + PixelUnderRay(x, raysX, depths.Width);
+      float segment[2][2];
+      const int count = StageSegments(depths, texel, segment);
+      for (int i = 0; i < count; ++i)
+      {
+        start[i][ray] = segment[i][0];
+        end[i][ray] = segment[i][1];
+      }
+      anySecond = anySecond || count == 2;
+    }
+  }
+  // Scattering: every stage is a render of its own (no accumulation across frames).
+  const vo::RenderStats first =
+    this->Core->Render(rays, { end[0].data(), start[0].data() }, *this->Frame, control);
+  this->LastNumberOfSamples = first.Segments;
+  if (!this->SecondCast)
+  {
+    this->SecondCast.reset(new vo::Image);
+  }
+  vo::RenderStats second;
+  if (anySecond && !first.Aborted)
+  {
+    second = this->Core->Render(rays, { end[1].data(), start[1].data() }, *this->SecondCast, control);
+    this->LastNumberOfSamples += second.Segments;
+  }
+  else
+  {
+    this->SecondCast->Resize(raysX, raysY);
+    this->SecondCast->Clear();
+  }
+  this->Core->GetLastPlan(this->LastPlan);
+  this->AccumulatedSamples = 0;
+  if (first.Aborted || second.Aborted)
+  {
+    return; // the window discards this frame
+  }
+  if (this->SortLastCompositing)
+  {
+    KeepLightForSortLastCompositing(*this->Frame);
+    KeepLightForSortLastCompositing(*this->SecondCast);
+  }
+  this->Display->DrawPeelingStage(
+    ren, pass, this, vol, depths.Current, *this->Frame, *this->SecondCast);
+  ++this->LastNumberOfPeelingStages;
 }
 
 vo::RadianceAccumulator* vtkOpticalModelVolumeMapper::AccumulatorFor(
@@ -467,6 +864,8 @@ void vtkOpticalModelVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumImageSampleDistance: " << this->MaximumImageSampleDistance << "\n";
   os << indent << "ProgressiveLevels: " << this->ProgressiveLevels << "\n";
   os << indent << "SortLastCompositing: " << (this->SortLastCompositing ? "On" : "Off") << "\n";
+  os << indent << "TakePartInDepthPeeling: " << (this->TakePartInDepthPeeling ? "On" : "Off")
+     << " (stages last frame: " << this->LastNumberOfPeelingStages << ")\n";
   os << indent << "UseCompositedBackground: " << (this->UseCompositedBackground ? "On" : "Off")
      << " (" << this->CompositedBackground[0] << ", " << this->CompositedBackground[1] << ", "
      << this->CompositedBackground[2] << ")\n";

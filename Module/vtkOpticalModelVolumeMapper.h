@@ -44,9 +44,13 @@ class vtkOpticalModelSceneOptions;
 namespace vo
 {
 struct Image;
+class PixelRays;
+struct RenderControl;
 class RadianceAccumulator;
 }
 class vtkOpticalModelImageDisplay;
+class vtkOpenGLRenderPass;
+struct vtkOpticalModelPeelingDepths;
 
 class VOLUMEOPTICS_EXPORT vtkOpticalModelVolumeMapper : public vtkVolumeMapper
 {
@@ -328,6 +332,27 @@ public:
   vtkGetVector3Macro(CompositedBackground, double);
   ///@}
 
+  ///@{
+  /**
+   * Whether the mapper takes part in vtkDualDepthPeelingPass's peeling of volumes (a
+   * renderer with UseDepthPeeling and UseDepthPeelingForVolumes, ParaView's defaults,
+   * and translucent geometry in the view). The pass calls the mapper once per stage with
+   * the depth segments each pixel's ray must integrate there; the mapper reads the pass's
+   * depth textures back, casts every ray over its segment(s) on the CPU (the segments of
+   * all stages partition the ray), and hands the pass its results through the pass's own
+   * shader code, as vtkOpenGLGPUVolumeRayCastMapper does. Translucent geometry in front
+   * of, behind and intersecting the volume is then composited in depth order. Off: the
+   * mapper draws its whole image in every stage (wrong under that pass). Default on.
+   */
+  vtkSetMacro(TakePartInDepthPeeling, bool);
+  vtkGetMacro(TakePartInDepthPeeling, bool);
+  vtkBooleanMacro(TakePartInDepthPeeling, bool);
+  ///@}
+
+  /** Depth-peeling stages the mapper took part in since the last frame without peeling
+   * (for tests: 0 when the renderer did not peel the volume). */
+  vtkGetMacro(LastNumberOfPeelingStages, int);
+
   /** Ray segments integrated in the last render (for ns/sample measurements). */
   vtkGetMacro(LastNumberOfSamples, vtkIdType);
 
@@ -369,6 +394,8 @@ protected:
   bool UseSimd = true;
   bool RegularStepTable = false;
   bool SortLastCompositing = false;
+  bool TakePartInDepthPeeling = true;
+  int LastNumberOfPeelingStages = 0;
   bool UseCompositedBackground = false;
   double CompositedBackground[3] = { 0.0, 0.0, 0.0 };
   vtkIdType LastNumberOfSamples = 0;
@@ -383,6 +410,11 @@ private:
   /// The accumulator a scattering render adds its samples to (reset when the scene changed).
   vo::RadianceAccumulator* AccumulatorFor(
     vtkRenderer* ren, vtkVolume* vol, vtkImageData* input, int width, int height, bool interactive);
+  /// Renders this call's stage of the depth-peeling pass `pass` (its depths read back):
+  /// each ray cast over the stage's segment(s), drawn through the pass's shader code.
+  void RenderPeelingStage(vtkRenderer* ren, vtkVolume* vol, vtkOpenGLRenderPass* pass,
+    const vtkOpticalModelPeelingDepths& depths, const vo::PixelRays& rays,
+    const vo::RenderControl& control);
   vtkOpticalModelVolumeMapper(const vtkOpticalModelVolumeMapper&) = delete;
   void operator=(const vtkOpticalModelVolumeMapper&) = delete;
 
@@ -403,6 +435,8 @@ private:
   std::unique_ptr<vtkOpticalModelImageDisplay> Display;
   std::unique_ptr<vo::Image> Frame;        // reused between renders
   std::vector<float> Depth;                // the window's depth under the viewport
+  std::unique_ptr<vo::Image> SecondCast;   // a peeling stage's second segment per pixel
+  double PeelingImageStep = 1.0;           // the image sample distance of a peeled frame
   // Progressive multiple scattering: the samples so far, and what they were rendered from.
   std::unique_ptr<vo::RadianceAccumulator> Accumulated;
   std::vector<unsigned long long> AccumulatedKey;

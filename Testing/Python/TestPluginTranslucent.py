@@ -25,6 +25,7 @@ from paraview.simple import Hide, LoadPlugin, Show, Sphere
 import plugin_testing as pt
 
 SIZE = 96
+TOLERANCE = 3
 
 
 def main():
@@ -44,24 +45,41 @@ def main():
     W = pt.capture(view, "volume-white", SIZE)
     view.Background = [0.0, 0.0, 0.0]
     T = (W - C) / 255.0
-    for where, z in (("behind", -14.0), ("in front of", 14.0)):
+    import volumeoptics  # noqa: F401 (the wrapped mapper)
+    mapper = volume.GetClientSideObject().GetActiveRepresentation().GetActor().GetMapper()
+    for where, z in (("behind", -16.0), ("in front of", 16.0)):
+        # The sphere (z in [z - 5, z + 5]) lies wholly outside the volume's box [-10, 10]^3.
         sphere = Sphere(Radius=5.0, Center=[0.0, 0.0, z], ThetaResolution=32, PhiResolution=32)
         surface = Show(sphere, view)
         surface.ColorArrayName = ["POINTS", ""]
         surface.DiffuseColor = [0.2, 0.4, 1.0]
         surface.Opacity = 0.5
+        both = pt.capture(view, "sphere-%s-volume-fxaa" % where.replace(" ", "-"), SIZE)
+        pt.check(render_view.GetUseFXAA(), "sphere %s the volume: FXAA is on" % where)
+        pt.check(render_view.GetRenderer().GetUseDepthPeelingForVolumes(),
+                 "sphere %s the volume: depth peeling for volumes stays on" % where)
+        pt.check(mapper.GetLastNumberOfPeelingStages() >= 2,
+                 "sphere %s the volume: the mapper took part in %d peeling stages"
+                 % (where, mapper.GetLastNumberOfPeelingStages()))
+        # FXAA filters what the peeling composited, the volume too (as ParaView's own
+        # volumes): the images compared are taken without it.
+        view.UseFXAA = 0
+        both = pt.capture(view, "sphere-%s-volume" % where.replace(" ", "-"), SIZE)
         Hide(wavelet, view)
         S = pt.capture(view, "sphere-alone-%d" % z, SIZE)
+        view.Background = [1.0, 1.0, 1.0]
+        Ts = (pt.capture(view, "sphere-alone-white-%d" % z, SIZE) - S) / 255.0
+        view.Background = [0.0, 0.0, 0.0]
         Show(wavelet, view)
-        both = pt.capture(view, "sphere-%s-volume" % where.replace(" ", "-"), SIZE)
-        pt.check(render_view.GetUseFXAA(), "sphere %s the volume: FXAA is on" % where)
-        expected = C + T * S
+        view.UseFXAA = 1
+        # The nearer layer over the farther one: (C, T) the volume, (S, Ts) the sphere.
+        expected = C + T * S if where == "behind" else S + Ts * C
         diff = abs(both - expected).max()
         covered = (S.max(axis=2) > 8).mean()
         pt.check(covered > 0.02, "the sphere %s the volume covers %.0f%% of the view"
                  % (where, 100 * covered))
-        pt.check(diff <= 3, "sphere %s the volume: the view is the volume over the sphere "
-                 "(max diff %.1f <= 3 levels)" % (where, diff))
+        pt.check(diff <= TOLERANCE, "sphere %s the volume: the view is the nearer over the "
+                 "farther (max diff %.1f <= %.1f levels)" % (where, diff, TOLERANCE))
         Hide(sphere, view)
     pt.finish()
 

@@ -327,7 +327,8 @@ void vtkOpticalModelVolumeRepresentation::UpdateMapperParameters()
   {
     mapper->SetCompositedBackground(view->GetRenderer()->GetBackground());
   }
-  this->KeepVolumesOutOfDepthPeeling(view ? view->GetRenderer() : nullptr);
+  this->KeepVolumesOutOfDepthPeeling(
+    view ? view->GetRenderer() : nullptr, mapper->GetTakePartInDepthPeeling());
   this->KeepVolumeOutOfFXAA(view);
 }
 
@@ -371,13 +372,21 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumeOutOfFXAA(vtkPVRenderView* v
 }
 
 //------------------------------------------------------------------------------
-void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer)
+void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(
+  vtkRenderer* renderer, bool mapperTakesPart)
 {
   // With DepthPeelingForVolumes, vtkDualDepthPeelingPass calls the volume mapper once per
-  // peel into its own framebuffers; this mapper draws a whole image each time and the
-  // view fills with garbage. Without it the volume is drawn after the translucent
-  // geometry (rays still stop at opaque depth): right for translucent surfaces behind
-  // the volume, while surfaces in front of it are shown behind it.
+  // stage into its own framebuffers. The mapper takes part (TakePartInDepthPeeling, on by
+  // default): nothing to do. If it does not, it would draw a whole image each time and the
+  // view would fill with garbage: then peeling for volumes is turned off and the volume
+  // is drawn after the translucent geometry (rays still stop at opaque depth): right for
+  // translucent surfaces behind the volume, while surfaces in front of it are shown
+  // behind it.
+  if (mapperTakesPart)
+  {
+    this->GiveBackDepthPeeling(); // if it had been turned off before
+    return;
+  }
   if (!renderer || !renderer->GetUseDepthPeeling() || !renderer->GetUseDepthPeelingForVolumes())
   {
     return;
@@ -398,8 +407,8 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRender
   if (translucent && !this->WarnedAboutDepthPeeling)
   {
     this->WarnedAboutDepthPeeling = true;
-    vtkWarningMacro(<< "Depth Peeling For Volumes is not supported by the Optical Model Volume "
-                       "representation: it is turned off in this view while the "
+    vtkWarningMacro(<< "Depth Peeling For Volumes is off in the Optical Model Volume's mapper "
+                       "(TakePartInDepthPeeling): it is turned off in this view while the "
                        "representation renders. Translucent geometry is drawn before the "
                        "volume: correct behind the volume, but shown behind it when it is in "
                        "front.");
@@ -407,13 +416,19 @@ void vtkOpticalModelVolumeRepresentation::KeepVolumesOutOfDepthPeeling(vtkRender
 }
 
 //------------------------------------------------------------------------------
-bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
+void vtkOpticalModelVolumeRepresentation::GiveBackDepthPeeling()
 {
   if (this->PeelingRenderer)
   {
     this->PeelingRenderer->SetUseDepthPeelingForVolumes(true); // what was turned off above
     this->PeelingRenderer = nullptr;
   }
+}
+
+//------------------------------------------------------------------------------
+bool vtkOpticalModelVolumeRepresentation::RemoveFromView(vtkView* view)
+{
+  this->GiveBackDepthPeeling();
   this->GiveBackFXAA();
   return this->Superclass::RemoveFromView(view);
 }

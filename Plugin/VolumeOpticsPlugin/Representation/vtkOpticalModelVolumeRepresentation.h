@@ -13,9 +13,11 @@
  * vector array), and whether the view composites the image sort-last (IceT), which the
  * mapper needs to keep emission-only light from being dropped as empty pixels.
  *
- * Depth peeling for volumes is not supported: the representation turns it off in its
- * view (warning once) so that the volume is drawn after the translucent geometry, and
- * gives it back when removed from the view.
+ * Depth peeling for volumes (ParaView's default) is taken part in by the mapper
+ * (vtkOpticalModelVolumeMapper::TakePartInDepthPeeling). Only if that is turned off does
+ * the representation turn peeling for volumes off in its view (warning once) so that the
+ * volume is drawn after the translucent geometry, and give it back when removed from the
+ * view or when the mapper takes part again.
  *
  * With several ranks, emission only, single scattering with shadows and multiple
  * scattering (also as Auto's full model) are rendered by rank 0 from the whole volume,
@@ -148,8 +150,11 @@ private:
   /** Re-executes RequestData when the model changes between pieces and whole volume. */
   void RegatherIfNeeded();
 
-  /** Turns the view's depth peeling for volumes off (with a warning, once). */
-  void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer);
+  /** Turns the view's depth peeling for volumes off (with a warning, once) unless the
+   * mapper takes part in it. */
+  void KeepVolumesOutOfDepthPeeling(vtkRenderer* renderer, bool mapperTakesPart);
+  /** Turns it on again where it was turned off. */
+  void GiveBackDepthPeeling();
   vtkWeakPointer<vtkRenderer> PeelingRenderer; ///< where it was turned off, if anywhere
   bool WarnedAboutDepthPeeling = false;
 
