@@ -44,6 +44,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestGalleryInputs.cxx
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
+  Vtk/TestMapperDepthPeeling.cxx
   Vtk/TestRayCaster.cxx
   Vtk/TestRegularStepTable.cxx
   Vtk/TestScatteringVtk.cxx

@@ -1,21 +1,26 @@
 """pvpython test: a volume with a translucent sphere, under ParaView's default depth
 peeling (Depth Peeling and Depth Peeling For Volumes on).
 
-The representation turns depth peeling for volumes off in its view (documented fallback,
-docs/paraview.md): the translucent sphere is drawn first, then the volume over it,
-rays stopping at opaque depth only. So with C the volume's image over black, T its
-transmittance (from its images over black and over white) and S the sphere's image
-alone over black, the view must show C + T S, for the sphere behind the volume (which
-is physically right) and in front of it (the fallback's known error: the sphere is
-shown behind the volume), instead of the peeling passes' garbage.
+The mapper takes part in the dual depth peeling of volumes (docs/paraview.md): the view
+must show the nearer layer over the farther one. With C the volume's image over black, T
+its transmittance (from its images over black and over white), S and Ts the same of the
+sphere alone: C + T S for the sphere behind the volume, S + Ts C for the sphere in front
+of it (before the mapper took part, the latter was shown as the former). Depth peeling for
+volumes stays on in the view, and the mapper reports the peeling stages it took part in.
+(TestMapperDepthPeeling checks a plane through the volume as well, in VTK.)
 
 It also checks the view's FXAA (on by default): with only the volume shown, FXAA would
 filter the bare background before the volume is drawn, so the representation turns it
 off (no pixel changes, 30-70 ms a frame saved at 1024x768); with the sphere shown it is
-on again (the sphere's edges are antialiased as without the volume).
+on again (the sphere's edges are antialiased as without the volume). FXAA then filters
+the peeled volume as well (as it does ParaView's own volumes), so the images compared are
+taken with FXAA off.
 
-Tolerance 3 levels per channel: C, S and the image are rounded to 8 bits (0.5 each) and
-T comes from two rounded images (error <= 1/255, times S <= 1 level).
+Tolerance 4.5 levels per channel: the nearer layer, the farther one and the result are
+rounded to 8 bits (0.5 each), the nearer layer's transmittance comes from two rounded
+images (error <= 1/255, times the farther layer <= 1 level), and the peeling pass keeps
+each of the two layers' blends in 8-bit textures (colour 0.5, alpha 0.5/255 times what
+lies behind: 1 level a layer).
 
 Usage: pvpython TestPluginTranslucent.py PLUGIN   (under xvfb-run)
 """
@@ -25,7 +30,7 @@ from paraview.simple import Hide, LoadPlugin, Show, Sphere
 import plugin_testing as pt
 
 SIZE = 96
-TOLERANCE = 3
+TOLERANCE = 4.5
 
 
 def main():
