@@ -2,6 +2,8 @@
 //
 //   window    the window path's cost: vtkOpticalModelVolumeMapper in a render window
 //             against vtkOpticalModelRayCaster (no window) on the same scene, same run
+//   peeling   the same with a translucent plane through the head under dual depth
+//             peeling for volumes (ParaView's default): the mapper renders every stage
 //   levels    progressive refinement: the time at which each level is complete, as a
 //             fraction of the whole render (the lecture's table beside it), and the
 //             progressive render's total against a one-pass render
@@ -12,7 +14,9 @@
 // Times are medians of repeated frames; the load average is printed with them.
 #include "CTHeadScene.h"
 
+#include "vtkActor.h"
 #include "vtkCallbackCommand.h"
+#include "vtkCellArray.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkFixedPointVolumeRayCastMapper.h"
@@ -20,6 +24,10 @@
 #include "vtkNew.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkVolume.h"
@@ -70,10 +78,41 @@ struct MapperWindow
   }
 };
 
-void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
+/// A translucent square (opacity 0.5) facing the camera through the middle of the head,
+/// over the central half of the view, drawn under dual depth peeling for volumes.
+void AddPeeledPlane(vtkRenderer* renderer, vtkImageData* head)
 {
-  std::printf("\n## window path: mapper in a window vs the ray caster (median of %d frames)\n",
-    frames);
+  double b[6];
+  head->GetBounds(b);
+  const double y = 0.5 * (b[2] + b[3]);
+  const double x0 = 0.75 * b[0] + 0.25 * b[1], x1 = 0.25 * b[0] + 0.75 * b[1];
+  const double z0 = 0.75 * b[4] + 0.25 * b[5], z1 = 0.25 * b[4] + 0.75 * b[5];
+  vtkNew<vtkPoints> points;
+  points->InsertNextPoint(x0, y, z0);
+  points->InsertNextPoint(x1, y, z0);
+  points->InsertNextPoint(x1, y, z1);
+  points->InsertNextPoint(x0, y, z1);
+  vtkNew<vtkCellArray> quad;
+  const vtkIdType ids[4] = { 0, 1, 2, 3 };
+  quad->InsertNextCell(4, ids);
+  vtkNew<vtkPolyData> plane;
+  plane->SetPoints(points);
+  plane->SetPolys(quad);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(plane);
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(0.2, 0.9, 0.3);
+  actor->GetProperty()->SetOpacity(0.5);
+  renderer->AddActor(actor);
+  renderer->SetUseDepthPeeling(1);
+  renderer->SetUseDepthPeelingForVolumes(true);
+}
+
+void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames, bool peeled)
+{
+  std::printf("\n## window path%s: mapper in a window vs the ray caster (median of %d frames)\n",
+    peeled ? " under depth peeling, a translucent plane through the head" : "", frames);
   std::printf("| size | ray caster ms | mapper window ms | mapper TimeToDraw ms | window / caster |\n");
   std::printf("|---|---|---|---|---|\n");
   for (int size : { 256, 512 })
@@ -81,6 +120,10 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
     vtkNew<vtkOpticalModelVolumeMapper> mapper;
     mapper->SetInputData(head);
     MapperWindow win(mapper, head, property, size, size);
+    if (peeled)
+    {
+      AddPeeledPlane(win.Renderer, head);
+    }
     vtkNew<vtkOpticalModelRayCaster> caster;
     caster->SetInputData(head);
     caster->SetVolumeProperty(property);
@@ -101,7 +144,8 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
       casterMs.push_back(voex::NowMs() - t0);
     }
     const double c = voex::Median(casterMs), w = voex::Median(windowMs);
-    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |\n", size, c, w, voex::Median(drawMs), w / c);
+    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |%s\n", size, c, w, voex::Median(drawMs), w / c,
+      peeled ? (" stages " + std::to_string(mapper->GetLastNumberOfPeelingStages())).c_str() : "");
   }
 }
 
@@ -215,7 +259,7 @@ int main(int argc, char* argv[])
   voex::Options opt(argc, argv, { "help" });
   if (opt.Has("help") || !opt.CheckKnown({ "data", "part", "frames", "help" }))
   {
-    std::cout << "usage: volumeoptics-interactive-timing [--data DIR] [--part window|levels|lod|all]\n"
+    std::cout << "usage: volumeoptics-interactive-timing [--data DIR] [--part window|peeling|levels|lod|all]\n"
                  "       [--frames N]   (run under xvfb-run; see docs/progressive.md)\n";
     return opt.Has("help") ? 0 : 1;
   }
@@ -236,7 +280,11 @@ int main(int argc, char* argv[])
   }
   if (part == "window" || part == "all")
   {
-    WindowPath(head, property, frames);
+    WindowPath(head, property, frames, false);
+  }
+  if (part == "peeling")
+  {
+    WindowPath(head, property, frames, true);
   }
   if (part == "levels" || part == "all")
   {
