@@ -739,7 +739,7 @@ void vtkOpticalModelVolumeMapper::RenderPeelingStage(vtkRenderer* ren, vtkVolume
     start[i].assign(n, 1.0f);
     end[i].assign(n, 0.0f);
   }
-  bool anySecond = false;
+  bool anyFirst = false, anySecond = false;
   for (int y = 0; y < raysY; ++y)
   {
     const int py = PixelUnderRay(y, raysY, depths.Height);
@@ -755,12 +755,23 @@ void vtkOpticalModelVolumeMapper::RenderPeelingStage(vtkRenderer* ren, vtkVolume
         start[i][ray] = segment[i][0];
         end[i][ray] = segment[i][1];
       }
-      anySecond = anySecond || count == 2;
+      // Empty segments cost nothing to cast (transparent); only non-empty ones count.
+      anyFirst = anyFirst || (count > 0 && segment[0][0] < segment[0][1]);
+      anySecond = anySecond || (count == 2 && segment[1][0] < segment[1][1]);
     }
+  }
+  ++this->LastNumberOfPeelingStages;
+  if (!anyFirst && !anySecond)
+  {
+    // The volume adds nothing in this stage: drawn nowhere, as where the GPU mapper's
+    // box covers no pixel.
+    this->LastNumberOfSamples = 0;
+    return;
   }
   // Scattering: every stage is a render of its own (no accumulation across frames).
   const vo::RenderStats first =
     this->Core->Render(rays, { end[0].data(), start[0].data() }, *this->Frame, control);
+
   this->LastNumberOfSamples = first.Segments;
   if (!this->SecondCast)
   {
@@ -790,7 +801,6 @@ void vtkOpticalModelVolumeMapper::RenderPeelingStage(vtkRenderer* ren, vtkVolume
   }
   this->Display->DrawPeelingStage(
     ren, pass, this, vol, depths.Current, *this->Frame, *this->SecondCast);
-  ++this->LastNumberOfPeelingStages;
 }
 
 vo::RadianceAccumulator* vtkOpticalModelVolumeMapper::AccumulatorFor(

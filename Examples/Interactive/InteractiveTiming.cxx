@@ -35,6 +35,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -113,16 +114,23 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames, boo
 {
   std::printf("\n## window path%s: mapper in a window vs the ray caster (median of %d frames)\n",
     peeled ? " under depth peeling, a translucent plane through the head" : "", frames);
-  std::printf("| size | ray caster ms | mapper window ms | mapper TimeToDraw ms | window / caster |\n");
-  std::printf("|---|---|---|---|---|\n");
+  std::printf("| size | ray caster ms | mapper window ms | mapper TimeToDraw ms | window / caster |%s\n",
+    peeled ? " peeling stages | not peeled ms | peeled / not peeled |" : "");
+  std::printf("|---|---|---|---|---|%s\n", peeled ? "---|---|---|" : "");
   for (int size : { 256, 512 })
   {
-    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper, notPeeledMapper;
     mapper->SetInputData(head);
+    notPeeledMapper->SetInputData(head);
     MapperWindow win(mapper, head, property, size, size);
+    // Peeled: the same plane without peeling for volumes (the volume drawn after it).
+    std::unique_ptr<MapperWindow> notPeeled;
     if (peeled)
     {
       AddPeeledPlane(win.Renderer, head);
+      notPeeled.reset(new MapperWindow(notPeeledMapper, head, property, size, size));
+      AddPeeledPlane(notPeeled->Renderer, head);
+      notPeeled->Renderer->SetUseDepthPeelingForVolumes(false);
     }
     vtkNew<vtkOpticalModelRayCaster> caster;
     caster->SetInputData(head);
@@ -132,11 +140,15 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames, boo
     caster->ResetClippingRangeOff(); // the window's own clipping range, as the mapper
     win.Frame();
     caster->Update();
-    std::vector<double> casterMs, windowMs, drawMs;
+    std::vector<double> casterMs, windowMs, drawMs, notPeeledMs;
     for (int f = 0; f < frames; ++f)
     {
-      // Alternate the two so that load changes hit both alike.
+      // Alternate them so that load changes hit all alike.
       windowMs.push_back(win.Frame());
+      if (peeled)
+      {
+        notPeeledMs.push_back(notPeeled->Frame());
+      }
       drawMs.push_back(1000.0 * mapper->GetTimeToDraw());
       caster->Modified();
       const double t0 = voex::NowMs();
@@ -144,8 +156,13 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames, boo
       casterMs.push_back(voex::NowMs() - t0);
     }
     const double c = voex::Median(casterMs), w = voex::Median(windowMs);
-    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |%s\n", size, c, w, voex::Median(drawMs), w / c,
-      peeled ? (" stages " + std::to_string(mapper->GetLastNumberOfPeelingStages())).c_str() : "");
+    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |", size, c, w, voex::Median(drawMs), w / c);
+    if (peeled)
+    {
+      const double n = voex::Median(notPeeledMs);
+      std::printf(" %d | %.1f | %.3f |", mapper->GetLastNumberOfPeelingStages(), n, w / n);
+    }
+    std::printf("\n");
   }
 }
 

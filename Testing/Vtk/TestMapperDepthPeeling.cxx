@@ -173,6 +173,54 @@ TEST(MapperDepthPeeling, TranslucentPlaneInFrontBehindAndThroughTheVolume)
   }
 }
 
+// Opaque geometry inside the volume ends the rays under the peeling too (the pass's opaque
+// depth): the translucent plane in front over the volume-and-opaque image drawn without
+// translucent geometry (no peeling; the mapper reads the depth buffer there).
+TEST(MapperDepthPeeling, OpaqueGeometryInsideTheVolumeEndsTheRays)
+{
+  Scene scene;
+  vtkNew<vtkPlaneSource> wallSource; // opaque, through the blob's core, over part of it
+  wallSource->SetOrigin(4.0, 3.0, 5.0);
+  wallSource->SetPoint1(11.0, 3.0, 5.0);
+  wallSource->SetPoint2(4.0, 10.0, 5.0);
+  vtkNew<vtkPolyDataMapper> wallMapper;
+  wallMapper->SetInputConnection(wallSource->GetOutputPort());
+  vtkNew<vtkActor> wall;
+  wall->SetMapper(wallMapper);
+  wall->GetProperty()->SetColor(0.9, 0.1, 0.8);
+  wall->GetProperty()->SetAmbient(1.0);
+  wall->GetProperty()->SetDiffuse(0.0);
+  scene.Renderer->AddActor(wall);
+  scene.PlaceAt(14.0);
+  std::vector<float> V, T, P, Tp, alone, ignored;
+  scene.Plane->SetVisibility(0);
+  scene.Capture(V, T); // the volume over the wall, over the background
+  wall->SetVisibility(0);
+  scene.Capture(alone, ignored); // the volume without the wall
+  wall->SetVisibility(1);
+  scene.Plane->SetVisibility(1);
+  scene.Volume->SetVisibility(0);
+  wall->SetVisibility(0);
+  scene.Capture(P, Tp);
+  scene.Volume->SetVisibility(1);
+  wall->SetVisibility(1);
+  const std::vector<float> both = RenderedRgb(scene.Window, Size, Size);
+  EXPECT_GE(scene.Mapper->GetLastNumberOfPeelingStages(), 2) << "the mapper took part";
+  // Two layers, as the plane in front above: 4.5 levels.
+  const float tolerance = 4.5f * Level;
+  float worst = 0;
+  int wallSeen = 0;
+  for (std::size_t i = 0; i < both.size(); ++i)
+  {
+    worst = std::max(worst, std::fabs(both[i] - (P[i] + Tp[i] * V[i])));
+    // Under the plane, where the wall changes what is seen of the volume.
+    wallSeen += P[i] > 8 * Level && std::fabs(V[i] - alone[i]) > 10 * Level;
+  }
+  EXPECT_LE(worst, tolerance) << "worst " << worst / Level << " levels";
+  std::cout << "opaque wall in the volume: worst " << worst / Level << " levels\n";
+  EXPECT_GT(wallSeen, Size * Size / 50) << "the wall is seen through the plane";
+}
+
 // Off, the mapper does not take part (and draws its whole image in every stage).
 TEST(MapperDepthPeeling, OffTakesNoPart)
 {

@@ -194,6 +194,11 @@ struct TraversalScratch
 void ClipToSceneDepths(const Scene& scene, int px, int py, double& t0, double& t1)
 {
   const std::size_t pixel = static_cast<std::size_t>(py) * scene.Rays.Width() + px;
+  if (scene.StartDepth && scene.Depth && !(scene.StartDepth[pixel] < scene.Depth[pixel]))
+  {
+    t1 = t0; // an empty segment (depth is increasing along the ray): nothing to convert
+    return;
+  }
   if (scene.Depth && scene.Depth[pixel] < 1.0f)
   {
     t1 = std::min(t1, scene.Rays.DepthToDistance(px, py, scene.Depth[pixel]));
