@@ -8,12 +8,12 @@
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkInformation.h"
 #include "vtkLight.h"
 #include "vtkLightCollection.h"
-#include "vtkInformation.h"
 #include "vtkObjectFactory.h"
-#include "vtkOpenGLRenderPass.h"
 #include "vtkOpenGLQuadHelper.h"
+#include "vtkOpenGLRenderPass.h"
 #include "vtkOpenGLRenderUtilities.h"
 #include "vtkOpenGLRenderWindow.h"
 #include "vtkOpenGLShaderCache.h"
@@ -54,6 +54,7 @@ struct vtkOpticalModelPeelingDepths
   int Width = 0, Height = 0;
   std::vector<float> Outer, Inner, Opaque, Range;
 };
+using PeelingStage = vtkOpticalModelPeelingDepths::Stage;
 
 /**
  * Draws the kernel's premultiplied float image over the renderer's viewport: one texel
@@ -67,6 +68,9 @@ struct vtkOpticalModelPeelingDepths
  * (SaveBackground, an exact 8-bit copy) and put it back (RestoreBackground), so that each
  * level is blended over the same pixels and the last one gives the window the bits of a
  * one-pass render.
+ *
+ * Under vtkDualDepthPeelingPass it draws a stage's results instead through the pass's own
+ * shader code (BeginPeelingStage, DrawPeelingStage; docs/paraview.md).
  */
 class vtkOpticalModelImageDisplay
 {
@@ -147,15 +151,17 @@ public:
     vtkOpenGLState* state = renWin->GetState();
     switch (depths.Current)
     {
-      case vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent:
-        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height, depths.Outer) &&
+      case PeelingStage::OutsideTranslucent:
+        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height,
+                 depths.Outer) &&
           ReadSampler(state, program, "innerDepthTex", GL_RG, 2, width, height, depths.Inner);
-      case vtkOpticalModelPeelingDepths::Stage::Peel:
-        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height, depths.Outer) &&
+      case PeelingStage::Peel:
+        return ReadSampler(state, program, "outerDepthTex", GL_RG, 2, width, height,
+                 depths.Outer) &&
           ReadSampler(state, program, "innerDepthTex", GL_RG, 2, width, height, depths.Inner) &&
           ReadSampler(
             state, program, "opaqueDepthTex", GL_DEPTH_COMPONENT, 1, width, height, depths.Opaque);
-      case vtkOpticalModelPeelingDepths::Stage::AlphaBlend:
+      case PeelingStage::AlphaBlend:
         return ReadSampler(state, program, "depthRangeTex", GL_RG, 2, width, height, depths.Range);
       default:
         return false;
@@ -166,11 +172,12 @@ public:
   /// `first` and `second` (premultiplied RGBA per ray, the viewport magnified to them);
   /// the pass's blending and draw buffers as it set them.
   void DrawPeelingStage(vtkRenderer* ren, vtkOpenGLRenderPass* pass,
-    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, vtkOpticalModelPeelingDepths::Stage stage, const vo::Image& first,
-    const vo::Image& second)
+    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, PeelingStage stage,
+    const vo::Image& first, const vo::Image& second)
   {
     auto* renWin = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
-    vtkOpenGLQuadHelper* quad = renWin ? this->PeelingQuad(renWin, pass, mapper, vol, stage) : nullptr;
+    vtkOpenGLQuadHelper* quad =
+      renWin ? this->PeelingQuad(renWin, pass, mapper, vol, stage) : nullptr;
     if (!quad)
     {
       return;
@@ -208,7 +215,8 @@ public:
   {
     this->Quad.reset();
     this->PeelingQuads.clear();
-    for (vtkTextureObject* t : { this->Radiance.Get(), this->Background.Get(), this->SecondCast.Get() })
+    for (vtkTextureObject* t :
+      { this->Radiance.Get(), this->Background.Get(), this->SecondCast.Get() })
     {
       if (t)
       {
@@ -224,7 +232,7 @@ private:
   /// of that call (first or second), transparent for an empty segment as the GPU
   /// mapper's. One program per stage's code; null (and stage None) outside a volume stage.
   vtkOpenGLQuadHelper* PeelingQuad(vtkOpenGLRenderWindow* renWin, vtkOpenGLRenderPass* pass,
-    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, vtkOpticalModelPeelingDepths::Stage& stage)
+    vtkAbstractVolumeMapper* mapper, vtkVolume* vol, PeelingStage& stage)
   {
     std::string fs = vtkOpenGLRenderUtilities::GetFullScreenQuadFragmentShaderTemplate();
     vtkShaderProgram::Substitute(fs, "//VTK::FSQ::Decl",
@@ -238,7 +246,8 @@ private:
       "void initializeRayCast() {}\n"
       "vec4 castRay(float zStart, float zEnd)\n"
       "{\n"
-      "  vec4 segmentColor = castCount == 0 ? texture2D(firstCast, texCoord) : texture2D(secondCast, texCoord);\n"
+      "  vec4 segmentColor = castCount == 0 ? texture2D(firstCast, texCoord)\n"
+      "                                    : texture2D(secondCast, texCoord);\n"
       "  ++castCount;\n"
       "  return zStart < zEnd ? segmentColor : vec4(0.0);\n"
       "}\n");
@@ -248,14 +257,15 @@ private:
     if (!pass->PreReplaceShaderValues(vs, gs, fs, mapper, vol) ||
       !pass->PostReplaceShaderValues(vs, gs, fs, mapper, vol))
     {
-      stage = vtkOpticalModelPeelingDepths::Stage::None;
+      stage = PeelingStage::None;
       return nullptr;
     }
-    stage = fs.find("depthRangeTex") != std::string::npos ? vtkOpticalModelPeelingDepths::Stage::AlphaBlend
-      : fs.find("lastFrontColorTex") != std::string::npos  ? vtkOpticalModelPeelingDepths::Stage::Peel
-      : fs.find("outerDepthTex") != std::string::npos      ? vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent
-                                                           : vtkOpticalModelPeelingDepths::Stage::None;
-    if (stage == vtkOpticalModelPeelingDepths::Stage::None)
+    auto declares = [&fs](const char* sampler) { return fs.find(sampler) != std::string::npos; };
+    stage = declares("depthRangeTex")   ? PeelingStage::AlphaBlend
+      : declares("lastFrontColorTex") ? PeelingStage::Peel
+      : declares("outerDepthTex")     ? PeelingStage::OutsideTranslucent
+                                      : PeelingStage::None;
+    if (stage == PeelingStage::None)
     {
       return nullptr;
     }
@@ -276,11 +286,12 @@ private:
   static bool ReadSampler(vtkOpenGLState* state, vtkShaderProgram* program, const char* name,
     GLenum format, int components, int width, int height, std::vector<float>& out)
   {
-    const GLint location = glGetUniformLocation(static_cast<GLuint>(program->GetHandle()), name);
+    const auto handle = static_cast<GLuint>(program->GetHandle());
+    const GLint location = glGetUniformLocation(handle, name);
     GLint unit = -1;
     if (location >= 0)
     {
-      glGetUniformiv(static_cast<GLuint>(program->GetHandle()), location, &unit);
+      glGetUniformiv(handle, location, &unit);
     }
     if (unit < 0)
     {
@@ -411,7 +422,7 @@ vtkOpenGLRenderPass* DepthPeelingPassOf(vtkVolume* vol)
 /// transparent), computed from the same depths as that code does; returns their number.
 int StageSegments(const vtkOpticalModelPeelingDepths& d, std::size_t p, float segment[2][2])
 {
-  using Stage = vtkOpticalModelPeelingDepths::Stage;
+  using Stage = PeelingStage;
   int n = 0;
   auto add = [&](float start, float end) {
     segment[n][0] = start;
@@ -604,7 +615,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   vtkOpticalModelPeelingDepths peeling;
   if (peelingPass && !this->Display->BeginPeelingStage(ren, peelingPass, this, vol, peeling))
   {
-    if (peeling.Current != vtkOpticalModelPeelingDepths::Stage::None)
+    if (peeling.Current != PeelingStage::None)
     {
       vtkErrorMacro(<< "The depth-peeling pass's depth textures could not be read back: the "
                        "volume is not drawn in this stage.");
@@ -614,7 +625,7 @@ void vtkOpticalModelVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   }
   // The stages of a peeled frame share the first one's rays.
   const bool laterStage =
-    peelingPass && peeling.Current != vtkOpticalModelPeelingDepths::Stage::OutsideTranslucent;
+    peelingPass && peeling.Current != PeelingStage::OutsideTranslucent;
   // An interactive frame casts one ray per f x f pixels, drawn as a block.
   const double imageStep = laterStage ? this->PeelingImageStep
     : lod ? this->NextImageSampleDistance(budget, this->LastFrameSeconds, params.SampleDistanceScale)
@@ -780,7 +791,8 @@ void vtkOpticalModelVolumeMapper::RenderPeelingStage(vtkRenderer* ren, vtkVolume
   vo::RenderStats second;
   if (anySecond && !first.Aborted)
   {
-    second = this->Core->Render(rays, { end[1].data(), start[1].data() }, *this->SecondCast, control);
+    second =
+      this->Core->Render(rays, { end[1].data(), start[1].data() }, *this->SecondCast, control);
     this->LastNumberOfSamples += second.Segments;
   }
   else
