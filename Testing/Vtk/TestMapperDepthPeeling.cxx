@@ -98,9 +98,12 @@ struct Scene
 constexpr float Level = 1.0f / 255.0f;
 }
 
-TEST(MapperDepthPeeling, TranslucentPlaneInFrontBehindAndThroughTheVolume)
+namespace
+{
+void CheckPlaneInFrontBehindAndThrough(int model)
 {
   Scene scene;
+  scene.Mapper->SetOpticalModel(model);
   std::vector<float> C, T, P, Tp, nearC, nearT, farC, farT, ignored;
   scene.Plane->SetVisibility(0);
   scene.Capture(C, T);
@@ -141,10 +144,26 @@ TEST(MapperDepthPeeling, TranslucentPlaneInFrontBehindAndThroughTheVolume)
     // T) + 0.5 (far) + 0.5 (the result) + 2 x 1 (the pass) = 4.5 levels; three layers
     // (through): 0.5 + 1 + (0.5 + 1 + 0.5) + 0.5 + 3 x 1 = 7 levels.
     const float tolerance = (through ? 7.0f : 4.5f) * Level;
+    // Emission only has alpha 0 (T = 1): its image over white saturates, so T is not
+    // read from it; and where light saturates the 8-bit image, sums are not compared.
+    const bool emissionOnly = model == vtkOpticalModelVolumeMapper::EMISSION_ONLY;
     float worst = 0;
     int overlapping = 0, discriminating = 0;
     for (std::size_t i = 0; i < both.size(); ++i)
     {
+      if (emissionOnly)
+      {
+        T[i] = 1;
+        if (through)
+        {
+          nearT[i] = 1;
+        }
+        const float brightest = std::max({ both[i], C[i] + P[i], through ? nearC[i] : 0.0f });
+        if (brightest >= 1 - Level)
+        {
+          continue;
+        }
+      }
       float expected;
       if (through)
       {
@@ -163,13 +182,33 @@ TEST(MapperDepthPeeling, TranslucentPlaneInFrontBehindAndThroughTheVolume)
       // showed before it took part) when it is in front or through, wholly in front when
       // it is behind.
       const float swapped = z > 0 ? C[i] + T[i] * P[i] : P[i] + Tp[i] * C[i];
-      overlapping += P[i] > 8 * Level && C[i] > 8 * Level;
+      // The plane over volume with light or opacity.
+      overlapping += P[i] > 8 * Level && (C[i] > 8 * Level || T[i] < 1 - 8 * Level);
       discriminating += std::fabs(swapped - expected) > 2 * tolerance;
     }
     EXPECT_LE(worst, tolerance) << "worst " << worst / Level << " levels";
-    std::cout << "plane at z = " << z << ": worst " << worst / Level << " levels\n";
+    std::cout << "model " << model << ", plane at z = " << z << ": worst " << worst / Level
+              << " levels\n";
     EXPECT_GT(overlapping, Size * Size / 20) << "the plane covers the volume";
     EXPECT_GT(discriminating, Size * Size / 50) << "the order is visible in the image";
+  }
+}
+}
+
+TEST(MapperDepthPeeling, TranslucentPlaneInFrontBehindAndThroughTheVolume)
+{
+  CheckPlaneInFrontBehindAndThrough(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+}
+
+// Emission only (alpha 0: the pass's encodings carry light without opacity) and
+// absorption only (no light: the volume only darkens what lies behind it).
+TEST(MapperDepthPeeling, EmissionOnlyAndAbsorptionOnlyUnderPeeling)
+{
+  for (int model :
+    { vtkOpticalModelVolumeMapper::EMISSION_ONLY, vtkOpticalModelVolumeMapper::ABSORPTION_ONLY })
+  {
+    SCOPED_TRACE("optical model " + std::to_string(model));
+    CheckPlaneInFrontBehindAndThrough(model);
   }
 }
 
