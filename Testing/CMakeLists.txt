@@ -7,6 +7,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestClosedForms.cxx
   Kernel/TestCompositing.cxx
   Kernel/TestCornerLayout.cxx
+  Kernel/TestDepthSegments.cxx
   Kernel/TestEffectPlan.cxx
   Kernel/TestEffectPlanRandom.cxx
   Kernel/TestGeometry.cxx
@@ -43,6 +44,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestGalleryInputs.cxx
   Vtk/TestLevoyFilters.cxx
   Vtk/TestMapper.cxx
+  Vtk/TestMapperDepthPeeling.cxx
   Vtk/TestRayCaster.cxx
   Vtk/TestRegularStepTable.cxx
   Vtk/TestScatteringVtk.cxx

@@ -2,6 +2,8 @@
 //
 //   window    the window path's cost: vtkOpticalModelVolumeMapper in a render window
 //             against vtkOpticalModelRayCaster (no window) on the same scene, same run
+//   peeling   the same with a translucent plane through the head under dual depth
+//             peeling for volumes (ParaView's default): the mapper renders every stage
 //   levels    progressive refinement: the time at which each level is complete, as a
 //             fraction of the whole render (the lecture's table beside it), and the
 //             progressive render's total against a one-pass render
@@ -12,7 +14,9 @@
 // Times are medians of repeated frames; the load average is printed with them.
 #include "CTHeadScene.h"
 
+#include "vtkActor.h"
 #include "vtkCallbackCommand.h"
+#include "vtkCellArray.h"
 #include "vtkCamera.h"
 #include "vtkCommand.h"
 #include "vtkFixedPointVolumeRayCastMapper.h"
@@ -20,6 +24,10 @@
 #include "vtkNew.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkPolyDataMapper.h"
+#include "vtkProperty.h"
 #include "vtkRenderWindow.h"
 #include "vtkRenderer.h"
 #include "vtkVolume.h"
@@ -27,6 +35,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,17 +79,59 @@ struct MapperWindow
   }
 };
 
-void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
+/// A translucent square (opacity 0.5) facing the camera through the middle of the head,
+/// over the central half of the view, drawn under dual depth peeling for volumes.
+void AddPeeledPlane(vtkRenderer* renderer, vtkImageData* head)
 {
-  std::printf("\n## window path: mapper in a window vs the ray caster (median of %d frames)\n",
-    frames);
-  std::printf("| size | ray caster ms | mapper window ms | mapper TimeToDraw ms | window / caster |\n");
-  std::printf("|---|---|---|---|---|\n");
+  double b[6];
+  head->GetBounds(b);
+  const double y = 0.5 * (b[2] + b[3]);
+  const double x0 = 0.75 * b[0] + 0.25 * b[1], x1 = 0.25 * b[0] + 0.75 * b[1];
+  const double z0 = 0.75 * b[4] + 0.25 * b[5], z1 = 0.25 * b[4] + 0.75 * b[5];
+  vtkNew<vtkPoints> points;
+  points->InsertNextPoint(x0, y, z0);
+  points->InsertNextPoint(x1, y, z0);
+  points->InsertNextPoint(x1, y, z1);
+  points->InsertNextPoint(x0, y, z1);
+  vtkNew<vtkCellArray> quad;
+  const vtkIdType ids[4] = { 0, 1, 2, 3 };
+  quad->InsertNextCell(4, ids);
+  vtkNew<vtkPolyData> plane;
+  plane->SetPoints(points);
+  plane->SetPolys(quad);
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputData(plane);
+  vtkNew<vtkActor> actor;
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(0.2, 0.9, 0.3);
+  actor->GetProperty()->SetOpacity(0.5);
+  renderer->AddActor(actor);
+  renderer->SetUseDepthPeeling(1);
+  renderer->SetUseDepthPeelingForVolumes(true);
+}
+
+void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames, bool peeled)
+{
+  std::printf("\n## window path%s: mapper in a window vs the ray caster (median of %d frames)\n",
+    peeled ? " under depth peeling, a translucent plane through the head" : "", frames);
+  std::printf("| size | ray caster ms | mapper window ms | mapper TimeToDraw ms | window / caster |%s\n",
+    peeled ? " peeling stages | not peeled ms | peeled / not peeled |" : "");
+  std::printf("|---|---|---|---|---|%s\n", peeled ? "---|---|---|" : "");
   for (int size : { 256, 512 })
   {
-    vtkNew<vtkOpticalModelVolumeMapper> mapper;
+    vtkNew<vtkOpticalModelVolumeMapper> mapper, notPeeledMapper;
     mapper->SetInputData(head);
+    notPeeledMapper->SetInputData(head);
     MapperWindow win(mapper, head, property, size, size);
+    // Peeled: the same plane without peeling for volumes (the volume drawn after it).
+    std::unique_ptr<MapperWindow> notPeeled;
+    if (peeled)
+    {
+      AddPeeledPlane(win.Renderer, head);
+      notPeeled.reset(new MapperWindow(notPeeledMapper, head, property, size, size));
+      AddPeeledPlane(notPeeled->Renderer, head);
+      notPeeled->Renderer->SetUseDepthPeelingForVolumes(false);
+    }
     vtkNew<vtkOpticalModelRayCaster> caster;
     caster->SetInputData(head);
     caster->SetVolumeProperty(property);
@@ -89,11 +140,15 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
     caster->ResetClippingRangeOff(); // the window's own clipping range, as the mapper
     win.Frame();
     caster->Update();
-    std::vector<double> casterMs, windowMs, drawMs;
+    std::vector<double> casterMs, windowMs, drawMs, notPeeledMs;
     for (int f = 0; f < frames; ++f)
     {
-      // Alternate the two so that load changes hit both alike.
+      // Alternate them so that load changes hit all alike.
       windowMs.push_back(win.Frame());
+      if (peeled)
+      {
+        notPeeledMs.push_back(notPeeled->Frame());
+      }
       drawMs.push_back(1000.0 * mapper->GetTimeToDraw());
       caster->Modified();
       const double t0 = voex::NowMs();
@@ -101,7 +156,13 @@ void WindowPath(vtkImageData* head, vtkVolumeProperty* property, int frames)
       casterMs.push_back(voex::NowMs() - t0);
     }
     const double c = voex::Median(casterMs), w = voex::Median(windowMs);
-    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |\n", size, c, w, voex::Median(drawMs), w / c);
+    std::printf("| %d | %.1f | %.1f | %.1f | %.3f |", size, c, w, voex::Median(drawMs), w / c);
+    if (peeled)
+    {
+      const double n = voex::Median(notPeeledMs);
+      std::printf(" %d | %.1f | %.3f |", mapper->GetLastNumberOfPeelingStages(), n, w / n);
+    }
+    std::printf("\n");
   }
 }
 
@@ -215,7 +276,7 @@ int main(int argc, char* argv[])
   voex::Options opt(argc, argv, { "help" });
   if (opt.Has("help") || !opt.CheckKnown({ "data", "part", "frames", "help" }))
   {
-    std::cout << "usage: volumeoptics-interactive-timing [--data DIR] [--part window|levels|lod|all]\n"
+    std::cout << "usage: volumeoptics-interactive-timing [--data DIR] [--part window|peeling|levels|lod|all]\n"
                  "       [--frames N]   (run under xvfb-run; see docs/progressive.md)\n";
     return opt.Has("help") ? 0 : 1;
   }
@@ -236,7 +297,11 @@ int main(int argc, char* argv[])
   }
   if (part == "window" || part == "all")
   {
-    WindowPath(head, property, frames);
+    WindowPath(head, property, frames, false);
+  }
+  if (part == "peeling")
+  {
+    WindowPath(head, property, frames, true);
   }
   if (part == "levels" || part == "all")
   {
