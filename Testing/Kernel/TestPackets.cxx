@@ -6,6 +6,7 @@
 // depth buffer, int16-exact volumes (corner layout) and float ones, images whose columns
 // are not a multiple of the packet width and rays that miss the volume.
 #include "KernelScenes.h"
+#include "src/Batch.h"
 
 #include <gtest/gtest.h>
 
@@ -156,30 +157,27 @@ TEST(Packets, IndependentOfThreadsAndBlocks)
 
 // The regular-step fast path integrates the pieces the exact path integrates (without
 // termination, whose float test may stop a step apart) but the partial ones in empty
-// blocks, which add nothing, and its image is a different one
-// (the setting does act) within its error bound. Per sample the table-spacing term
-// (Media.h, BuildStepTable): (dSigma step)^2 / 8 for the opacity, (2 |dC| dSigma step +
-// C (dSigma step)^2) / 8 for a colour; plus float rounding, 6 2^-24 per step (table,
-// position, compositing). Over a ray the errors add (|prod a - prod b| <= sum |a - b| for
-// factors in [0, 1], and likewise for the radiance terms T_k alpha_k C_k, C <= 1), so a
-// channel is off by at most n (term + 6 2^-24), n the ray's pieces.
+// blocks, which add nothing, and its image is a different one (the setting does act)
+// within its error bound, float rounding only (Media.h, BuildStepTable): per step the
+// opacity (and transmittance) off by (9 tau_max + 6.2) 2^-24, a colour term by C_max
+// times that + 7 2^-24, plus 6 2^-24 for the float compositing and the positions (on
+// this smooth TF a position off by 2^-23 of the box moves tau by less than 2^-24: the
+// table rises by 0.004 in tau per entry, about 64 entries per voxel). Over a ray the
+// errors add (|prod a - prod b| <= sum |a - b| for factors in [0, 1], and likewise for
+// the radiance terms T_k alpha_k C_k, C <= 1), so a channel is off by at most n (term),
+// n the ray's pieces.
 TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
 {
   const auto scene = PacketScene(true, 29, 17, true);
   const double unit = 0.05;
-  double dSigma = 0, dC = 0; // the largest differences between neighbouring entries
-  for (int i = 0; i + 1 < 64; ++i)
-  {
-    const double a0 = 0.5 * i / 63.0, a1 = 0.5 * (i + 1) / 63.0;
-    dSigma = std::max(dSigma, (std::log(1 - a0) - std::log(1 - a1)) / unit);
-    dC = std::max(dC, SmoothColour(i + 1, 2) - SmoothColour(i, 2));
-  }
+  const double sigmaMax = -std::log(1 - 0.5) / unit; // the table's densest entry
   for (bool simd : { false, true })
   {
     vo::RenderSettings s;
     s.SampleDistance = 0.013;
     s.EarlyTerminationError = 0.0;
     s.Simd = simd;
+    s.RegularStepTable = false;
     vo::RenderStats exactStats, fastStats;
     const vo::Image exact = RenderImage(scene->View, s, vo::SerialFor, &exactStats);
     s.RegularStepTable = true;
@@ -188,8 +186,8 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
     EXPECT_LE(fastStats.Segments, exactStats.Segments);
     EXPECT_GE(fastStats.Segments, exactStats.Segments - 2 * 29 * 17);
     EXPECT_FALSE(SameBits(exact, fast));
-    const double x = dSigma * s.SampleDistance;
-    const double term = (2 * dC * x + x * x) / 8 + 6 * FloatEps; // C <= 1 (SmoothColour)
+    const double opacityTerm = (9 * sigmaMax * s.SampleDistance + 6.2) * FloatEps;
+    const double term = opacityTerm + 7 * FloatEps + 6 * FloatEps; // C <= 1 (SmoothColour)
     const double n = std::sqrt(3.0) / s.SampleDistance + 2; // the unit box's diagonal / step, + 2 ends
     double worst = 0;
     for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
@@ -201,13 +199,79 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
   }
 }
 
+// ExpNegative (Batch.h) against exp in double on 2 million points of [0, 87] and at the
+// ends: within its derived bound, 5.2 2^-24 relative; exp(-0) is exactly 1 (an empty
+// sample adds exactly nothing), and beyond the clamp (87) the result is within the bound of exp(-87) = 1.65e-38.
+TEST(Packets, ExpNegativeWithinItsBound)
+{
+  double worst = 0;
+  const int steps = 2000000;
+  for (int i = 0; i <= steps; ++i)
+  {
+    const float x = static_cast<float>(87.0 * i / steps);
+    float r;
+    vo::detail::ExpNegative(x, r);
+    const double e = std::exp(-static_cast<double>(x));
+    worst = std::max(worst, std::fabs(r - e) / e);
+  }
+  EXPECT_LE(worst, 5.2 * FloatEps);
+  EXPECT_GT(worst, 0.0);
+  float one, tiny;
+  vo::detail::ExpNegative(0.f, one);
+  EXPECT_EQ(one, 1.f);
+  vo::detail::ExpNegative(1e30f, tiny);
+  EXPECT_GE(tiny, 0.f);
+  EXPECT_LE(tiny, std::exp(-87.0) * (1 + 5.2 * FloatEps));
+}
+
+// A TF that jumps from empty to opacity 0.995 per 0.05 between two entries, on a field
+// linear in x and constant in y and z, seen straight down z: every ray samples one
+// scalar (its x is the same in both paths' float positions, d.x = 0; y and z do not
+// matter), and across the image that scalar sweeps the jump, so the entry weights cover
+// (0, 1). There the old table (the corrected opacity lerped between entries) was off by
+// the table-spacing term, here 0.16 of the colour; the table of optical depths with
+// 1 - exp(-tau) per sample is the exact path to float rounding (Media.h, BuildStepTable):
+// per step (9 tau_max + 6.2) 2^-24 C_max + 7 2^-24 + 6 2^-24 (compositing), n steps.
+TEST(Packets, RegularStepTableOnAJumpingTableIsTheExactPathToFloat)
+{
+  const double depth = 0.1, unit = 0.05;
+  const vo::Vec3 size{ 1.0, 1.0, depth };
+  const std::vector<double> alpha{ 0.0, 0.0, 0.995, 0.995 };
+  const std::vector<double> rgb{ 0.9, 0.5, 0.2, 0.9, 0.5, 0.2, 0.3, 0.8, 0.6, 0.2, 0.9, 1.0 };
+  OwnedScene scene(MakeVolume(17, 2, 2, size, [](double x, double, double) { return static_cast<float>(x); }),
+    vo::TransferFunctionTable(0.0, 1.0, alpha, rgb, unit), TopDownCamera(size, 64, 32));
+  const double tauMax = -std::log(1 - 0.995) / unit * 0.01;
+  for (bool simd : { false, true })
+  {
+    vo::RenderSettings s;
+    s.SampleDistance = 0.01;
+    s.EarlyTerminationError = 0.0;
+    s.Simd = simd;
+    s.RegularStepTable = false;
+    const vo::Image exact = RenderImage(scene.View, s, vo::SerialFor);
+    s.RegularStepTable = true;
+    vo::RenderStats stats;
+    const vo::Image fast = RenderImage(scene.View, s, vo::SerialFor, &stats);
+    const double n = depth / s.SampleDistance + 2; // full steps and the two ends
+    const double bound = n * ((9 * tauMax + 6.2) * FloatEps + 13 * FloatEps);
+    double worst = 0;
+    for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
+    {
+      worst = std::max(worst, std::fabs(static_cast<double>(exact.Radiance[i]) - fast.Radiance[i]));
+    }
+    EXPECT_LE(worst, bound) << "simd " << simd;
+    EXPECT_GT(stats.Segments, 64 * 32 * (n - 3)); // every ray crossed the slab
+  }
+}
+
 // Closed form: a homogeneous slab seen straight through has T = exp(-sigma depth) and
-// radiance C (1 - T). A flat TF makes the regular-step table exact up to the rounding of
-// each entry, so the fast path is off only by float rounding: per full step the opacity's
-// rounding, 1 - opacity's and the product's (3 roundings of 2^-24 relative, opacity <= 1/2
-// here), so T is off by at most 3 n 2^-24 relative after n steps; each radiance term
-// T_k (alpha C) carries the same plus its own two roundings, and their float sum n more:
-// |dL| <= (5 n + 3) 2^-24 C. One more rounding for the float pixel.
+// radiance C (1 - T). A flat TF makes every full step the same: tau = sigma step rounded
+// once (tau 2^-24 relative, tau < 0.1 here), exp(-tau) by ExpNegative (5.2 2^-24) and
+// T's product (2^-24), so T is off by at most (6.3 n + 1) 2^-24 relative after n steps
+// (one more rounding for the float pixel). The radiance telescopes: sum T_k (1 - e_k) =
+// 1 - T_n for the computed factors e_k, so beyond C |dT_n| only its roundings count,
+// 1 - e_k (exact: e_k >= 1/2), (1 - e_k) C, T_k times that and the float sum (3 per step)
+// and the pieces': |dL| <= (5 n + 3) 2^-24 C, one more for the pixel.
 TEST(Packets, RegularStepTableOnAHomogeneousSlabIsTheClosedFormToFloatRounding)
 {
   const double depth = 2.0, alpha = 0.3, unit = 0.05;
@@ -226,7 +290,7 @@ TEST(Packets, RegularStepTableOnAHomogeneousSlabIsTheClosedFormToFloatRounding)
     const vo::Image img = RenderImage(scene->View, s, vo::SerialFor, &stats);
     const double n = static_cast<double>(stats.Segments);
     EXPECT_GT(n, depth / s.SampleDistance - 1); // every step was integrated
-    EXPECT_NEAR(img.Transmittance[0], t, (3 * n + 1) * FloatEps * t);
+    EXPECT_NEAR(img.Transmittance[0], t, (6.3 * n + 1) * FloatEps * t);
     for (int c = 0; c < 3; ++c)
     {
       EXPECT_NEAR(img.Radiance[c], rgb[c] * (1 - t), (5 * n + 4) * FloatEps * rgb[c]) << "channel " << c;

@@ -11,6 +11,7 @@
 #include "vo/Render.h"
 
 #include <cstdint>
+#include <cstring>
 
 // The AVX2 path needs GCC or Clang (target attributes, __builtin_cpu_supports) on x86.
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
@@ -69,6 +70,76 @@ VO_INLINE void PieceOptics(const V& depth, const V colour[3], V& transmittance, 
   }
 }
 
+/// Per-lane operations for ExpNegative: one float here, eight lanes of a float vector in
+/// the AVX2 packet loop (a specialisation beside it).
+template <class F>
+struct ExpLanes;
+template <>
+struct ExpLanes<float>
+{
+  /// 2^-n for an integral n in [0, 126] (exact: a normal float).
+  static VO_INLINE void TwoToMinus(const float& n, float& power)
+  {
+    const std::uint32_t bits = static_cast<std::uint32_t>(127 - static_cast<std::int32_t>(n)) << 23;
+    std::memcpy(&power, &bits, sizeof power);
+  }
+};
+
+/// exp(-x) in float for x >= 0, without a library call: one definition for one float
+/// and for vector lanes (F a GCC float vector), the same operations in the same order, so
+/// the scalar and the AVX2 regular-step paths give the same bits (the kernel is built
+/// without contraction). x is clamped to 87 (exp(-87) = 1.65e-38: that is the absolute
+/// error beyond). Range reduction x = n ln2 + z, n = round(x log2 e) in [0, 126] (the
+/// round-to-nearest of adding and subtracting 1.5 2^23), z = (x - n Ln2Hi) - n Ln2Lo
+/// (Cody and Waite: n Ln2Hi is exact, 9 + 7 bits), |z| <= ln2 / 2 + 2^-17; then
+/// exp(-z) by its Taylor polynomial of degree 7 in Horner form, and the scaling by 2^-n
+/// (exact but where the result is subnormal, < 2^-126: absolute error < 2^-150).
+/// Error bound, relative: the truncation |z|^8 / 8! <= 5.2e-9 (exp(-z) >= 0.70, so 7.4e-9
+/// relative, 0.13 2^-24); Horner's 14 roundings, each 2^-24 relative to its result, reach
+/// the result scaled by the powers of |z| <= 0.347 before them: (1 + 1 + 2 (0.347 + 0.347^2
+/// + ...) 1.42 / 0.70) 2^-24 <= 4.2 2^-24 (the 1.42 / 0.70: a partial sum over the final
+/// value); the reduction's three roundings and Ln2Lo's representation: |dz| <= 0.8 2^-24,
+/// hence 0.8 2^-24 relative. Total |ExpNegative(x) - exp(-x)| <= 5.2 2^-24 exp(-x) (+
+/// 1.65e-38 beyond the clamp). Test: Packets.ExpNegativeWithinItsBound.
+/// (Results by reference: a vector F is not returned through a default-target ABI.)
+template <class F>
+VO_INLINE void ExpNegative(F x, F& result)
+{
+  constexpr float limit = 87.f, log2e = 1.44269504088896341f, round = 12582912.f; // 1.5 2^23
+  constexpr float ln2Hi = 0.693359375f, ln2Lo = -2.12194440e-4f;
+  x = x < limit ? x : limit;
+  const F n = (x * log2e + round) - round;
+  const F u = -((x - n * ln2Hi) - n * ln2Lo); // exp(-x) = 2^-n exp(u)
+  F p = u * (1.f / 5040.f) + (1.f / 720.f);
+  p = p * u + (1.f / 120.f);
+  p = p * u + (1.f / 24.f);
+  p = p * u + (1.f / 6.f);
+  p = p * u + 0.5f;
+  p = p * u + 1.f;
+  p = p * u + 1.f;
+  F power;
+  ExpLanes<F>::TwoToMinus(n, power);
+  result = p * power;
+}
+
+/// A full step of the regular-step fast path from the step table's fields linear in the
+/// entry weight, the step's optical depth tau = sigma d and the colour: its transmittance
+/// exp(-tau) (ExpNegative), opacity 1 - exp(-tau) and opacity-weighted colour. So the
+/// only difference to the exact path's optics (TransferFunctionMedium::Piece: sigma and C
+/// linear in the weight, then 1 - exp(-sigma d)) is float rounding, bounded at
+/// TransferFunctionMedium::BuildStepTable. One definition for one float and for vector
+/// lanes (the AVX2 packet loop): the same bits.
+template <class F>
+VO_INLINE void StepOptics(const F& tau, const F colour[3], F& transmittance, F& opacity, F weighted[3])
+{
+  ExpNegative(tau, transmittance);
+  opacity = 1.f - transmittance;
+  for (int c = 0; c < 3; ++c)
+  {
+    weighted[c] = colour[c] * opacity;
+  }
+}
+
 /// The point o + t d of a ray (index space) where a rule takes its medium, rounded to
 /// float once.
 VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
@@ -88,15 +159,16 @@ struct StepCompositor
   float T = 1.f;
   float A = 0.f;
 
-  /// A full lattice step: its opacity and opacity-weighted colour (the corrected table).
-  VO_INLINE void AddStep(float opacity, const float weighted[3])
+  /// A full lattice step: its transmittance, opacity and opacity-weighted colour
+  /// (StepOptics).
+  VO_INLINE void AddStep(float transmittance, float opacity, const float weighted[3])
   {
     for (int c = 0; c < 3; ++c)
     {
       this->L[c] = this->L[c] + this->T * weighted[c];
     }
     this->A = this->A + this->T * opacity;
-    this->T = this->T * (1.f - opacity);
+    this->T = this->T * transmittance;
   }
   /// A partial piece, from the exact path's optics.
   VO_INLINE void AddPiece(const SegmentOptics& s)
@@ -192,7 +264,7 @@ struct TransferFunctionView
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
   /// The regular-step table (RenderSettings::RegularStepTable), the same layout: the
-  /// opacity of one full step and the opacity-weighted colour; null when off.
+  /// optical depth of one full step (sigma d) and the colour; null when off.
   const float* StepEntries = nullptr;
   /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
   /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a

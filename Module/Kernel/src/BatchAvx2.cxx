@@ -237,14 +237,27 @@ struct PieceLanes<Double4>
   }
 };
 
+/// Eight floats and eight int32 as GCC vector types, for ExpNegative's one definition.
+typedef float Float8 __attribute__((vector_size(32)));
+typedef std::int32_t Int8 __attribute__((vector_size(32)));
+template <>
+struct ExpLanes<Float8>
+{
+  /// ExpLanes<float>::TwoToMinus in every lane.
+  static VO_INLINE void TwoToMinus(const Float8& n, Float8& power)
+  {
+    power = reinterpret_cast<Float8>((127 - __builtin_convertvector(n, Int8)) << 23);
+  }
+};
+
 namespace
 {
 
 /// TableCoordinateMap, SplitTableCoordinate (NaN: empty space) and the table's linear
 /// interpolation for eight scalars: field[0] the model's density (glow or extinction),
 /// field[1..3] the colour, base + w * delta, all zero where the scalar is NaN. From the
-/// view's regular-step table instead (`entries` = v.StepEntries): the step's opacity and
-/// opacity-weighted colour.
+/// view's regular-step table instead (`entries` = v.StepEntries): the step's optical depth
+/// and the colour.
 VO_AVX2 void Classify8(const TransferFunctionView& v, __m256 s, __m256 field[4], const float* entries)
 {
   __m256 x = _mm256_mul_ps(
@@ -802,16 +815,22 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
     }
     __m256 field[4];
     Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
-    // StepCompositor::AddStep
+    // StepOptics, then StepCompositor::AddStep
+    Float8 colour[3], weighted[3], stepTransmittance, stepOpacity;
+    for (int c = 0; c < 3; ++c)
+    {
+      colour[c] = Float8(field[1 + c]);
+    }
+    StepOptics(Float8(field[0]), colour, stepTransmittance, stepOpacity, weighted);
     if constexpr (Emits)
     {
       for (int c = 0; c < 3; ++c)
       {
-        rL[c] = _mm256_blendv_ps(rL[c], _mm256_add_ps(rL[c], _mm256_mul_ps(rT, field[1 + c])), live);
+        rL[c] = _mm256_blendv_ps(rL[c], _mm256_add_ps(rL[c], _mm256_mul_ps(rT, __m256(weighted[c]))), live);
       }
     }
-    rA = _mm256_blendv_ps(rA, _mm256_add_ps(rA, _mm256_mul_ps(rT, field[0])), live);
-    rT = _mm256_blendv_ps(rT, _mm256_mul_ps(rT, _mm256_sub_ps(_mm256_set1_ps(1.f), field[0])), live);
+    rA = _mm256_blendv_ps(rA, _mm256_add_ps(rA, _mm256_mul_ps(rT, __m256(stepOpacity))), live);
+    rT = _mm256_blendv_ps(rT, _mm256_mul_ps(rT, __m256(stepTransmittance)), live);
     finished |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(_mm256_cmp_ps(rT, _mm256_set1_ps(cutoffF), _CMP_NGT_UQ), live)));
     rJ = _mm256_add_ps(rJ, _mm256_set1_ps(1.f));
     segments += __builtin_popcount(active);

@@ -244,24 +244,23 @@ public:
 
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
   const float* StepTable() const { return this->StepEntries; }
-  /// A full lattice step at p from the regular-step table: its opacity and opacity-weighted
-  /// colour, linear between entries (what the packet loop's Classify8 computes from it).
-  VO_INLINE void Step(const float p[3], float& opacity, float weighted[3]) const
+  /// A full lattice step at p from the regular-step table: its optical depth and colour
+  /// linear between entries (what the packet loop's Classify8 computes from it), then
+  /// StepOptics: the step's transmittance, opacity and opacity-weighted colour.
+  VO_INLINE void Step(const float p[3], float& transmittance, float& opacity, float weighted[3]) const
   {
     int i;
     float w;
-    opacity = 0.f;
-    weighted[0] = weighted[1] = weighted[2] = 0.f;
-    if (!SplitTableCoordinate(this->Tf.Coordinate(this->ScalarAt(p)), this->Tf.Size(), i, w))
+    float fields[4] = { 0.f, 0.f, 0.f, 0.f }; // NaN: empty space, tau = 0, exactly nothing
+    if (SplitTableCoordinate(this->Tf.Coordinate(this->ScalarAt(p)), this->Tf.Size(), i, w))
     {
-      return; // NaN: empty space
+      const float* e = this->StepEntries + TransferFunctionView::EntryFloats * static_cast<std::size_t>(i);
+      for (int f = 0; f < 4; ++f)
+      {
+        fields[f] = e[f] + w * (e[4 + f] - e[f]);
+      }
     }
-    const float* e = this->StepEntries + TransferFunctionView::EntryFloats * static_cast<std::size_t>(i);
-    opacity = e[0] + w * (e[4] - e[0]);
-    for (int c = 0; c < 3; ++c)
-    {
-      weighted[c] = e[1 + c] + w * (e[5 + c] - e[1 + c]);
-    }
+    StepOptics(fields[0], fields + 1, transmittance, opacity, weighted);
   }
 
   /// Whether scalars in [lo, hi] can meet a TF entry of nonzero extinction, counting the
@@ -296,25 +295,33 @@ private:
     return table;
   }
 
-  /// The regular-step table for full steps of `step` world units: per entry the exact
-  /// opacity of a step through that entry's medium, alpha_i = 1 - exp(-sigma_i step)
-  /// (double, rounded once), and alpha_i C_i. Linear interpolation between entries
-  /// replaces 1 - exp(-sigma(w) step) C(w) (sigma, C linear in the weight w): its error
-  /// per sample is at most max |f''| / 8 over the entry (the linear-interpolation bound),
-  /// i.e. (dSigma step)^2 / 8 for the opacity and (2 |dC| dSigma step + C (dSigma step)^2)
-  /// / 8 for a colour channel, dSigma and dC the differences between neighbouring
-  /// entries: second order in the table spacing, zero where the TF is flat. The rest is
-  /// float rounding: a few ulps (2^-24 relative) per table read and per composite, so
-  /// the transmittance after n steps is off by at most about 3 n 2^-24 relative, and a
-  /// position p0 + j dp by about 2^-23 of its size (j < RegularStepChunk, Batch.h).
+  /// The regular-step table for full steps of `step` world units: per entry the optical
+  /// depth of a step through that entry's medium, tau_i = sigma_i step (double, rounded
+  /// once), and the colour C_i; for absorption only, colour 0. A step interpolates tau and
+  /// C linearly between entries, as the exact path interpolates sigma and C, and takes
+  /// 1 - exp(-tau) per sample (StepOptics, ExpNegative): no table-spacing term. What is left
+  /// against the exact path (TransferFunctionMedium::Piece, double optics), per step:
+  /// - tau: the rounding of tau_a and tau_b (2^-24 tau_max each, tau_max the larger of the
+  ///   two entries') and the float lerp's three roundings (3 2^-24 tau_max), against the
+  ///   exact path's own float lerp of sigma and its product with the length (4 2^-24
+  ///   tau_max): |dtau| <= 9 2^-24 tau_max; the opacity moves by exp(-tau) |dtau| <= that.
+  /// - ExpNegative: 5.2 2^-24 exp(-tau), and 1 - exp(-tau)'s rounding (2^-24): the
+  ///   transmittance and opacity are off by at most (9 tau_max + 6.2) 2^-24 together.
+  /// - the colour: its lerp against the exact path's (2 x 3 roundings, 6 2^-24 C_max)
+  ///   and the product with the opacity (2^-24): |d(alpha C)| <= C_max |d alpha| +
+  ///   7 2^-24 C_max.
+  /// Then float compositing (StepCompositor: 3 roundings per step in T and in each L, so
+  /// after n steps T is off by at most about 3 n 2^-24 relative) and the positions p0 + j
+  /// dp (about 2^-23 of the box size; StepPoint), whose effect goes through the field's
+  /// gradient and the TF's slope. On a TF that jumps between two entries all of this stays
+  /// at the float level: Packets.RegularStepTableOnAJumpingTableIsTheExactPathToFloat.
   void BuildStepTable(double step)
   {
     this->StepEntries = this->BuildEntries(this->StepStorage, [step](const MediumSample& m, float* out) {
-      const double opacity = -std::expm1(-static_cast<double>(m.Extinction) * step);
-      out[0] = static_cast<float>(opacity);
+      out[0] = SaturatedFloat(static_cast<double>(m.Extinction) * step);
       for (int c = 0; c < 3; ++c)
       {
-        out[1 + c] = M == OpticalModel::EmissionAbsorption ? SaturatedFloat(opacity * m.Color[c]) : 0.f;
+        out[1 + c] = M == OpticalModel::EmissionAbsorption ? m.Color[c] : 0.f;
       }
     });
   }

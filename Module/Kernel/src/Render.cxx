@@ -330,9 +330,9 @@ StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medi
           const float fj = static_cast<float>(j);
           const float p[3] = { StepPoint(p0[0], fj, dp[0]), StepPoint(p0[1], fj, dp[1]),
             StepPoint(p0[2], fj, dp[2]) };
-          float opacity, weighted[3];
-          medium.Step(p, opacity, weighted);
-          acc.AddStep(opacity, weighted);
+          float transmittance, opacity, weighted[3];
+          medium.Step(p, transmittance, opacity, weighted);
+          acc.AddStep(transmittance, opacity, weighted);
           ++segments;
           if (!acc.Live(cutoff))
           {
