@@ -57,7 +57,7 @@ struct vtkOpticalModelParameters
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
-  bool RegularStepTable = false; ///< vo::RenderSettings::RegularStepTable
+  bool RegularStepTable = true; ///< vo::RenderSettings::RegularStepTable (on in the VTK classes)
   /// Factor on the sample distance (resolved, automatic or given): > 1 for interactive
   /// renders of a mapper with AutoAdjustSampleDistances on.
   double SampleDistanceScale = 1.0;

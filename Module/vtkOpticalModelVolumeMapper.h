@@ -279,14 +279,14 @@ public:
 
   ///@{
   /**
-   * The regular-step fast path (default off; not exact, so no existing image changes): with
-   * the equidistant traversal, front to back, the midpoint or Riemann rule, emission +
+   * The regular-step fast path (default on; off gives the exact path): with the
+   * equidistant traversal, front to back, the midpoint or Riemann rule, emission +
    * absorption or absorption only, every full lattice step reads a transfer-function table
-   * whose opacity is corrected once per entry for the sample distance (no exponential per
-   * sample), steps its position in float and composites in float; the partial pieces at
-   * the range ends keep the exact path. Bit-identical with UseSimd on and off. Its error
-   * against the exact path is measured in docs/benchmark.md (on the CT head an RMSE far
-   * below the sampling error). Ignored by the other settings.
+   * of per-step optical depth and colour, takes 1 - exp(-tau) by a float exponential,
+   * steps its position in float and composites in float; the partial pieces at the range
+   * ends keep the exact path. Bit-identical with UseSimd on and off. It differs from the
+   * exact path by float rounding only (bounded in the kernel, Media.h; on the CT head far
+   * below one 8-bit level, docs/benchmark.md). Ignored by the other settings.
    */
   vtkSetMacro(RegularStepTable, bool);
   vtkGetMacro(RegularStepTable, bool);
@@ -367,7 +367,7 @@ protected:
   bool Jitter = false;
   int JitterSeed = 0;
   bool UseSimd = true;
-  bool RegularStepTable = false;
+  bool RegularStepTable = true;
   bool SortLastCompositing = false;
   bool UseCompositedBackground = false;
   double CompositedBackground[3] = { 0.0, 0.0, 0.0 };

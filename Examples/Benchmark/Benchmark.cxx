@@ -89,7 +89,7 @@ struct Result
   std::string Mapper;
   std::string Tf;
   int Size = 0;
-  int Kind = 0; // 0 this mapper, 1 fixed point, 2 this mapper with RegularStepTable on
+  int Kind = 0; // 0 this mapper, RegularStepTable off; 1 fixed point; 2 this mapper, RegularStepTable on (its default)
   double SampleDistance = 0;
   int Threads = 0;
   double MedianMs = 0;
@@ -188,8 +188,9 @@ int main(int argc, char* argv[])
   omMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   omMapper->SetEarlyTerminationError(terminationError);
   omMapper->SetUseSimd(!opt.Has("no-simd"));
-  // The same mapper with the regular-step fast path (RegularStepTable): timed beside the
-  // default in every view, so both are measured in one run.
+  omMapper->SetRegularStepTable(false); // the exact path (the default is on)
+  // The same mapper with the regular-step fast path (RegularStepTable, the default): timed
+  // beside the exact path in every view, so both are measured in one run.
   vtkNew<vtkOpticalModelVolumeMapper> tableMapper;
   tableMapper->SetInputData(volume);
   tableMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
@@ -277,8 +278,8 @@ int main(int argc, char* argv[])
             << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults), UseSimd "
             << (omMapper->GetUseSimd() ? "on" : "off") << " (AVX2 "
             << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available")
-            << " here); timed twice: RegularStepTable off (the default) and on (the regular-step "
-               "fast path)\n"
+            << " here); timed twice: RegularStepTable off (the exact path) and on (the default, the "
+               "regular-step fast path)\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
                "= 1), LockSampleDistanceToInputSpacing "
@@ -461,7 +462,7 @@ int main(int argc, char* argv[])
   std::map<std::string, std::pair<double, std::string>> worst;
   std::map<std::string, bool> worstError; // whether every TF there had lower error
   // results: per setting this mapper, the fixed-point one, this mapper with the table.
-  auto variant = [](const Result& om) { return om.Kind == 2 ? "RegularStepTable" : "default"; };
+  auto variant = [](const Result& om) { return om.Kind == 2 ? "RegularStepTable (default)" : "RegularStepTable off"; };
   for (std::size_t i = 0; i < results.size(); ++i)
   {
     if (results[i].Kind == 1)

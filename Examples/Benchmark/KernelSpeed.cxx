@@ -118,7 +118,8 @@ void Usage()
                "  --threads LIST    thread counts (default 1,2)\n"
                "  --frames N        timed frames per setting (default 7)\n"
                "  --paths LIST      simd, portable, simd-table, portable-table (default simd,portable;\n"
-               "                    -table: RegularStepTable on, the regular-step fast path)\n"
+               "                    -table: RegularStepTable on, the regular-step fast path and the\n"
+               "                    mapper's default; without: the exact path)\n"
                "  --errors          instead of timing: the regular-step fast path's error on the\n"
                "                    standard view against the exact path and against the\n"
                "                    converged reference (step 1/16 of the smallest spacing)\n";

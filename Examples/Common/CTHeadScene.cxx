@@ -189,6 +189,7 @@ FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vt
   caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   caster->SetSampleDistance(step);
   caster->SetEarlyTerminationError(0.0);
+  caster->SetRegularStepTable(false); // the exact path (double compositing) for the reference
   caster->SetNumberOfThreads(threads);
   const double t0 = NowMs();
   caster->Update();

@@ -33,6 +33,10 @@ vtkSmartPointer<vtkOpticalModelRayCaster> SlabCaster(vtkImageData* img, vtkVolum
   auto rc = MakeCaster(img, p, TopDown(1.0, 1.0, 2.0), 5, 5);
   rc->SetSampleDistance(0.07);
   rc->SetEarlyTerminationError(0.0);
+  // The closed-form tolerances below are derived for the exact path's double
+  // compositing; the regular-step fast path (float) has its own closed-form tests
+  // (kernel.Packets.RegularStepTable*).
+  rc->SetRegularStepTable(false);
   return rc;
 }
 

@@ -1,5 +1,5 @@
-// RegularStepTable (the regular-step fast path) on the mapper and the ray caster: off by
-// default (no image changes), reported by PrintSelf, acting when on, bit-identical with
+// RegularStepTable (the regular-step fast path) on the mapper and the ray caster: on by
+// default, reported by PrintSelf, acting (off gives the exact path), bit-identical with
 // UseSimd on and off, and within its error bound of the exact image.
 #include "VtkTestUtilities.h"
 #include "vtkOpticalModelRayCaster.h"
@@ -16,28 +16,31 @@
 
 using namespace vo_vtk_test;
 
-TEST(RegularStepTable, OffByDefaultAndReported)
+TEST(RegularStepTable, OnByDefaultAndReported)
 {
   auto mapper = vtkSmartPointer<vtkOpticalModelVolumeMapper>::New();
   auto caster = vtkSmartPointer<vtkOpticalModelRayCaster>::New();
-  EXPECT_FALSE(mapper->GetRegularStepTable());
-  EXPECT_FALSE(caster->GetRegularStepTable());
+  EXPECT_TRUE(mapper->GetRegularStepTable());
+  EXPECT_TRUE(caster->GetRegularStepTable());
   std::ostringstream off, on;
-  caster->Print(off);
-  EXPECT_NE(off.str().find("RegularStepTable: Off"), std::string::npos);
-  mapper->RegularStepTableOn();
-  mapper->Print(on);
+  caster->Print(on);
   EXPECT_NE(on.str().find("RegularStepTable: On"), std::string::npos);
+  mapper->RegularStepTableOff();
+  mapper->Print(off);
+  EXPECT_NE(off.str().find("RegularStepTable: Off"), std::string::npos);
 }
 
-// The field spans about [-1, 1.95] (sin cos + 0.05 z), the table 4096 entries over it,
-// so neighbouring entries differ by dS = 3 / 4095 in scalar; the opacity TF rises at most
-// 0.4 per scalar unit to at most 0.8 (unit distance 1), so sigma = -ln(1 - alpha) changes by
-// at most dSigma = 0.4 / (1 - 0.8) dS = 1.5e-3 per entry, the colour by dC <= dS / 3. At
-// the automatic distance d = 0.5 the per-sample bound of Media.h (BuildStepTable) is
-// (2 dC dSigma d + (dSigma d)^2) / 8 + 6 2^-24 (float rounding) < 4.5e-7, over at most
-// 70 samples (the 35-unit diagonal / d): 3.2e-5; 1e-4 leaves room for the partial pieces'
-// float compositing (2 per ray, a few 2^-24 each).
+// The field spans about [-1, 1.95] (sin cos + 0.05 z); the opacity TF reaches at most 0.8
+// per unit distance 1 and is smooth (neighbouring entries of the 4096 nearly equal), so
+// at the automatic distance d = 0.5 a sample's tau is within 1e-3 of its entries'
+// tau_max <= -ln(0.2) d = 0.80. Per sample the bound of Media.h (BuildStepTable), float
+// rounding only: exp(-tau) 9 2^-24 tau_max <= 9 / e 2^-24 = 3.3 2^-24 (x e^-x <= 1/e),
+// and 6.2 2^-24 for the exponential, for the opacity; times C <= 1 plus 7 2^-24 for a
+// colour; 6 2^-24 for the float compositing and the positions (the TF's slope, at most
+// 0.4 / 0.2 per scalar unit in sigma, times the field's gradient, < 0.5 per unit, times
+// 2^-23 of the 35-unit box: < 2^-24 in tau). So 22.5 2^-24 = 1.34e-6 over at most 68
+// samples (the 33-unit diagonal / d, + 2 ends): 9.1e-5, and the partial pieces' float
+// compositing (2 per ray, a few 2^-24 each) fits in the 1e-4 of before.
 TEST(RegularStepTable, ActsWithinItsBoundAndIsTheSameWithAndWithoutSimd)
 {
   const int n[3] = { 20, 20, 20 };
@@ -53,6 +56,7 @@ TEST(RegularStepTable, ActsWithinItsBoundAndIsTheSameWithAndWithoutSimd)
   rc->SetVolumeProperty(p);
   rc->SetCamera(cam);
   rc->SetOutputSize(64, 48);
+  rc->SetRegularStepTable(false);
   const Output exact = Execute(rc);
   rc->SetRegularStepTable(true);
   const Output fast = Execute(rc);

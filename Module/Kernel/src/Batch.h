@@ -152,22 +152,22 @@ VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
 /// The regular-step fast path (RenderSettings::RegularStepTable): one ray's compositing
 /// state in float, front to back. One definition for the ray-by-ray loop and for the
 /// packet loop's partial pieces; the packet loop's full steps do AddStep's operations in
-/// the same order on eight lanes, so both give the same bits.
+/// the same order on eight lanes, so both give the same bits. The pixel's opacity is
+/// 1 - T (Opacity(), in double from the float T): in float an accumulated A would carry
+/// its own rounding apart from T's (a few 2^-24), and the pixel's A = 1 - T is what the
+/// exact path's double compositing gives to 2^-24; it also saves the work per step.
 struct StepCompositor
 {
   float L[3] = { 0.f, 0.f, 0.f };
   float T = 1.f;
-  float A = 0.f;
 
-  /// A full lattice step: its transmittance, opacity and opacity-weighted colour
-  /// (StepOptics).
-  VO_INLINE void AddStep(float transmittance, float opacity, const float weighted[3])
+  /// A full lattice step: its transmittance and opacity-weighted colour (StepOptics).
+  VO_INLINE void AddStep(float transmittance, const float weighted[3])
   {
     for (int c = 0; c < 3; ++c)
     {
       this->L[c] = this->L[c] + this->T * weighted[c];
     }
-    this->A = this->A + this->T * opacity;
     this->T = this->T * transmittance;
   }
   /// A partial piece, from the exact path's optics.
@@ -177,11 +177,12 @@ struct StepCompositor
     {
       this->L[c] = this->L[c] + this->T * s.Radiance[c];
     }
-    this->A = this->A + this->T * static_cast<float>(s.Opacity);
     this->T = this->T * static_cast<float>(s.Transmittance);
   }
   /// Whether the rest of the ray can still matter (Compositor::Add's test, in float).
   VO_INLINE bool Live(float cutoff) const { return this->T > cutoff; }
+  /// The ray's opacity, 1 - T.
+  static VO_INLINE double Opacity(float transmittance) { return 1.0 - static_cast<double>(transmittance); }
 };
 
 /// Full steps are positioned p0 + j dp in float: the lattice is cut into chunks of this

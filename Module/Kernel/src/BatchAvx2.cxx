@@ -640,11 +640,11 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
 /// its end), in registers and in memory.
 struct StepRegisters
 {
-  __m256 L[3], T, A, J, JEnd;
+  __m256 L[3], T, J, JEnd;
 };
 struct StepLanes
 {
-  alignas(32) float L[3][8] = {}, T[8] = {}, A[8] = {}, J[8] = {}, JEnd[8] = {};
+  alignas(32) float L[3][8] = {}, T[8] = {}, A[8] = {}, J[8] = {}, JEnd[8] = {}; // A: set at retirement
 };
 VO_AVX2 void Spill(const StepRegisters& r, StepLanes& m)
 {
@@ -653,7 +653,6 @@ VO_AVX2 void Spill(const StepRegisters& r, StepLanes& m)
     _mm256_store_ps(m.L[c], r.L[c]);
   }
   _mm256_store_ps(m.T, r.T);
-  _mm256_store_ps(m.A, r.A);
   _mm256_store_ps(m.J, r.J); // JEnd changes only in memory
 }
 VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
@@ -663,7 +662,6 @@ VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
     r.L[c] = _mm256_load_ps(m.L[c]);
   }
   r.T = _mm256_load_ps(m.T);
-  r.A = _mm256_load_ps(m.A);
   r.J = _mm256_load_ps(m.J);
   r.JEnd = _mm256_load_ps(m.JEnd);
 }
@@ -700,7 +698,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   std::int64_t segments = 0;
   StepRegisters r;
   __m256(&rL)[3] = r.L;
-  __m256 &rT = r.T, &rA = r.A, &rJ = r.J, &rJEnd = r.JEnd;
+  __m256 &rT = r.T, &rJ = r.J, &rJEnd = r.JEnd;
   auto lane = [&](int l) {
     StepCompositor s;
     for (int c = 0; c < 3; ++c)
@@ -708,7 +706,6 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
       s.L[c] = L[c][l];
     }
     s.T = T[l];
-    s.A = A[l];
     return s;
   };
   auto setLane = [&](int l, const StepCompositor& s) {
@@ -717,9 +714,11 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
       L[c][l] = s.L[c];
     }
     T[l] = s.T;
-    A[l] = s.A;
   };
-  auto retire = [&](int l) { stream.Retire(l, L, T, A, results); };
+  auto retire = [&](int l) {
+    A[l] = static_cast<float>(StepCompositor::Opacity(T[l])); // as WriteSteps rounds it
+    stream.Retire(l, L, T, A, results);
+  };
   auto start = [&](int l) {
     stream.Start(l, rays, occupancy, step);
     for (int a = 0; a < 3; ++a)
@@ -829,7 +828,6 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
         rL[c] = _mm256_blendv_ps(rL[c], _mm256_add_ps(rL[c], _mm256_mul_ps(rT, __m256(weighted[c]))), live);
       }
     }
-    rA = _mm256_blendv_ps(rA, _mm256_add_ps(rA, _mm256_mul_ps(rT, __m256(stepOpacity))), live);
     rT = _mm256_blendv_ps(rT, _mm256_mul_ps(rT, __m256(stepTransmittance)), live);
     finished |= static_cast<unsigned>(_mm256_movemask_ps(_mm256_and_ps(_mm256_cmp_ps(rT, _mm256_set1_ps(cutoffF), _CMP_NGT_UQ), live)));
     rJ = _mm256_add_ps(rJ, _mm256_set1_ps(1.f));

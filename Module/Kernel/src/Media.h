@@ -246,8 +246,8 @@ public:
   const float* StepTable() const { return this->StepEntries; }
   /// A full lattice step at p from the regular-step table: its optical depth and colour
   /// linear between entries (what the packet loop's Classify8 computes from it), then
-  /// StepOptics: the step's transmittance, opacity and opacity-weighted colour.
-  VO_INLINE void Step(const float p[3], float& transmittance, float& opacity, float weighted[3]) const
+  /// StepOptics: the step's transmittance and opacity-weighted colour.
+  VO_INLINE void Step(const float p[3], float& transmittance, float weighted[3]) const
   {
     int i;
     float w;
@@ -260,6 +260,7 @@ public:
         fields[f] = e[f] + w * (e[4 + f] - e[f]);
       }
     }
+    float opacity;
     StepOptics(fields[0], fields + 1, transmittance, opacity, weighted);
   }
 

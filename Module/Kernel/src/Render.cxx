@@ -330,9 +330,9 @@ StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medi
           const float fj = static_cast<float>(j);
           const float p[3] = { StepPoint(p0[0], fj, dp[0]), StepPoint(p0[1], fj, dp[1]),
             StepPoint(p0[2], fj, dp[2]) };
-          float transmittance, opacity, weighted[3];
-          medium.Step(p, transmittance, opacity, weighted);
-          acc.AddStep(transmittance, opacity, weighted);
+          float transmittance, weighted[3];
+          medium.Step(p, transmittance, weighted);
+          acc.AddStep(transmittance, weighted);
           ++segments;
           if (!acc.Live(cutoff))
           {
@@ -356,7 +356,7 @@ void WriteSteps(const StepCompositor& s, float rgba[4], float& transmittance)
     acc.L[c] = s.L[c];
   }
   acc.T = s.T;
-  acc.A = s.A;
+  acc.A = StepCompositor::Opacity(s.T);
   acc.Write(rgba, transmittance);
 }
 

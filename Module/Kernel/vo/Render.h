@@ -126,16 +126,17 @@ struct RenderSettings
   /// Evaluate one-sample pieces (Riemann, midpoint) eight at a time with AVX2 when the
   /// CPU has it. Exact: the image is bit-for-bit the same either way, only faster.
   bool Simd = true;
-  /// The regular-step fast path (not exact; off by default): with the equidistant
-  /// traversal, front to back, a one-sample rule (midpoint, Riemann), emission + absorption
-  /// or absorption only, every full lattice step reads a table corrected once per entry
-  /// for SampleDistance (opacity 1 - exp(-sigma SampleDistance) and opacity-weighted colour,
-  /// float, linear between entries: no transcendental per sample), steps its position in
-  /// float from fixed lattice chunks, and composites in float; the partial pieces at the
-  /// range ends keep the exact path (skipped in empty blocks, where they add nothing).
-  /// Bit-identical with and without Simd, and with and without SkipEmptySpace. Its error
-  /// (bounded in Media.h, RegularStepTable; measured in docs/benchmark.md) is a table-
-  /// spacing term plus float rounding per sample. Ignored by the other settings.
+  /// The regular-step fast path (float; off here, on by default in the VTK classes): with
+  /// the equidistant traversal, front to back, a one-sample rule (midpoint, Riemann),
+  /// emission + absorption or absorption only, every full lattice step reads a table of
+  /// per-step optical depth sigma SampleDistance and colour (linear between entries, as
+  /// the exact path interpolates sigma and colour), takes 1 - exp(-tau) by a float
+  /// exponential, steps its position in float from fixed lattice chunks, and composites in
+  /// float (the opacity written is 1 - T); the partial pieces at the range ends keep the
+  /// exact path (skipped in empty blocks, where they add nothing). Bit-identical with and
+  /// without Simd, and with and without SkipEmptySpace. It differs from the exact path by
+  /// float rounding only (bounded in Media.h, BuildStepTable; measured in
+  /// docs/benchmark.md). Ignored by the other settings.
   bool RegularStepTable = false;
   BlendMode Blend = BlendMode::Composite;
   /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
