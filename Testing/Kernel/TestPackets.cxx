@@ -63,6 +63,29 @@ std::unique_ptr<OwnedScene> PacketScene(bool integer, int w, int h, bool smooth 
     vo::TransferFunctionTable(lo, hi, alpha, rgb, 0.05), random->View.Rays);
   return scene;
 }
+
+/// Settings for comparing the regular-step path with the exact one: no termination (its
+/// float test may stop a step apart), the exact path selected.
+vo::RenderSettings UnterminatedExact(double step, bool simd)
+{
+  vo::RenderSettings s;
+  s.SampleDistance = step;
+  s.EarlyTerminationError = 0.0;
+  s.Simd = simd;
+  s.RegularStepTable = false;
+  return s;
+}
+
+/// The largest difference of two images in any radiance channel.
+double MaxRadianceDifference(const vo::Image& a, const vo::Image& b)
+{
+  double worst = 0;
+  for (std::size_t i = 0; i < a.Radiance.size(); ++i)
+  {
+    worst = std::max(worst, std::fabs(static_cast<double>(a.Radiance[i]) - b.Radiance[i]));
+  }
+  return worst;
+}
 }
 
 TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
@@ -173,11 +196,7 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
   const double sigmaMax = -std::log(1 - 0.5) / unit; // the table's densest entry
   for (bool simd : { false, true })
   {
-    vo::RenderSettings s;
-    s.SampleDistance = 0.013;
-    s.EarlyTerminationError = 0.0;
-    s.Simd = simd;
-    s.RegularStepTable = false;
+    vo::RenderSettings s = UnterminatedExact(0.013, simd);
     vo::RenderStats exactStats, fastStats;
     const vo::Image exact = RenderImage(scene->View, s, vo::SerialFor, &exactStats);
     s.RegularStepTable = true;
@@ -189,11 +208,7 @@ TEST(Packets, RegularStepTableSamePiecesAndBoundedError)
     const double opacityTerm = (9 * sigmaMax * s.SampleDistance + 6.2) * FloatEps;
     const double term = opacityTerm + 7 * FloatEps + 6 * FloatEps; // C <= 1 (SmoothColour)
     const double n = std::sqrt(3.0) / s.SampleDistance + 2; // the unit box's diagonal / step, + 2 ends
-    double worst = 0;
-    for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
-    {
-      worst = std::max(worst, std::fabs(static_cast<double>(exact.Radiance[i]) - fast.Radiance[i]));
-    }
+    const double worst = MaxRadianceDifference(exact, fast);
     EXPECT_LE(worst, n * term);
     EXPECT_GT(worst, 0.0);
   }
@@ -243,23 +258,14 @@ TEST(Packets, RegularStepTableOnAJumpingTableIsTheExactPathToFloat)
   const double tauMax = -std::log(1 - 0.995) / unit * 0.01;
   for (bool simd : { false, true })
   {
-    vo::RenderSettings s;
-    s.SampleDistance = 0.01;
-    s.EarlyTerminationError = 0.0;
-    s.Simd = simd;
-    s.RegularStepTable = false;
+    vo::RenderSettings s = UnterminatedExact(0.01, simd);
     const vo::Image exact = RenderImage(scene.View, s, vo::SerialFor);
     s.RegularStepTable = true;
     vo::RenderStats stats;
     const vo::Image fast = RenderImage(scene.View, s, vo::SerialFor, &stats);
     const double n = depth / s.SampleDistance + 2; // full steps and the two ends
     const double bound = n * ((9 * tauMax + 6.2) * FloatEps + 13 * FloatEps);
-    double worst = 0;
-    for (std::size_t i = 0; i < exact.Radiance.size(); ++i)
-    {
-      worst = std::max(worst, std::fabs(static_cast<double>(exact.Radiance[i]) - fast.Radiance[i]));
-    }
-    EXPECT_LE(worst, bound) << "simd " << simd;
+    EXPECT_LE(MaxRadianceDifference(exact, fast), bound) << "simd " << simd;
     EXPECT_GT(stats.Segments, 64 * 32 * (n - 3)); // every ray crossed the slab
   }
 }

@@ -91,16 +91,18 @@ struct ExpLanes<float>
 /// without contraction). x is clamped to 87 (exp(-87) = 1.65e-38: that is the absolute
 /// error beyond). Range reduction x = n ln2 + z, n = round(x log2 e) in [0, 126] (the
 /// round-to-nearest of adding and subtracting 1.5 2^23), z = (x - n Ln2Hi) - n Ln2Lo
-/// (Cody and Waite: n Ln2Hi is exact, 9 + 7 bits), |z| <= ln2 / 2 + 2^-17; then
-/// exp(-z) by its Taylor polynomial of degree 7 in Horner form, and the scaling by 2^-n
-/// (exact but where the result is subnormal, < 2^-126: absolute error < 2^-150).
-/// Error bound, relative: the truncation |z|^8 / 8! <= 5.2e-9 (exp(-z) >= 0.70, so 7.4e-9
-/// relative, 0.13 2^-24); Horner's 14 roundings, each 2^-24 relative to its result, reach
-/// the result scaled by the powers of |z| <= 0.347 before them: (1 + 1 + 2 (0.347 + 0.347^2
-/// + ...) 1.42 / 0.70) 2^-24 <= 4.2 2^-24 (the 1.42 / 0.70: a partial sum over the final
-/// value); the reduction's three roundings and Ln2Lo's representation: |dz| <= 0.8 2^-24,
-/// hence 0.8 2^-24 relative. Total |ExpNegative(x) - exp(-x)| <= 5.2 2^-24 exp(-x) (+
-/// 1.65e-38 beyond the clamp). Test: Packets.ExpNegativeWithinItsBound.
+/// (Cody and Waite: n Ln2Hi is exact, 9 + 7 bits), |u| = |z| <= ln2 / 2 + 2^-17; then
+/// exp(u) by its Taylor polynomial of degree 7 in Estrin's form (pairs, u^2, u^4: a
+/// dependency chain of 5 operations instead of Horner's 14, so consecutive steps overlap
+/// in the packet loop), and the scaling by 2^-n (exact but where the result is
+/// subnormal, < 2^-126: absolute error < 2^-150).
+/// Error bound, relative: the truncation |u|^8 / 8! <= 5.2e-9 (exp(u) >= 0.707, so 0.13
+/// 2^-24); the roundings, each 2^-24 relative to its own result, over the result p:
+/// 1 + u (<= 0.95 of p), u^2 (1/2 + u/6) (<= 0.3 with its inputs'), b0 = that sum (1), the
+/// final sum (1), the u^4 term (< 0.01): 3.3 2^-24; the reduction's three roundings and
+/// Ln2Lo's representation: |du| <= 0.8 2^-24, hence 0.8 2^-24 relative. Total
+/// |ExpNegative(x) - exp(-x)| <= 4.3 2^-24 exp(-x) (+ 1.65e-38 beyond the clamp); 5.2
+/// 2^-24 is used downstream (margin). Test: Packets.ExpNegativeWithinItsBound.
 /// (Results by reference: a vector F is not returned through a default-target ABI.)
 template <class F>
 VO_INLINE void ExpNegative(F x, F& result)
@@ -110,13 +112,10 @@ VO_INLINE void ExpNegative(F x, F& result)
   x = x < limit ? x : limit;
   const F n = (x * log2e + round) - round;
   const F u = -((x - n * ln2Hi) - n * ln2Lo); // exp(-x) = 2^-n exp(u)
-  F p = u * (1.f / 5040.f) + (1.f / 720.f);
-  p = p * u + (1.f / 120.f);
-  p = p * u + (1.f / 24.f);
-  p = p * u + (1.f / 6.f);
-  p = p * u + 0.5f;
-  p = p * u + 1.f;
-  p = p * u + 1.f;
+  const F u2 = u * u, u4 = u2 * u2;
+  const F a0 = u + 1.f, a1 = u * (1.f / 6.f) + 0.5f;
+  const F a2 = u * (1.f / 120.f) + (1.f / 24.f), a3 = u * (1.f / 5040.f) + (1.f / 720.f);
+  const F p = (a0 + u2 * a1) + u4 * (a2 + u2 * a3);
   F power;
   ExpLanes<F>::TwoToMinus(n, power);
   result = p * power;
