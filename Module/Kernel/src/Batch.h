@@ -11,6 +11,7 @@
 #include "vo/Render.h"
 
 #include <cstdint>
+#include <cstring>
 
 // The AVX2 path needs GCC or Clang (target attributes, __builtin_cpu_supports) on x86.
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
@@ -69,6 +70,75 @@ VO_INLINE void PieceOptics(const V& depth, const V colour[3], V& transmittance, 
   }
 }
 
+/// Per-lane operations for ExpNegative: one float here, eight lanes of a float vector in
+/// the AVX2 packet loop (a specialisation beside it).
+template <class F>
+struct ExpLanes;
+template <>
+struct ExpLanes<float>
+{
+  /// 2^-n for an integral n in [0, 126] (exact: a normal float).
+  static VO_INLINE void TwoToMinus(const float& n, float& power)
+  {
+    const std::uint32_t bits = static_cast<std::uint32_t>(127 - static_cast<std::int32_t>(n)) << 23;
+    std::memcpy(&power, &bits, sizeof power);
+  }
+};
+
+/// exp(-x) in float for x >= 0, without a library call: one definition for one float
+/// and for vector lanes (F a GCC float vector), the same operations in the same order, so
+/// the scalar and the AVX2 regular-step paths give the same bits (the kernel is built
+/// without contraction). x is clamped to 87 (exp(-87) = 1.65e-38: that is the absolute
+/// error beyond). Range reduction x = n ln2 + z, n = round(x log2 e) in [0, 126] (the
+/// round-to-nearest of adding and subtracting 1.5 2^23), z = (x - n Ln2Hi) - n Ln2Lo
+/// (Cody and Waite: n Ln2Hi is exact, 9 + 7 bits), |u| = |z| <= ln2 / 2 + 2^-17; then
+/// exp(u) by its Taylor polynomial of degree 7 in Estrin's form (pairs, u^2, u^4: a
+/// dependency chain of 5 operations instead of Horner's 14, so consecutive steps overlap
+/// in the packet loop), and the scaling by 2^-n (exact but where the result is
+/// subnormal, < 2^-126: absolute error < 2^-150).
+/// Error bound, relative: the truncation |u|^8 / 8! <= 5.2e-9 (exp(u) >= 0.707, so 0.13
+/// 2^-24); the roundings, each 2^-24 relative to its own result, over the result p:
+/// 1 + u (<= 0.95 of p), u^2 (1/2 + u/6) (<= 0.3 with its inputs'), b0 = that sum (1), the
+/// final sum (1), the u^4 term (< 0.01): 3.3 2^-24; the reduction's three roundings and
+/// Ln2Lo's representation: |du| <= 0.8 2^-24, hence 0.8 2^-24 relative. Total
+/// |ExpNegative(x) - exp(-x)| <= 4.3 2^-24 exp(-x) (+ 1.65e-38 beyond the clamp); 5.2
+/// 2^-24 is used downstream (margin). Test: Packets.ExpNegativeWithinItsBound.
+/// (Results by reference: a vector F is not returned through a default-target ABI.)
+template <class F>
+VO_INLINE void ExpNegative(F x, F& result)
+{
+  constexpr float limit = 87.f, log2e = 1.44269504088896341f, round = 12582912.f; // 1.5 2^23
+  constexpr float ln2Hi = 0.693359375f, ln2Lo = -2.12194440e-4f;
+  x = x < limit ? x : limit;
+  const F n = (x * log2e + round) - round;
+  const F u = -((x - n * ln2Hi) - n * ln2Lo); // exp(-x) = 2^-n exp(u)
+  const F u2 = u * u, u4 = u2 * u2;
+  const F a0 = u + 1.f, a1 = u * (1.f / 6.f) + 0.5f;
+  const F a2 = u * (1.f / 120.f) + (1.f / 24.f), a3 = u * (1.f / 5040.f) + (1.f / 720.f);
+  const F p = (a0 + u2 * a1) + u4 * (a2 + u2 * a3);
+  F power;
+  ExpLanes<F>::TwoToMinus(n, power);
+  result = p * power;
+}
+
+/// A full step of the regular-step fast path from the step table's fields linear in the
+/// entry weight, the step's optical depth tau = sigma d and the colour: its transmittance
+/// exp(-tau) (ExpNegative), opacity 1 - exp(-tau) and opacity-weighted colour. So the
+/// only difference to the exact path's optics (TransferFunctionMedium::Piece: sigma and C
+/// linear in the weight, then 1 - exp(-sigma d)) is float rounding, bounded at
+/// TransferFunctionMedium::BuildStepTable. One definition for one float and for vector
+/// lanes (the AVX2 packet loop): the same bits.
+template <class F>
+VO_INLINE void StepOptics(const F& tau, const F colour[3], F& transmittance, F& opacity, F weighted[3])
+{
+  ExpNegative(tau, transmittance);
+  opacity = 1.f - transmittance;
+  for (int c = 0; c < 3; ++c)
+  {
+    weighted[c] = colour[c] * opacity;
+  }
+}
+
 /// The point o + t d of a ray (index space) where a rule takes its medium, rounded to
 /// float once.
 VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
@@ -81,22 +151,23 @@ VO_INLINE void RayPoint(const Vec3& o, const Vec3& d, double t, float p[3])
 /// The regular-step fast path (RenderSettings::RegularStepTable): one ray's compositing
 /// state in float, front to back. One definition for the ray-by-ray loop and for the
 /// packet loop's partial pieces; the packet loop's full steps do AddStep's operations in
-/// the same order on eight lanes, so both give the same bits.
+/// the same order on eight lanes, so both give the same bits. The pixel's opacity is
+/// 1 - T (Opacity(), in double from the float T): in float an accumulated A would carry
+/// its own rounding apart from T's (a few 2^-24), and the pixel's A = 1 - T is what the
+/// exact path's double compositing gives to 2^-24; it also saves the work per step.
 struct StepCompositor
 {
   float L[3] = { 0.f, 0.f, 0.f };
   float T = 1.f;
-  float A = 0.f;
 
-  /// A full lattice step: its opacity and opacity-weighted colour (the corrected table).
-  VO_INLINE void AddStep(float opacity, const float weighted[3])
+  /// A full lattice step: its transmittance and opacity-weighted colour (StepOptics).
+  VO_INLINE void AddStep(float transmittance, const float weighted[3])
   {
     for (int c = 0; c < 3; ++c)
     {
       this->L[c] = this->L[c] + this->T * weighted[c];
     }
-    this->A = this->A + this->T * opacity;
-    this->T = this->T * (1.f - opacity);
+    this->T = this->T * transmittance;
   }
   /// A partial piece, from the exact path's optics.
   VO_INLINE void AddPiece(const SegmentOptics& s)
@@ -105,11 +176,12 @@ struct StepCompositor
     {
       this->L[c] = this->L[c] + this->T * s.Radiance[c];
     }
-    this->A = this->A + this->T * static_cast<float>(s.Opacity);
     this->T = this->T * static_cast<float>(s.Transmittance);
   }
   /// Whether the rest of the ray can still matter (Compositor::Add's test, in float).
   VO_INLINE bool Live(float cutoff) const { return this->T > cutoff; }
+  /// The ray's opacity, 1 - T.
+  static VO_INLINE double Opacity(float transmittance) { return 1.0 - static_cast<double>(transmittance); }
 };
 
 /// Full steps are positioned p0 + j dp in float: the lattice is cut into chunks of this
@@ -192,7 +264,7 @@ struct TransferFunctionView
   const std::int16_t* Quads = nullptr; // GridVolume::CornerQuads() for trilinear, or null
   const float* Entries = nullptr;
   /// The regular-step table (RenderSettings::RegularStepTable), the same layout: the
-  /// opacity of one full step and the opacity-weighted colour; null when off.
+  /// optical depth of one full step (sigma d) and the colour; null when off.
   const float* StepEntries = nullptr;
   /// The medium's own TransferFunctionMedium::Piece (`PieceOf(Medium, p, length)`), for the
   /// regular-step packet loop's partial pieces: two per ray, cheaper one by one than as a
