@@ -212,6 +212,42 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="RegularStepTable"
+                         label="Regular Step Table"
+                         command="SetRegularStepTable"
+                         number_of_elements="1"
+                         default_values="1"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          The fast path for Emission and Absorption and Absorption Only with the
+          Equidistant traversal, front to back, the Midpoint or Riemann rule: per-step
+          optical depths tabulated once per transfer-function entry and float compositing
+          (within a few float roundings of the exact path, docs/settings.md). Off: the
+          exact path in double. Ignored in any other setting.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalModel" values="1 2 6" />
+        </Hints>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="TakePartInDepthPeeling"
+                         label="Take Part In Depth Peeling"
+                         command="SetTakePartInDepthPeeling"
+                         number_of_elements="1"
+                         default_values="1"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          With the view's depth peeling for volumes and translucent geometry shown, render
+          the volume inside the peeling passes, so that translucent surfaces in front of,
+          behind and through it are composited in depth order. Off: depth peeling for
+          volumes is turned off in the view while this representation is shown; a
+          translucent surface in front of the volume is then drawn behind it.
+        </Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="Traversal"
                          label="Traversal"
                          command="SetTraversal"
@@ -387,6 +423,8 @@
             <Property name="Quadrature" />
             <Property name="CompositingOrder" />
             <Property name="EarlyTerminationError" />
+            <Property name="RegularStepTable" />
+            <Property name="TakePartInDepthPeeling" />
             <Property name="Jitter" />
             <Property name="JitterSeed" />
             <Property name="AutoAdjustSampleDistances" />

@@ -64,6 +64,8 @@ EXPECTED = {
     "CompositingOrder": ("Back to Front", lambda m, p: m.GetCompositingOrder() == 1, ALL),
     "EarlyTerminationError": (0.01, lambda m, p: math.isclose(m.GetEarlyTerminationError(),
                                                               0.01), ALL),
+    "RegularStepTable": (0, lambda m, p: not m.GetRegularStepTable(), {1, 2, 6}),
+    "TakePartInDepthPeeling": (0, lambda m, p: not m.GetTakePartInDepthPeeling(), ALL),
     "Jitter": (1, lambda m, p: m.GetJitter(), ALL),
     "JitterSeed": (7, lambda m, p: m.GetJitterSeed() == 7, set()),  # with Jitter on
     "TargetError": (0.01, lambda m, p: math.isclose(m.GetTargetError(), 0.01), {6}),

@@ -87,6 +87,8 @@ vtkOpticalModelForwardMacro(Seed, int);
 vtkOpticalModelForwardMacro(ShadowMethod, int);
 vtkOpticalModelForwardMacro(ProgressiveLevels, int);
 vtkOpticalModelForwardMacro(MaximumImageSampleDistance, double);
+vtkOpticalModelForwardMacro(RegularStepTable, bool);
+vtkOpticalModelForwardMacro(TakePartInDepthPeeling, bool);
 #undef vtkOpticalModelForwardMacro
 
 //------------------------------------------------------------------------------

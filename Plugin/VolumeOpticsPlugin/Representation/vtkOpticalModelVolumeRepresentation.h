@@ -97,6 +97,10 @@ public:
   int GetProgressiveLevels();
   void SetMaximumImageSampleDistance(double distance);
   double GetMaximumImageSampleDistance();
+  void SetRegularStepTable(bool table);
+  bool GetRegularStepTable();
+  void SetTakePartInDepthPeeling(bool takePart);
+  bool GetTakePartInDepthPeeling();
   ///@}
 
   /**
