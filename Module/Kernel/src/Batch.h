@@ -103,13 +103,13 @@ struct ExpLanes<float>
 /// Ln2Lo's representation: |du| <= 0.8 2^-24, hence 0.8 2^-24 relative. Total
 /// |ExpNegative(x) - exp(-x)| <= 4.3 2^-24 exp(-x) (+ 1.65e-38 beyond the clamp); 5.2
 /// 2^-24 is used downstream (margin). Test: Packets.ExpNegativeWithinItsBound.
-/// (Results by reference: a vector F is not returned through a default-target ABI.)
+/// (Vectors by reference: a vector F does not pass through a default-target ABI.)
 template <class F>
-VO_INLINE void ExpNegative(F x, F& result)
+VO_INLINE void ExpNegative(const F& depth, F& result)
 {
   constexpr float limit = 87.f, log2e = 1.44269504088896341f, round = 12582912.f; // 1.5 2^23
   constexpr float ln2Hi = 0.693359375f, ln2Lo = -2.12194440e-4f;
-  x = x < limit ? x : limit;
+  const F x = depth < limit ? depth : limit;
   const F n = (x * log2e + round) - round;
   const F u = -((x - n * ln2Hi) - n * ln2Lo); // exp(-x) = 2^-n exp(u)
   const F u2 = u * u, u4 = u2 * u2;
