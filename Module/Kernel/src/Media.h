@@ -244,6 +244,19 @@ public:
   }
   /// The table coordinate of the scalar at a piece end p (NaN stays NaN).
   VO_INLINE float AnalyticEnd(const float p[3]) const { return this->Tf.Coordinate(this->ScalarAt(p)); }
+  /// The pre-integrated rule (Quadrature::Preintegrated): the scalar linear between the
+  /// piece's ends, the table integrated along it as one part from the running integrals
+  /// at the ends (OnePartOptics; exact depth, bounded source error). Ends as for Analytic:
+  /// looked up once for the two pieces that share them (PreintegratedEnd).
+  VO_INLINE SegmentOptics Preintegrated(const RunningEnd& a, const RunningEnd& b, double length) const
+  {
+    return OnePartOptics<M>(this->Tf, a, b, length);
+  }
+  /// A piece end of the pre-integrated rule: coordinate and running integrals at p.
+  VO_INLINE RunningEnd PreintegratedEnd(const float p[3]) const
+  {
+    return RunningEndAt<M>(this->Tf, this->AnalyticEnd(p));
+  }
 
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
   const float* StepTable() const { return this->StepEntries; }

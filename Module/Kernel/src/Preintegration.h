@@ -233,6 +233,20 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
   return total;
 }
 
+/// The extinction-weighted mean colour int sigma c / int sigma of a part, from those two
+/// integrals (over the same interval, in any common unit; `depth` <= 0: no absorption, mean
+/// 0). Rounding of differences of running integrals can push the quotient outside the
+/// colours the part reads: it is clamped to [0, brightest] (the table's MaxSourceRadiance),
+/// which bounds every such colour.
+inline void MeanColour(const double source[3], double depth, float brightest, double mean[3])
+{
+  const double perDepth = depth > 0 ? 1.0 / depth : 0.0;
+  for (int c = 0; c < 3; ++c)
+  {
+    mean[c] = std::min(std::max(source[c], 0.0) * perDepth, static_cast<double>(brightest));
+  }
+}
+
 /// The piece cut into ApproximatePartCount(tau') parts of equal optical depth (tau' the
 /// depth up to DepthCutoff), each with
 /// its exact depth and source integral from the running integrals, the source emitted
@@ -291,14 +305,8 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
       }
       const TableIntegral part = x0 == xa && x1 == xb ? whole : between(x0, x1);
       double partDepth = std::max(part.Depth, 0.0) * perEntry;
-      double mean[3] = { 0, 0, 0 };
-      const double perDepth = partDepth > 0 ? 1.0 / part.Depth : 0.0;
-      for (int c = 0; c < 3; ++c)
-      {
-        // Mean colour = source integral / depth; rounding of the differences can push it
-        // past the brightest colour, which bounds it.
-        mean[c] = std::min(std::max(part.Source[c], 0.0) * perDepth, static_cast<double>(brightest));
-      }
+      double mean[3];
+      MeanColour(part.Source, part.Depth, brightest, mean);
       if (x1 == x0 && x0 != xb)
       {
         // The part is shorter than the coordinate's resolution (an extinction so large
@@ -349,6 +357,120 @@ SegmentOptics PreintegratedOptics(const TransferFunctionTable& tf, double xa, do
     return SplitAtEntries<M>(tf, xa, xb, length, cost);
   }
   return EqualDepthParts<M>(tf, xa, xb, length, cost);
+}
+
+/// A piece end for Quadrature::Preintegrated: its table coordinate and the table's running
+/// integrals from coordinate 0 to it, in double (see OnePartOptics for why double).
+/// Consecutive pieces share an end, so each end is computed once.
+struct RunningEnd
+{
+  float X = 0.f;                 ///< table coordinate in [0, N-1]; NaN: empty space
+  double Depth = 0;              ///< int_0^X sigma dx (per world unit of path)
+  double Source[3] = { 0, 0, 0 }; ///< int_0^X sigma c dx; emission only: int_0^X g c dx
+};
+
+/// The running integrals that model M reads (emission only: the glow's source in Source).
+template <OpticalModel M>
+constexpr IntegralFields RunningFields()
+{
+  return M == OpticalModel::EmissionOnly ? IntegralFields::All
+    : M == OpticalModel::EmissionAbsorption ? IntegralFields::Source
+                                            : IntegralFields::Depth;
+}
+
+/// The running integrals at table coordinate x: those to entry i (summed once per table)
+/// plus the part of entry i up to x (TableIntegral::OfInterval from 0, exact for the
+/// table's linear interpolation up to rounding).
+template <OpticalModel M>
+VO_INLINE RunningEnd RunningEndAt(const TransferFunctionTable& tf, float x)
+{
+  RunningEnd e;
+  e.X = x;
+  int i;
+  float w;
+  if (!SplitTableCoordinate(x, tf.Size(), i, w))
+  {
+    return e; // NaN: the piece is empty space
+  }
+  constexpr IntegralFields fields = RunningFields<M>();
+  const TableIntegral part = TableIntegral::OfInterval(tf.Entry(i), tf.Entry(i + 1), 0.0, w, fields);
+  const TableIntegral& to = tf.IntegralTo(i);
+  e.Depth = to.Depth + part.Depth;
+  for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
+  {
+    e.Source[c] = M == OpticalModel::EmissionOnly ? to.Emission[c] + part.Emission[c]
+                                                  : to.Source[c] + part.Source[c];
+  }
+  return e;
+}
+
+/// Quadrature::Preintegrated: a piece of length l (world units) along which the table
+/// coordinate goes linearly from a.X to b.X, as one part (EqualDepthParts with K = 1, its
+/// integrals from the ends' running integrals instead of IntegralBetween):
+/// - optical depth tau = l (I(xb) - I(xa)) / (xb - xa), exact for the table as rendered;
+/// - source radiance: the extinction-weighted mean colour over [xa, xb] times
+///   (1 - e^-tau), exact where the colour is constant over the piece; per channel
+///   |L - L_exact| <= R (1 - e^-tau) min(1, tau / 2), R the colour's range over
+///   [xa, xb] (docs/analytic.md, the K = 1 case of EqualDepthParts' bound);
+/// - emission only: l times the mean of g c over [xa, xb], exact.
+/// xb == xa exactly: the limit, the medium at xa (double interpolation, as OfInterval).
+/// Rounding (derived in docs/analytic.md, "Quadrature::Preintegrated"): any two distinct
+/// float coordinates are at least 2^-24 max(xa, xb) apart and I(x) <= x sigma_max, so the
+/// double difference loses at most 2^-28 l sigma_max of tau (plus the running sums' own
+/// N 2^-53 l sigma_max): no switch-over before xb == xa is needed.
+template <OpticalModel M>
+SegmentOptics OnePartOptics(
+  const TransferFunctionTable& tf, const RunningEnd& a, const RunningEnd& b, double length)
+{
+  SegmentOptics out;
+  if (!(a.X == a.X) || !(b.X == b.X) || !(length > 0))
+  {
+    return out; // a piece touching a NaN voxel is empty space; an empty piece does nothing
+  }
+  double depth, source[3]; // integrals over [xa, xb] (in either direction) per table unit
+  const double h = static_cast<double>(b.X) - a.X;
+  if (h != 0)
+  {
+    const double perEntry = 1.0 / h; // negative when the coordinate decreases: signs cancel
+    depth = (b.Depth - a.Depth) * perEntry;
+    for (int c = 0; c < 3; ++c)
+    {
+      source[c] = (b.Source[c] - a.Source[c]) * perEntry;
+    }
+  }
+  else
+  {
+    int i;
+    float w;
+    SplitTableCoordinate(a.X, tf.Size(), i, w);
+    const MediumSample &e0 = tf.Entry(i), &e1 = tf.Entry(i + 1);
+    auto at = [w](float p, float q) { return p + w * (static_cast<double>(q) - p); };
+    depth = at(e0.Extinction, e1.Extinction);
+    const double weight = M == OpticalModel::EmissionOnly ? at(e0.Glow, e1.Glow) : depth;
+    for (int c = 0; c < 3; ++c)
+    {
+      source[c] = weight * at(e0.Color[c], e1.Color[c]);
+    }
+  }
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      out.Radiance[c] = SaturatedFloat(std::max(source[c], 0.0) * length);
+    }
+    return out;
+  }
+  Attenuation(std::max(depth, 0.0) * length, out.Transmittance, out.Opacity);
+  if constexpr (M == OpticalModel::EmissionAbsorption)
+  {
+    double mean[3];
+    MeanColour(source, depth, tf.MaxSourceRadiance(), mean);
+    for (int c = 0; c < 3; ++c)
+    {
+      out.Radiance[c] = SaturatedFloat(mean[c] * out.Opacity);
+    }
+  }
+  return out;
 }
 
 } // namespace detail

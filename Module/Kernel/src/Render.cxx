@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 
 namespace vo
@@ -455,6 +456,42 @@ std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, cons
   return segments;
 }
 
+/// The rules that integrate a piece from what is looked up at its two ends (the analytic
+/// and the pre-integrated one): consecutive pieces share an end, looked up once.
+constexpr bool EndRule(Quadrature r)
+{
+  return r == Quadrature::Analytic || r == Quadrature::Preintegrated;
+}
+
+/// What rule R keeps of a piece end at p (Analytic: the medium's AnalyticEnd; Preintegrated:
+/// the coordinate and the running integrals there).
+template <Quadrature R, class Medium>
+VO_INLINE auto PieceEnd(const Medium& medium, const float p[3])
+{
+  if constexpr (R == Quadrature::Preintegrated)
+  {
+    return medium.PreintegratedEnd(p);
+  }
+  else
+  {
+    return medium.AnalyticEnd(p);
+  }
+}
+
+/// A piece's optics from its two ends by rule R.
+template <Quadrature R, class Medium, class End>
+VO_INLINE SegmentOptics PieceFromEnds(const Medium& medium, const End& a, const End& b, double length)
+{
+  if constexpr (R == Quadrature::Preintegrated)
+  {
+    return medium.Preintegrated(a, b, length);
+  }
+  else
+  {
+    return medium.Analytic(a, b, length);
+  }
+}
+
 template <class Medium, CompositingOrder O, Quadrature R>
 std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
   const Occupancy<typename Medium::Grid>* occupancy, double cutoff, Image& out,
@@ -536,16 +573,16 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         endMedium[0] = medium.At(p);
         return endMedium[0];
       };
-      // Analytic: consecutive pieces share an end, so keep the last end's lookup.
+      // Analytic, Preintegrated: consecutive pieces share an end, so keep the last end's lookup.
       double lastEndT = nan;
-      decltype(medium.AnalyticEnd(std::declval<const float*>())) lastEnd{};
+      decltype(PieceEnd<R>(medium, std::declval<const float*>())) lastEnd{};
       auto analyticEnd = [&](double t) VO_INLINE_LAMBDA {
         if (t != lastEndT)
         {
           float p[3];
           position(t, p);
           lastEndT = t;
-          lastEnd = medium.AnalyticEnd(p);
+          lastEnd = PieceEnd<R>(medium, p);
         }
         return lastEnd;
       };
@@ -574,11 +611,11 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
           ++segments;
           return acc.Add(TrapezoidOptics<Medium::Model>(mediumAt(a), mediumAt(b), b - a), cutoff);
         }
-        else if constexpr (R == Quadrature::Analytic)
+        else if constexpr (EndRule(R))
         {
           ++segments;
           const auto ea = analyticEnd(a);
-          return acc.Add(medium.Analytic(ea, analyticEnd(b), b - a), cutoff);
+          return acc.Add(PieceFromEnds<R>(medium, ea, analyticEnd(b), b - a), cutoff);
         }
         else if constexpr (!Medium::Batched)
         {
@@ -796,9 +833,15 @@ RenderStats RenderWith(const Scene& scene, const RenderSettings& settings, const
   }
   const double cutoff = TerminationTransmittance(
     settings.EarlyTerminationError, medium.MaxSourceRadiance(), settings.BackgroundRadianceBound);
+  // Pre-classified voxels have no running integrals: Preintegrated takes the analytic
+  // rule's fallback there (the trapezoid rule).
+  constexpr Quadrature preintegrated = std::is_same_v<typename Medium::Grid, ClassifiedVolume>
+    ? Quadrature::Analytic
+    : Quadrature::Preintegrated;
   const auto rows = settings.Rule == Quadrature::Riemann ? &RenderRows<Medium, O, Quadrature::Riemann>
     : settings.Rule == Quadrature::Trapezoid           ? &RenderRows<Medium, O, Quadrature::Trapezoid>
     : settings.Rule == Quadrature::Analytic            ? &RenderRows<Medium, O, Quadrature::Analytic>
+    : settings.Rule == Quadrature::Preintegrated       ? &RenderRows<Medium, O, preintegrated>
                                                        : &RenderRows<Medium, O, Quadrature::Midpoint>;
   return RenderInChunks(image, settings.ProgressiveLevels, parallelFor, control,
     [&](const PixelLattice& lattice, std::int64_t begin, std::int64_t end, std::int64_t& hit) {

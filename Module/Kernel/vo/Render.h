@@ -64,9 +64,18 @@ enum class Quadrature
   Trapezoid, ///< at both ends: optical depth by the trapezoid rule, source radiance the
              ///< extinction-weighted mean; second order, exact for constant media. With the
              ///< cell walk the ends lie on cell faces: bilinear interpolation on faces
-  Analytic   ///< the field taken linear between the ends, split at TF table entries, each
+  Analytic,  ///< the field taken linear between the ends, split at TF table entries, each
              ///< sub-piece integrated exactly: exact for fields linear along the piece. For
              ///< pre-classified voxels (no exact form) it is the trapezoid rule
+  /// the field taken linear between the ends, the piece pre-integrated as one part from the
+  /// table's running integrals at its two ends (Engel et al. 2001): optical depth exact (as
+  /// Analytic), source radiance the extinction-weighted mean colour over the piece times
+  /// its opacity, exact where the colour is constant over it, per channel within
+  /// R (1 - e^-tau) min(1, tau / 2) of Analytic (R the colour's range over the piece);
+  /// emission only exact. One lookup per piece (its end; the start is the last end).
+  /// Pre-classified voxels: the trapezoid rule, as Analytic. RegularStepTable is ignored
+  /// (it serves the one-sample rules). docs/analytic.md
+  Preintegrated
 };
 
 /// What a ray makes of the medium (vtkVolumeMapper's blend modes). Composite integrates the
