@@ -129,7 +129,7 @@ public:
   vtkGetMacro(NumberOfThreads, int);
   vtkSetClampMacro(Traversal, int, 0, 2);
   vtkGetMacro(Traversal, int);
-  vtkSetClampMacro(Quadrature, int, 0, 3);
+  vtkSetClampMacro(Quadrature, int, 0, 4); // vtkOpticalModelVolumeMapper::Quadratures
   vtkGetMacro(Quadrature, int);
   vtkSetMacro(Jitter, bool);
   vtkGetMacro(Jitter, bool);

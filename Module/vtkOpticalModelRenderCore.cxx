@@ -742,7 +742,7 @@ bool vtkOpticalModelRenderCore::PrepareSettings(
     ? vo::Interpolation::Nearest
     : vo::Interpolation::Trilinear;
   s.Walk = static_cast<vo::Traversal>(std::clamp(params.Traversal, 0, 2));
-  s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 3));
+  s.Rule = static_cast<vo::Quadrature>(std::clamp(params.Quadrature, 0, 4));
   s.Jitter = params.Jitter;
   s.JitterSeed = static_cast<std::uint32_t>(params.JitterSeed);
   s.Simd = params.UseSimd;
@@ -814,7 +814,7 @@ void vtkOpticalModelRenderCore::PrintParameters(
   static const char* models[] = { "EmissionOnly", "AbsorptionOnly", "EmissionAbsorption",
     "SingleScattering", "SingleScatteringShadows", "MultipleScattering" };
   static const char* walks[] = { "Equidistant", "VoxelWalk", "CellWalk" };
-  static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic" };
+  static const char* rules[] = { "Riemann", "Midpoint", "Trapezoid", "Analytic", "Preintegrated" };
   if (p.OpticalModel == 6)
   {
     os << indent << "OpticalModel: Auto (TargetError " << p.TargetError << ", FullModel "
@@ -829,7 +829,7 @@ void vtkOpticalModelRenderCore::PrintParameters(
   os << indent << "CompositingOrder: " << (p.CompositingOrder == 1 ? "BackToFront" : "FrontToBack")
      << "\n";
   os << indent << "Traversal: " << walks[std::clamp(p.Traversal, 0, 2)] << "\n";
-  os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 3)] << "\n";
+  os << indent << "Quadrature: " << rules[std::clamp(p.Quadrature, 0, 4)] << "\n";
   os << indent << "SampleDistance: " << p.SampleDistance
      << (p.SampleDistance <= 0 ? " (automatic: half the smallest voxel spacing)" : "") << "\n";
   static const char* vectorModes[] = { "Disabled", "Magnitude", "Component" };

@@ -95,7 +95,12 @@ public:
     RIEMANN = 0,  ///< medium at each piece's start (standard compositing): first order
     MIDPOINT = 1, ///< medium at each piece's middle: second order
     TRAPEZOID = 2, ///< medium at both ends (bilinear on faces with CELL_WALK): second order
-    ANALYTIC = 3   ///< field linear between the ends, split at TF entries, integrated exactly
+    ANALYTIC = 3,  ///< field linear between the ends, split at TF entries, integrated exactly
+    /// field linear between the ends, pre-integrated as one part from the TF's running
+    /// integrals: exact optical depth, the mean colour's source (bounded error; exact for a
+    /// constant colour); one lookup per piece. Pre-classified input: the trapezoid rule.
+    /// Ignores RegularStepTable (docs/analytic.md)
+    PREINTEGRATED = 4
   };
 
   ///@{
@@ -252,7 +257,7 @@ public:
 
   ///@{
   /** Where each piece's medium is taken (default MIDPOINT). */
-  vtkSetClampMacro(Quadrature, int, RIEMANN, ANALYTIC);
+  vtkSetClampMacro(Quadrature, int, RIEMANN, PREINTEGRATED);
   vtkGetMacro(Quadrature, int);
   ///@}
 

@@ -108,6 +108,76 @@ int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::str
   return 0;
 }
 
+/// A quadrature by its name in --quadratures (vtkOpticalModelVolumeMapper::Quadratures),
+/// -1 for an unknown one.
+int QuadratureNamed(const std::string& name)
+{
+  const char* names[] = { "riemann", "midpoint", "trapezoid", "analytic", "preintegrated" };
+  for (int q = 0; q < 5; ++q)
+  {
+    if (name == names[q])
+    {
+      return q;
+    }
+  }
+  std::cerr << "error: unknown quadrature '" << name << "'\n";
+  return -1;
+}
+
+/// The quadratures' image error (--rule-errors): on the standard view, each rule at each
+/// distance (AVX2 where it has a path, RegularStepTable as the mapper's default) against
+/// a reference by the analytic rule at `refStep`, no termination; the reference's own
+/// convergence is shown by the same rule at twice that step. Returns the exit code.
+int RuleErrors(vtkImageData* volume, int size, const std::vector<std::string>& tfs,
+  const std::vector<double>& distances, const std::vector<std::string>& rules, double refStep)
+{
+  std::cout << "# Quadratures: error on the CT head, " << size << "x" << size
+            << ", emission + absorption, EarlyTerminationError 1e-3 (reference: ANALYTIC at step "
+            << refStep << " mm, no termination)\n\n";
+  for (const std::string& tf : tfs)
+  {
+    vtkSmartPointer<vtkVolumeProperty> property;
+    vtkNew<vtkCamera> camera;
+    if (!MeasuredView(tf, volume, property, camera))
+    {
+      return 2;
+    }
+    vtkSmartPointer<vtkOpticalModelRayCaster> caster = MeasuredCaster(volume, property, camera, size);
+    auto render = [&](int rule, double step, double error, bool table) {
+      caster->SetQuadrature(rule);
+      caster->SetSampleDistance(step);
+      caster->SetEarlyTerminationError(error);
+      caster->SetRegularStepTable(table);
+      caster->Update();
+      return voex::FromRayCasterOutput(caster->GetOutput());
+    };
+    const int analytic = vtkOpticalModelVolumeMapper::ANALYTIC;
+    const voex::FloatImage reference = render(analytic, refStep, 0.0, false);
+    const voex::ImageError converged = voex::CompareFloat(render(analytic, 2 * refStep, 0.0, false), reference);
+    std::cout << "TF " << tf << ": reference at step " << 2 * refStep << " against it: RMSE "
+              << converged.Rmse << ", max " << converged.MaxAbs << "\n\n"
+              << "| TF | distance (mm) | rule | RMSE | max |\n|---|---:|---|---:|---:|\n";
+    for (double d : distances)
+    {
+      for (const std::string& name : rules)
+      {
+        const int rule = QuadratureNamed(name);
+        if (rule < 0)
+        {
+          return 2;
+        }
+        const voex::ImageError e = voex::CompareFloat(render(rule, d, 1e-3, true), reference);
+        char line[256];
+        std::snprintf(line, sizeof line, "| %s | %g | %s | %.5f | %.4f |\n", tf.c_str(), d, name.c_str(),
+          e.Rmse, e.MaxAbs);
+        std::cout << line << std::flush;
+      }
+    }
+    std::cout << "\n";
+  }
+  return 0;
+}
+
 void Usage()
 {
   std::cout << "usage: volumeoptics-kernel-speed [options]\n"
@@ -120,6 +190,13 @@ void Usage()
                "  --paths LIST      simd, portable, simd-table, portable-table (default simd,portable;\n"
                "                    -table: RegularStepTable on, the regular-step fast path and the\n"
                "                    mapper's default; without: the exact path)\n"
+               "  --quadratures LIST riemann, midpoint, trapezoid, analytic, preintegrated\n"
+               "                    (default midpoint): each timed with each path\n"
+               "  --rule-errors     instead of timing: each of --quadratures' image error on the\n"
+               "                    standard view against ANALYTIC at --reference-step (default\n"
+               "                    1/16 of the smallest spacing), and that reference's own\n"
+               "                    convergence (the same at twice its step)\n"
+               "  --reference-step MM\n"
                "  --errors          instead of timing: the regular-step fast path's error on the\n"
                "                    standard view against the exact path and against the\n"
                "                    converged reference (step 1/16 of the smallest spacing)\n";
@@ -128,13 +205,14 @@ void Usage()
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "help", "errors" });
+  voex::Options opt(argc, argv, { "help", "errors", "rule-errors" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors" }) ||
+  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors",
+        "quadratures", "rule-errors", "reference-step" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -162,6 +240,16 @@ int main(int argc, char* argv[])
     }
   }
   const std::vector<std::string> paths = voex::SplitList(opt.Get("paths", "simd,portable"));
+  const std::vector<std::string> rules = voex::SplitList(opt.Get("quadratures", "midpoint"));
+  const bool ruleColumn = opt.Has("quadratures"); // the rule named after the path
+  if (opt.Has("rule-errors"))
+  {
+    double spacing[3];
+    volume->GetSpacing(spacing);
+    const double refStep = std::atof(opt.Get("reference-step", "0").c_str());
+    return RuleErrors(volume, size, voex::SplitList(opt.Get("tfs", "faint,bone,iso")), distances, rules,
+      refStep > 0 ? refStep : std::min({ spacing[0], spacing[1], spacing[2] }) / 16);
+  }
   if (opt.Has("errors"))
   {
     return RegularStepErrors(volume, size, voex::SplitList(opt.Get("tfs", "faint,bone,iso")), distances);
@@ -188,8 +276,17 @@ int main(int argc, char* argv[])
     for (double d : distances)
     {
       caster->SetSampleDistance(d);
-      for (const std::string& path : paths)
+      for (std::size_t k = 0; k < paths.size() * rules.size(); ++k)
       {
+        const std::string& name = rules[k / paths.size()];
+        const int rule = QuadratureNamed(name);
+        if (rule < 0)
+        {
+          return 2;
+        }
+        caster->SetQuadrature(rule);
+        const std::string& path = paths[k % paths.size()];
+        const std::string label = ruleColumn ? path + " " + name : path;
         caster->SetUseSimd(path.rfind("simd", 0) == 0);
         caster->SetRegularStepTable(path.size() > 6 && path.compare(path.size() - 6, 6, "-table") == 0);
         double oneThread = 0;
@@ -218,7 +315,7 @@ int main(int argc, char* argv[])
           }
           char line[256];
           std::snprintf(line, sizeof line, "| %s | %g | %s | %d | %.1f | %.1f | %lld | %.1f | %.2f |\n",
-            tf.c_str(), d, path.c_str(), threads, median, cpu, samples, perCore, oneThread / median);
+            tf.c_str(), d, label.c_str(), threads, median, cpu, samples, perCore, oneThread / median);
           std::cout << line << std::flush;
         }
       }

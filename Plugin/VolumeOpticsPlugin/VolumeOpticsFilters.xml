@@ -287,6 +287,7 @@
           <Entry value="1" text="Midpoint" />
           <Entry value="2" text="Trapezoid" />
           <Entry value="3" text="Analytic" />
+          <Entry value="4" text="Preintegrated" />
         </EnumerationDomain>
         <Documentation>As the representation's Quadrature.</Documentation>
       </IntVectorProperty>

@@ -277,11 +277,14 @@
           <Entry value="1" text="Midpoint" />
           <Entry value="2" text="Trapezoid" />
           <Entry value="3" text="Analytic" />
+          <Entry value="4" text="Preintegrated" />
         </EnumerationDomain>
         <Documentation>
           Where each piece's medium is taken. Riemann: at the piece's start (first order,
           standard compositing). Midpoint (default) and Trapezoid: second order.
           Analytic: the field linear between the ends, integrated exactly.
+          Preintegrated: the field linear between the ends, the TF pre-integrated over each
+          piece as one part (exact optical depth, mean colour; much cheaper than Analytic).
         </Documentation>
       </IntVectorProperty>
 

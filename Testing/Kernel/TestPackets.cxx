@@ -1,6 +1,7 @@
 // The packet path (src/Packet.h: eight rays per AVX2 loop for emission + absorption and
 // absorption only, trilinear, equidistant, front to back) gives every pixel the bits and
-// the piece count of the ray-by-ray scalar loop, on every setting it covers: both rules,
+// the piece count of the ray-by-ray scalar loop, on every setting it covers: three rules
+// (midpoint, Riemann, pre-integrated),
 // jitter, empty-space skipping on and off, termination on and off, the regular-step fast
 // path (RenderSettings::RegularStepTable) on and off, an opaque-geometry
 // depth buffer, int16-exact volumes (corner layout) and float ones, images whose columns
@@ -102,7 +103,7 @@ TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
     ASSERT_EQ(scene->Volume.CornerQuads() != nullptr, integer);
     for (auto model : { vo::OpticalModel::AbsorptionOnly, vo::OpticalModel::EmissionAbsorption })
     {
-      for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Riemann })
+      for (auto rule : { vo::Quadrature::Midpoint, vo::Quadrature::Riemann, vo::Quadrature::Preintegrated })
       {
         for (int variant = 0; variant < 16; ++variant)
         {
@@ -125,7 +126,7 @@ TEST(Packets, SameBitsAndPiecesAsTheScalarLoop)
       }
     }
   }
-  EXPECT_EQ(settingsCompared, 128);
+  EXPECT_EQ(settingsCompared, 192);
 }
 
 // Opaque geometry in front of part of the volume cuts each ray at its own depth.

@@ -9,9 +9,11 @@
 // the rest of the library stays portable and the CPU is checked at run time.
 #include "Batch.h"
 #include "Packet.h"
+#include "Preintegration.h"
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 
 #if VO_KERNEL_HAS_AVX2
@@ -478,6 +480,101 @@ VO_INLINE void Refill(const LaneRays& stream, unsigned due, unsigned finished, s
   }
 }
 
+/// RayPoint for the eight lanes of a packet at parameters t (halves of four doubles):
+/// o + t d in double, rounded to float once; lanes not in `lanes` read position 0.
+VO_AVX2 void LanePositions(const double (&origin)[3][8], const double (&direction)[3][8], const __m256d t[2],
+  unsigned lanes, __m256 p[3])
+{
+  const __m256 mask = LaneMask8(lanes);
+  for (int a = 0; a < 3; ++a)
+  {
+    __m128 half[2];
+    for (int h = 0; h < 2; ++h)
+    {
+      half[h] = _mm256_cvtpd_ps(_mm256_add_pd(_mm256_load_pd(origin[a] + 4 * h),
+        _mm256_mul_pd(t[h], _mm256_load_pd(direction[a] + 4 * h))));
+    }
+    p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), mask);
+  }
+}
+
+/// Compositor::Add (front to back) of half h's pieces in the lanes of `mask`; lanes whose
+/// transmittance falls to the cutoff join `finished`.
+VO_AVX2 void CompositeHalf(PacketRegisters& r, int h, __m256d mask, __m256d pieceTransmittance,
+  __m256d pieceOpacity, const __m256d* pieceRadiance, double cutoff, unsigned& finished)
+{
+  for (int c = 0; pieceRadiance && c < 3; ++c)
+  {
+    r.L[c][h] = _mm256_blendv_pd(r.L[c][h], _mm256_add_pd(r.L[c][h], _mm256_mul_pd(r.T[h], pieceRadiance[c])), mask);
+  }
+  r.A[h] = _mm256_blendv_pd(r.A[h], _mm256_add_pd(r.A[h], _mm256_mul_pd(r.T[h], pieceOpacity)), mask);
+  r.T[h] = _mm256_blendv_pd(r.T[h], _mm256_mul_pd(r.T[h], pieceTransmittance), mask);
+  finished |= static_cast<unsigned>(
+    _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r.T[h], _mm256_set1_pd(cutoff), _CMP_NGT_UQ), mask))) << (4 * h);
+}
+
+/// One step of the packet loop for Quadrature::Preintegrated: the pieces [a, b] of the
+/// `live` lanes, as RenderRows' ray-by-ray loop integrates them (the same functions,
+/// lane by lane, after a vector trilinear lookup): the end at b is looked up, the one at
+/// a only where it is not the lane's last end (a new run, a partial piece, a new ray);
+/// TransferFunctionMedium::Preintegrated (OnePartOptics), then Compositor::Add.
+template <OpticalModel M>
+VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& stream, unsigned live,
+  const __m256d a[2], const __m256d b[2], double (&lastT)[8], RunningEnd (&lastEnd)[8], PacketRegisters& regs,
+  double cutoff, unsigned& finished)
+{
+  alignas(32) double ta[8], tb[8];
+  unsigned startNeeded = 0; // live lanes whose start is not their last end
+  for (int h = 0; h < 2; ++h)
+  {
+    _mm256_store_pd(ta + 4 * h, a[h]);
+    _mm256_store_pd(tb + 4 * h, b[h]);
+  }
+  for (unsigned bits = live; bits; bits &= bits - 1)
+  {
+    const int l = __builtin_ctz(bits);
+    startNeeded |= (ta[l] != lastT[l] ? 1u : 0u) << l;
+  }
+  alignas(32) float sa[8], sb[8];
+  __m256 p[3];
+  LanePositions(stream.Origin, stream.Direction, b, live, p);
+  _mm256_store_ps(sb, Sample8<Interpolation::Trilinear>(v, p));
+  if (startNeeded)
+  {
+    LanePositions(stream.Origin, stream.Direction, a, startNeeded, p);
+    _mm256_store_ps(sa, Sample8<Interpolation::Trilinear>(v, p));
+  }
+  alignas(32) double transmittance[8], opacity[8], radiance[3][8];
+  for (int l = 0; l < 8; ++l)
+  {
+    SegmentOptics o;
+    if (live >> l & 1u)
+    {
+      const RunningEnd ea = startNeeded >> l & 1u ? RunningEndAt<M>(*v.Table, v.Map(sa[l])) : lastEnd[l];
+      lastEnd[l] = RunningEndAt<M>(*v.Table, v.Map(sb[l]));
+      lastT[l] = tb[l];
+      o = OnePartOptics<M>(*v.Table, ea, lastEnd[l], tb[l] - ta[l]);
+    }
+    transmittance[l] = o.Transmittance;
+    opacity[l] = o.Opacity;
+    for (int c = 0; c < 3; ++c)
+    {
+      radiance[c][l] = o.Radiance[c];
+    }
+  }
+  constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
+  for (int h = 0; h < 2; ++h)
+  {
+    __m256d pieceL[3];
+    for (int c = 0; c < 3; ++c)
+    {
+      pieceL[c] = _mm256_load_pd(radiance[c] + 4 * h);
+    }
+    CompositeHalf(regs, h, LaneMask4(live, h), _mm256_load_pd(transmittance + 4 * h),
+      _mm256_load_pd(opacity + 4 * h), Emits ? pieceL : nullptr, cutoff, finished);
+  }
+}
+
 /// The packet loop (Packet.h). Lane l of every array and vector is one ray; vectors of
 /// doubles hold lanes 4 h .. 4 h + 3 in half h. Per step every live lane takes its next
 /// piece: a full lattice step k (from its current run [k, kEnd)) or a single partial
@@ -497,6 +594,9 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   unsigned& active = stream.Active;
   alignas(32) double eye[Lanes] = {};
   alignas(32) double pieceA[Lanes] = {}, pieceB[Lanes] = {};
+  // Preintegrated: each lane's last piece end, as RenderRows keeps it per ray.
+  alignas(32) double lastT[Lanes] = {};
+  RunningEnd lastEnd[Lanes];
   PacketLanes lanes;
   double(&radiance)[3][Lanes] = lanes.L;
   double(&transmittance)[Lanes] = lanes.T;
@@ -525,6 +625,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     transmittance[l] = 1.0;
     opacity[l] = 0.0;
     k[l] = kEnd[l] = 0.0;
+    lastT[l] = std::numeric_limits<double>::quiet_NaN(); // a new ray: no end looked up yet
   };
   Reload(lanes, regs);
 
@@ -568,7 +669,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     }
 
     // This step's piece [a, b] of every lane, and where its rule takes the medium.
-    __m256d t[2], length[2];
+    __m256d t[2], length[2], ends[2][2]; // ends: a and b (Preintegrated)
     unsigned live = 0; // active lanes with a piece of positive length
     for (int h = 0; h < 2; ++h)
     {
@@ -580,6 +681,8 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
       b = _mm256_blendv_pd(b, _mm256_load_pd(pieceB + 4 * h), isSingle);
       live |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(b, a, _CMP_GT_OQ))) << (4 * h);
       t[h] = R == Quadrature::Midpoint ? _mm256_mul_pd(_mm256_set1_pd(0.5), _mm256_add_pd(a, b)) : a;
+      ends[0][h] = a;
+      ends[1][h] = b;
       length[h] = _mm256_sub_pd(b, a);
       kv[h] = _mm256_blendv_pd(_mm256_add_pd(kv[h], one), kv[h], isSingle);
     }
@@ -589,19 +692,14 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     {
       continue; // slivers only
     }
-    // RayPoint: o + t d in double, rounded to float once; other lanes read position 0.
-    const __m256 liveMask = LaneMask8(live);
-    __m256 p[3];
-    for (int a = 0; a < 3; ++a)
+    segments += __builtin_popcount(live);
+    if constexpr (R == Quadrature::Preintegrated)
     {
-      __m128 half[2];
-      for (int h = 0; h < 2; ++h)
-      {
-        half[h] = _mm256_cvtpd_ps(_mm256_add_pd(_mm256_load_pd(origin[a] + 4 * h),
-          _mm256_mul_pd(t[h], _mm256_load_pd(direction[a] + 4 * h))));
-      }
-      p[a] = _mm256_and_ps(_mm256_set_m128(half[1], half[0]), liveMask);
+      PreintegratedStep<M>(v, stream, live, ends[0], ends[1], lastT, lastEnd, regs, cutoff, finished);
+      continue;
     }
+    __m256 p[3];
+    LanePositions(origin, direction, t, live, p);
     __m256 field[4];
     Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.Entries);
 
@@ -616,22 +714,13 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
       }
       Float4 radiance[3];
       PieceOptics<M>(Double4(depth), colour, transmittance, opacity, radiance);
-      const __m256d pieceTransmittance = transmittance, pieceOpacity = opacity;
-      const __m256d mask = LaneMask4(live, h);
-      if constexpr (Emits)
+      __m256d pieceL[3];
+      for (int c = 0; c < 3; ++c)
       {
-        for (int c = 0; c < 3; ++c)
-        {
-          const __m256d pieceL = _mm256_cvtps_pd(radiance[c]);
-          L[c][h] = _mm256_blendv_pd(L[c][h], _mm256_add_pd(L[c][h], _mm256_mul_pd(T[h], pieceL)), mask);
-        }
+        pieceL[c] = _mm256_cvtps_pd(radiance[c]);
       }
-      A[h] = _mm256_blendv_pd(A[h], _mm256_add_pd(A[h], _mm256_mul_pd(T[h], pieceOpacity)), mask);
-      T[h] = _mm256_blendv_pd(T[h], _mm256_mul_pd(T[h], pieceTransmittance), mask);
-      finished |= static_cast<unsigned>(
-        _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(T[h], _mm256_set1_pd(cutoff), _CMP_NGT_UQ), mask))) << (4 * h);
+      CompositeHalf(regs, h, LaneMask4(live, h), transmittance, opacity, Emits ? pieceL : nullptr, cutoff, finished);
     }
-    segments += __builtin_popcount(live);
   }
   return segments;
 }
@@ -863,6 +952,8 @@ VO_INSTANTIATE_PACKETS(AbsorptionOnly, Midpoint)
 VO_INSTANTIATE_PACKETS(AbsorptionOnly, Riemann)
 VO_INSTANTIATE_PACKETS(EmissionAbsorption, Midpoint)
 VO_INSTANTIATE_PACKETS(EmissionAbsorption, Riemann)
+VO_INSTANTIATE_PACKETS(AbsorptionOnly, Preintegrated)
+VO_INSTANTIATE_PACKETS(EmissionAbsorption, Preintegrated)
 #undef VO_INSTANTIATE_PACKETS
 
 #define VO_INSTANTIATE(M, I)                                                                       \

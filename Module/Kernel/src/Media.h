@@ -369,6 +369,7 @@ private:
       this->View.Quads = this->Quads;
     }
     this->View.Map = this->Tf.CoordinateMap();
+    this->View.Table = &this->Tf;
     this->View.Size = n;
   }
 

@@ -3,7 +3,7 @@
 //
 // Covered: a scalar volume seen through a transfer function, emission + absorption or
 // absorption only, trilinear, the equidistant traversal, one-sample rules (midpoint,
-// Riemann), front to back, no clipping (Packetable()). Everything else takes the ray-by-ray
+// Riemann) and the pre-integrated rule (one lookup per piece end), front to back, no clipping (Packetable()). Everything else takes the ray-by-ray
 // loop. Each lane of the packet is one ray and computes, piece for piece, exactly what
 // the ray-by-ray loop computes for that ray (the same lattice, the same occupied runs
 // from its own block walk, the same operations in the same precision, the same
@@ -65,7 +65,8 @@ inline bool InEmptyBlock(const Occupancy<ScalarVolume>* occupancy, const float p
 template <OpticalModel M, Quadrature R>
 constexpr bool Packetable()
 {
-  return M != OpticalModel::EmissionOnly && (R == Quadrature::Midpoint || R == Quadrature::Riemann);
+  return M != OpticalModel::EmissionOnly &&
+    (R == Quadrature::Midpoint || R == Quadrature::Riemann || R == Quadrature::Preintegrated);
 }
 
 /// Integrates rays[0, n) (equidistant pieces of length `step`, blocks skipped by
