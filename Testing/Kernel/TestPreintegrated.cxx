@@ -18,6 +18,7 @@ using vo::detail::OnePartOptics;
 using vo::detail::PreintegratedOptics;
 using vo::detail::PreintegrationCost;
 using vo::detail::RunningEndAt;
+using vo::detail::RunningTable;
 
 namespace
 {
@@ -41,6 +42,14 @@ vo::TransferFunctionTable MixedTable(std::mt19937_64& rng, int n, double unit, c
     }
   }
   return vo::TransferFunctionTable(0.0, 1.0, alpha, rgb, unit);
+}
+
+/// The pre-integrated rule on one piece from float coordinate xa to xb of tf.
+template <vo::OpticalModel M>
+vo::SegmentOptics OnePart(const vo::TransferFunctionTable& tf, float xa, float xb, double length)
+{
+  const RunningTable t = RunningTable::Of<M>(tf);
+  return OnePartOptics<M>(t, RunningEndAt<M>(t, xa), RunningEndAt<M>(t, xb), length);
 }
 
 /// What the two rules give for one piece, and the rounding between them.
@@ -77,8 +86,7 @@ Compared Compare(const vo::TransferFunctionTable& tf, float xa, float xb, double
 {
   constexpr Model M = Model::EmissionAbsorption;
   Compared r;
-  const vo::detail::RunningEnd a = RunningEndAt<M>(tf, xa), b = RunningEndAt<M>(tf, xb);
-  r.One = OnePartOptics<M>(tf, a, b, length);
+  r.One = OnePart<M>(tf, xa, xb, length);
   PreintegrationCost cost;
   r.Exact = PreintegratedOptics<M>(tf, xa, xb, length, &cost, INT_MAX);
   const double lo = std::min(xa, xb), hi = std::max(xa, xb), h = hi - lo;
@@ -230,10 +238,8 @@ TEST(Preintegrated, OpticalDepthOfALinearExtinctionIsTheClosedForm)
     for (Model m : { Model::AbsorptionOnly, Model::EmissionAbsorption })
     {
       const vo::SegmentOptics o = m == Model::AbsorptionOnly
-        ? OnePartOptics<Model::AbsorptionOnly>(tf, RunningEndAt<Model::AbsorptionOnly>(tf, xa),
-            RunningEndAt<Model::AbsorptionOnly>(tf, xb), length)
-        : OnePartOptics<Model::EmissionAbsorption>(tf, RunningEndAt<Model::EmissionAbsorption>(tf, xa),
-            RunningEndAt<Model::EmissionAbsorption>(tf, xb), length);
+        ? OnePart<Model::AbsorptionOnly>(tf, xa, xb, length)
+        : OnePart<Model::EmissionAbsorption>(tf, xa, xb, length);
       const double tau = length * (s0 + slope * 0.5 * (static_cast<double>(xa) + xb));
       const double h = std::max(std::fabs(static_cast<double>(xb) - xa), 1.0);
       const double tol = 2 * FloatEps * length * sMax + n * DoubleEps * tf.IntegralTo(n - 1).Depth * length / h;
@@ -262,8 +268,7 @@ TEST(Preintegrated, EmissionOnlyIsExact)
     const double length = 0.7;
     PreintegrationCost cost;
     const vo::SegmentOptics split = PreintegratedOptics<Model::EmissionOnly>(tf, xa, xb, length, &cost, INT_MAX);
-    const vo::SegmentOptics one = OnePartOptics<Model::EmissionOnly>(tf,
-      RunningEndAt<Model::EmissionOnly>(tf, xa), RunningEndAt<Model::EmissionOnly>(tf, xb), length);
+    const vo::SegmentOptics one = OnePart<Model::EmissionOnly>(tf, xa, xb, length);
     EXPECT_EQ(one.Transmittance, 1.0);
     const vo::TableIntegral& last = tf.IntegralTo(tf.Size() - 1);
     const double h = std::fabs(static_cast<double>(xb) - xa);
@@ -338,8 +343,7 @@ TEST(Preintegrated, HardCases)
   const float nanX = std::numeric_limits<float>::quiet_NaN();
   for (auto [xa, xb] : { std::pair{ nanX, 10.f }, std::pair{ 10.f, nanX }, std::pair{ nanX, nanX } })
   {
-    const vo::SegmentOptics o = OnePartOptics<Model::EmissionAbsorption>(
-      tf, RunningEndAt<Model::EmissionAbsorption>(tf, xa), RunningEndAt<Model::EmissionAbsorption>(tf, xb), 1.0);
+    const vo::SegmentOptics o = OnePart<Model::EmissionAbsorption>(tf, xa, xb, 1.0);
     EXPECT_EQ(o.Transmittance, 1.0);
     EXPECT_EQ(o.Opacity, 0.0);
     EXPECT_EQ(o.Radiance[0], 0.f);

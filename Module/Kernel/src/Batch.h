@@ -271,9 +271,9 @@ struct TransferFunctionView
   /// vector. Set by the caller of the packet loop (PacketRows).
   SegmentOptics (*PieceOf)(const void* medium, const float p[3], double length) = nullptr;
   const void* Medium = nullptr;
-  /// The table, for the pre-integrated rule's running integrals (the packet loop reads
-  /// them lane by lane through Preintegration.h, as the ray-by-ray loop does).
-  const TransferFunctionTable* Table = nullptr;
+  /// The pre-integrated rule's table (Preintegration.h; the packet loop reads it lane by
+  /// lane, as the ray-by-ray loop does).
+  const class RunningTable* Running = nullptr;
   TableCoordinateMap Map; // the table's scalar -> coordinate map, clamped to [0, Size - 1]
   std::int32_t Size = 0;  // table entries (>= 2)
 };

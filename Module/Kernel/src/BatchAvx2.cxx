@@ -544,16 +544,28 @@ VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& st
     LanePositions(stream.Origin, stream.Direction, a, startNeeded, p);
     _mm256_store_ps(sa, Sample8<Interpolation::Trilinear>(v, p));
   }
+  alignas(32) float xa[8], xb[8]; // table coordinates
+  for (unsigned bits = live; bits; bits &= bits - 1)
+  {
+    const int l = __builtin_ctz(bits);
+    xb[l] = v.Map(sb[l]);
+    v.Running->Prefetch(xb[l]);
+    if (startNeeded >> l & 1u)
+    {
+      xa[l] = v.Map(sa[l]);
+      v.Running->Prefetch(xa[l]);
+    }
+  }
   alignas(32) double transmittance[8], opacity[8], radiance[3][8];
   for (int l = 0; l < 8; ++l)
   {
     SegmentOptics o;
     if (live >> l & 1u)
     {
-      const RunningEnd ea = startNeeded >> l & 1u ? RunningEndAt<M>(*v.Table, v.Map(sa[l])) : lastEnd[l];
-      lastEnd[l] = RunningEndAt<M>(*v.Table, v.Map(sb[l]));
+      const RunningEnd ea = startNeeded >> l & 1u ? RunningEndAt<M>(*v.Running, xa[l]) : lastEnd[l];
+      lastEnd[l] = RunningEndAt<M>(*v.Running, xb[l]);
       lastT[l] = tb[l];
-      o = OnePartOptics<M>(*v.Table, ea, lastEnd[l], tb[l] - ta[l]);
+      o = OnePartOptics<M>(*v.Running, ea, lastEnd[l], tb[l] - ta[l]);
     }
     transmittance[l] = o.Transmittance;
     opacity[l] = o.Opacity;

@@ -140,11 +140,16 @@ public:
   /// simd: evaluate batches with AVX2 if the CPU has it (same bits either way).
   /// regularStep > 0 (world units): build the regular-step table for that step
   /// (RenderSettings::RegularStepTable; emission + absorption and absorption only).
-  TransferFunctionMedium(
-    const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false, double regularStep = 0.0)
+  /// preintegrated: build the pre-integrated rule's RunningTable (64 bytes per entry).
+  TransferFunctionMedium(const ScalarVolume& v, const TransferFunctionTable& tf, bool simd = false,
+    double regularStep = 0.0, bool preintegrated = false)
     : Volume(v)
     , Tf(tf)
   {
+    if (preintegrated && tf.Size() >= 2)
+    {
+      this->Running = RunningTable::Of<M>(tf);
+    }
     const int n = tf.Size();
     this->Nonzero.assign(n + 1, 0); // prefix counts of entries with extinction > 0
     for (int i = 0; i < n; ++i)
@@ -250,12 +255,12 @@ public:
   /// looked up once for the two pieces that share them (PreintegratedEnd).
   VO_INLINE SegmentOptics Preintegrated(const RunningEnd& a, const RunningEnd& b, double length) const
   {
-    return OnePartOptics<M>(this->Tf, a, b, length);
+    return OnePartOptics<M>(this->Running, a, b, length);
   }
   /// A piece end of the pre-integrated rule: coordinate and running integrals at p.
   VO_INLINE RunningEnd PreintegratedEnd(const float p[3]) const
   {
-    return RunningEndAt<M>(this->Tf, this->AnalyticEnd(p));
+    return RunningEndAt<M>(this->Running, this->AnalyticEnd(p));
   }
 
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
@@ -369,11 +374,12 @@ private:
       this->View.Quads = this->Quads;
     }
     this->View.Map = this->Tf.CoordinateMap();
-    this->View.Table = &this->Tf;
+    this->View.Running = &this->Running;
     this->View.Size = n;
   }
 
   const TransferFunctionTable& Tf;
+  RunningTable Running; // the pre-integrated rule's table, empty unless asked for
   std::vector<int> Nonzero;
   const std::int16_t* Quads = nullptr; // Volume.CornerQuads() for trilinear, or null
   bool Simd = false;

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace vo
 {
@@ -238,7 +239,7 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
 /// 0). Rounding of differences of running integrals can push the quotient outside the
 /// colours the part reads: it is clamped to [0, brightest] (the table's MaxSourceRadiance),
 /// which bounds every such colour.
-inline void MeanColour(const double source[3], double depth, float brightest, double mean[3])
+VO_INLINE void MeanColour(const double source[3], double depth, float brightest, double mean[3])
 {
   const double perDepth = depth > 0 ? 1.0 / depth : 0.0;
   for (int c = 0; c < 3; ++c)
@@ -378,28 +379,100 @@ constexpr IntegralFields RunningFields()
                                             : IntegralFields::Depth;
 }
 
-/// The running integrals at table coordinate x: those to entry i (summed once per table)
-/// plus the part of entry i up to x (TableIntegral::OfInterval from 0, exact for the
-/// table's linear interpolation up to rounding).
+/// The TF table as Quadrature::Preintegrated reads it, for model M: per entry interval i
+/// one 64-byte record (one cache line) holding what a piece end in it needs -- the
+/// running integrals to entry i (TransferFunctionTable::IntegralTo, the same doubles) and
+/// the media of entries i and i + 1 (density: extinction, or glow for emission only;
+/// colour). On the CT head's iso-like table (34340 entries, 2.2 MB) an end read from the
+/// table's own arrays touched 2-3 cache lines (the 20-byte entries and the 56-byte
+/// integrals), and the renders waited on them.
+class RunningTable
+{
+public:
+  struct alignas(64) Record
+  {
+    double Depth;       ///< int_0^i sigma dx
+    double Source[3];   ///< int_0^i sigma c dx (emission only: int_0^i g c dx)
+    float Medium[2][4]; ///< entries i and i + 1: density, colour
+  };
+
+  template <OpticalModel M>
+  static RunningTable Of(const TransferFunctionTable& tf)
+  {
+    RunningTable t;
+    t.Tf = &tf;
+    const int n = tf.Size();
+    t.Records.resize(n - 1);
+    for (int i = 0; i + 1 < n; ++i)
+    {
+      Record& r = t.Records[i];
+      const TableIntegral& to = tf.IntegralTo(i);
+      r.Depth = to.Depth;
+      for (int c = 0; c < 3; ++c)
+      {
+        r.Source[c] = M == OpticalModel::EmissionOnly ? to.Emission[c] : to.Source[c];
+      }
+      for (int k = 0; k < 2; ++k)
+      {
+        const MediumSample& e = tf.Entry(i + k);
+        r.Medium[k][0] = M == OpticalModel::EmissionOnly ? e.Glow : e.Extinction;
+        std::copy(e.Color, e.Color + 3, r.Medium[k] + 1);
+      }
+    }
+    return t;
+  }
+
+  const TransferFunctionTable& Table() const { return *this->Tf; }
+  int Size() const { return static_cast<int>(this->Records.size()) + 1; }
+  const Record& At(int i) const { return this->Records[i]; }
+  /// Starts loading the record of coordinate x (the packet loop issues its lanes' loads
+  /// together before using any: their cache misses overlap).
+  VO_INLINE void Prefetch(float x) const
+  {
+    int i;
+    float w;
+    if (SplitTableCoordinate(x, this->Size(), i, w))
+    {
+      __builtin_prefetch(&this->Records[i]);
+    }
+  }
+  /// Entry k (0 or 1) of record r as a medium (the density in the field model M reads).
+  template <OpticalModel M>
+  static MediumSample Entry(const Record& r, int k)
+  {
+    MediumSample m;
+    (M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction) = r.Medium[k][0];
+    std::copy(r.Medium[k] + 1, r.Medium[k] + 4, m.Color);
+    return m;
+  }
+
+private:
+  const TransferFunctionTable* Tf = nullptr;
+  std::vector<Record> Records;
+};
+
+/// The running integrals at table coordinate x: those to entry i plus the part of entry i
+/// up to x (TableIntegral::OfInterval from 0, exact for the table's linear interpolation
+/// up to rounding), from entry i's record.
 template <OpticalModel M>
-VO_INLINE RunningEnd RunningEndAt(const TransferFunctionTable& tf, float x)
+VO_INLINE RunningEnd RunningEndAt(const RunningTable& t, float x)
 {
   RunningEnd e;
   e.X = x;
   int i;
   float w;
-  if (!SplitTableCoordinate(x, tf.Size(), i, w))
+  if (!SplitTableCoordinate(x, t.Size(), i, w))
   {
     return e; // NaN: the piece is empty space
   }
   constexpr IntegralFields fields = RunningFields<M>();
-  const TableIntegral part = TableIntegral::OfInterval(tf.Entry(i), tf.Entry(i + 1), 0.0, w, fields);
-  const TableIntegral& to = tf.IntegralTo(i);
-  e.Depth = to.Depth + part.Depth;
+  const RunningTable::Record& r = t.At(i);
+  const TableIntegral part = TableIntegral::OfInterval(
+    RunningTable::Entry<M>(r, 0), RunningTable::Entry<M>(r, 1), 0.0, w, fields);
+  e.Depth = r.Depth + part.Depth;
   for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
   {
-    e.Source[c] = M == OpticalModel::EmissionOnly ? to.Emission[c] + part.Emission[c]
-                                                  : to.Source[c] + part.Source[c];
+    e.Source[c] = r.Source[c] + (M == OpticalModel::EmissionOnly ? part.Emission[c] : part.Source[c]);
   }
   return e;
 }
@@ -419,8 +492,7 @@ VO_INLINE RunningEnd RunningEndAt(const TransferFunctionTable& tf, float x)
 /// double difference loses at most 2^-28 l sigma_max of tau (plus the running sums' own
 /// N 2^-53 l sigma_max): no switch-over before xb == xa is needed.
 template <OpticalModel M>
-SegmentOptics OnePartOptics(
-  const TransferFunctionTable& tf, const RunningEnd& a, const RunningEnd& b, double length)
+VO_INLINE SegmentOptics OnePartOptics(const RunningTable& t, const RunningEnd& a, const RunningEnd& b, double length)
 {
   SegmentOptics out;
   if (!(a.X == a.X) || !(b.X == b.X) || !(length > 0))
@@ -442,14 +514,13 @@ SegmentOptics OnePartOptics(
   {
     int i;
     float w;
-    SplitTableCoordinate(a.X, tf.Size(), i, w);
-    const MediumSample &e0 = tf.Entry(i), &e1 = tf.Entry(i + 1);
-    auto at = [w](float p, float q) { return p + w * (static_cast<double>(q) - p); };
-    depth = at(e0.Extinction, e1.Extinction);
-    const double weight = M == OpticalModel::EmissionOnly ? at(e0.Glow, e1.Glow) : depth;
+    SplitTableCoordinate(a.X, t.Size(), i, w);
+    const RunningTable::Record& r = t.At(i);
+    auto at = [&r, w](int field) { return r.Medium[0][field] + w * (static_cast<double>(r.Medium[1][field]) - r.Medium[0][field]); };
+    depth = at(0); // the density: extinction, or glow for emission only
     for (int c = 0; c < 3; ++c)
     {
-      source[c] = weight * at(e0.Color[c], e1.Color[c]);
+      source[c] = depth * at(1 + c);
     }
   }
   if constexpr (M == OpticalModel::EmissionOnly)
@@ -464,7 +535,7 @@ SegmentOptics OnePartOptics(
   if constexpr (M == OpticalModel::EmissionAbsorption)
   {
     double mean[3];
-    MeanColour(source, depth, tf.MaxSourceRadiance(), mean);
+    MeanColour(source, depth, t.Table().MaxSourceRadiance(), mean);
     for (int c = 0; c < 3; ++c)
     {
       out.Radiance[c] = SaturatedFloat(mean[c] * out.Opacity);

@@ -885,8 +885,8 @@ RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& imag
   }
   const bool regular = s.RegularStepTable && s.Walk == Traversal::Equidistant &&
     s.Order == CompositingOrder::FrontToBack && (s.Rule == Quadrature::Midpoint || s.Rule == Quadrature::Riemann);
-  return run(TransferFunctionMedium<M, I>(
-    *scene.Volume, *scene.TransferFunction, s.Simd, regular ? s.SampleDistance : 0.0));
+  return run(TransferFunctionMedium<M, I>(*scene.Volume, *scene.TransferFunction, s.Simd,
+    regular ? s.SampleDistance : 0.0, s.Rule == Quadrature::Preintegrated));
 }
 
 template <OpticalModel M>
