@@ -513,16 +513,65 @@ VO_AVX2 void CompositeHalf(PacketRegisters& r, int h, __m256d mask, __m256d piec
     _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(r.T[h], _mm256_set1_pd(cutoff), _CMP_NGT_UQ), mask))) << (4 * h);
 }
 
+/// Four rows of four doubles as four columns.
+VO_AVX2 void Transpose4(const __m256d r[4], Double4 out[4])
+{
+  const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+  const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// The pre-integrated rule's piece ends at coordinates x of lanes 4 h .. 4 h + 3 (a lane
+/// with a NaN coordinate reads entry 0: its piece is discarded): RunningEndAt's running
+/// integrals (Depth, Source[3]) and the medium at x in double (OnePartOptics' limit).
+template <OpticalModel M>
+VO_AVX2 void EndLanes(const RunningTable& table, const float* x, Double4 running[4], Double4 medium[4])
+{
+  __m256d integrals[4], entry0[4], entry1[4];
+  Double4 w;
+  for (int k = 0; k < 4; ++k)
+  {
+    int i = 0;
+    float wk = 0.f;
+    SplitTableCoordinate(x[k], table.Size(), i, wk);
+    w[k] = wk;
+    const RunningTable::Record& r = table.At(i);
+    integrals[k] = _mm256_load_pd(&r.Depth);
+    const __m256 media = _mm256_load_ps(r.Medium[0]);
+    entry0[k] = _mm256_cvtps_pd(_mm256_castps256_ps128(media));
+    entry1[k] = _mm256_cvtps_pd(_mm256_extractf128_ps(media, 1));
+  }
+  Double4 to[4], e0[4], e1[4];
+  Transpose4(integrals, to);
+  Transpose4(entry0, e0);
+  Transpose4(entry1, e1);
+  RunningLanes<M>(w, e0, e1, to, running);
+  for (int f = 0; f < 4; ++f)
+  {
+    medium[f] = e0[f] + w * (e1[f] - e0[f]);
+  }
+}
+
 /// One step of the packet loop for Quadrature::Preintegrated: the pieces [a, b] of the
-/// `live` lanes, as RenderRows' ray-by-ray loop integrates them (the same functions,
-/// lane by lane, after a vector trilinear lookup): the end at b is looked up, the one at
-/// a only where it is not the lane's last end (a new run, a partial piece, a new ray);
-/// TransferFunctionMedium::Preintegrated (OnePartOptics), then Compositor::Add.
+/// `live` lanes, as RenderRows' ray-by-ray loop integrates them (RunningLanes and
+/// OnePartLanes, the definitions the scalar path runs, on four lanes at a time): the end
+/// at b is looked up, the one at a only where it is not the lane's last end (a new run, a
+/// partial piece, a new ray); then Compositor::Add. `last` holds each lane's last end:
+/// its t, its coordinate, and its running integrals (lane-major).
+struct LastEnds
+{
+  alignas(32) double T[8] = {};
+  alignas(32) float X[8] = {};
+  alignas(32) double Running[4][8] = {};
+};
 template <OpticalModel M>
 VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& stream, unsigned live,
-  const __m256d a[2], const __m256d b[2], double (&lastT)[8], RunningEnd (&lastEnd)[8], PacketRegisters& regs,
-  double cutoff, unsigned& finished)
+  const __m256d a[2], const __m256d b[2], LastEnds& last, PacketRegisters& regs, double cutoff, unsigned& finished)
 {
+  const RunningTable& table = *v.Running;
   alignas(32) double ta[8], tb[8];
   unsigned startNeeded = 0; // live lanes whose start is not their last end
   for (int h = 0; h < 2; ++h)
@@ -533,9 +582,11 @@ VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& st
   for (unsigned bits = live; bits; bits &= bits - 1)
   {
     const int l = __builtin_ctz(bits);
-    startNeeded |= (ta[l] != lastT[l] ? 1u : 0u) << l;
+    startNeeded |= (ta[l] != last.T[l] ? 1u : 0u) << l;
   }
-  alignas(32) float sa[8], sb[8];
+  // The scalars at the ends, as table coordinates (AnalyticEnd); the records' loads are
+  // issued together, so that their cache misses overlap.
+  alignas(32) float sa[8], sb[8], xa[8], xb[8];
   __m256 p[3];
   LanePositions(stream.Origin, stream.Direction, b, live, p);
   _mm256_store_ps(sb, Sample8<Interpolation::Trilinear>(v, p));
@@ -544,46 +595,74 @@ VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& st
     LanePositions(stream.Origin, stream.Direction, a, startNeeded, p);
     _mm256_store_ps(sa, Sample8<Interpolation::Trilinear>(v, p));
   }
-  alignas(32) float xa[8], xb[8]; // table coordinates
-  for (unsigned bits = live; bits; bits &= bits - 1)
-  {
-    const int l = __builtin_ctz(bits);
-    xb[l] = v.Map(sb[l]);
-    v.Running->Prefetch(xb[l]);
-    if (startNeeded >> l & 1u)
-    {
-      xa[l] = v.Map(sa[l]);
-      v.Running->Prefetch(xa[l]);
-    }
-  }
-  alignas(32) double transmittance[8], opacity[8], radiance[3][8];
   for (int l = 0; l < 8; ++l)
   {
-    SegmentOptics o;
-    if (live >> l & 1u)
+    xb[l] = v.Map(sb[l]);
+    xa[l] = startNeeded >> l & 1u ? v.Map(sa[l]) : last.X[l];
+    table.Prefetch(xb[l]);
+    if (startNeeded >> l & 1u)
     {
-      const RunningEnd ea = startNeeded >> l & 1u ? RunningEndAt<M>(*v.Running, xa[l]) : lastEnd[l];
-      lastEnd[l] = RunningEndAt<M>(*v.Running, xb[l]);
-      lastT[l] = tb[l];
-      o = OnePartOptics<M>(*v.Running, ea, lastEnd[l], tb[l] - ta[l]);
-    }
-    transmittance[l] = o.Transmittance;
-    opacity[l] = o.Opacity;
-    for (int c = 0; c < 3; ++c)
-    {
-      radiance[c][l] = o.Radiance[c];
+      table.Prefetch(xa[l]);
     }
   }
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
+  const double brightest = table.Table().MaxSourceRadiance();
   for (int h = 0; h < 2; ++h)
   {
+    const unsigned half = live >> (4 * h) & 15u;
+    if (!half)
+    {
+      continue;
+    }
+    Double4 endB[4], endA[4], medium[4], unused[4];
+    EndLanes<M>(table, xb + 4 * h, endB, medium);
+    for (int f = 0; f < 4; ++f)
+    {
+      endA[f] = _mm256_load_pd(last.Running[f] + 4 * h);
+    }
+    if (startNeeded >> (4 * h) & 15u)
+    {
+      Double4 started[4];
+      EndLanes<M>(table, xa + 4 * h, started, unused);
+      const __m256d take = LaneMask4(startNeeded, h);
+      for (int f = 0; f < 4; ++f)
+      {
+        endA[f] = _mm256_blendv_pd(endA[f], started[f], take);
+      }
+    }
+    const __m256d xa4 = _mm256_cvtps_pd(_mm_load_ps(xa + 4 * h)), xb4 = _mm256_cvtps_pd(_mm_load_ps(xb + 4 * h));
+    Double4 difference[4];
+    for (int f = 0; f < 4; ++f)
+    {
+      difference[f] = endB[f] - endA[f];
+    }
+    const Double4 length = Double4(b[h]) - Double4(a[h]);
+    Double4 transmittance, opacity;
+    Float4 radiance[3];
+    OnePartLanes<M>(Double4(xb4) - Double4(xa4), difference, medium, length, brightest, transmittance, opacity,
+      radiance);
+    // OnePartOptics' empty pieces: a NaN end (or a non-positive length: not live here).
+    const __m256d valid = _mm256_and_pd(_mm256_cmp_pd(xa4, xa4, _CMP_ORD_Q), _mm256_cmp_pd(xb4, xb4, _CMP_ORD_Q));
+    const __m256d pieceT = _mm256_blendv_pd(_mm256_set1_pd(1.0), transmittance, valid);
+    const __m256d pieceA = _mm256_and_pd(opacity, valid);
     __m256d pieceL[3];
     for (int c = 0; c < 3; ++c)
     {
-      pieceL[c] = _mm256_load_pd(radiance[c] + 4 * h);
+      pieceL[c] = _mm256_and_pd(_mm256_cvtps_pd(radiance[c]), valid);
     }
-    CompositeHalf(regs, h, LaneMask4(live, h), _mm256_load_pd(transmittance + 4 * h),
-      _mm256_load_pd(opacity + 4 * h), Emits ? pieceL : nullptr, cutoff, finished);
+    CompositeHalf(regs, h, LaneMask4(live, h), pieceT, pieceA, Emits ? pieceL : nullptr, cutoff, finished);
+    // This step's ends at b are the lanes' last ends.
+    const __m256d keep = LaneMask4(live, h);
+    _mm256_store_pd(last.T + 4 * h, _mm256_blendv_pd(_mm256_load_pd(last.T + 4 * h), b[h], keep));
+    for (int f = 0; f < 4; ++f)
+    {
+      _mm256_store_pd(last.Running[f] + 4 * h, _mm256_blendv_pd(_mm256_load_pd(last.Running[f] + 4 * h), endB[f], keep));
+    }
+  }
+  for (unsigned bits = live; bits; bits &= bits - 1)
+  {
+    const int l = __builtin_ctz(bits);
+    last.X[l] = xb[l];
   }
 }
 
@@ -606,9 +685,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   unsigned& active = stream.Active;
   alignas(32) double eye[Lanes] = {};
   alignas(32) double pieceA[Lanes] = {}, pieceB[Lanes] = {};
-  // Preintegrated: each lane's last piece end, as RenderRows keeps it per ray.
-  alignas(32) double lastT[Lanes] = {};
-  RunningEnd lastEnd[Lanes];
+  LastEnds last; // Preintegrated: each lane's last piece end, as RenderRows keeps it per ray
   PacketLanes lanes;
   double(&radiance)[3][Lanes] = lanes.L;
   double(&transmittance)[Lanes] = lanes.T;
@@ -637,7 +714,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     transmittance[l] = 1.0;
     opacity[l] = 0.0;
     k[l] = kEnd[l] = 0.0;
-    lastT[l] = std::numeric_limits<double>::quiet_NaN(); // a new ray: no end looked up yet
+    last.T[l] = std::numeric_limits<double>::quiet_NaN(); // a new ray: no end looked up yet
   };
   Reload(lanes, regs);
 
@@ -707,7 +784,7 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
     segments += __builtin_popcount(live);
     if constexpr (R == Quadrature::Preintegrated)
     {
-      PreintegratedStep<M>(v, stream, live, ends[0], ends[1], lastT, lastEnd, regs, cutoff, finished);
+      PreintegratedStep<M>(v, stream, live, ends[0], ends[1], last, regs, cutoff, finished);
       continue;
     }
     __m256 p[3];

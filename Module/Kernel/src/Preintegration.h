@@ -15,6 +15,7 @@
 // C_max the table's largest source radiance (derivation in docs/analytic.md).
 #pragma once
 
+#include "Batch.h" // PieceLanes
 #include "vo/Render.h"
 #include "vo/TransferFunction.h"
 
@@ -239,12 +240,17 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
 /// 0). Rounding of differences of running integrals can push the quotient outside the
 /// colours the part reads: it is clamped to [0, brightest] (the table's MaxSourceRadiance),
 /// which bounds every such colour.
-VO_INLINE void MeanColour(const double source[3], double depth, float brightest, double mean[3])
+/// One definition for one part (V = double) and for SIMD lanes of parts (GCC vector types,
+/// whose comparisons and ?: act per lane); the ?: are std::max(x, 0) and std::min(x,
+/// brightest) operation for operation.
+template <class V>
+VO_INLINE void MeanColour(const V source[3], const V& depth, double brightest, V mean[3])
 {
-  const double perDepth = depth > 0 ? 1.0 / depth : 0.0;
+  const V zero = V{}, upper = zero + brightest, perDepth = depth > zero ? 1.0 / depth : zero;
   for (int c = 0; c < 3; ++c)
   {
-    mean[c] = std::min(std::max(source[c], 0.0) * perDepth, static_cast<double>(brightest));
+    const V quotient = (source[c] < zero ? zero : source[c]) * perDepth;
+    mean[c] = upper < quotient ? upper : quotient;
   }
 }
 
@@ -451,9 +457,24 @@ private:
   std::vector<Record> Records;
 };
 
-/// The running integrals at table coordinate x: those to entry i plus the part of entry i
-/// up to x (TableIntegral::OfInterval from 0, exact for the table's linear interpolation
-/// up to rounding), from entry i's record.
+/// The running integrals at a coordinate in entry interval i, w of the way to entry i + 1:
+/// `to` those to entry i (Depth, Source[3] of the record), plus TableIntegral::OfInterval
+/// from 0 to w (the same operations; e0, e1 the entries' density and colour, as doubles).
+/// One definition for one end (V = double) and for SIMD lanes of ends (BatchAvx2.cxx).
+template <OpticalModel M, class V>
+VO_INLINE void RunningLanes(const V& w, const V e0[4], const V e1[4], const V to[4], V out[4])
+{
+  const V h = w;
+  const V ds = e1[0] - e0[0], s0 = e0[0] + 0.0 * ds;
+  out[0] = to[0] + h * (s0 + 0.5 * h * ds);
+  for (int c = 0; M != OpticalModel::AbsorptionOnly && c < 3; ++c)
+  {
+    const V dc = e1[1 + c] - e0[1 + c], c0 = e0[1 + c] + 0.0 * dc;
+    out[1 + c] = to[1 + c] + h * (s0 * c0 + h * (0.5 * (s0 * dc + c0 * ds) + h * (ds * dc * (1.0 / 3.0))));
+  }
+}
+
+/// The running integrals at table coordinate x, from its entry interval's record.
 template <OpticalModel M>
 VO_INLINE RunningEnd RunningEndAt(const RunningTable& t, float x)
 {
@@ -465,15 +486,16 @@ VO_INLINE RunningEnd RunningEndAt(const RunningTable& t, float x)
   {
     return e; // NaN: the piece is empty space
   }
-  constexpr IntegralFields fields = RunningFields<M>();
   const RunningTable::Record& r = t.At(i);
-  const TableIntegral part = TableIntegral::OfInterval(
-    RunningTable::Entry<M>(r, 0), RunningTable::Entry<M>(r, 1), 0.0, w, fields);
-  e.Depth = r.Depth + part.Depth;
-  for (int c = 0; fields != IntegralFields::Depth && c < 3; ++c)
+  double e0[4], e1[4], to[4] = { r.Depth, r.Source[0], r.Source[1], r.Source[2] }, out[4] = {};
+  for (int f = 0; f < 4; ++f)
   {
-    e.Source[c] = r.Source[c] + (M == OpticalModel::EmissionOnly ? part.Emission[c] : part.Source[c]);
+    e0[f] = r.Medium[0][f];
+    e1[f] = r.Medium[1][f];
   }
+  RunningLanes<M>(static_cast<double>(w), e0, e1, to, out);
+  e.Depth = out[0];
+  std::copy(out + 1, out + 4, e.Source);
   return e;
 }
 
@@ -486,61 +508,81 @@ VO_INLINE RunningEnd RunningEndAt(const RunningTable& t, float x)
 ///   |L - L_exact| <= R (1 - e^-tau) min(1, tau / 2), R the colour's range over
 ///   [xa, xb] (docs/analytic.md, the K = 1 case of EqualDepthParts' bound);
 /// - emission only: l times the mean of g c over [xa, xb], exact.
-/// xb == xa exactly: the limit, the medium at xa (double interpolation, as OfInterval).
-/// Rounding (derived in docs/analytic.md, "Quadrature::Preintegrated"): any two distinct
-/// float coordinates are at least 2^-24 max(xa, xb) apart and I(x) <= x sigma_max, so the
-/// double difference loses at most 2^-28 l sigma_max of tau (plus the running sums' own
-/// N 2^-53 l sigma_max): no switch-over before xb == xa is needed.
+/// xb == xa exactly: the limit, the medium at xa (`limit`: density and colour there, in
+/// double). Rounding (derived in docs/analytic.md, "Quadrature::Preintegrated"): any two
+/// distinct float coordinates are at least 2^-24 max(xa, xb) apart and I(x) <= x
+/// sigma_max, so the double difference loses at most 2^-28 l sigma_max of tau (plus the
+/// running sums' own N 2^-53 l sigma_max): no switch-over before xb == xa is needed.
+/// h = xb - xa, difference[4] = the running integrals at b minus those at a. One
+/// definition for one piece (V = double) and for SIMD lanes of pieces (BatchAvx2.cxx).
+template <OpticalModel M, class V>
+VO_INLINE void OnePartLanes(const V& h, const V difference[4], const V limit[4], const V& length,
+  double brightest, V& transmittance, V& opacity, typename PieceLanes<V>::Float radiance[3])
+{
+  using Lanes = PieceLanes<V>;
+  const V zero = V{};
+  const auto moving = h != zero;
+  const V perEntry = 1.0 / h; // negative when the coordinate decreases: signs cancel
+  // Integrals over [xa, xb] (in either direction) per table unit.
+  const V depth = moving ? difference[0] * perEntry : limit[0];
+  V source[3];
+  for (int c = 0; c < 3; ++c)
+  {
+    source[c] = moving ? difference[1 + c] * perEntry : limit[0] * limit[1 + c];
+  }
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    transmittance = zero + 1.0;
+    opacity = zero;
+    for (int c = 0; c < 3; ++c)
+    {
+      radiance[c] = Lanes::Saturated((source[c] < zero ? zero : source[c]) * length); // std::max(, 0)
+    }
+    return;
+  }
+  Lanes::Attenuation((depth < zero ? zero : depth) * length, transmittance, opacity);
+  for (int c = 0; c < 3; ++c)
+  {
+    radiance[c] = typename Lanes::Float{};
+  }
+  if constexpr (M == OpticalModel::EmissionAbsorption)
+  {
+    V mean[3];
+    MeanColour(source, depth, brightest, mean);
+    for (int c = 0; c < 3; ++c)
+    {
+      radiance[c] = Lanes::Saturated(mean[c] * opacity);
+    }
+  }
+}
+
+/// OnePartLanes for one piece; a piece touching a NaN voxel is empty space, an empty piece
+/// does nothing.
 template <OpticalModel M>
 VO_INLINE SegmentOptics OnePartOptics(const RunningTable& t, const RunningEnd& a, const RunningEnd& b, double length)
 {
   SegmentOptics out;
   if (!(a.X == a.X) || !(b.X == b.X) || !(length > 0))
   {
-    return out; // a piece touching a NaN voxel is empty space; an empty piece does nothing
+    return out;
   }
-  double depth, source[3]; // integrals over [xa, xb] (in either direction) per table unit
   const double h = static_cast<double>(b.X) - a.X;
-  if (h != 0)
-  {
-    const double perEntry = 1.0 / h; // negative when the coordinate decreases: signs cancel
-    depth = (b.Depth - a.Depth) * perEntry;
-    for (int c = 0; c < 3; ++c)
-    {
-      source[c] = (b.Source[c] - a.Source[c]) * perEntry;
-    }
-  }
-  else
+  const double difference[4] = { b.Depth - a.Depth, b.Source[0] - a.Source[0], b.Source[1] - a.Source[1],
+    b.Source[2] - a.Source[2] };
+  double limit[4] = { 0, 0, 0, 0 };
+  if (h == 0)
   {
     int i;
     float w;
     SplitTableCoordinate(a.X, t.Size(), i, w);
     const RunningTable::Record& r = t.At(i);
-    auto at = [&r, w](int field) { return r.Medium[0][field] + w * (static_cast<double>(r.Medium[1][field]) - r.Medium[0][field]); };
-    depth = at(0); // the density: extinction, or glow for emission only
-    for (int c = 0; c < 3; ++c)
+    for (int f = 0; f < 4; ++f)
     {
-      source[c] = depth * at(1 + c);
+      limit[f] = r.Medium[0][f] + w * (static_cast<double>(r.Medium[1][f]) - r.Medium[0][f]);
     }
   }
-  if constexpr (M == OpticalModel::EmissionOnly)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      out.Radiance[c] = SaturatedFloat(std::max(source[c], 0.0) * length);
-    }
-    return out;
-  }
-  Attenuation(std::max(depth, 0.0) * length, out.Transmittance, out.Opacity);
-  if constexpr (M == OpticalModel::EmissionAbsorption)
-  {
-    double mean[3];
-    MeanColour(source, depth, t.Table().MaxSourceRadiance(), mean);
-    for (int c = 0; c < 3; ++c)
-    {
-      out.Radiance[c] = SaturatedFloat(mean[c] * out.Opacity);
-    }
-  }
+  OnePartLanes<M>(h, difference, limit, length, t.Table().MaxSourceRadiance(), out.Transmittance, out.Opacity,
+    out.Radiance);
   return out;
 }
 
