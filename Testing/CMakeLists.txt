@@ -48,6 +48,7 @@ add_executable(volumeoptics-vtk-tests
   Vtk/TestMapperDepthPeeling.cxx
   Vtk/TestRayCaster.cxx
   Vtk/TestRegularStepTable.cxx
+  Vtk/TestPreintegratedQuadrature.cxx
   Vtk/TestScatteringVtk.cxx
   Vtk/TestBlendClipCrop.cxx
   Vtk/TestEffectPlanVtk.cxx
