@@ -435,3 +435,33 @@ TEST(Preintegrated, ConvergesWithinTheBoundOnALinearField)
   EXPECT_LT(previous, coarsest / 256);
   EXPECT_GT(previous, 4 * 64 * FloatEps);
 }
+
+// Back to front composites the same pieces (each end looked up again: the cache keeps the
+// last end, which back to front is the next piece's far end): the same image up to the
+// double compositing's rounding, far below the float output's (2^-24 of values <= 1: two
+// float roundings apart at most). Threads change no bit.
+TEST(Preintegrated, BackToFrontAndThreadsAgree)
+{
+  const auto scene = RandomScene(9, 23, 17, 0.05, 12);
+  for (Model m : { Model::AbsorptionOnly, Model::EmissionAbsorption })
+  {
+    vo::RenderSettings s = Settings(m, vo::Quadrature::Preintegrated, 0.021);
+    vo::RenderStats front, back;
+    const vo::Image a = RenderImage(scene->View, s, vo::SerialFor, &front);
+    EXPECT_TRUE(SameBits(a, RenderImage(scene->View, s, ThreadedFor(3, 2))));
+    s.Order = vo::CompositingOrder::BackToFront;
+    const vo::Image b = RenderImage(scene->View, s, vo::SerialFor, &back);
+    EXPECT_EQ(front.Segments, back.Segments);
+    double brightest = 0;
+    for (std::size_t i = 0; i < a.Radiance.size(); ++i)
+    {
+      EXPECT_NEAR(a.Radiance[i], b.Radiance[i], 2 * FloatEps) << i;
+      brightest = std::max(brightest, static_cast<double>(a.Radiance[i]));
+    }
+    for (std::size_t i = 0; i < a.Transmittance.size(); ++i)
+    {
+      EXPECT_NEAR(a.Transmittance[i], b.Transmittance[i], 2 * FloatEps) << i;
+    }
+    EXPECT_GT(brightest, 0.05); // the volume is seen
+  }
+}
