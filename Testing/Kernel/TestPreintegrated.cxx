@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <climits>
 #include <cmath>
 #include <limits>
@@ -463,5 +464,24 @@ TEST(Preintegrated, BackToFrontAndThreadsAgree)
       EXPECT_NEAR(a.Transmittance[i], b.Transmittance[i], 2 * FloatEps) << i;
     }
     EXPECT_GT(brightest, 0.05); // the volume is seen
+  }
+}
+
+// Pre-classified voxels have no TF to pre-integrate: the rule is the analytic rule's
+// fallback there, the trapezoid rule (the same bits as Analytic and Trapezoid), and the
+// image is not empty.
+TEST(Preintegrated, ClassifiedVoxelsTakeTheTrapezoidRule)
+{
+  const vo::Vec3 size{ 1, 1, 1 };
+  const vo::ClassifiedVolume v = MakeClassified(6, 6, 6, size, [](int i, int j, int k) {
+    return std::array<float, 4>{ 0.1f * i, 0.15f * j, 0.5f, 0.05f * ((i + 2 * j + 3 * k) % 11) };
+  });
+  const vo::Scene scene = ClassifiedScene(v, 0.2, TopDownCamera(size, 9, 7));
+  for (Model m : { Model::EmissionOnly, Model::AbsorptionOnly, Model::EmissionAbsorption })
+  {
+    const vo::Image pre = RenderImage(scene, Settings(m, vo::Quadrature::Preintegrated, 0.07));
+    EXPECT_TRUE(SameBits(pre, RenderImage(scene, Settings(m, vo::Quadrature::Analytic, 0.07))));
+    EXPECT_TRUE(SameBits(pre, RenderImage(scene, Settings(m, vo::Quadrature::Trapezoid, 0.07))));
+    EXPECT_FALSE(Transparent(pre));
   }
 }
