@@ -36,16 +36,13 @@ TEST(PreintegratedQuadrature, ClampedAndReported)
 
 TEST(PreintegratedQuadrature, RendersWithoutWarningsAndAsTheScalarPath)
 {
-  const int n[3] = { 20, 20, 20 };
-  const double sp[3] = { 1, 1, 1 }, origin[3] = { 0, 0, 0 };
-  auto img = MakeImage(n, sp, origin,
-    [](double x, double y, double z) { return std::sin(x * 0.4) * std::cos(y * 0.3) + z * 0.05; });
-  // A constant colour: Preintegrated is exact for the table as rendered, as Analytic.
-  auto p = MakeProperty({ { -1, 0.0 }, { 0.5, 0.6 }, { 2, 0.9 } }, { { -1, { 1, 0.5, 0.25 } }, { 2, { 1, 0.5, 0.25 } } }, 1.0);
+  // The mapper tests' blob with its opacity, and a constant colour: there Preintegrated
+  // is exact for the table as rendered, as Analytic.
+  auto p = MakeProperty({ { 0, 0.0 }, { 20, 0.05 }, { 60, 0.4 }, { 100, 0.9 } },
+    { { 0, { 1, 0.5, 0.25 } }, { 100, { 1, 0.5, 0.25 } } }, 1.0);
   auto cam = vtkSmartPointer<vtkCamera>::New();
-  cam->SetFocalPoint(10, 10, 10);
-  cam->SetPosition(30, 25, 60);
-  auto rc = MakeCaster(img, p, cam, 48, 40);
+  LookAtMapperBlob(cam);
+  auto rc = MakeCaster(MapperBlob(), p, cam, 48, 40);
   rc->SetEarlyTerminationError(0.0);
   rc->SetQuadrature(vtkOpticalModelVolumeMapper::PREINTEGRATED);
   MessageLog log(rc);
@@ -71,7 +68,7 @@ TEST(PreintegratedQuadrature, RendersWithoutWarningsAndAsTheScalarPath)
   }
   EXPECT_GT(brightest, 0.1); // the volume is seen
   // Same optics to rounding per piece (kernel.Preintegrated.ConstantColourEqualsAnalytic:
-  // float radiances, a few 2^-24 per piece) over at most ~70 pieces a ray (the 35-unit
-  // diagonal / the automatic 0.5): 70 x 8 2^-24 = 3.3e-5.
-  EXPECT_LE(worst, 3.3e-5);
+  // float radiances, a few 2^-24 per piece) over at most 82 pieces a ray (the blob's
+  // 20-unit diagonal / the automatic 0.25, + 2 partial ones): 82 x 8 2^-24 = 3.9e-5.
+  EXPECT_LE(worst, 3.9e-5);
 }
