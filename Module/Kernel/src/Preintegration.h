@@ -13,6 +13,10 @@
 //   |L - L_exact| <= R (1 - e^-tau') min(1, tau' / (2 K)) + e^-DepthCutoff C_max,
 // R the colour's range over the piece, tau' = min(tau, DepthCutoff), K the part count,
 // C_max the table's largest source radiance (derivation in docs/analytic.md).
+//
+// Also Quadrature::Preintegrated (the end of this file): the whole piece as one such part,
+// its integrals from the running integrals at its two ends (RunningTable, RunningLanes,
+// OnePartLanes), one definition for the ray-by-ray loop and the AVX2 packet loop.
 #pragma once
 
 #include "Batch.h" // PieceLanes

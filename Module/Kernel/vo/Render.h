@@ -71,7 +71,7 @@ enum class Quadrature
   /// table's running integrals at its two ends (Engel et al. 2001): optical depth exact (as
   /// Analytic), source radiance the extinction-weighted mean colour over the piece times
   /// its opacity, exact where the colour is constant over it, per channel within
-  /// R (1 - e^-tau) min(1, tau / 2) of Analytic (R the colour's range over the piece);
+  /// R (1 - e^-tau) min(1, tau / 2) of the exact integral (R the colour's range over the piece);
   /// emission only exact. One lookup per piece (its end; the start is the last end).
   /// Pre-classified voxels: the trapezoid rule, as Analytic. RegularStepTable is ignored
   /// (it serves the one-sample rules). docs/analytic.md
