@@ -1065,12 +1065,17 @@ namespace
 /// vtkSMPTools as the kernel's ParallelFor.
 void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)>& body)
 {
-  // A call covers one chunk of rows (vo::RenderChunkCount). Up to 8 rows per task: the
-  // kernel walks a task's rows column by column, so neighbouring rays share cached
-  // voxels (2 rows per task made frames 1.2-1.4x slower); at least 4 tasks per chunk to
-  // balance rays of very different cost.
-  const vtkIdType grain = std::clamp<vtkIdType>(static_cast<vtkIdType>(n) / 4, 1, 8);
-  vtkSMPTools::For(0, static_cast<vtkIdType>(n), grain,
+  // The kernel sizes its tasks (tiles of a chunk of rows, vo::RenderChunkCount; bands of
+  // rows): one index a task, taken by whichever thread is free, so that the dear tiles of
+  // a chunk are shared out and its wait for the slowest task stays short.
+  if (vtkSMPTools::GetEstimatedNumberOfThreads() <= 1)
+  {
+    // STDThread would start a thread for every chunk (up to 1.7 ms each measured on a
+    // loaded machine, 16 chunks a frame) to run what this thread can run.
+    body(0, n);
+    return;
+  }
+  vtkSMPTools::For(0, static_cast<vtkIdType>(n), 1,
     [&](vtkIdType begin, vtkIdType end) { body(begin, end); });
 }
 } // namespace

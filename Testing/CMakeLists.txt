@@ -21,6 +21,7 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestRenderControl.cxx
   Kernel/TestScattering.cxx
   Kernel/TestScatteringSampling.cxx
+  Kernel/TestTiles.cxx
   Kernel/TestTraversals.cxx
   Kernel/TestAnalytic.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)

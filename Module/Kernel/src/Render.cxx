@@ -238,20 +238,32 @@ bool PixelRay(const Scene& scene, const Mat4& w2i, Vec3 boxHi, int px, int py, R
   return !scratch.Visible.empty();
 }
 
-/// The pixels (Col0 + ColStep i, Row0 + RowStep j) of an image: one pass of progressive
-/// refinement (the whole image is { 0, 1, 0, 1 }). Renderers take a range of its rows j.
+/// The pixels (Col0 + ColStep i, Row0 + RowStep j) of an image left of column ColEnd: one
+/// pass of progressive refinement (the whole image is { 0, 1, 0, 1 }), or a tile of its
+/// columns (ColumnsOf). Renderers take a range of its rows j.
 struct PixelLattice
 {
   int Col0 = 0;
   int ColStep = 1;
   int Row0 = 0;
   int RowStep = 1;
+  int ColEnd = std::numeric_limits<int>::max(); ///< image columns from here on are not in it
 
   /// The image row of lattice row j.
   int Row(std::int64_t j) const { return static_cast<int>(this->Row0 + this->RowStep * j); }
   /// How many lattice rows (and columns) an image `height` rows high (`width` wide) holds.
   std::int64_t Rows(int height) const { return Count(this->Row0, this->RowStep, height); }
-  std::int64_t Columns(int width) const { return Count(this->Col0, this->ColStep, width); }
+  std::int64_t Columns(int width) const { return Count(this->Col0, this->ColStep, this->ColumnEnd(width)); }
+  /// The image column the renderers' loops stop before, in an image `width` wide.
+  int ColumnEnd(int width) const { return std::min(width, this->ColEnd); }
+  /// The lattice's columns [i0, i1) only.
+  PixelLattice ColumnsOf(std::int64_t i0, std::int64_t i1) const
+  {
+    PixelLattice tile = *this;
+    tile.Col0 = static_cast<int>(this->Col0 + this->ColStep * i0);
+    tile.ColEnd = static_cast<int>(std::min<std::int64_t>(this->ColEnd, this->Col0 + this->ColStep * i1));
+    return tile;
+  }
 
 private:
   static std::int64_t Count(int first, int step, int size)
@@ -423,7 +435,7 @@ std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, cons
     rays.clear();
     pixels.clear();
   };
-  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
+  for (int px = lattice.Col0; px < lattice.ColumnEnd(width); px += lattice.ColStep)
   {
     for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
@@ -489,7 +501,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 
   // Column by column within the block of rows: neighbouring rays in both directions
   // follow each other, so the voxels one ray loads are still in cache for the next.
-  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
+  for (int px = lattice.Col0; px < lattice.ColumnEnd(width); px += lattice.ColStep)
   {
     for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
@@ -621,7 +633,7 @@ std::int64_t ProjectRows(const Scene& scene, const RenderSettings& settings, Ima
   const int width = scene.Rays.Width();
   std::int64_t segments = 0;
   TraversalScratch scratch;
-  for (int px = lattice.Col0; px < width; px += lattice.ColStep)
+  for (int px = lattice.Col0; px < lattice.ColumnEnd(width); px += lattice.ColStep)
   {
     for (std::int64_t row = rowBegin; row < rowEnd; ++row)
     {
@@ -709,8 +721,10 @@ std::vector<PixelLattice> LevelPasses(int level, int levels)
 void FillFromLattice(Image& image, int s, const ParallelFor& parallelFor)
 {
   const std::size_t w = static_cast<std::size_t>(image.Width);
-  parallelFor(image.Height, [&](std::int64_t begin, std::int64_t end) {
-    for (std::int64_t y = begin; y < end; ++y)
+  // One task a band of TileRows rows (a row alone is too short a task).
+  const std::int64_t bands = (image.Height + TileRows - 1) / TileRows;
+  parallelFor(bands, [&](std::int64_t begin, std::int64_t end) {
+    for (std::int64_t y = begin * TileRows; y < std::min<std::int64_t>(end * TileRows, image.Height); ++y)
     {
       const std::size_t row = static_cast<std::size_t>(y), anchorRow = row / s * s;
       for (std::size_t x = 0; x < w; ++x)
@@ -727,10 +741,11 @@ void FillFromLattice(Image& image, int s, const ParallelFor& parallelFor)
 }
 
 /// Runs `rows` over the image level by level (one level unless progressive), each pass of
-/// a level in RenderChunkCount chunks of its rows, each chunk one parallelFor; between
-/// chunks, on the calling thread, reports progress and polls abort, and after each level
-/// fills the pixels not cast yet and calls Level (see RenderControl). Pixels are
-/// independent and each is cast once, so neither chunks nor levels change a bit.
+/// a level in RenderChunkCount chunks of its rows, each chunk one parallelFor over its
+/// tiles (RenderTileChunks); between chunks, on the calling thread, reports progress and
+/// polls abort, and after each level fills the pixels not cast yet and calls Level (see
+/// RenderControl). Pixels are independent and each is cast once, so neither chunks, tiles
+/// nor levels change a bit.
 RenderStats RenderInChunks(Image& image, int progressiveLevels, const ParallelFor& parallelFor,
   const RenderControl& control, const RowRenderer& rows)
 {
@@ -747,10 +762,10 @@ RenderStats RenderInChunks(Image& image, int progressiveLevels, const ParallelFo
       const PixelLattice& lattice = passes[p];
       const std::int64_t columns = lattice.Columns(image.Width);
       const bool lastPass = level + 1 == levels && p + 1 == passes.size();
-      stats.Aborted = RenderRowChunks(
-        lattice.Rows(image.Height), parallelFor, work,
-        [&](std::int64_t begin, std::int64_t end, std::int64_t& hit) {
-          return rows(lattice, begin, end, hit);
+      stats.Aborted = RenderTileChunks(
+        lattice.Rows(image.Height), columns, parallelFor, work,
+        [&](const Tile& t, std::int64_t& hit) {
+          return rows(lattice.ColumnsOf(t.ColBegin, t.ColEnd), t.RowBegin, t.RowEnd, hit);
         },
         [&](std::int64_t rowsDone, bool lastChunk) {
           if (control.Progress)
