@@ -9,29 +9,40 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <mutex>
+#include <string>
 #include <vector>
 
 using namespace vo_test;
 
 TEST(Tiles, CoverEveryPixelOnceChunkByChunk)
 {
-  // Sizes below, at and above a tile's (8 x 64), none a multiple of the chunk count.
-  for (std::int64_t height : { 1, 7, 8, 37, 300 })
+  using vo::detail::TileColumns;
+  using vo::detail::TileRows;
+  using vo::detail::TilesPerChunk;
+  // Sizes below, at and above a tile's (8 x 64), none a multiple of the chunk count; 1000
+  // x 1000 has more bands x 64-column tiles in a chunk than TilesPerChunk.
+  for (std::int64_t height : { 1, 7, 8, 37, 300, 1000 })
   {
     for (std::int64_t width : { 1, 63, 64, 65, 150, 1000 })
     {
       std::vector<std::atomic<int>> visits(static_cast<std::size_t>(height * width));
       std::vector<std::int64_t> rowsDone;
-      std::atomic<bool> outsideChunk{ false }, tooLarge{ false };
+      std::mutex m;
+      std::int64_t tilesInChunk = 0, widestInChunk = 0;
+      bool outsideChunk = false, badTile = false, tooMany = false, tooFew = false, tooWide = false;
       vo::detail::RowWork work;
       const bool stopped = vo::detail::RenderTileChunks(
         height, width, ThreadedFor(3, 2), work,
         [&](const vo::detail::Tile& t, std::int64_t& hit) -> std::int64_t {
-          const std::int64_t chunkStart = rowsDone.empty() ? 0 : rowsDone.back();
-          outsideChunk = outsideChunk || t.RowBegin < chunkStart;
-          tooLarge = tooLarge || t.RowEnd - t.RowBegin > vo::detail::TileRows ||
-            t.ColEnd - t.ColBegin > vo::detail::TileColumns || t.RowEnd <= t.RowBegin ||
-            t.ColEnd <= t.ColBegin;
+          {
+            std::lock_guard<std::mutex> lock(m);
+            outsideChunk = outsideChunk || t.RowBegin < (rowsDone.empty() ? 0 : rowsDone.back());
+            badTile = badTile || t.RowEnd - t.RowBegin > TileRows || t.RowEnd <= t.RowBegin ||
+              t.ColEnd <= t.ColBegin;
+            ++tilesInChunk;
+            widestInChunk = std::max(widestInChunk, t.ColEnd - t.ColBegin);
+          }
           for (std::int64_t y = t.RowBegin; y < t.RowEnd; ++y)
           {
             for (std::int64_t x = t.ColBegin; x < t.ColEnd; ++x)
@@ -42,13 +53,25 @@ TEST(Tiles, CoverEveryPixelOnceChunkByChunk)
           hit = (t.RowEnd - t.RowBegin) * (t.ColEnd - t.ColBegin);
           return 2 * hit;
         },
-        [&](std::int64_t done, bool last) {
+        [&](std::int64_t done, bool) {
+          const std::int64_t bands = (done - (rowsDone.empty() ? 0 : rowsDone.back()) + TileRows - 1) / TileRows;
+          // Few enough tasks to hand out cheaply; enough to share the chunk out, tiles no
+          // wider than TileColumns unless that would make too many.
+          tooMany = tooMany || tilesInChunk > std::max(TilesPerChunk, bands);
+          const std::int64_t wanted = bands * ((width + TileColumns - 1) / TileColumns);
+          tooFew = tooFew || tilesInChunk < std::min(wanted, TilesPerChunk / 2);
+          tooWide = tooWide || (widestInChunk > TileColumns && tilesInChunk < TilesPerChunk / 2);
+          tilesInChunk = widestInChunk = 0;
           rowsDone.push_back(done);
           return false;
         });
+      const std::string size = std::to_string(height) + " x " + std::to_string(width);
       EXPECT_FALSE(stopped);
-      EXPECT_FALSE(tooLarge) << height << " x " << width;
-      EXPECT_FALSE(outsideChunk) << "a tile of a chunk not yet reported done, " << height << " x " << width;
+      EXPECT_FALSE(badTile) << size;
+      EXPECT_FALSE(outsideChunk) << "a tile of a chunk not yet reported done, " << size;
+      EXPECT_FALSE(tooMany) << size;
+      EXPECT_FALSE(tooFew) << size;
+      EXPECT_FALSE(tooWide) << size;
       ASSERT_EQ(rowsDone.size(), static_cast<std::size_t>(vo::RenderChunkCount(static_cast<int>(height))));
       EXPECT_EQ(rowsDone.back(), height);
       for (std::size_t i = 1; i < rowsDone.size(); ++i)
@@ -60,7 +83,7 @@ TEST(Tiles, CoverEveryPixelOnceChunkByChunk)
       {
         wrong += v != 1;
       }
-      EXPECT_EQ(wrong, 0) << height << " x " << width;
+      EXPECT_EQ(wrong, 0) << size;
       EXPECT_EQ(work.Rays, height * width);
       EXPECT_EQ(work.Segments, 2 * height * width);
     }

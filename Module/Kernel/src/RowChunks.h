@@ -35,10 +35,15 @@ constexpr std::int64_t TileRows = 8;
 /// (each chunk ends in a wait for its slowest task); 64 columns keep the packet loop's
 /// streams (256 rays) full.
 constexpr std::int64_t TileColumns = 64;
+/// Tiles in a chunk, at most (wider tiles beyond): enough to share a chunk out evenly, few
+/// enough that handing them out costs little (VTK 9.2's STDThread queues each task as a
+/// std::function under a lock, about 2 us a task measured here).
+constexpr std::int64_t TilesPerChunk = 64;
 
 /// Runs tile(Tile, hit) -> work over rows [0, height) x columns [0, width) in
 /// RenderChunkCount(height) chunks of rows, each one parallelFor over its tiles (one index
-/// a tile, TileRows x at most TileColumns; whichever thread is free takes the next). After
+/// a tile of TileRows rows, TileColumns columns or fewer unless the chunk would have more
+/// than TilesPerChunk; whichever thread is free takes the next). After
 /// each chunk, on the calling thread, afterChunk(rows done, whether it was the last chunk)
 /// reports progress and returns whether to stop (an abort); returns whether it stopped.
 template <class Tiles, class AfterChunk>
@@ -49,13 +54,14 @@ bool RenderTileChunks(std::int64_t height, std::int64_t width, const ParallelFor
   {
     return false;
   }
-  // Tiles of a band share its columns evenly (none narrower than needed).
-  const std::int64_t across = std::max<std::int64_t>(1, (width + TileColumns - 1) / TileColumns);
   const std::int64_t chunks = RenderChunkCount(static_cast<int>(height));
   for (std::int64_t c = 0; c < chunks; ++c)
   {
     const std::int64_t first = height * c / chunks, last = height * (c + 1) / chunks;
     const std::int64_t bands = (last - first + TileRows - 1) / TileRows;
+    // The tiles of a band share its columns evenly.
+    const std::int64_t across = std::clamp<std::int64_t>(
+      (width + TileColumns - 1) / TileColumns, 1, std::max<std::int64_t>(1, TilesPerChunk / bands));
     parallelFor(bands * across, [&](std::int64_t begin, std::int64_t end) {
       for (std::int64_t i = begin; i < end; ++i)
       {
