@@ -40,6 +40,10 @@ target_link_libraries(volumeoptics-benchmark PRIVATE
 add_executable(volumeoptics-kernel-speed Benchmark/KernelSpeed.cxx)
 target_link_libraries(volumeoptics-kernel-speed PRIVATE
   VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
+# 1 against 2 threads, frame by frame, in a window (docs/benchmark.md, "Thread scaling").
+add_executable(volumeoptics-thread-scaling Benchmark/ThreadScaling.cxx)
+target_link_libraries(volumeoptics-thread-scaling PRIVATE
+  VolumeOpticsExamplesCommon VolumeOptics::VolumeOptics)
 
 add_executable(volumeoptics-scattering Scattering/Scattering.cxx)
 target_link_libraries(volumeoptics-scattering PRIVATE
@@ -51,7 +55,7 @@ target_compile_definitions(volumeoptics-scattering PRIVATE
 # mappers' OpenGL helpers) in the executables.
 vtk_module_autoinit(
   TARGETS volumeoptics-render-models volumeoptics-benchmark volumeoptics-scattering
-          volumeoptics-kernel-speed
+          volumeoptics-kernel-speed volumeoptics-thread-scaling
   MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingVolume
           VTK::RenderingCore VTK::IOImage)
 
