@@ -1070,8 +1070,10 @@ void SmpFor(std::int64_t n, const std::function<void(std::int64_t, std::int64_t)
   // a chunk are shared out and its wait for the slowest task stays short.
   if (vtkSMPTools::GetEstimatedNumberOfThreads() <= 1)
   {
-    // STDThread would start a thread for every chunk (up to 1.7 ms each measured on a
-    // loaded machine, 16 chunks a frame) to run what this thread can run.
+    // VTK 9.2's STDThread would start a thread for every chunk (50-260 us a call with
+    // empty tasks, measured on a loaded machine; 16 chunks a frame) to run what this
+    // thread can run, and VTK 9.1's TBB may keep a second worker running after a
+    // 2-thread LocalScope.
     body(0, n);
     return;
   }
