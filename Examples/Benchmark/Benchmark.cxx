@@ -8,7 +8,7 @@
 // For each mapper and setting it reports the median wall time of a frame (after
 // warm-up, the camera rocking by half a degree between frames so every frame is a new
 // view), and the error of the 8-bit window read-back against a converged reference from
-// vtkOpticalModelRayCaster (a step of 1/16 voxel, no early termination) with the
+// vtkOpticalModelRayCaster (the analytic rule at a step of 1/16 voxel, no early termination) with the
 // renderer's own camera. Run it under xvfb-run -a -s "-screen 0 1024x768x24" if there is
 // no display.
 #include "BenchmarkCommon.h"
@@ -50,10 +50,15 @@ void Usage()
        "  --frames N          timed frames per mapper and distance (default 15, at least 10)\n"
        "  --warmup N          untimed frames first (default 3)\n"
        "  --reference-fraction F  reference step = smallest voxel spacing / F (default 16)\n"
+       "  --reference-rule R  the reference's quadrature: analytic (default: exact for a field\n"
+       "                      linear along each step, so no TF aliasing) or midpoint\n"
        "  --no-reference-check    skip the convergence check of the reference (F/2 vs F)\n"
        "  --threads LIST      thread counts for both mappers, comma separated (default 0:\n"
        "                      all cores)\n"
        "  --error E           EarlyTerminationError of vtkOpticalModelVolumeMapper (default 1e-3)\n"
+       "  --variants LIST     the settings of vtkOpticalModelVolumeMapper timed beside the\n"
+       "                      fixed-point mapper: exact (RegularStepTable off), default\n"
+       "                      (RegularStepTable on) (default: exact,default)\n"
        "  --no-simd           vtkOpticalModelVolumeMapper with UseSimd off (the portable\n"
        "                      scalar path a CPU without AVX2 runs; same image)\n"
        "  --fp-lock           turn the fixed-point mapper's LockSampleDistanceToInputSpacing on\n"
@@ -84,12 +89,26 @@ std::vector<double> ParseList(const std::string& s, const char* what, double min
   return r;
 }
 
+/// A setting of vtkOpticalModelVolumeMapper timed beside the fixed-point mapper.
+struct Variant
+{
+  const char* Option;      ///< its name in --variants
+  const char* Description; ///< its name in the tables
+  const char* ImageTag;    ///< its name in --images files
+  bool RegularStepTable;
+  int Quadrature;
+};
+constexpr Variant Variants[] = {
+  { "exact", "RegularStepTable off", "opticalmodel", false, vtkOpticalModelVolumeMapper::MIDPOINT },
+  { "default", "RegularStepTable (default)", "opticalmodel-table", true, vtkOpticalModelVolumeMapper::MIDPOINT },
+};
+
 struct Result
 {
   std::string Mapper;
   std::string Tf;
   int Size = 0;
-  int Kind = 0; // 0 this mapper, RegularStepTable off; 1 fixed point; 2 this mapper, RegularStepTable on (its default)
+  int Variant = -1; // index into Variants; -1 the fixed-point mapper
   double SampleDistance = 0;
   int Threads = 0;
   double MedianMs = 0;
@@ -118,8 +137,8 @@ int main(int argc, char* argv[])
     return 0;
   }
   if (!opt.CheckKnown({ "data", "distances", "tfs", "sizes", "frames", "warmup",
-        "reference-fraction", "no-reference-check", "threads", "error", "fp-lock", "no-simd",
-        "csv", "images", "onscreen" }) ||
+        "reference-fraction", "reference-rule", "no-reference-check", "threads", "error",
+        "variants", "fp-lock", "no-simd", "csv", "images", "onscreen" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -134,9 +153,31 @@ int main(int argc, char* argv[])
   const int warmup = std::max(opt.GetInt("warmup", 3), 1);
   const double fraction = opt.GetDouble("reference-fraction", 16);
   const double terminationError = opt.GetDouble("error", 1e-3);
+  const std::string referenceRuleName = opt.Get("reference-rule", "analytic");
+  const int referenceRule = referenceRuleName == "analytic" ? vtkOpticalModelVolumeMapper::ANALYTIC
+    : referenceRuleName == "midpoint"                       ? vtkOpticalModelVolumeMapper::MIDPOINT
+                                                            : -1;
+  if (referenceRule < 0)
+  {
+    std::cerr << "error: unknown reference rule '" << referenceRuleName << "' (analytic, midpoint)\n";
+    return 2;
+  }
+  std::vector<int> variants; // indices into Variants
+  for (const std::string& name : voex::SplitList(opt.Get("variants", "exact,default")))
+  {
+    const auto v = std::find_if(std::begin(Variants), std::end(Variants),
+      [&](const Variant& x) { return name == x.Option; });
+    if (v == std::end(Variants))
+    {
+      std::cerr << "error: unknown variant '" << name << "'\n";
+      return 2;
+    }
+    variants.push_back(static_cast<int>(v - std::begin(Variants)));
+  }
   const bool fpLock = opt.Has("fp-lock");
   const std::string imagesDir = opt.Get("images", "");
-  if (distances.empty() || tfs.empty() || sizes.empty() || threadCounts.empty() || !(fraction > 0))
+  if (distances.empty() || tfs.empty() || sizes.empty() || threadCounts.empty() || variants.empty() ||
+    !(fraction > 0))
   {
     Usage();
     return 2;
@@ -183,21 +224,6 @@ int main(int argc, char* argv[])
   ren->SetBackground(0, 0, 0);
   renWin->AddRenderer(ren);
 
-  vtkNew<vtkOpticalModelVolumeMapper> omMapper;
-  omMapper->SetInputData(volume);
-  omMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
-  omMapper->SetEarlyTerminationError(terminationError);
-  omMapper->SetUseSimd(!opt.Has("no-simd"));
-  omMapper->SetRegularStepTable(false); // the exact path (the default is on)
-  // The same mapper with the regular-step fast path (RegularStepTable, the default): timed
-  // beside the exact path in every view, so both are measured in one run.
-  vtkNew<vtkOpticalModelVolumeMapper> tableMapper;
-  tableMapper->SetInputData(volume);
-  tableMapper->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
-  tableMapper->SetEarlyTerminationError(terminationError);
-  tableMapper->SetUseSimd(omMapper->GetUseSimd());
-  tableMapper->SetRegularStepTable(true);
-
   vtkNew<vtkFixedPointVolumeRayCastMapper> fpMapper;
   fpMapper->SetInputData(volume);
   fpMapper->SetBlendModeToComposite();
@@ -208,35 +234,44 @@ int main(int argc, char* argv[])
   fpMapper->SetLockSampleDistanceToInputSpacing(fpLock ? 1 : 0);
   const int fpDefaultThreads = fpMapper->GetNumberOfThreads();
 
-  // Three volumes, one per mapper (this one, the fixed-point one, this one with
-  // RegularStepTable), sharing the data and the property; only one is visible at a time.
-  // Frames of the mappers alternate (ABC CBA ...), so load from other processes on a
-  // shared machine falls on all alike; the per-view time ratio is reported too.
+  // One volume per mapper: kind 0 the fixed-point mapper, kind 1 + k this mapper with
+  // the setting variants[k]; they share the data and the property, only one is visible at
+  // a time. Frames of the mappers alternate (ABC CBA ...), so load from other processes on
+  // a shared machine falls on all alike; the per-view time ratio is reported too.
+  const int kinds = 1 + static_cast<int>(variants.size());
+  std::vector<vtkSmartPointer<vtkVolumeMapper>> mappers{ fpMapper.Get() };
+  std::vector<vtkSmartPointer<vtkOpticalModelVolumeMapper>> ours{ nullptr };
+  std::vector<vtkSmartPointer<vtkVolume>> actors;
+  for (int v : variants)
+  {
+    vtkNew<vtkOpticalModelVolumeMapper> m;
+    m->SetInputData(volume);
+    m->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
+    m->SetEarlyTerminationError(terminationError);
+    m->SetUseSimd(!opt.Has("no-simd"));
+    m->SetRegularStepTable(Variants[v].RegularStepTable);
+    m->SetQuadrature(Variants[v].Quadrature);
+    mappers.emplace_back(m.Get());
+    ours.emplace_back(m.Get());
+  }
   vtkSmartPointer<vtkVolumeProperty> property = voex::MakeBenchmarkProperty(tfs[0]);
-  vtkNew<vtkVolume> actor;
-  actor->SetProperty(property);
-  actor->SetMapper(omMapper);
-  ren->AddVolume(actor);
-  vtkNew<vtkVolume> fpActor;
-  fpActor->SetProperty(property);
-  fpActor->SetMapper(fpMapper);
-  fpActor->VisibilityOff();
-  ren->AddVolume(fpActor);
-  vtkNew<vtkVolume> tableActor;
-  tableActor->SetProperty(property);
-  tableActor->SetMapper(tableMapper);
-  tableActor->VisibilityOff();
-  ren->AddVolume(tableActor);
-  constexpr int Kinds = 3;
-  vtkVolume* actors[Kinds] = { actor, fpActor, tableActor };
-  vtkVolumeMapper* mappers[Kinds] = { omMapper, fpMapper, tableMapper };
-  vtkOpticalModelVolumeMapper* ours[Kinds] = { omMapper, nullptr, tableMapper };
+  for (int k = 0; k < kinds; ++k)
+  {
+    vtkNew<vtkVolume> a;
+    a->SetProperty(property);
+    a->SetMapper(mappers[k]);
+    a->SetVisibility(k == 1);
+    ren->AddVolume(a);
+    actors.emplace_back(a.Get());
+  }
+  vtkOpticalModelVolumeMapper* omMapper = ours[1]; // the first variant: settings common to all
   auto show = [&](int kind) {
-    for (int k = 0; k < Kinds; ++k)
+    for (int k = 0; k < kinds; ++k)
     {
       actors[k]->SetVisibility(k == kind);
     }
   };
+  auto variantOf = [&](int kind) { return kind == 0 ? -1 : variants[kind - 1]; };
 
   // The standard camera, with the clipping range the renderer itself picks; the reference
   // uses exactly this camera (the aspect is 1 at every size, so the view is the same).
@@ -274,31 +309,37 @@ int main(int argc, char* argv[])
                "bone (skin 0.02, bone opaque up to 0.9 from 600 HU), iso (a 40 HU tent at "
                "500 HU up to 0.9, nothing else)\n"
             << "- vtkOpticalModelVolumeMapper: EarlyTerminationError " << terminationError
-            << ", front-to-back, Traversal " << omMapper->GetTraversal() << ", Quadrature "
-            << omMapper->GetQuadrature() << " (0 = equidistant, 1 = midpoint: the defaults), UseSimd "
+            << ", front-to-back, Traversal " << omMapper->GetTraversal()
+            << " (0 = equidistant, the default), UseSimd "
             << (omMapper->GetUseSimd() ? "on" : "off") << " (AVX2 "
             << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "available" : "not available")
-            << " here); timed twice: RegularStepTable off (the exact path) and on (the default, the "
-               "regular-step fast path)\n"
+            << " here); timed with";
+  for (int v : variants)
+  {
+    std::cout << (v == variants.front() ? " " : ", ") << Variants[v].Description << " (Quadrature "
+              << Variants[v].Quadrature << ")";
+  }
+  std::cout << " (Quadrature 1 = midpoint, the default)";
+  std::cout << "\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
                "= 1), LockSampleDistanceToInputSpacing "
             << (fpLock ? "on" : "off") << "\n"
             << "- " << warmup << " warm-up frames, then " << frames
             << " timed views (renWin->Render() + glFinish), the camera rocking 0.5 degree in "
-               "azimuth between views, both mappers rendering every view in alternating order "
-               "(two vtkVolumes, one visible); errors from the read-back at the standard camera\n";
+               "azimuth between views, every mapper rendering every view in alternating order "
+               "(one vtkVolume each, one visible); errors from the read-back at the standard camera\n";
 
   std::vector<Result> results;
-  // per (tf, size, threads, distance) and variant of this mapper (default, RegularStepTable):
-  // the median over the views of fixed-point / this
+  // per result of this mapper: the median over the views of fixed-point / this
   std::vector<double> pairRatios;
   for (const std::string& tf : tfs)
   {
     property = voex::MakeBenchmarkProperty(tf);
-    actor->SetProperty(property);
-    fpActor->SetProperty(property);
-    tableActor->SetProperty(property);
+    for (vtkVolume* a : actors)
+    {
+      a->SetProperty(property);
+    }
     for (double sizeValue : sizes)
     {
       const int size = static_cast<int>(sizeValue);
@@ -306,15 +347,16 @@ int main(int argc, char* argv[])
       // The converged reference, at the renderer's own camera and clipping range.
       const int refThreads = static_cast<int>(*std::max_element(threadCounts.begin(), threadCounts.end()));
       auto renderReference = [&](double step, double& ms, long long& samples) {
-        return voex::RenderReference(volume, property, refCamera, size, step, refThreads, false, ms, samples);
+        return voex::RenderReference(
+          volume, property, refCamera, size, step, refThreads, false, ms, samples, referenceRule);
       };
       const double refStep = smallestSpacing / fraction;
       double refMs = 0;
       long long refSamples = 0;
       const voex::FloatImage reference = renderReference(refStep, refMs, refSamples);
       std::cout << "- reference (" << tf << ", " << size << "x" << size
-                << "): vtkOpticalModelRayCaster, step " << refStep << " mm (1/" << fraction
-                << " of the smallest spacing), EarlyTerminationError 0: " << Fmt("%.0f", refMs)
+                << "): vtkOpticalModelRayCaster, " << referenceRuleName << " rule, step " << refStep
+                << " mm (1/" << fraction << " of the smallest spacing), EarlyTerminationError 0: " << Fmt("%.0f", refMs)
                 << " ms, " << refSamples << " samples";
       const double black[3] = { 0, 0, 0 };
       const voex::ImageError floor = voex::CompareToReference(voex::ToneMap(reference, black), reference);
@@ -337,26 +379,31 @@ int main(int argc, char* argv[])
       for (double threadValue : threadCounts)
       {
         const int threads = static_cast<int>(threadValue);
-        omMapper->SetNumberOfThreads(threads);
-        tableMapper->SetNumberOfThreads(threads);
+        for (int k = 1; k < kinds; ++k)
+        {
+          ours[k]->SetNumberOfThreads(threads);
+        }
         fpMapper->SetNumberOfThreads(threads > 0 ? threads : fpDefaultThreads);
         for (double d : distances)
         {
-          omMapper->SetSampleDistance(d);
-          tableMapper->SetSampleDistance(d);
+          for (int k = 1; k < kinds; ++k)
+          {
+            ours[k]->SetSampleDistance(d);
+          }
           fpMapper->SetSampleDistance(static_cast<float>(d));
           fpMapper->SetInteractiveSampleDistance(static_cast<float>(d));
-          Result r[Kinds];
-          for (int kind = 0; kind < Kinds; ++kind)
+          std::vector<Result> r(kinds);
+          for (int kind = 0; kind < kinds; ++kind)
           {
-            r[kind].Kind = kind;
+            const int v = variantOf(kind);
+            r[kind].Variant = v;
             r[kind].Tf = tf;
             r[kind].Size = size;
             r[kind].SampleDistance = d;
-            r[kind].Mapper = kind == 1 ? "vtkFixedPointVolumeRayCastMapper"
+            r[kind].Mapper = v < 0 ? "vtkFixedPointVolumeRayCastMapper"
               : std::string("vtkOpticalModelVolumeMapper") + (omMapper->GetUseSimd() ? "" : " (UseSimd off)") +
-                (kind == 2 ? " RegularStepTable" : "");
-            r[kind].Threads = kind != 1
+                ", " + Variants[v].Description;
+            r[kind].Threads = v >= 0
               ? (threads > 0 ? threads : vtkSMPTools::GetEstimatedNumberOfThreads())
               : fpMapper->GetNumberOfThreads();
             show(kind);
@@ -373,7 +420,7 @@ int main(int argc, char* argv[])
             {
               char name[256];
               std::snprintf(name, sizeof name, "/benchmark-%s-%s-%gmm", tag.c_str(),
-                kind == 0 ? "opticalmodel" : kind == 1 ? "fixedpoint" : "opticalmodel-table", d);
+                kind == 0 ? "fixedpoint" : Variants[variantOf(kind)].ImageTag, d);
               voex::WritePNG(shot, imagesDir + name + ".png");
               voex::WritePNG(voex::ErrorMap(shot, reference, 16.0), imagesDir + name + "-error.png");
             }
@@ -381,16 +428,16 @@ int main(int argc, char* argv[])
 
           // Speed: a new view every frame (the camera rocks by 0.5 degree), both mappers at
           // each view, in alternating order.
-          std::vector<double> wall[Kinds], cpu[Kinds], own[Kinds], ratios[2];
+          std::vector<std::vector<double>> wall(kinds), cpu(kinds), own(kinds), ratios(kinds);
           camera->DeepCopy(refCamera);
           for (int i = 0; i < frames; ++i)
           {
             camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
             ren->ResetCameraClippingRange();
-            double frameMs[Kinds] = { 0, 0, 0 };
-            for (int j = 0; j < Kinds; ++j)
+            std::vector<double> frameMs(kinds, 0.0);
+            for (int j = 0; j < kinds; ++j)
             {
-              const int kind = (i % 2 == 0) ? j : Kinds - 1 - j;
+              const int kind = (i % 2 == 0) ? j : kinds - 1 - j;
               show(kind);
               const double c0 = voex::CpuMs();
               const double t0 = voex::NowMs();
@@ -405,10 +452,12 @@ int main(int argc, char* argv[])
                 r[kind].Samples = static_cast<long long>(ours[kind]->GetLastNumberOfSamples());
               }
             }
-            ratios[0].push_back(frameMs[1] / frameMs[0]);
-            ratios[1].push_back(frameMs[1] / frameMs[2]);
+            for (int k = 1; k < kinds; ++k)
+            {
+              ratios[k].push_back(frameMs[0] / frameMs[k]);
+            }
           }
-          for (int kind = 0; kind < Kinds; ++kind)
+          for (int kind = 0; kind < kinds; ++kind)
           {
             r[kind].MedianMs = voex::Median(wall[kind]);
             r[kind].MinMs = *std::min_element(wall[kind].begin(), wall[kind].end());
@@ -416,15 +465,16 @@ int main(int argc, char* argv[])
             r[kind].CpuMs = voex::Median(cpu[kind]);
             r[kind].MapperMs = voex::Median(own[kind]);
             results.push_back(r[kind]);
+            pairRatios.push_back(kind == 0 ? 0.0 : voex::Median(ratios[kind]));
           }
-          pairRatios.push_back(voex::Median(ratios[0]));
-          pairRatios.push_back(voex::Median(ratios[1]));
           camera->DeepCopy(refCamera);
-          std::cout << "  measured " << tag << " threads " << r[0].Threads << " / " << r[1].Threads
-                    << ", " << d << " mm: " << Fmt("%.1f", r[0].MedianMs) << " / "
-                    << Fmt("%.1f", r[1].MedianMs) << " ms; RegularStepTable " << Fmt("%.1f", r[2].MedianMs)
-                    << " ms\n"
-                    << std::flush;
+          std::cout << "  measured " << tag << " threads " << r[1].Threads << " / " << r[0].Threads
+                    << ", " << d << " mm: fixed point " << Fmt("%.1f", r[0].MedianMs) << " ms";
+          for (int k = 1; k < kinds; ++k)
+          {
+            std::cout << "; " << Variants[r[k].Variant].Description << " " << Fmt("%.1f", r[k].MedianMs) << " ms";
+          }
+          std::cout << "\n" << std::flush;
         }
       }
     }
@@ -462,22 +512,21 @@ int main(int argc, char* argv[])
   std::map<std::string, std::pair<double, std::string>> worst;
   std::map<std::string, bool> worstError; // whether every TF there had lower error
   // results: per setting this mapper, the fixed-point one, this mapper with the table.
-  auto variant = [](const Result& om) { return om.Kind == 2 ? "RegularStepTable (default)" : "RegularStepTable off"; };
+  auto variant = [](const Result& om) { return Variants[om.Variant].Description; };
   for (std::size_t i = 0; i < results.size(); ++i)
   {
-    if (results[i].Kind == 1)
+    if (results[i].Variant < 0)
     {
       continue;
     }
-    const std::size_t setting = i / Kinds;
     const Result& om = results[i];
-    const Result& fp = results[Kinds * setting + 1];
+    const Result& fp = results[i / kinds * kinds]; // the fixed-point result of this setting
     const double speedup = fp.MedianMs / om.MedianMs;
     const double errRatio = fp.Error.Rmse / om.Error.Rmse;
     const bool holds = speedup >= 2.0 && om.Error.Rmse < fp.Error.Rmse;
     std::cout << "| " << om.Tf << " | " << om.Size << " | " << om.Threads << " | "
               << om.SampleDistance << " | " << variant(om) << " | " << Fmt("%.2f", speedup) << " | "
-              << Fmt("%.2f", pairRatios[2 * setting + (om.Kind == 2)]) << " | " << Fmt("%.2f", fp.CpuMs / om.CpuMs)
+              << Fmt("%.2f", pairRatios[i]) << " | " << Fmt("%.2f", fp.CpuMs / om.CpuMs)
               << " | " << Fmt("%.2f", errRatio) << " | " << (holds ? "yes" : "no")
               << (speedup < 2.0 ? " (speed)" : "") << (om.Error.Rmse >= fp.Error.Rmse ? " (error)" : "")
               << " |\n";
@@ -509,17 +558,17 @@ int main(int argc, char* argv[])
             << "|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
   for (std::size_t i = 0; i < results.size(); ++i)
   {
-    if (results[i].Kind == 1)
+    if (results[i].Variant < 0)
     {
       continue;
     }
-    const Result& fp = results[i / Kinds * Kinds + 1];
-    const int kind = results[i].Kind;
+    const Result& fp = results[i / kinds * kinds];
+    const int kind = results[i].Variant;
     const int threads = results[i].Threads; // this mapper's count in the fixed-point run's set
     const Result* best = nullptr;
     for (const Result& om : results)
     {
-      if (om.Kind == kind && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
+      if (om.Variant == kind && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
         om.Error.Rmse <= fp.Error.Rmse && (!best || om.MedianMs < best->MedianMs))
       {
         best = &om;

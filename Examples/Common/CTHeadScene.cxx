@@ -178,7 +178,8 @@ double Median(std::vector<double> values)
 }
 
 FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vtkCamera* camera,
-  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples)
+  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples,
+  int quadrature)
 {
   vtkNew<vtkOpticalModelRayCaster> caster;
   caster->SetInputData(volume);
@@ -188,6 +189,7 @@ FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vt
   caster->SetOutputSize(size, size);
   caster->SetOpticalModel(vtkOpticalModelVolumeMapper::EMISSION_ABSORPTION);
   caster->SetSampleDistance(step);
+  caster->SetQuadrature(quadrature);
   caster->SetEarlyTerminationError(0.0);
   caster->SetRegularStepTable(false); // the exact path (double compositing) for the reference
   caster->SetNumberOfThreads(threads);

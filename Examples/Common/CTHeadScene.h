@@ -3,6 +3,7 @@
 // and machine information. One place, so that every program renders the same scene.
 #pragma once
 
+#include "vtkOpticalModelVolumeMapper.h"
 #include "vtkSmartPointer.h"
 
 #include <string>
@@ -63,11 +64,13 @@ struct FloatImage
 /// Copies the "Radiance" and "Transmittance" arrays of vtkOpticalModelRayCaster's output.
 FloatImage FromRayCasterOutput(vtkImageData* output);
 /// A timed window-free render of the kind the benchmark and the study take as reference:
-/// vtkOpticalModelRayCaster, emission + absorption with its default traversal and rule
-/// (equidistant, midpoint), no early termination, size x size. resetClippingRange false
-/// keeps the camera's own clipping range (a renderer's). ms and samples of the Update().
+/// vtkOpticalModelRayCaster, emission + absorption with its default traversal and the rule
+/// `quadrature` (a vtkOpticalModelVolumeMapper::Quadratures value), no early
+/// termination, size x size. resetClippingRange false keeps the camera's own clipping
+/// range (a renderer's). ms and samples of the Update().
 FloatImage RenderReference(vtkImageData* volume, vtkVolumeProperty* property, vtkCamera* camera,
-  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples);
+  int size, double step, int threads, bool resetClippingRange, double& ms, long long& samples,
+  int quadrature = vtkOpticalModelVolumeMapper::MIDPOINT);
 
 /// An 8-bit RGB image, from the bottom row up (OpenGL/VTK order).
 struct Rgb8Image
