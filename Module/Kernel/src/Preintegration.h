@@ -13,13 +13,19 @@
 //   |L - L_exact| <= R (1 - e^-tau') min(1, tau' / (2 K)) + e^-DepthCutoff C_max,
 // R the colour's range over the piece, tau' = min(tau, DepthCutoff), K the part count,
 // C_max the table's largest source radiance (derivation in docs/analytic.md).
+//
+// Also Quadrature::Preintegrated (the end of this file): the whole piece as one such part,
+// its integrals from the running integrals at its two ends (RunningTable, RunningLanes,
+// OnePartLanes), one definition for the ray-by-ray loop and the AVX2 packet loop.
 #pragma once
 
+#include "Batch.h" // PieceLanes
 #include "vo/Render.h"
 #include "vo/TransferFunction.h"
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace vo
 {
@@ -233,6 +239,25 @@ SegmentOptics SplitAtEntries(const TransferFunctionTable& tf, double xa, double 
   return total;
 }
 
+/// The extinction-weighted mean colour int sigma c / int sigma of a part, from those two
+/// integrals (over the same interval, in any common unit; `depth` <= 0: no absorption, mean
+/// 0). Rounding of differences of running integrals can push the quotient outside the
+/// colours the part reads: it is clamped to [0, brightest] (the table's MaxSourceRadiance),
+/// which bounds every such colour.
+/// One definition for one part (V = double) and for SIMD lanes of parts (GCC vector types,
+/// whose comparisons and ?: act per lane); the ?: are std::max(x, 0) and std::min(x,
+/// brightest) operation for operation.
+template <class V>
+VO_INLINE void MeanColour(const V source[3], const V& depth, double brightest, V mean[3])
+{
+  const V zero = V{}, upper = zero + brightest, perDepth = depth > zero ? 1.0 / depth : zero;
+  for (int c = 0; c < 3; ++c)
+  {
+    const V quotient = (source[c] < zero ? zero : source[c]) * perDepth;
+    mean[c] = upper < quotient ? upper : quotient;
+  }
+}
+
 /// The piece cut into ApproximatePartCount(tau') parts of equal optical depth (tau' the
 /// depth up to DepthCutoff), each with
 /// its exact depth and source integral from the running integrals, the source emitted
@@ -291,14 +316,8 @@ SegmentOptics EqualDepthParts(const TransferFunctionTable& tf, double xa, double
       }
       const TableIntegral part = x0 == xa && x1 == xb ? whole : between(x0, x1);
       double partDepth = std::max(part.Depth, 0.0) * perEntry;
-      double mean[3] = { 0, 0, 0 };
-      const double perDepth = partDepth > 0 ? 1.0 / part.Depth : 0.0;
-      for (int c = 0; c < 3; ++c)
-      {
-        // Mean colour = source integral / depth; rounding of the differences can push it
-        // past the brightest colour, which bounds it.
-        mean[c] = std::min(std::max(part.Source[c], 0.0) * perDepth, static_cast<double>(brightest));
-      }
+      double mean[3];
+      MeanColour(part.Source, part.Depth, brightest, mean);
       if (x1 == x0 && x0 != xb)
       {
         // The part is shorter than the coordinate's resolution (an extinction so large
@@ -349,6 +368,226 @@ SegmentOptics PreintegratedOptics(const TransferFunctionTable& tf, double xa, do
     return SplitAtEntries<M>(tf, xa, xb, length, cost);
   }
   return EqualDepthParts<M>(tf, xa, xb, length, cost);
+}
+
+/// A piece end for Quadrature::Preintegrated: its table coordinate and the table's running
+/// integrals from coordinate 0 to it, in double (see OnePartOptics for why double).
+/// Consecutive pieces share an end, so each end is computed once.
+struct RunningEnd
+{
+  float X = 0.f;                 ///< table coordinate in [0, N-1]; NaN: empty space
+  double Depth = 0;              ///< int_0^X sigma dx (per world unit of path)
+  double Source[3] = { 0, 0, 0 }; ///< int_0^X sigma c dx; emission only: int_0^X g c dx
+};
+
+/// The running integrals that model M reads (emission only: the glow's source in Source).
+template <OpticalModel M>
+constexpr IntegralFields RunningFields()
+{
+  return M == OpticalModel::EmissionOnly ? IntegralFields::All
+    : M == OpticalModel::EmissionAbsorption ? IntegralFields::Source
+                                            : IntegralFields::Depth;
+}
+
+/// The TF table as Quadrature::Preintegrated reads it, for model M: per entry interval i
+/// one 64-byte record (one cache line) holding what a piece end in it needs -- the
+/// running integrals to entry i (TransferFunctionTable::IntegralTo, the same doubles) and
+/// the media of entries i and i + 1 (density: extinction, or glow for emission only;
+/// colour). On the CT head's iso-like table (34340 entries, 2.2 MB) an end read from the
+/// table's own arrays touched 2-3 cache lines (the 20-byte entries and the 56-byte
+/// integrals), and the renders waited on them.
+class RunningTable
+{
+public:
+  struct alignas(64) Record
+  {
+    double Depth;       ///< int_0^i sigma dx
+    double Source[3];   ///< int_0^i sigma c dx (emission only: int_0^i g c dx)
+    float Medium[2][4]; ///< entries i and i + 1: density, colour
+  };
+
+  template <OpticalModel M>
+  static RunningTable Of(const TransferFunctionTable& tf)
+  {
+    RunningTable t;
+    t.Tf = &tf;
+    const int n = tf.Size();
+    t.Records.resize(n - 1);
+    for (int i = 0; i + 1 < n; ++i)
+    {
+      Record& r = t.Records[i];
+      const TableIntegral& to = tf.IntegralTo(i);
+      r.Depth = to.Depth;
+      for (int c = 0; c < 3; ++c)
+      {
+        r.Source[c] = M == OpticalModel::EmissionOnly ? to.Emission[c] : to.Source[c];
+      }
+      for (int k = 0; k < 2; ++k)
+      {
+        const MediumSample& e = tf.Entry(i + k);
+        r.Medium[k][0] = M == OpticalModel::EmissionOnly ? e.Glow : e.Extinction;
+        std::copy(e.Color, e.Color + 3, r.Medium[k] + 1);
+      }
+    }
+    return t;
+  }
+
+  const TransferFunctionTable& Table() const { return *this->Tf; }
+  int Size() const { return static_cast<int>(this->Records.size()) + 1; }
+  const Record& At(int i) const { return this->Records[i]; }
+  /// Starts loading the record of coordinate x (the packet loop issues its lanes' loads
+  /// together before using any: their cache misses overlap).
+  VO_INLINE void Prefetch(float x) const
+  {
+    int i;
+    float w;
+    if (SplitTableCoordinate(x, this->Size(), i, w))
+    {
+      __builtin_prefetch(&this->Records[i]);
+    }
+  }
+  /// Entry k (0 or 1) of record r as a medium (the density in the field model M reads).
+  template <OpticalModel M>
+  static MediumSample Entry(const Record& r, int k)
+  {
+    MediumSample m;
+    (M == OpticalModel::EmissionOnly ? m.Glow : m.Extinction) = r.Medium[k][0];
+    std::copy(r.Medium[k] + 1, r.Medium[k] + 4, m.Color);
+    return m;
+  }
+
+private:
+  const TransferFunctionTable* Tf = nullptr;
+  std::vector<Record> Records;
+};
+
+/// The running integrals at a coordinate in entry interval i, w of the way to entry i + 1:
+/// `to` those to entry i (Depth, Source[3] of the record), plus TableIntegral::OfInterval
+/// from 0 to w (the same operations; e0, e1 the entries' density and colour, as doubles).
+/// One definition for one end (V = double) and for SIMD lanes of ends (BatchAvx2.cxx).
+template <OpticalModel M, class V>
+VO_INLINE void RunningLanes(const V& w, const V e0[4], const V e1[4], const V to[4], V out[4])
+{
+  const V h = w;
+  const V ds = e1[0] - e0[0], s0 = e0[0] + 0.0 * ds;
+  out[0] = to[0] + h * (s0 + 0.5 * h * ds);
+  for (int c = 0; M != OpticalModel::AbsorptionOnly && c < 3; ++c)
+  {
+    const V dc = e1[1 + c] - e0[1 + c], c0 = e0[1 + c] + 0.0 * dc;
+    out[1 + c] = to[1 + c] + h * (s0 * c0 + h * (0.5 * (s0 * dc + c0 * ds) + h * (ds * dc * (1.0 / 3.0))));
+  }
+}
+
+/// The running integrals at table coordinate x, from its entry interval's record.
+template <OpticalModel M>
+VO_INLINE RunningEnd RunningEndAt(const RunningTable& t, float x)
+{
+  RunningEnd e;
+  e.X = x;
+  int i;
+  float w;
+  if (!SplitTableCoordinate(x, t.Size(), i, w))
+  {
+    return e; // NaN: the piece is empty space
+  }
+  const RunningTable::Record& r = t.At(i);
+  double e0[4], e1[4], to[4] = { r.Depth, r.Source[0], r.Source[1], r.Source[2] }, out[4] = {};
+  for (int f = 0; f < 4; ++f)
+  {
+    e0[f] = r.Medium[0][f];
+    e1[f] = r.Medium[1][f];
+  }
+  RunningLanes<M>(static_cast<double>(w), e0, e1, to, out);
+  e.Depth = out[0];
+  std::copy(out + 1, out + 4, e.Source);
+  return e;
+}
+
+/// Quadrature::Preintegrated: a piece of length l (world units) along which the table
+/// coordinate goes linearly from a.X to b.X, as one part (EqualDepthParts with K = 1, its
+/// integrals from the ends' running integrals instead of IntegralBetween):
+/// - optical depth tau = l (I(xb) - I(xa)) / (xb - xa), exact for the table as rendered;
+/// - source radiance: the extinction-weighted mean colour over [xa, xb] times
+///   (1 - e^-tau), exact where the colour is constant over the piece; per channel
+///   |L - L_exact| <= R (1 - e^-tau) min(1, tau / 2), R the colour's range over
+///   [xa, xb] (docs/analytic.md, the K = 1 case of EqualDepthParts' bound);
+/// - emission only: l times the mean of g c over [xa, xb], exact.
+/// xb == xa exactly: the limit, the medium at xa (`limit`: density and colour there, in
+/// double). Rounding (derived in docs/analytic.md, "Quadrature::Preintegrated"): any two
+/// distinct float coordinates are at least 2^-24 max(xa, xb) apart and I(x) <= x
+/// sigma_max, so the double difference loses at most 2^-28 l sigma_max of tau (plus the
+/// running sums' own N 2^-53 l sigma_max): no switch-over before xb == xa is needed.
+/// h = xb - xa, difference[4] = the running integrals at b minus those at a. One
+/// definition for one piece (V = double) and for SIMD lanes of pieces (BatchAvx2.cxx).
+template <OpticalModel M, class V>
+VO_INLINE void OnePartLanes(const V& h, const V difference[4], const V limit[4], const V& length,
+  double brightest, V& transmittance, V& opacity, typename PieceLanes<V>::Float radiance[3])
+{
+  using Lanes = PieceLanes<V>;
+  const V zero = V{};
+  const auto moving = h != zero;
+  const V perEntry = 1.0 / h; // negative when the coordinate decreases: signs cancel
+  // Integrals over [xa, xb] (in either direction) per table unit.
+  const V depth = moving ? difference[0] * perEntry : limit[0];
+  V source[3];
+  for (int c = 0; c < 3; ++c)
+  {
+    source[c] = moving ? difference[1 + c] * perEntry : limit[0] * limit[1 + c];
+  }
+  if constexpr (M == OpticalModel::EmissionOnly)
+  {
+    transmittance = zero + 1.0;
+    opacity = zero;
+    for (int c = 0; c < 3; ++c)
+    {
+      radiance[c] = Lanes::Saturated((source[c] < zero ? zero : source[c]) * length); // std::max(, 0)
+    }
+    return;
+  }
+  Lanes::Attenuation((depth < zero ? zero : depth) * length, transmittance, opacity);
+  for (int c = 0; c < 3; ++c)
+  {
+    radiance[c] = typename Lanes::Float{};
+  }
+  if constexpr (M == OpticalModel::EmissionAbsorption)
+  {
+    V mean[3];
+    MeanColour(source, depth, brightest, mean);
+    for (int c = 0; c < 3; ++c)
+    {
+      radiance[c] = Lanes::Saturated(mean[c] * opacity);
+    }
+  }
+}
+
+/// OnePartLanes for one piece; a piece touching a NaN voxel is empty space, an empty piece
+/// does nothing.
+template <OpticalModel M>
+VO_INLINE SegmentOptics OnePartOptics(const RunningTable& t, const RunningEnd& a, const RunningEnd& b, double length)
+{
+  SegmentOptics out;
+  if (!(a.X == a.X) || !(b.X == b.X) || !(length > 0))
+  {
+    return out;
+  }
+  const double h = static_cast<double>(b.X) - a.X;
+  const double difference[4] = { b.Depth - a.Depth, b.Source[0] - a.Source[0], b.Source[1] - a.Source[1],
+    b.Source[2] - a.Source[2] };
+  double limit[4] = { 0, 0, 0, 0 };
+  if (h == 0)
+  {
+    int i;
+    float w;
+    SplitTableCoordinate(a.X, t.Size(), i, w);
+    const RunningTable::Record& r = t.At(i);
+    for (int f = 0; f < 4; ++f)
+    {
+      limit[f] = r.Medium[0][f] + w * (static_cast<double>(r.Medium[1][f]) - r.Medium[0][f]);
+    }
+  }
+  OnePartLanes<M>(h, difference, limit, length, t.Table().MaxSourceRadiance(), out.Transmittance, out.Opacity,
+    out.Radiance);
+  return out;
 }
 
 } // namespace detail
