@@ -58,7 +58,8 @@ void Usage()
        "  --error E           EarlyTerminationError of vtkOpticalModelVolumeMapper (default 1e-3)\n"
        "  --variants LIST     the settings of vtkOpticalModelVolumeMapper timed beside the\n"
        "                      fixed-point mapper: exact (RegularStepTable off), default\n"
-       "                      (RegularStepTable on) (default: exact,default)\n"
+       "                      (RegularStepTable on), preintegrated (Quadrature\n"
+       "                      PREINTEGRATED) (default: exact,default,preintegrated)\n"
        "  --no-simd           vtkOpticalModelVolumeMapper with UseSimd off (the portable\n"
        "                      scalar path a CPU without AVX2 runs; same image)\n"
        "  --fp-lock           turn the fixed-point mapper's LockSampleDistanceToInputSpacing on\n"
@@ -101,6 +102,8 @@ struct Variant
 constexpr Variant Variants[] = {
   { "exact", "RegularStepTable off", "opticalmodel", false, vtkOpticalModelVolumeMapper::MIDPOINT },
   { "default", "RegularStepTable (default)", "opticalmodel-table", true, vtkOpticalModelVolumeMapper::MIDPOINT },
+  { "preintegrated", "Preintegrated", "opticalmodel-preintegrated", true,
+    vtkOpticalModelVolumeMapper::PREINTEGRATED },
 };
 
 struct Result
@@ -163,7 +166,7 @@ int main(int argc, char* argv[])
     return 2;
   }
   std::vector<int> variants; // indices into Variants
-  for (const std::string& name : voex::SplitList(opt.Get("variants", "exact,default")))
+  for (const std::string& name : voex::SplitList(opt.Get("variants", "exact,default,preintegrated")))
   {
     const auto v = std::find_if(std::begin(Variants), std::end(Variants),
       [&](const Variant& x) { return name == x.Option; });
@@ -319,7 +322,7 @@ int main(int argc, char* argv[])
     std::cout << (v == variants.front() ? " " : ", ") << Variants[v].Description << " (Quadrature "
               << Variants[v].Quadrature << ")";
   }
-  std::cout << " (Quadrature 1 = midpoint, the default)";
+  std::cout << " (Quadrature 1 = midpoint, the default; 4 = preintegrated)";
   std::cout << "\n"
             << "- vtkFixedPointVolumeRayCastMapper: AutoAdjustSampleDistances off, "
                "SampleDistance = InteractiveSampleDistance, ImageSampleDistance 1 (min = max "
@@ -548,44 +551,81 @@ int main(int argc, char* argv[])
     std::cout << w.first << " " << Fmt("%.2f", w.second.first) << " | " << w.second.second << " | "
               << (worstError[w.first] ? "yes" : "no") << " |\n";
   }
-  // At equal error: for each fixed-point result, the fastest run of this mapper with the
-  // same TF, size and threads whose RMSE is at most the fixed-point one's (any of the
-  // distances measured).
+  // The fastest run of this mapper (setting `v`, or any setting for v < 0) with the TF,
+  // size and thread count of the fixed-point run `fp`, at its distance only (sameDistance)
+  // or any measured one, whose RMSE is below (at most, for equal error) the fixed-point one's.
+  auto fastest = [&](const Result& fp, int v, int threads, bool sameDistance, bool strictlyLower) {
+    const Result* best = nullptr;
+    for (const Result& om : results)
+    {
+      const bool accurate = strictlyLower ? om.Error.Rmse < fp.Error.Rmse : om.Error.Rmse <= fp.Error.Rmse;
+      if (om.Variant >= 0 && (v < 0 || om.Variant == v) && om.Tf == fp.Tf && om.Size == fp.Size &&
+        om.Threads == threads && (!sameDistance || om.SampleDistance == fp.SampleDistance) && accurate &&
+        (!best || om.MedianMs < best->MedianMs))
+      {
+        best = &om;
+      }
+    }
+    return best;
+  };
+  // The user's choice per scene: at each TF the fastest setting with lower error at the
+  // same distance; the worst TF of those.
+  std::cout << "\n### Worst case over the transfer functions, each TF with its fastest setting of "
+               "lower error at the same distance\n\n"
+            << "| size | threads | sample distance (mm) | worst time ratio fixed-point / this | its TF | "
+               "setting per TF |\n"
+            << "|---:|---:|---:|---:|---|---|\n";
+  std::map<std::string, std::pair<double, std::string>> worstChoice;
+  std::map<std::string, std::string> choices;
+  for (std::size_t i = 0; i < results.size(); i += kinds)
+  {
+    const Result& fp = results[i];
+    const Result* best = fastest(fp, -1, results[i + 1].Threads, true, true);
+    char key[128];
+    std::snprintf(key, sizeof key, "| %d | %d | %g |", fp.Size, results[i + 1].Threads, fp.SampleDistance);
+    const double speedup = best ? fp.MedianMs / best->MedianMs : 0.0;
+    auto w = worstChoice.find(key);
+    if (w == worstChoice.end() || speedup < w->second.first)
+    {
+      worstChoice[key] = { speedup, fp.Tf };
+    }
+    choices[key] += (choices[key].empty() ? "" : ", ") + fp.Tf + ": " +
+      (best ? std::string(variant(*best)) + " " + Fmt("%.2f", speedup) : std::string("none of lower error"));
+  }
+  for (const auto& w : worstChoice)
+  {
+    std::cout << w.first << " " << Fmt("%.2f", w.second.first) << " | " << w.second.second << " | "
+              << choices[w.first] << " |\n";
+  }
+  // At equal error: for each fixed-point result, the fastest run of this mapper (per
+  // setting, and of any setting) whose RMSE is at most the fixed-point one's.
   std::cout << "\n### At equal error (this mapper at the fastest measured distance whose RMSE is "
                "at most the fixed-point mapper's)\n\n"
             << "| TF | size | threads | this mapper | fixed-point distance (mm) | fixed-point ms / "
                "RMSE | this mapper's distance | its ms / RMSE | time ratio |\n"
             << "|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
-  for (std::size_t i = 0; i < results.size(); ++i)
+  for (std::size_t i = 0; i < results.size(); i += kinds)
   {
-    if (results[i].Variant < 0)
+    const Result& fp = results[i];
+    const int threads = results[i + 1].Threads; // this mapper's count in the fixed-point run's set
+    for (int k = 0; k < kinds; ++k)
     {
-      continue;
-    }
-    const Result& fp = results[i / kinds * kinds];
-    const int kind = results[i].Variant;
-    const int threads = results[i].Threads; // this mapper's count in the fixed-point run's set
-    const Result* best = nullptr;
-    for (const Result& om : results)
-    {
-      if (om.Variant == kind && om.Tf == fp.Tf && om.Size == fp.Size && om.Threads == threads &&
-        om.Error.Rmse <= fp.Error.Rmse && (!best || om.MedianMs < best->MedianMs))
+      // k = 0: any setting; k > 0: the setting of result i + k.
+      const int v = k == 0 ? -1 : results[i + k].Variant;
+      const Result* best = fastest(fp, v, threads, false, false);
+      std::cout << "| " << fp.Tf << " | " << fp.Size << " | " << fp.Threads << " | "
+                << (v < 0 ? "any setting" : Variants[v].Description) << " | " << fp.SampleDistance
+                << " | " << Fmt("%.1f", fp.MedianMs) << " / " << Fmt("%.5f", fp.Error.Rmse) << " | ";
+      if (best)
       {
-        best = &om;
+        std::cout << best->SampleDistance << (v < 0 ? std::string(", ") + variant(*best) : std::string())
+                  << " | " << Fmt("%.1f", best->MedianMs) << " / " << Fmt("%.5f", best->Error.Rmse) << " | "
+                  << Fmt("%.2f", fp.MedianMs / best->MedianMs) << " |\n";
       }
-    }
-    std::cout << "| " << fp.Tf << " | " << fp.Size << " | " << fp.Threads << " | " << variant(results[i])
-              << " | " << fp.SampleDistance
-              << " | " << Fmt("%.1f", fp.MedianMs) << " / " << Fmt("%.5f", fp.Error.Rmse) << " | ";
-    if (best)
-    {
-      std::cout << best->SampleDistance << " | " << Fmt("%.1f", best->MedianMs) << " / "
-                << Fmt("%.5f", best->Error.Rmse) << " | " << Fmt("%.2f", fp.MedianMs / best->MedianMs)
-                << " |\n";
-    }
-    else
-    {
-      std::cout << "none measured | | |\n";
+      else
+      {
+        std::cout << "none measured | | |\n";
+      }
     }
   }
 
