@@ -249,6 +249,15 @@ struct ExpLanes<Float8>
     power = reinterpret_cast<Float8>((127 - __builtin_convertvector(n, Int8)) << 23);
   }
 };
+/// BitLanes<float> in every lane, for LogOneMinus's one definition.
+template <>
+struct BitLanes<Float8>
+{
+  using Int = Int8;
+  static VO_INLINE void Bits(const Float8& x, Int8& b) { b = reinterpret_cast<Int8>(x); }
+  static VO_INLINE void FromBits(const Int8& b, Float8& x) { x = reinterpret_cast<Float8>(b); }
+  static VO_INLINE void ToFloat(const Int8& i, Float8& x) { x = __builtin_convertvector(i, Float8); }
+};
 
 namespace
 {
@@ -395,12 +404,14 @@ VO_AVX2 void Reload(const PacketLanes& m, PacketRegisters& r)
   }
 }
 
-/// The rays of a packet stream as the lanes take them (both packet loops): the ray each
+/// The rays of a packet stream as the lanes take them (all packet loops): the ray each
 /// lane holds, its origin and direction (index space, lane-major for vector loads), its
-/// own block walk and lattice walk, which lanes hold a ray, and the next ray to take.
+/// own block walk (over the blocks of a Grid) and lattice walk, which lanes hold a ray,
+/// and the next ray to take.
+template <class Grid>
 struct LaneRays
 {
-  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Intervals = OccupiedIntervals<Grid>;
   using Walk = EquidistantWalk<Intervals>;
   alignas(32) double Origin[3][8] = {}, Direction[3][8] = {};
   std::size_t Ray[8] = {};
@@ -410,7 +421,7 @@ struct LaneRays
   std::size_t Next = 0; // the next ray of the stream
 
   /// Lane l takes the stream's next ray, rays[Next].
-  void Start(int l, const PacketRay* rays, const Occupancy<ScalarVolume>* occupancy, double step)
+  void Start(int l, const PacketRay* rays, const Occupancy<Grid>* occupancy, double step)
   {
     const PacketRay& in = rays[this->Next];
     this->Ray[l] = this->Next++;
@@ -445,8 +456,8 @@ struct LaneRays
 /// some; false: its ray is done (take may have retired it already), and the lane takes the
 /// stream's next ray while rays remain. Scalar code: take, start and retire hold no
 /// target builtins.
-template <class Take, class Start, class Retire>
-VO_INLINE void Refill(const LaneRays& stream, unsigned due, unsigned finished, std::size_t n, Take&& take,
+template <class Stream, class Take, class Start, class Retire>
+VO_INLINE void Refill(const Stream& stream, unsigned due, unsigned finished, std::size_t n, Take&& take,
   Start&& start, Retire&& retire)
 {
   for (unsigned bits = due; bits; bits &= bits - 1)
@@ -488,10 +499,10 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results)
 {
-  using Walk = LaneRays::Walk;
+  using Walk = LaneRays<ScalarVolume>::Walk;
   constexpr int Lanes = 8;
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
-  LaneRays stream;
+  LaneRays<ScalarVolume> stream;
   double(&origin)[3][Lanes] = stream.Origin;
   double(&direction)[3][Lanes] = stream.Direction;
   unsigned& active = stream.Active;
@@ -636,6 +647,76 @@ __attribute__((target("avx2"))) std::int64_t Packets(const TransferFunctionView&
   return segments;
 }
 
+/// A full regular step of eight lanes at p through a transfer function: the step table
+/// (Classify8), then StepOptics.
+VO_AVX2 void FullSteps8(const TransferFunctionView& v, const __m256 p[3], Float8& transmittance, Float8 weighted[3])
+{
+  __m256 field[4];
+  Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
+  Float8 colour[3], opacity;
+  for (int c = 0; c < 3; ++c)
+  {
+    colour[c] = Float8(field[1 + c]);
+  }
+  StepOptics(Float8(field[0]), colour, transmittance, opacity, weighted);
+}
+
+/// GridVolume<4>::SampleTrilinear (not halved) for eight positions: out[c] holds channel c
+/// of every lane. Lanes l and l + 4 share a vector (one 128-bit load per corner and lane:
+/// a point's four channels), the scalar lerps in the scalar order on four channels at
+/// once, then a 4 x 4 transpose in each 128-bit half brings the channels into lane order.
+/// The four channels of the points at a + d and b + d, in the low and the high half.
+VO_AVX2 __m256 Points2(const float* a, const float* b, std::int64_t d)
+{
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a + d)), _mm_loadu_ps(b + d), 1);
+}
+
+VO_AVX2 void Rgba8(const ClassifiedView& v, const __m256 p[3], __m256 out[4])
+{
+  __m256i i0[3];
+  __m256 f[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
+    f[a] = _mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a]));
+  }
+  const __m256i o = _mm256_add_epi32(_mm256_add_epi32(i0[0], _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideY), i0[1])),
+    _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideZ), i0[2]));
+  alignas(32) std::int32_t offset[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(offset), o);
+  const std::int64_t sx = 4, sy = 4 * static_cast<std::int64_t>(v.StrideY), sz = 4 * static_cast<std::int64_t>(v.StrideZ);
+  __m256 rows[4]; // [rgba of lane l | rgba of lane l + 4]
+  for (int l = 0; l < 4; ++l)
+  {
+    const float* a = v.Values + 4 * static_cast<std::int64_t>(offset[l]);
+    const float* b = v.Values + 4 * static_cast<std::int64_t>(offset[l + 4]);
+    const __m256i pair = _mm256_setr_epi32(l, l, l, l, l + 4, l + 4, l + 4, l + 4);
+    const __m256 fx = _mm256_permutevar8x32_ps(f[0], pair), fy = _mm256_permutevar8x32_ps(f[1], pair);
+    const __m256 fz = _mm256_permutevar8x32_ps(f[2], pair);
+    const __m256 c00 = Lerp8(Points2(a, b, 0), Points2(a, b, sx), fx);
+    const __m256 c10 = Lerp8(Points2(a, b, sy), Points2(a, b, sy + sx), fx);
+    const __m256 c01 = Lerp8(Points2(a, b, sz), Points2(a, b, sz + sx), fx);
+    const __m256 c11 = Lerp8(Points2(a, b, sz + sy), Points2(a, b, sz + sy + sx), fx);
+    rows[l] = Lerp8(Lerp8(c00, c10, fy), Lerp8(c01, c11, fy), fz);
+  }
+  const __m256 t0 = _mm256_unpacklo_ps(rows[0], rows[1]), t1 = _mm256_unpackhi_ps(rows[0], rows[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(rows[2], rows[3]), t3 = _mm256_unpackhi_ps(rows[2], rows[3]);
+  out[0] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+  out[1] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  out[2] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  out[3] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+/// A full regular step of eight lanes at p through pre-classified voxels: Rgba8, then
+/// ClassifiedStepOptics.
+VO_AVX2 void FullSteps8(const ClassifiedView& v, const __m256 p[3], Float8& transmittance, Float8 weighted[3])
+{
+  __m256 s[4];
+  Rgba8(v, p, s);
+  const Float8 colour[3] = { Float8(s[0]), Float8(s[1]), Float8(s[2]) };
+  ClassifiedStepOptics(Float8(s[3]), colour, v.StepUnits, transmittance, weighted);
+}
+
 /// The regular-step loop's lane state (StepCompositor's fields, the chunk's step j and
 /// its end), in registers and in memory.
 struct StepRegisters
@@ -672,13 +753,13 @@ VO_AVX2 void Reload(const StepLanes& m, StepRegisters& r)
 /// (the medium's own Piece, v.PieceOf; StepCompositor::AddPiece on the lane's state);
 /// every vector step is a full
 /// lattice step of each live lane's current chunk: position p0 + j dp, the step table,
-/// StepCompositor::AddStep's float compositing in eight lanes.
-template <OpticalModel M, Quadrature R>
-__attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFunctionView& v,
-  const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
-  std::size_t n, PacketResult* results)
+/// StepCompositor::AddStep's float compositing in eight lanes. One loop for both media:
+/// a full step's optics come from FullSteps8 of the view.
+template <OpticalModel M, Quadrature R, class View, class Grid>
+__attribute__((target("avx2"))) std::int64_t RegularPackets(const View& v, const Occupancy<Grid>* occupancy,
+  double step, double cutoff, const PacketRay* rays, std::size_t n, PacketResult* results)
 {
-  using Walk = LaneRays::Walk;
+  using Walk = typename LaneRays<Grid>::Walk;
   constexpr int Lanes = 8;
   constexpr bool Emits = M == OpticalModel::EmissionAbsorption;
   const float cutoffF = static_cast<float>(cutoff);
@@ -692,7 +773,7 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
   float(&JEnd)[Lanes] = m.JEnd;
   alignas(32) float p0[3][Lanes] = {}, dp[3][Lanes] = {};
   std::int64_t chunkK[Lanes] = {}, runEnd[Lanes] = {}; // the chunk's anchor (j = 0), the run's end
-  LaneRays stream;
+  LaneRays<Grid> stream;
   unsigned& active = stream.Active;
   unsigned finished = 0;
   std::int64_t segments = 0;
@@ -812,15 +893,9 @@ __attribute__((target("avx2"))) std::int64_t RegularPackets(const TransferFuncti
     {
       p[a] = _mm256_and_ps(_mm256_add_ps(_mm256_load_ps(p0[a]), _mm256_mul_ps(rJ, _mm256_load_ps(dp[a]))), live);
     }
-    __m256 field[4];
-    Classify8(v, Sample8<Interpolation::Trilinear>(v, p), field, v.StepEntries);
-    // StepOptics, then StepCompositor::AddStep
-    Float8 colour[3], weighted[3], stepTransmittance, stepOpacity;
-    for (int c = 0; c < 3; ++c)
-    {
-      colour[c] = Float8(field[1 + c]);
-    }
-    StepOptics(Float8(field[0]), colour, stepTransmittance, stepOpacity, weighted);
+    Float8 weighted[3], stepTransmittance;
+    FullSteps8(v, p, stepTransmittance, weighted);
+    // StepCompositor::AddStep
     if constexpr (Emits)
     {
       for (int c = 0; c < 3; ++c)
@@ -855,6 +930,13 @@ std::int64_t TransferFunctionPacketsAvx2(const TransferFunctionView& v,
                        : Packets<M, R>(v, occupancy, step, cutoff, rays, n, results);
 }
 
+template <OpticalModel M, Quadrature R>
+std::int64_t ClassifiedPacketsAvx2(const ClassifiedView& v, const Occupancy<ClassifiedVolume>* occupancy,
+  double step, double cutoff, const PacketRay* rays, std::size_t n, PacketResult* results)
+{
+  return RegularPackets<M, R>(v, occupancy, step, cutoff, rays, n, results);
+}
+
 #define VO_INSTANTIATE_PACKETS(M, R)                                                               \
   template std::int64_t TransferFunctionPacketsAvx2<OpticalModel::M, Quadrature::R>(               \
     const TransferFunctionView&, const Occupancy<ScalarVolume>*, double, double, const PacketRay*, \
@@ -864,6 +946,15 @@ VO_INSTANTIATE_PACKETS(AbsorptionOnly, Riemann)
 VO_INSTANTIATE_PACKETS(EmissionAbsorption, Midpoint)
 VO_INSTANTIATE_PACKETS(EmissionAbsorption, Riemann)
 #undef VO_INSTANTIATE_PACKETS
+
+#define VO_INSTANTIATE_CLASSIFIED_PACKETS(M, R)                                                       \
+  template std::int64_t ClassifiedPacketsAvx2<OpticalModel::M, Quadrature::R>(const ClassifiedView&, \
+    const Occupancy<ClassifiedVolume>*, double, double, const PacketRay*, std::size_t, PacketResult*);
+VO_INSTANTIATE_CLASSIFIED_PACKETS(AbsorptionOnly, Midpoint)
+VO_INSTANTIATE_CLASSIFIED_PACKETS(AbsorptionOnly, Riemann)
+VO_INSTANTIATE_CLASSIFIED_PACKETS(EmissionAbsorption, Midpoint)
+VO_INSTANTIATE_CLASSIFIED_PACKETS(EmissionAbsorption, Riemann)
+#undef VO_INSTANTIATE_CLASSIFIED_PACKETS
 
 #define VO_INSTANTIATE(M, I)                                                                       \
   template void TransferFunctionPiecesAvx2<OpticalModel::M, Interpolation::I>(                     \

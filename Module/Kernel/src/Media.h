@@ -3,6 +3,7 @@
 #pragma once
 
 #include "Batch.h"
+#include "ClassifiedOptics.h"
 #include "Preintegration.h"
 #include "vo/Render.h"
 
@@ -247,6 +248,8 @@ public:
 
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
   const float* StepTable() const { return this->StepEntries; }
+  /// Whether full steps take the regular-step path (ClassifiedMedium has the same).
+  bool RegularSteps() const { return this->StepEntries; }
   /// A full lattice step at p from the regular-step table: its optical depth and colour
   /// linear between entries (what the packet loop's Classify8 computes from it), then
   /// StepOptics: the step's transmittance and opacity-weighted colour.
@@ -371,26 +374,69 @@ private:
 
 /// Levoy's pre-classified voxels: opacity-weighted colour and opacity interpolated, the
 /// colour recovered as (alpha C) / alpha, the opacity (per unit distance u) corrected
-/// for the segment length.
+/// for the segment length. With the regular-step path (RenderSettings::RegularStepTable)
+/// every full lattice step takes the float correction (ClassifiedStepOptics: no log1p,
+/// exp, expm1 per sample), eight rays at a time with AVX2 (Packet.h).
 template <OpticalModel M, Interpolation I>
 class ClassifiedMedium
 {
 public:
   using Grid = ClassifiedVolume;
   static constexpr OpticalModel Model = M;
-  /// No batch evaluator (log1p and exp per sample have no bit-identical vector form
-  /// here), and batching alone made this medium 15-20% slower: piece by piece.
+  /// No batch evaluator for the exact optics (log1p and exp per sample have no
+  /// bit-identical vector form here), and batching alone made this medium 15-20% slower:
+  /// piece by piece; the regular-step path has its own loops.
   static constexpr bool Batched = false;
-  static constexpr bool Packets = false;
+  /// Whether whole rays may go through the packet path (Packet.h), see PacketView().
+  static constexpr bool Packets = I == Interpolation::Trilinear;
 
-  ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour)
+  /// regularStep > 0 (world units): full steps of that length take the regular-step path
+  /// (emission + absorption and absorption only); simd: with AVX2 packets where the CPU
+  /// has it (same bits either way).
+  ClassifiedMedium(const ClassifiedVolume& v, double unit, double maxColour, bool simd = false, double regularStep = 0.0)
     : Volume(v)
     , Unit(unit)
     , MaxColour(maxColour)
   {
+    if (M != OpticalModel::EmissionOnly && regularStep > 0)
+    {
+      this->StepUnits = static_cast<float>(regularStep / unit);
+      this->Regular = true;
+    }
+    const int* dims = v.Dimensions();
+    const double points = static_cast<double>(dims[0]) * dims[1] * dims[2];
+    // Halved volumes (colours spanning more than FLT_MAX) keep the scalar loop.
+    if (this->Regular && simd && CpuHasAvx2() && points < 2147483648.0 && !v.InterpolatesHalved())
+    {
+      this->View.Values = v.Data();
+      for (int a = 0; a < 3; ++a)
+      {
+        this->View.Dims[a] = dims[a];
+      }
+      this->View.StrideY = dims[0];
+      this->View.StrideZ = dims[0] * dims[1];
+      this->View.StepUnits = this->StepUnits;
+      this->Simd = true;
+    }
   }
 
   const Grid& Volume;
+
+  /// Whether full steps take the regular-step path (RenderSettings::RegularStepTable).
+  bool RegularSteps() const { return this->Regular; }
+  /// The volume as the packet path reads it, or null where it does not run (no AVX2, the
+  /// SIMD path or the regular-step path off, a halved volume).
+  const ClassifiedView* PacketView() const { return this->Simd ? &this->View : nullptr; }
+
+  /// A full lattice step at p on the regular-step path: the interpolated sample, then
+  /// ClassifiedStepOptics (what the packet loop computes for it): the step's
+  /// transmittance and radiance.
+  VO_INLINE void Step(const float p[3], float& transmittance, float weighted[3]) const
+  {
+    float s[4];
+    this->Volume.template Sample<I>(p, s);
+    ClassifiedStepOptics(s[3], s, this->StepUnits, transmittance, weighted);
+  }
 
   /// The medium at p in physical units: sigma = -ln(1 - alpha) / u (alpha = 1 capped as
   /// in the TF table), glow alpha / u, colour (alpha C) / alpha.
@@ -468,6 +514,9 @@ private:
   }
 
   double Unit, MaxColour;
+  float StepUnits = 0.f; // a full regular step in unit distances (r)
+  bool Regular = false, Simd = false;
+  ClassifiedView View;
 };
 
 } // namespace detail

@@ -13,6 +13,7 @@
 #pragma once
 
 #include "Batch.h"
+#include "ClassifiedOptics.h"
 #include "Traversal.h"
 
 #include <cmath>
@@ -44,7 +45,8 @@ struct PacketResult
 /// one of its block's cells), so the fast path skips it without reading the volume: the
 /// partial pieces where rays enter and leave the box are mostly such, and their reads
 /// miss the cache.
-inline bool InEmptyBlock(const Occupancy<ScalarVolume>* occupancy, const float p[3])
+template <class Grid>
+inline bool InEmptyBlock(const Occupancy<Grid>* occupancy, const float p[3])
 {
   if (!occupancy)
   {
@@ -54,7 +56,7 @@ inline bool InEmptyBlock(const Occupancy<ScalarVolume>* occupancy, const float p
   int b[3];
   for (int a = 0; a < 3; ++a)
   {
-    const int i = static_cast<int>(std::floor(p[a] / static_cast<float>(ScalarVolume::BlockCells)));
+    const int i = static_cast<int>(std::floor(p[a] / static_cast<float>(Grid::BlockCells)));
     b[a] = i < 0 ? 0 : (i > nb[a] - 1 ? nb[a] - 1 : i);
   }
   return !occupancy->Occupied(b);
@@ -76,6 +78,27 @@ template <OpticalModel M, Quadrature R>
 std::int64_t TransferFunctionPacketsAvx2(const TransferFunctionView& view,
   const Occupancy<ScalarVolume>* occupancy, double step, double cutoff, const PacketRay* rays,
   std::size_t n, PacketResult* results);
+
+/// The same for pre-classified voxels on the regular-step path (ClassifiedMedium::
+/// PacketView(): emission + absorption or absorption only, as above): full steps by
+/// ClassifiedStepOptics eight lanes at a time, partial pieces by the medium's Piece.
+template <OpticalModel M, Quadrature R>
+std::int64_t ClassifiedPacketsAvx2(const ClassifiedView& view, const Occupancy<ClassifiedVolume>* occupancy,
+  double step, double cutoff, const PacketRay* rays, std::size_t n, PacketResult* results);
+
+/// The packet loop of a medium's view (PacketRows).
+template <OpticalModel M, Quadrature R>
+std::int64_t PacketsAvx2(const TransferFunctionView& view, const Occupancy<ScalarVolume>* occupancy,
+  double step, double cutoff, const PacketRay* rays, std::size_t n, PacketResult* results)
+{
+  return TransferFunctionPacketsAvx2<M, R>(view, occupancy, step, cutoff, rays, n, results);
+}
+template <OpticalModel M, Quadrature R>
+std::int64_t PacketsAvx2(const ClassifiedView& view, const Occupancy<ClassifiedVolume>* occupancy,
+  double step, double cutoff, const PacketRay* rays, std::size_t n, PacketResult* results)
+{
+  return ClassifiedPacketsAvx2<M, R>(view, occupancy, step, cutoff, rays, n, results);
+}
 
 } // namespace detail
 } // namespace vo

@@ -309,10 +309,10 @@ void ForEachVisiblePiece(const RenderSettings& settings, const Occupancy<Grid>* 
 /// (StepCompositor). The packet loop (Packets with a step table) computes the same bits.
 template <class Medium, Quadrature R>
 StepCompositor RegularStepRay(const RenderSettings& settings, const Medium& medium,
-  const Occupancy<ScalarVolume>* occupancy, float cutoff, const Ray& ray, int px, int py, Vec3 o,
+  const Occupancy<typename Medium::Grid>* occupancy, float cutoff, const Ray& ray, int px, int py, Vec3 o,
   Vec3 d, const TraversalScratch& scratch, std::int64_t& segments)
 {
-  using Intervals = OccupiedIntervals<ScalarVolume>;
+  using Intervals = OccupiedIntervals<typename Medium::Grid>;
   const double step = settings.SampleDistance;
   const float dp[3] = { static_cast<float>(step * d.x), static_cast<float>(step * d.y),
     static_cast<float>(step * d.z) };
@@ -383,14 +383,14 @@ void WriteSteps(const StepCompositor& s, float rgba[4], float& transmittance)
 /// RenderRows on the packet path (Packet.h): the rays of the rows, column by column as
 /// there, streamed through the packet loop a block at a time; each pixel gets the bits
 /// the ray-by-ray loop gives it.
-template <class Medium, Quadrature R>
+template <class Medium, Quadrature R, class View>
 std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, const Medium& medium,
-  const TransferFunctionView& view, const Occupancy<ScalarVolume>* occupancy, double cutoff,
+  const View& view, const Occupancy<typename Medium::Grid>* occupancy, double cutoff,
   Image& out, const PixelLattice& lattice, std::int64_t rowBegin, std::int64_t rowEnd,
   std::int64_t& raysHit)
 {
   constexpr std::size_t Block = 256; // rays per packet stream: about 20 kB of ray state
-  const ScalarVolume& volume = medium.Volume;
+  const auto& volume = medium.Volume;
   const Mat4& w2i = volume.WorldToIndex();
   const Vec3 boxHi = volume.IndexBoxMax();
   const int width = scene.Rays.Width();
@@ -401,13 +401,13 @@ std::int64_t PacketRows(const Scene& scene, const RenderSettings& settings, cons
   rays.reserve(Block);
   pixels.reserve(Block);
   std::int64_t segments = 0;
-  TransferFunctionView v = view;
+  View v = view;
   v.Medium = &medium;
   v.PieceOf = [](const void* m, const float p[3], double length) {
     return static_cast<const Medium*>(m)->Piece(p, length);
   };
   auto integrate = [&]() {
-    segments += TransferFunctionPacketsAvx2<Medium::Model, R>(
+    segments += PacketsAvx2<Medium::Model, R>(
       v, occupancy, settings.SampleDistance, cutoff, rays.data(), rays.size(), results.data());
     for (std::size_t r = 0; r < rays.size(); ++r)
     {
@@ -463,7 +463,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 #if VO_KERNEL_HAS_AVX2
   if constexpr (Medium::Packets && O == CompositingOrder::FrontToBack && Packetable<Medium::Model, R>())
   {
-    const TransferFunctionView* view = medium.PacketView();
+    const auto* view = medium.PacketView();
     if (view && settings.Walk == Traversal::Equidistant && !scene.Clip.Active())
     {
       return PacketRows<Medium, R>(
@@ -473,9 +473,9 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
 #endif
   constexpr bool regularRule = O == CompositingOrder::FrontToBack && (R == Quadrature::Midpoint || R == Quadrature::Riemann);
   bool regular = false; // the regular-step fast path, ray by ray
-  if constexpr (Medium::Batched && regularRule)
+  if constexpr (regularRule)
   {
-    regular = medium.StepTable() && settings.Walk == Traversal::Equidistant;
+    regular = medium.RegularSteps() && settings.Walk == Traversal::Equidistant;
   }
   const auto& volume = medium.Volume;
   const Mat4& w2i = volume.WorldToIndex();
@@ -505,7 +505,7 @@ std::int64_t RenderRows(const Scene& scene, const RenderSettings& settings, cons
         continue;
       }
       ++raysHit;
-      if constexpr (Medium::Batched && regularRule)
+      if constexpr (regularRule)
       {
         if (regular)
         {
@@ -835,13 +835,13 @@ RenderStats RenderModel(const Scene& scene, const RenderSettings& s, Image& imag
       ? RenderWith<CompositingOrder::FrontToBack>(scene, s, medium, image, pf, control)
       : RenderWith<CompositingOrder::BackToFront>(scene, s, medium, image, pf, control);
   };
-  if (scene.Classified)
-  {
-    return run(ClassifiedMedium<M, I>(
-      *scene.Classified, scene.ClassifiedUnitDistance, scene.ClassifiedMaxColour));
-  }
   const bool regular = s.RegularStepTable && s.Walk == Traversal::Equidistant &&
     s.Order == CompositingOrder::FrontToBack && (s.Rule == Quadrature::Midpoint || s.Rule == Quadrature::Riemann);
+  if (scene.Classified)
+  {
+    return run(ClassifiedMedium<M, I>(*scene.Classified, scene.ClassifiedUnitDistance,
+      scene.ClassifiedMaxColour, s.Simd, regular ? s.SampleDistance : 0.0));
+  }
   return run(TransferFunctionMedium<M, I>(
     *scene.Volume, *scene.TransferFunction, s.Simd, regular ? s.SampleDistance : 0.0));
 }
