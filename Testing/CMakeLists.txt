@@ -22,7 +22,8 @@ add_executable(volumeoptics-kernel-tests
   Kernel/TestScattering.cxx
   Kernel/TestScatteringSampling.cxx
   Kernel/TestTraversals.cxx
-  Kernel/TestAnalytic.cxx)
+  Kernel/TestAnalytic.cxx
+  Kernel/TestClassifiedSteps.cxx)
 target_link_libraries(volumeoptics-kernel-tests PRIVATE VolumeOpticsKernel GTest::gtest_main)
 target_include_directories(volumeoptics-kernel-tests PRIVATE Kernel)
 # VOLUMEOPTICS_TEST_SIMD=0 runs the suite on the scalar path (Kernel/ScalarPathSwitch.cxx):

@@ -84,13 +84,18 @@ constexpr double LogOneMinusError = 8.0 / 16777216.0;
 /// ClassifiedMedium's exact (double) optics, in float: alpha clamped to [0, 1] (NaN: empty
 /// space, T = 1 and no radiance; alpha = 1: T = 0), colours below 0 taken as 0. One
 /// definition for one float and for vector lanes (the AVX2 packet loop): the same bits.
-/// Error against the exact optics, absolute: the depth r (-ln(1 - alpha)) is off by
+/// Error against the exact optics, absolute: the depth x = r (-ln(1 - alpha)) is off by
 /// LogOneMinusError + 2 2^-24 relative (the rounding of r to float and of the product), so
 /// T by at most exp(-x) x that <= (8 + 2) 2^-24 / e, plus ExpNegative's 5.2 2^-24 T and
 /// 1.65e-38 beyond its clamp: |dT| <= 8.9 2^-24 (ClassifiedStepTransmittanceError). The
-/// radiance: C (|dT| + 3 2^-24 (1 - T)) (1 - T, the division and the product each round
-/// once), C the step's colour; at alpha = 0 it is (alpha C) r to 2 2^-24. Test:
-/// ClassifiedSteps.OpticsWithinTheirBound.
+/// opacity 1 - T: for x >= 1/8 off by |dT| and one rounding; below, by the series of
+/// 1 - exp(-x) to degree 6 (truncation x^7/7! <= 0.013 2^-24 relative; six products and
+/// six sums on terms <= 1.07 times the result: 13 2^-24), relative to itself: within
+/// (10 + 13.1) 2^-24 of 1 - exp(-x), so that a faint sample keeps its digits (1 - T
+/// would keep 2^-24 absolute). The radiance: C (|dO| + 2 2^-24 (1 - T)) (the division and
+/// the product each round once), C the step's colour: C (|dT| + 3 2^-24 (1 - T)) for
+/// x >= 1/8, C (1 - T) 26 2^-24 below (ClassifiedStepFaintRadianceError); at alpha = 0 it
+/// is (alpha C) r to 2^-24. Test: ClassifiedSteps.OpticsWithinTheirBound.
 template <class F>
 VO_INLINE void ClassifiedStepOptics(const F& alpha, const F weightedIn[3], float r, F& transmittance, F weighted[3])
 {
@@ -98,10 +103,14 @@ VO_INLINE void ClassifiedStepOptics(const F& alpha, const F weightedIn[3], float
   a = a < 1.f ? a : 1.f;
   F lnT; // ln(1 - a), for a < 1
   LogOneMinus(a < 1.f ? a : 0.f, lnT);
+  const F depth = a < 1.f ? r * -lnT : F{} + 88.f; // opaque: beyond ExpNegative's clamp
   F t;
-  ExpNegative(r * -lnT, t);
+  ExpNegative(depth, t);
   transmittance = a < 1.f ? t : 0.f;
-  const F opacity = 1.f - transmittance;
+  // 1 - T keeps only T's last digits for a small depth: there the series of 1 - exp(-x).
+  const F series = depth * (1.f - depth * (0.5f - depth * ((1.f / 6.f) - depth * ((1.f / 24.f) -
+                     depth * ((1.f / 120.f) - depth * (1.f / 720.f))))));
+  const F opacity = depth < 0.125f ? series : 1.f - transmittance;
   const F weight = a > 0.f ? opacity / (a > 0.f ? a : 1.f) : F{} + r; // of alpha C
   for (int c = 0; c < 3; ++c)
   {
@@ -111,6 +120,9 @@ VO_INLINE void ClassifiedStepOptics(const F& alpha, const F weightedIn[3], float
 
 /// ClassifiedStepOptics' transmittance error bound (absolute, see there).
 constexpr double ClassifiedStepTransmittanceError = 8.9 / 16777216.0;
+/// ClassifiedStepOptics' radiance error bound for a step of optical depth below 1/8,
+/// relative to the radiance (see there).
+constexpr double ClassifiedStepFaintRadianceError = 26.0 / 16777216.0;
 
 /// A pre-classified volume (ClassifiedVolume: alpha C and alpha per point, x fastest) as
 /// the AVX2 regular-step packet loop reads it: four floats per point, so a lane's eight

@@ -436,6 +436,10 @@ public:
     float s[4];
     this->Volume.template Sample<I>(p, s);
     ClassifiedStepOptics(s[3], s, this->StepUnits, transmittance, weighted);
+    for (int c = 0; c < 3 && M == OpticalModel::AbsorptionOnly; ++c)
+    {
+      weighted[c] = 0.f; // no emission (the packet loop does not add it)
+    }
   }
 
   /// The medium at p in physical units: sigma = -ln(1 - alpha) / u (alpha = 1 capped as
