@@ -9,12 +9,21 @@
 // second of process CPU time: on a machine shared with other work the wall time counts
 // the time other processes held the cores, the CPU time does not (it still counts the
 // cache and memory bandwidth they take).
+//
+// --rgba measures pre-classified voxels instead: the CT head through Levoy's pipeline
+// (vtkLevoyClassifier's skin and bone contours, vtkLevoyShader's Phong colours: RGBA with
+// IndependentComponents off), one thread, the paths alternating frame by frame (A/B).
 #include "BenchmarkCommon.h"
 #include "CTHeadScene.h"
 
 #include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
 #include "vtkImageData.h"
+#include "vtkLevoyClassifier.h"
+#include "vtkLevoyShader.h"
 #include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkVolumeProperty.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
 
@@ -108,6 +117,104 @@ int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::str
   return 0;
 }
 
+/// The CT head pre-classified by Levoy's pipeline (Examples/Comparison's skin and bone
+/// contours and Phong colours, shaded for the standard view), and its property
+/// (dependent components: the RGBA as it is, opacity per the CT head's unit distance).
+vtkSmartPointer<vtkImageData> LevoyRgba(vtkImageData* volume, vtkCamera* camera, vtkSmartPointer<vtkVolumeProperty>& property)
+{
+  vtkNew<vtkLevoyClassifier> classifier;
+  classifier->SetInputData(volume);
+  classifier->AddIsoValue(-500, 0.35, 1.5); // skin (HU, opacity, thickness in mm)
+  classifier->AddIsoValue(500, 0.95, 1.0);  // bone
+  vtkNew<vtkColorTransferFunction> colour;
+  colour->AddRGBPoint(-1024, 0.85, 0.55, 0.42);
+  colour->AddRGBPoint(150, 0.90, 0.62, 0.50);
+  colour->AddRGBPoint(350, 0.96, 0.92, 0.84);
+  colour->AddRGBPoint(3000, 1.00, 1.00, 0.95);
+  vtkNew<vtkLevoyShader> shader;
+  shader->SetInputConnection(classifier->GetOutputPort());
+  shader->SetColorTransferFunction(colour);
+  shader->SetAmbient(0.3);
+  shader->SetDiffuse(0.7);
+  shader->SetSpecular(0.25);
+  shader->SetSpecularPower(24);
+  shader->SetCamera(camera);
+  shader->Update();
+  auto rgba = vtkSmartPointer<vtkImageData>::New();
+  rgba->ShallowCopy(shader->GetOutput());
+  property = vtkSmartPointer<vtkVolumeProperty>::New();
+  vtkNew<vtkColorTransferFunction> white;
+  white->AddRGBPoint(0, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> identity;
+  identity->AddPoint(0, 0);
+  identity->AddPoint(1, 1);
+  property->SetColor(white);
+  property->SetScalarOpacity(identity);
+  property->SetScalarOpacityUnitDistance(voex::CTHeadOpacityUnitDistance());
+  property->SetInterpolationTypeToLinear();
+  property->IndependentComponentsOff();
+  return rgba;
+}
+
+/// --rgba: the pre-classified CT head, one thread, the paths alternating frame by frame.
+int RgbaTiming(vtkImageData* volume, int size, int frames, const std::vector<double>& distances,
+  const std::vector<std::string>& paths)
+{
+  vtkNew<vtkCamera> camera;
+  voex::SetupCTHeadCamera(camera, volume);
+  vtkSmartPointer<vtkVolumeProperty> property;
+  vtkSmartPointer<vtkImageData> rgba = LevoyRgba(volume, camera, property);
+  std::cout << "# Kernel speed, pre-classified RGBA: CT head through vtkLevoyClassifier + vtkLevoyShader, "
+            << size << "x" << size << ", emission + absorption, trilinear, EarlyTerminationError 1e-3, 1 thread\n\n"
+            << "- CPU: " << voex::CpuModel() << "; AVX2 "
+            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "yes" : "no") << "; load average "
+            << voex::LoadAverage() << " before\n- paths alternate frame by frame; medians of " << frames
+            << " frames each\n\n"
+            << "| distance (mm) | path | wall ms/frame | CPU ms/frame | samples | M samples/s (CPU time) | "
+               "CPU time vs the first path |\n|---:|---|---:|---:|---:|---:|---:|\n";
+  for (double d : distances)
+  {
+    std::vector<vtkSmartPointer<vtkOpticalModelRayCaster>> casters;
+    for (const std::string& path : paths)
+    {
+      auto caster = MeasuredCaster(rgba, property, camera, size);
+      caster->SetSampleDistance(d);
+      caster->SetNumberOfThreads(1);
+      caster->SetUseSimd(path.rfind("simd", 0) == 0);
+      caster->SetRegularStepTable(path.size() > 6 && path.compare(path.size() - 6, 6, "-table") == 0);
+      caster->Update(); // warm-up (and the volume build)
+      casters.push_back(caster);
+    }
+    std::vector<std::vector<double>> ms(paths.size()), cpuMs(paths.size());
+    std::vector<long long> samples(paths.size());
+    for (int i = 0; i < frames; ++i)
+    {
+      camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
+      for (std::size_t k = 0; k < paths.size(); ++k)
+      {
+        casters[k]->Modified();
+        const double c0 = voex::CpuMs();
+        const double t0 = voex::NowMs();
+        casters[k]->Update();
+        ms[k].push_back(voex::NowMs() - t0);
+        cpuMs[k].push_back(voex::CpuMs() - c0);
+        samples[k] = static_cast<long long>(casters[k]->GetLastNumberOfSamples());
+      }
+    }
+    const double first = voex::Median(cpuMs[0]);
+    for (std::size_t k = 0; k < paths.size(); ++k)
+    {
+      const double cpu = voex::Median(cpuMs[k]);
+      char line[256];
+      std::snprintf(line, sizeof line, "| %g | %s | %.1f | %.1f | %lld | %.1f | %.2fx |\n", d, paths[k].c_str(),
+        voex::Median(ms[k]), cpu, samples[k], samples[k] / (cpu * 1e-3) / 1e6, first / cpu);
+      std::cout << line << std::flush;
+    }
+  }
+  std::cout << "\nLoad average " << voex::LoadAverage() << " after.\n";
+  return 0;
+}
+
 void Usage()
 {
   std::cout << "usage: volumeoptics-kernel-speed [options]\n"
@@ -122,19 +229,23 @@ void Usage()
                "                    mapper's default; without: the exact path)\n"
                "  --errors          instead of timing: the regular-step fast path's error on the\n"
                "                    standard view against the exact path and against the\n"
-               "                    converged reference (step 1/16 of the smallest spacing)\n";
+               "                    converged reference (step 1/16 of the smallest spacing)\n"
+               "  --rgba            instead: the CT head pre-classified by Levoy's pipeline (RGBA),\n"
+               "                    one thread, the paths alternating frame by frame (default paths\n"
+               "                    portable,simd-table: the exact double path against the AVX2\n"
+               "                    packets with the float correction)\n";
 }
 }
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "help", "errors" });
+  voex::Options opt(argc, argv, { "help", "errors", "rgba" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
-  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors" }) ||
+  if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors", "rgba" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -160,6 +271,10 @@ int main(int argc, char* argv[])
     {
       distances.push_back(v);
     }
+  }
+  if (opt.Has("rgba"))
+  {
+    return RgbaTiming(volume, size, frames, distances, voex::SplitList(opt.Get("paths", "portable,simd-table")));
   }
   const std::vector<std::string> paths = voex::SplitList(opt.Get("paths", "simd,portable"));
   if (opt.Has("errors"))
