@@ -171,7 +171,8 @@ int RgbaTiming(vtkImageData* volume, int size, int frames, const std::vector<dou
             << voex::LoadAverage() << " before\n- paths alternate frame by frame; medians of " << frames
             << " frames each\n\n"
             << "| distance (mm) | path | wall ms/frame | CPU ms/frame | samples | M samples/s (CPU time) | "
-               "CPU time vs the first path |\n|---:|---|---:|---:|---:|---:|---:|\n";
+               "CPU time vs the first path | image vs the first path: RMSE | max |\n"
+               "|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
   for (double d : distances)
   {
     std::vector<vtkSmartPointer<vtkOpticalModelRayCaster>> casters;
@@ -202,12 +203,15 @@ int RgbaTiming(vtkImageData* volume, int size, int frames, const std::vector<dou
       }
     }
     const double first = voex::Median(cpuMs[0]);
+    const voex::FloatImage firstImage = voex::FromRayCasterOutput(casters[0]->GetOutput()); // the last view
     for (std::size_t k = 0; k < paths.size(); ++k)
     {
       const double cpu = voex::Median(cpuMs[k]);
-      char line[256];
-      std::snprintf(line, sizeof line, "| %g | %s | %.1f | %.1f | %lld | %.1f | %.2fx |\n", d, paths[k].c_str(),
-        voex::Median(ms[k]), cpu, samples[k], samples[k] / (cpu * 1e-3) / 1e6, first / cpu);
+      const voex::ImageError e = voex::CompareFloat(voex::FromRayCasterOutput(casters[k]->GetOutput()), firstImage);
+      char line[320];
+      std::snprintf(line, sizeof line, "| %g | %s | %.1f | %.1f | %lld | %.1f | %.2fx | %.2g | %.2g |\n", d,
+        paths[k].c_str(), voex::Median(ms[k]), cpu, samples[k], samples[k] / (cpu * 1e-3) / 1e6, first / cpu, e.Rmse,
+        e.MaxAbs);
       std::cout << line << std::flush;
     }
   }

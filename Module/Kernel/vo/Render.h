@@ -136,7 +136,9 @@ struct RenderSettings
   /// exact path (skipped in empty blocks, where they add nothing). Bit-identical with and
   /// without Simd, and with and without SkipEmptySpace. It differs from the exact path by
   /// float rounding only (bounded in Media.h, BuildStepTable; measured in
-  /// docs/benchmark.md). Ignored by the other settings.
+  /// docs/benchmark.md). Ignored by the other settings. Pre-classified voxels
+  /// (Scene::Classified) under the same conditions take a float opacity correction per
+  /// full step instead of log1p, exp and expm1 (src/ClassifiedOptics.h, bounded there).
   bool RegularStepTable = false;
   BlendMode Blend = BlendMode::Composite;
   /// Scalars counted by the average-intensity blend (scalar units, closed; low <= high).
