@@ -174,6 +174,10 @@ TEST(ClassifiedSteps, OpticsAtTheEnds)
       EXPECT_EQ(out[0], 0.f);
     }
     const float nan = std::numeric_limits<float>::quiet_NaN();
+    // The largest r (ClassifiedMedium saturates step / unit there): empty stays empty.
+    vo::detail::ClassifiedStepOptics(0.f, below, std::numeric_limits<float>::max(), t, out);
+    EXPECT_EQ(t, 1.f);
+    EXPECT_EQ(out[0], 0.f);
     const float nans[3] = { nan, nan, nan };
     vo::detail::ClassifiedStepOptics(nan, nans, r, t, out);
     EXPECT_EQ(t, 1.f);

@@ -400,7 +400,7 @@ public:
   {
     if (M != OpticalModel::EmissionOnly && regularStep > 0)
     {
-      this->StepUnits = static_cast<float>(regularStep / unit);
+      this->StepUnits = SaturatedFloat(regularStep / unit); // FLT_MAX, not inf: 0 x r stays 0
       this->Regular = true;
     }
     const int* dims = v.Dimensions();
