@@ -117,27 +117,22 @@ int RegularStepErrors(vtkImageData* volume, int size, const std::vector<std::str
   return 0;
 }
 
-/// The CT head pre-classified by Levoy's pipeline (Examples/Comparison's skin and bone
-/// contours and Phong colours, shaded for the standard view), and its property
-/// (dependent components: the RGBA as it is, opacity per the CT head's unit distance).
+/// The CT head pre-classified by Levoy's pipeline (the skin and bone contours of
+/// Examples/Comparison, vtkLevoyShader's default Phong terms under a headlight along the
+/// standard view), and its property (dependent components: the RGBA as it is, opacity per
+/// the CT head's unit distance).
 vtkSmartPointer<vtkImageData> LevoyRgba(vtkImageData* volume, vtkCamera* camera, vtkSmartPointer<vtkVolumeProperty>& property)
 {
   vtkNew<vtkLevoyClassifier> classifier;
   classifier->SetInputData(volume);
   classifier->AddIsoValue(-500, 0.35, 1.5); // skin (HU, opacity, thickness in mm)
   classifier->AddIsoValue(500, 0.95, 1.0);  // bone
-  vtkNew<vtkColorTransferFunction> colour;
-  colour->AddRGBPoint(-1024, 0.85, 0.55, 0.42);
-  colour->AddRGBPoint(150, 0.90, 0.62, 0.50);
-  colour->AddRGBPoint(350, 0.96, 0.92, 0.84);
-  colour->AddRGBPoint(3000, 1.00, 1.00, 0.95);
+  vtkNew<vtkColorTransferFunction> colour; // skin to bone
+  colour->AddRGBPoint(-1024, 0.8, 0.5, 0.4);
+  colour->AddRGBPoint(3000, 1.0, 1.0, 0.9);
   vtkNew<vtkLevoyShader> shader;
   shader->SetInputConnection(classifier->GetOutputPort());
   shader->SetColorTransferFunction(colour);
-  shader->SetAmbient(0.3);
-  shader->SetDiffuse(0.7);
-  shader->SetSpecular(0.25);
-  shader->SetSpecularPower(24);
   shader->SetCamera(camera);
   shader->Update();
   auto rgba = vtkSmartPointer<vtkImageData>::New();

@@ -136,13 +136,13 @@ VO_AVX2 void Transpose8(const __m256 r[8], __m256 out[8])
   }
 }
 
-/// GridVolume<1>::SampleTrilinear for eight positions from the corner layout
-/// (GridVolume::CornerQuads): per lane one 128-bit load of the cell's eight int16 corners
-/// (exact as floats), an 8 x 8 transpose, then the scalar lerps in the scalar order.
-VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
+/// The trilinear cell of eight positions p (index space) in a grid view (Dims, StrideY,
+/// StrideZ in points), as GridVolume::Trilinear finds it: its first point's offset per
+/// lane (in points) and the weights f = p - i0 per axis.
+template <class View>
+VO_AVX2 void TrilinearCells8(const View& v, const __m256 p[3], std::int32_t offset[8], __m256 f[3])
 {
   __m256i i0[3];
-  __m256 f[3];
   for (int a = 0; a < 3; ++a)
   {
     i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
@@ -150,8 +150,17 @@ VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
   }
   const __m256i o = _mm256_add_epi32(_mm256_add_epi32(i0[0], _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideY), i0[1])),
     _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideZ), i0[2]));
-  alignas(32) std::int32_t offset[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(offset), o);
+}
+
+/// GridVolume<1>::SampleTrilinear for eight positions from the corner layout
+/// (GridVolume::CornerQuads): per lane one 128-bit load of the cell's eight int16 corners
+/// (exact as floats), an 8 x 8 transpose, then the scalar lerps in the scalar order.
+VO_AVX2 __m256 QuadScalar8(const TransferFunctionView& v, const __m256 p[3])
+{
+  alignas(32) std::int32_t offset[8];
+  __m256 f[3];
+  TrilinearCells8(v, p, offset, f);
   __m256 corners[8], c[8];
   for (int l = 0; l < 8; ++l)
   {
@@ -673,17 +682,9 @@ VO_AVX2 __m256 Points2(const float* a, const float* b, std::int64_t d)
 
 VO_AVX2 void Rgba8(const ClassifiedView& v, const __m256 p[3], __m256 out[4])
 {
-  __m256i i0[3];
-  __m256 f[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    i0[a] = _mm256_min_epi32(_mm256_cvttps_epi32(p[a]), _mm256_set1_epi32(v.Dims[a] - 2));
-    f[a] = _mm256_sub_ps(p[a], _mm256_cvtepi32_ps(i0[a]));
-  }
-  const __m256i o = _mm256_add_epi32(_mm256_add_epi32(i0[0], _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideY), i0[1])),
-    _mm256_mullo_epi32(_mm256_set1_epi32(v.StrideZ), i0[2]));
   alignas(32) std::int32_t offset[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(offset), o);
+  __m256 f[3];
+  TrilinearCells8(v, p, offset, f);
   const std::int64_t sx = 4, sy = 4 * static_cast<std::int64_t>(v.StrideY), sz = 4 * static_cast<std::int64_t>(v.StrideZ);
   __m256 rows[4]; // [rgba of lane l | rgba of lane l + 4]
   for (int l = 0; l < 4; ++l)
