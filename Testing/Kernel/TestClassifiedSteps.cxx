@@ -280,20 +280,25 @@ TEST(ClassifiedSteps, PacketsSameBitsAndPiecesAsTheScalarLoop)
 }
 
 // Empty-space skipping changes no bit on the regular-step path either (partial pieces in
-// empty blocks add nothing), with and without SIMD.
+// empty blocks add nothing), with and without SIMD, trilinear and nearest (the latter ray
+// by ray only).
 TEST(ClassifiedSteps, SkippingIsExact)
 {
   const vo::ClassifiedVolume vol = RandomClassified(11, 20);
   const vo::Scene scene = ClassifiedScene(vol, 0.05, PerspectiveView(21, 13));
-  for (bool simd : { false, true })
+  for (auto interpolation : { vo::Interpolation::Trilinear, vo::Interpolation::Nearest })
   {
-    vo::RenderSettings s;
-    s.SampleDistance = 0.011;
-    s.RegularStepTable = true;
-    s.Simd = simd;
-    const Toggled t = RenderToggled(scene, s, &vo::RenderSettings::SkipEmptySpace);
-    EXPECT_TRUE(t.SameBits) << simd;
-    EXPECT_LT(t.SegmentsOn, t.SegmentsOff);
+    for (bool simd : { false, true })
+    {
+      vo::RenderSettings s;
+      s.SampleDistance = 0.011;
+      s.RegularStepTable = true;
+      s.Interp = interpolation;
+      s.Simd = simd;
+      const Toggled t = RenderToggled(scene, s, &vo::RenderSettings::SkipEmptySpace);
+      EXPECT_TRUE(t.SameBits) << simd;
+      EXPECT_LT(t.SegmentsOn, t.SegmentsOff);
+    }
   }
 }
 
@@ -308,7 +313,8 @@ TEST(ClassifiedSteps, SkippingIsExact)
 // 3 2^-24 (StepCompositor). The radiance term is C times the T term plus 3 2^-24 (the
 // correction's roundings) plus 3 2^-24 compositing, C <= 0.9. Over a ray the terms add
 // (factors and colours in [0, 1]): at most n of them, n the ray's pieces (<= the box
-// diagonal over the step, plus the two partial pieces).
+// diagonal over the step, plus the two partial pieces). With a clipping plane through the
+// box (the ray-by-ray loop: packets take no clipping) the same bound holds.
 TEST(ClassifiedSteps, RegularStepImageWithinBoundOfTheExactPath)
 {
   const int n = 12;
@@ -321,17 +327,32 @@ TEST(ClassifiedSteps, RegularStepImageWithinBoundOfTheExactPath)
   const double termT = 8.9 + positionT + 3;
   const double termL = 0.9 * (8.9 + positionT) + 3 + 3;
   const double pieces = std::ceil(std::sqrt(3.0) / step) + 2;
-  for (bool simd : { false, true })
+  std::int64_t unclippedSegments = 0;
+  for (int variant = 0; variant < 3; ++variant)
   {
+    const bool simd = variant == 1;
+    vo::Scene clipped = scene;
+    if (variant == 2)
+    {
+      clipped.Clip.Planes.push_back({ { 0.4, 0.5, 0.5 }, { 1, 0.3, -0.2 } });
+    }
     vo::RenderSettings s;
     s.SampleDistance = step;
     s.EarlyTerminationError = 0.0;
     s.Simd = simd;
     vo::RenderStats exactStats, fastStats;
-    const vo::Image exact = RenderImage(scene, s, vo::SerialFor, &exactStats);
+    const vo::Image exact = RenderImage(clipped, s, vo::SerialFor, &exactStats);
     s.RegularStepTable = true;
-    const vo::Image fast = RenderImage(scene, s, vo::SerialFor, &fastStats);
+    const vo::Image fast = RenderImage(clipped, s, vo::SerialFor, &fastStats);
     EXPECT_EQ(exactStats.Segments, fastStats.Segments); // no empty blocks here
+    if (variant == 0)
+    {
+      unclippedSegments = fastStats.Segments;
+    }
+    else if (variant == 2)
+    {
+      EXPECT_LT(fastStats.Segments, unclippedSegments * 0.9); // the plane does cut
+    }
     double worstL = 0, worstT = 0;
     for (std::size_t p = 0; p < exact.Transmittance.size(); ++p)
     {
@@ -344,6 +365,6 @@ TEST(ClassifiedSteps, RegularStepImageWithinBoundOfTheExactPath)
     EXPECT_LE(worstT, pieces * termT * FloatEps + FloatEps); // + the pixel's own rounding
     EXPECT_LE(worstL, pieces * termL * FloatEps + FloatEps);
     EXPECT_GT(worstT + worstL, 0.0); // the setting does act
-    RecordProperty(simd ? "WorstSimd" : "WorstScalar", std::to_string(std::max(worstT, worstL) / FloatEps));
+    RecordProperty("WorstIn2ToMinus24Variant" + std::to_string(variant), std::to_string(std::max(worstT, worstL) / FloatEps));
   }
 }
