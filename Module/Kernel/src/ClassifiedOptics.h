@@ -34,11 +34,12 @@ struct BitLanes<float>
 /// - 1 - a = u + c exactly: u = fl(1 - a), c = (1 - u) - a (1 - u is exact: Sterbenz for
 ///   u >= 1/2, and 1 - u = a for u < 1/2, where 1 - a itself is exact; the rounding error
 ///   of u is a float: Fast2Sum), so ln(1 - a) = ln u + ln(1 + c/u) = ln u + c/u to
-///   (c/u)^2 / 2 <= 2^-51 absolute (c != 0 only for u > 1/2, |c| <= 2^-25), which is below
-///   2^-26 of |ln(1 - a)| >= a: the small-a digits that a plain log(1 - a) loses survive.
-/// - u = 2^e m with m in [sqrt(1/2), sqrt 2) from its bits (the exponent taken after
-///   adding the bits of 1 - sqrt(1/2)'s offset, so that a mantissa >= sqrt 2 carries into
-///   e); then ln m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.1716 (m - 1 exact), by its
+///   (c/u)^2 / 2 (c != 0 only for u > 1/2, |c| <= 2^-25: at most 2^-49, and 2^-51 where
+///   u > 1 - 2^-20, i.e. below 2^-26 of |ln(1 - a)| >= a): the small-a digits that a plain
+///   log(1 - a) loses survive.
+/// - u = 2^e m with m in [sqrt(1/2), sqrt 2) from its bits (1.0's bits minus sqrt(1/2)'s
+///   added first, so that a mantissa at or above sqrt 2 carries into the exponent); then
+///   ln m = 2 atanh(s), s = (m - 1)/(m + 1), |s| <= 0.1716 (m - 1 exact), by its
 ///   series 2 s (1 + s^2/3 + s^4/5 + s^6/7 + s^8/9): truncation below s^10/11 / (1 - s^2)
 ///   < 2.1e-9 = 0.04 2^-24 relative.
 /// - Roundings, relative to |ln m|: s 2 (m + 1, the division), the tail 2 s R (|R| <=
