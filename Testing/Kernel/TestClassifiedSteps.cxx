@@ -83,7 +83,7 @@ TEST(ClassifiedSteps, LogOneMinusWithinItsBound)
     vo::detail::LogOneMinus(a, got);
     const double want = std::log1p(-static_cast<double>(a));
     const double err = std::fabs(got - want);
-    ASSERT_LE(err, vo::detail::LogOneMinusError * std::fabs(want) + 0x1p-51) << a;
+    ASSERT_LE(err, vo::detail::LogOneMinusError * std::fabs(want)) << a;
     if (want != 0)
     {
       worst = std::max(worst, err / std::fabs(want));

@@ -48,8 +48,9 @@ struct BitLanes<float>
 ///   |ln u| = |ln m|, and the c/u sum adds 1; for e != 0 |ln u| >= ln 2 - 0.347 >= |ln m|
 ///   and >= |ln 2| / 2 |e|, so ln m's 3.1, the two inner sums (1 each, on terms <= 1.0 |ln
 ///   u|), Ln2Lo's representation and product (< 0.01) and the last sum (1): 6.2 2^-24.
-/// Bound: |LogOneMinus(a) - ln(1 - a)| <= 6.2 2^-24 |ln(1 - a)| + 2^-51; LogOneMinusError
-/// below, 8 2^-24, is used downstream (margin). Test: ClassifiedSteps.LogOneMinusWithinItsBound.
+/// Bound: |LogOneMinus(a) - ln(1 - a)| <= 6.5 2^-24 |ln(1 - a)| (the (c/u)^2 term's 0.25
+/// included); LogOneMinusError below, 8 2^-24, is used downstream (margin); measured over
+/// every float in [0, 1): 3.45 2^-24. Test: ClassifiedSteps.LogOneMinusWithinItsBound.
 template <class F>
 VO_INLINE void LogOneMinus(const F& a, F& result)
 {
