@@ -249,7 +249,7 @@ public:
   /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
   const float* StepTable() const { return this->StepEntries; }
   /// Whether full steps take the regular-step path (ClassifiedMedium has the same).
-  bool RegularSteps() const { return this->StepEntries; }
+  bool RegularSteps() const { return this->StepEntries != nullptr; }
   /// A full lattice step at p from the regular-step table: its optical depth and colour
   /// linear between entries (what the packet loop's Classify8 computes from it), then
   /// StepOptics: the step's transmittance and opacity-weighted colour.
