@@ -670,16 +670,17 @@ VO_AVX2 void FullSteps8(const TransferFunctionView& v, const __m256 p[3], Float8
   StepOptics(Float8(field[0]), colour, transmittance, opacity, weighted);
 }
 
-/// GridVolume<4>::SampleTrilinear (not halved) for eight positions: out[c] holds channel c
-/// of every lane. Lanes l and l + 4 share a vector (one 128-bit load per corner and lane:
-/// a point's four channels), the scalar lerps in the scalar order on four channels at
-/// once, then a 4 x 4 transpose in each 128-bit half brings the channels into lane order.
 /// The four channels of the points at a + d and b + d, in the low and the high half.
 VO_AVX2 __m256 Points2(const float* a, const float* b, std::int64_t d)
 {
   return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a + d)), _mm_loadu_ps(b + d), 1);
 }
 
+/// GridVolume<4>::SampleTrilinear (not halved) for eight positions: out[c] holds channel c
+/// of every lane. Lanes l and l + 4 share a vector (one 128-bit load per corner and lane:
+/// a point's four channels; one 256-bit load per pair along x and two permutes measured no
+/// faster), the scalar lerps in the scalar order on four channels at once, then a 4 x 4
+/// transpose in each 128-bit half brings the channels into lane order.
 VO_AVX2 void Rgba8(const ClassifiedView& v, const __m256 p[3], __m256 out[4])
 {
   alignas(32) std::int32_t offset[8];
