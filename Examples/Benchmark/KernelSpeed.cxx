@@ -9,12 +9,21 @@
 // second of process CPU time: on a machine shared with other work the wall time counts
 // the time other processes held the cores, the CPU time does not (it still counts the
 // cache and memory bandwidth they take).
+//
+// --rgba measures pre-classified voxels instead: the CT head through Levoy's pipeline
+// (vtkLevoyClassifier's skin and bone contours, vtkLevoyShader's Phong colours: RGBA with
+// IndependentComponents off), one thread, the paths alternating frame by frame (A/B).
 #include "BenchmarkCommon.h"
 #include "CTHeadScene.h"
 
 #include "vtkCamera.h"
+#include "vtkColorTransferFunction.h"
 #include "vtkImageData.h"
+#include "vtkLevoyClassifier.h"
+#include "vtkLevoyShader.h"
 #include "vtkNew.h"
+#include "vtkPiecewiseFunction.h"
+#include "vtkVolumeProperty.h"
 #include "vtkOpticalModelRayCaster.h"
 #include "vtkOpticalModelVolumeMapper.h"
 
@@ -175,6 +184,101 @@ int RuleErrors(vtkImageData* volume, int size, const std::vector<std::string>& t
     }
     std::cout << "\n";
   }
+
+/// The CT head pre-classified by Levoy's pipeline (the skin and bone contours of
+/// Examples/Comparison, vtkLevoyShader's default Phong terms under a headlight along the
+/// standard view), and its property (dependent components: the RGBA as it is, opacity per
+/// the CT head's unit distance).
+vtkSmartPointer<vtkImageData> LevoyRgba(vtkImageData* volume, vtkCamera* camera, vtkSmartPointer<vtkVolumeProperty>& property)
+{
+  vtkNew<vtkLevoyClassifier> classifier;
+  classifier->SetInputData(volume);
+  classifier->AddIsoValue(-500, 0.35, 1.5); // skin (HU, opacity, thickness in mm)
+  classifier->AddIsoValue(500, 0.95, 1.0);  // bone
+  vtkNew<vtkColorTransferFunction> colour; // skin to bone
+  colour->AddRGBPoint(-1024, 0.8, 0.5, 0.4);
+  colour->AddRGBPoint(3000, 1.0, 1.0, 0.9);
+  vtkNew<vtkLevoyShader> shader;
+  shader->SetInputConnection(classifier->GetOutputPort());
+  shader->SetColorTransferFunction(colour);
+  shader->SetCamera(camera);
+  shader->Update();
+  auto rgba = vtkSmartPointer<vtkImageData>::New();
+  rgba->ShallowCopy(shader->GetOutput());
+  property = vtkSmartPointer<vtkVolumeProperty>::New();
+  vtkNew<vtkColorTransferFunction> white;
+  white->AddRGBPoint(0, 1, 1, 1);
+  vtkNew<vtkPiecewiseFunction> identity;
+  identity->AddPoint(0, 0);
+  identity->AddPoint(1, 1);
+  property->SetColor(white);
+  property->SetScalarOpacity(identity);
+  property->SetScalarOpacityUnitDistance(voex::CTHeadOpacityUnitDistance());
+  property->SetInterpolationTypeToLinear();
+  property->IndependentComponentsOff();
+  return rgba;
+}
+
+/// --rgba: the pre-classified CT head, one thread, the paths alternating frame by frame.
+int RgbaTiming(vtkImageData* volume, int size, int frames, const std::vector<double>& distances,
+  const std::vector<std::string>& paths)
+{
+  vtkNew<vtkCamera> camera;
+  voex::SetupCTHeadCamera(camera, volume);
+  vtkSmartPointer<vtkVolumeProperty> property;
+  vtkSmartPointer<vtkImageData> rgba = LevoyRgba(volume, camera, property);
+  std::cout << "# Kernel speed, pre-classified RGBA: CT head through vtkLevoyClassifier + vtkLevoyShader, "
+            << size << "x" << size << ", emission + absorption, trilinear, EarlyTerminationError 1e-3, 1 thread\n\n"
+            << "- CPU: " << voex::CpuModel() << "; AVX2 "
+            << (vtkOpticalModelVolumeMapper::IsSimdAvailable() ? "yes" : "no") << "; load average "
+            << voex::LoadAverage() << " before\n- paths alternate frame by frame; medians of " << frames
+            << " frames each\n\n"
+            << "| distance (mm) | path | wall ms/frame | CPU ms/frame | samples | M samples/s (CPU time) | "
+               "CPU time vs the first path | image vs the first path: RMSE | max |\n"
+               "|---:|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (double d : distances)
+  {
+    std::vector<vtkSmartPointer<vtkOpticalModelRayCaster>> casters;
+    for (const std::string& path : paths)
+    {
+      auto caster = MeasuredCaster(rgba, property, camera, size);
+      caster->SetSampleDistance(d);
+      caster->SetNumberOfThreads(1);
+      caster->SetUseSimd(path.rfind("simd", 0) == 0);
+      caster->SetRegularStepTable(path.size() > 6 && path.compare(path.size() - 6, 6, "-table") == 0);
+      caster->Update(); // warm-up (and the volume build)
+      casters.push_back(caster);
+    }
+    std::vector<std::vector<double>> ms(paths.size()), cpuMs(paths.size());
+    std::vector<long long> samples(paths.size());
+    for (int i = 0; i < frames; ++i)
+    {
+      camera->Azimuth(i % 2 == 0 ? 0.5 : -0.5);
+      for (std::size_t k = 0; k < paths.size(); ++k)
+      {
+        casters[k]->Modified();
+        const double c0 = voex::CpuMs();
+        const double t0 = voex::NowMs();
+        casters[k]->Update();
+        ms[k].push_back(voex::NowMs() - t0);
+        cpuMs[k].push_back(voex::CpuMs() - c0);
+        samples[k] = static_cast<long long>(casters[k]->GetLastNumberOfSamples());
+      }
+    }
+    const double first = voex::Median(cpuMs[0]);
+    const voex::FloatImage firstImage = voex::FromRayCasterOutput(casters[0]->GetOutput()); // the last view
+    for (std::size_t k = 0; k < paths.size(); ++k)
+    {
+      const double cpu = voex::Median(cpuMs[k]);
+      const voex::ImageError e = voex::CompareFloat(voex::FromRayCasterOutput(casters[k]->GetOutput()), firstImage);
+      char line[320];
+      std::snprintf(line, sizeof line, "| %g | %s | %.1f | %.1f | %lld | %.1f | %.2fx | %.2g | %.2g |\n", d,
+        paths[k].c_str(), voex::Median(ms[k]), cpu, samples[k], samples[k] / (cpu * 1e-3) / 1e6, first / cpu, e.Rmse,
+        e.MaxAbs);
+      std::cout << line << std::flush;
+    }
+  }
+  std::cout << "\nLoad average " << voex::LoadAverage() << " after.\n";
   return 0;
 }
 
@@ -199,20 +303,24 @@ void Usage()
                "  --reference-step MM\n"
                "  --errors          instead of timing: the regular-step fast path's error on the\n"
                "                    standard view against the exact path and against the\n"
-               "                    converged reference (step 1/16 of the smallest spacing)\n";
+               "                    converged reference (step 1/16 of the smallest spacing)\n"
+               "  --rgba            instead: the CT head pre-classified by Levoy's pipeline (RGBA),\n"
+               "                    one thread, the paths alternating frame by frame (default paths\n"
+               "                    portable,simd-table: the exact double path against the AVX2\n"
+               "                    packets with the float correction)\n";
 }
 }
 
 int main(int argc, char* argv[])
 {
-  voex::Options opt(argc, argv, { "help", "errors", "rule-errors" });
+  voex::Options opt(argc, argv, { "help", "errors", "rule-errors", "rgba" });
   if (opt.Has("help"))
   {
     Usage();
     return 0;
   }
   if (!opt.CheckKnown({ "data", "tfs", "distances", "size", "threads", "frames", "paths", "errors",
-        "quadratures", "rule-errors", "reference-step" }) ||
+        "quadratures", "rule-errors", "reference-step", "rgba" }) ||
     !opt.Positional().empty())
   {
     Usage();
@@ -238,6 +346,10 @@ int main(int argc, char* argv[])
     {
       distances.push_back(v);
     }
+  }
+  if (opt.Has("rgba"))
+  {
+    return RgbaTiming(volume, size, frames, distances, voex::SplitList(opt.Get("paths", "portable,simd-table")));
   }
   const std::vector<std::string> paths = voex::SplitList(opt.Get("paths", "simd,portable"));
   const std::vector<std::string> rules = voex::SplitList(opt.Get("quadratures", "midpoint"));
