@@ -184,6 +184,8 @@ int RuleErrors(vtkImageData* volume, int size, const std::vector<std::string>& t
     }
     std::cout << "\n";
   }
+  return 0;
+}
 
 /// The CT head pre-classified by Levoy's pipeline (the skin and bone contours of
 /// Examples/Comparison, vtkLevoyShader's default Phong terms under a headlight along the

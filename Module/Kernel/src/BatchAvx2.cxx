@@ -588,7 +588,7 @@ struct LastEnds
   alignas(32) double Running[4][8] = {};
 };
 template <OpticalModel M>
-VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays& stream, unsigned live,
+VO_AVX2 void PreintegratedStep(const TransferFunctionView& v, const LaneRays<ScalarVolume>& stream, unsigned live,
   const __m256d a[2], const __m256d b[2], LastEnds& last, PacketRegisters& regs, double cutoff, unsigned& finished)
 {
   const RunningTable& table = *v.Running;
