@@ -158,7 +158,10 @@ public:
    * steps its position in float and composites in float; the partial pieces at the range
    * ends keep the exact path. Bit-identical with UseSimd on and off. It differs from the
    * exact path by float rounding only (bounded in the kernel, Media.h; on the CT head far
-   * below one 8-bit level, docs/benchmark.md). Ignored by the other settings.
+   * below one 8-bit level, docs/benchmark.md). Pre-classified (RGBA) input takes it too:
+   * the opacity correction (1 - alpha)^r per step in float (a float logarithm and the
+   * same exponential), with AVX2 eight rays at a time (docs/settings.md). Ignored by the
+   * other settings (PREINTEGRATED has its own table of running integrals).
    */
   vtkSetMacro(RegularStepTable, bool);
   vtkGetMacro(RegularStepTable, bool);

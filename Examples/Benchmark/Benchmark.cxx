@@ -442,14 +442,11 @@ int main(int argc, char* argv[])
             {
               const int kind = (i % 2 == 0) ? j : kinds - 1 - j;
               show(kind);
-              const double c0 = voex::CpuMs();
-              const double t0 = voex::NowMs();
-              renWin->Render();
-              renWin->WaitForCompletion();
-              frameMs[kind] = voex::NowMs() - t0;
-              wall[kind].push_back(frameMs[kind]);
-              cpu[kind].push_back(voex::CpuMs() - c0);
-              own[kind].push_back(1000.0 * mappers[kind]->GetTimeToDraw());
+              const voex::FrameTime f = voex::TimedFrame(renWin, mappers[kind]);
+              frameMs[kind] = f.WallMs;
+              wall[kind].push_back(f.WallMs);
+              cpu[kind].push_back(f.CpuMs);
+              own[kind].push_back(f.MapperMs);
               if (ours[kind])
               {
                 r[kind].Samples = static_cast<long long>(ours[kind]->GetLastNumberOfSamples());

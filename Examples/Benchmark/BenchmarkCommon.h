@@ -1,11 +1,13 @@
-// What volumeoptics-benchmark and volumeoptics-kernel-speed share: the transfer functions
-// on the CT head and the parsing of comma-separated lists.
+// What the benchmark programs share: the transfer functions on the CT head, the parsing of
+// comma-separated lists and the timing of a frame.
 #pragma once
 
 #include "CTHeadScene.h"
 
 #include "vtkNew.h"
 #include "vtkPiecewiseFunction.h"
+#include "vtkRenderWindow.h"
+#include "vtkVolumeMapper.h"
 #include "vtkSmartPointer.h"
 #include "vtkVolumeProperty.h"
 
@@ -15,6 +17,22 @@
 
 namespace voex
 {
+/// One timed frame of a render window: wall and process CPU time of Render() until the
+/// GL work is finished, and the time the volume mapper reports for itself.
+struct FrameTime
+{
+  double WallMs, CpuMs, MapperMs;
+};
+inline FrameTime TimedFrame(vtkRenderWindow* renWin, vtkVolumeMapper* mapper)
+{
+  const double c0 = CpuMs();
+  const double t0 = NowMs();
+  renWin->Render();
+  renWin->WaitForCompletion();
+  const double wall = NowMs() - t0;
+  return { wall, CpuMs() - c0, 1000.0 * mapper->GetTimeToDraw() };
+}
+
 
 /// The items of a comma-separated list.
 inline std::vector<std::string> SplitList(const std::string& s)

@@ -79,14 +79,11 @@ int main(int argc, char* argv[])
     {
       const int t = (i % 2 == 0) ? j : 1 - j; // alternating order
       mapper->SetNumberOfThreads(t + 1);
-      const double c0 = voex::CpuMs();
-      const double t0 = voex::NowMs();
-      renWin->Render();
-      renWin->WaitForCompletion();
-      pair[t] = voex::NowMs() - t0;
-      wallMs[t].push_back(pair[t]);
-      cpuMs[t].push_back(voex::CpuMs() - c0);
-      mapperMs[t].push_back(1000.0 * mapper->GetTimeToDraw());
+      const voex::FrameTime f = voex::TimedFrame(renWin, mapper);
+      pair[t] = f.WallMs;
+      wallMs[t].push_back(f.WallMs);
+      cpuMs[t].push_back(f.CpuMs);
+      mapperMs[t].push_back(f.MapperMs);
     }
     ratios.push_back(pair[0] / pair[1]);
   }
