@@ -116,9 +116,13 @@ Compared Compare(const vo::TransferFunctionTable& tf, float xa, float xb, double
 /// The colour range of channel c over the entries a piece over [lo, hi] reads.
 double ColourRange(const vo::TransferFunctionTable& tf, double lo, double hi, int c)
 {
-  const int i0 = static_cast<int>(lo), i1 = std::min(static_cast<int>(std::ceil(hi)), tf.Size() - 1);
+  // Entries i0 .. i1, at least the interval [i0, i0 + 1] that lo lies in (only i0 at the
+  // table's last entry).
+  const int last = tf.Size() - 1;
+  const int i0 = std::min(static_cast<int>(lo), last);
+  const int i1 = std::min(std::max(static_cast<int>(std::ceil(hi)), i0 + 1), last);
   float cMin = tf.Entry(i0).Color[c], cMax = cMin;
-  for (int i = i0; i <= std::max(i1, i0 + 1); ++i)
+  for (int i = i0; i <= i1; ++i)
   {
     cMin = std::min(cMin, tf.Entry(i).Color[c]);
     cMax = std::max(cMax, tf.Entry(i).Color[c]);
