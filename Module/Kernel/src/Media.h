@@ -264,8 +264,6 @@ public:
     return RunningEndAt<M>(this->Running, this->AnalyticEnd(p));
   }
 
-  /// The regular-step table (RenderSettings::RegularStepTable), or null when off.
-  const float* StepTable() const { return this->StepEntries; }
   /// Whether full steps take the regular-step path (ClassifiedMedium has the same).
   bool RegularSteps() const { return this->StepEntries != nullptr; }
   /// A full lattice step at p from the regular-step table: its optical depth and colour
